@@ -1,0 +1,13 @@
+"""rumbo: magnetometer calibration and heading you can trust.
+
+The model, written once: ``calibrated = soft_iron_matrix @ (raw - hard_iron_offset)``
+(see :class:`rumbo.Calibration`).
+"""
+
+from . import errors
+from .fit import EllipsoidCalibrator, SphereCalibrator
+from .model import Calibration
+
+__version__ = "0.1.0"
+
+__all__ = ["Calibration", "SphereCalibrator", "EllipsoidCalibrator", "errors", "__version__"]

@@ -1,0 +1,47 @@
+"""Exceptions raised by rumbo.
+
+Every error a user can cause derives from :class:`RumboError`. Its message is one
+sentence that names what is wrong and what to do; the command line prints exactly
+that line and exits with status 2.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "RumboError",
+    "InputError",
+    "DegenerateDataError",
+    "NotAnEllipsoidError",
+    "NotFittedError",
+    "FileFormatError",
+    "OutputError",
+]
+
+
+class RumboError(Exception):
+    """Base class of every error rumbo raises on purpose."""
+
+
+class InputError(RumboError, ValueError):
+    """An argument has the wrong shape, type or value (NaN, too few samples, ...)."""
+
+
+class DegenerateDataError(InputError):
+    """The samples cannot determine the requested model (a plane, a line, a point)."""
+
+
+class NotAnEllipsoidError(DegenerateDataError):
+    """The fitted quadric is not an ellipsoid (indefinite or degenerate shape matrix)."""
+
+
+class NotFittedError(RumboError, ValueError, AttributeError):
+    """A calibrator was used before ``fit`` (a ``ValueError`` and an ``AttributeError``,
+    as in scikit-learn)."""
+
+
+class FileFormatError(InputError):
+    """A log or calibration file cannot be read: empty, binary, malformed, missing columns."""
+
+
+class OutputError(RumboError, OSError):
+    """An output file cannot be written safely (e.g. it would overwrite an input)."""

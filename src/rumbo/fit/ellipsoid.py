@@ -1,0 +1,161 @@
+"""Hard and soft iron: the best ellipsoid through the samples (the seed's second method)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .._validate import as_vectors
+from ..errors import InputError
+from .base import MIN_SAMPLES, BaseCalibrator
+from .forms import MATRIX_FORMS, calibration_from_ellipsoid, resolve_units
+from .moments import DIAGONAL_TERMS, DesignMoments
+from .quadric import fit_diagonal_moments, fit_full_moments
+from .refine import refine_ellipsoid
+
+__all__ = ["EllipsoidCalibrator", "SHAPES", "OUTLIER_REJECTIONS"]
+
+SHAPES = ("full", "diagonal")
+OUTLIER_REJECTIONS = (None, "magneto")
+
+
+def magneto_inliers(samples: np.ndarray, sigma: float) -> np.ndarray:
+    """Magneto 1.4's rule: keep samples whose raw length is within ``sigma`` standard
+    deviations of the mean raw length."""
+    lengths = np.linalg.norm(samples, axis=1)
+    spread = lengths.std()
+    if spread == 0:
+        return np.ones(len(samples), dtype=bool)
+    return np.abs(lengths - lengths.mean()) / spread <= sigma
+
+
+class EllipsoidCalibrator(BaseCalibrator):
+    """Fit an ellipsoid and map it onto a sphere: hard iron ``b`` and soft iron ``K``.
+
+    The algebraic fit is Li & Griffiths' ellipsoid-specific least squares on centred,
+    scaled samples (the family of Barraud's algorithm that the seed used), optionally
+    followed by a geometric refinement.
+
+    Parameters
+    ----------
+    shape : {"full", "diagonal"}, default "full"
+        ``"full"``: 9 parameters (offset, scales, cross-axis terms). ``"diagonal"``:
+        offset and one scale per axis (6 parameters), for sensors whose axes are
+        orthogonal.
+    matrix : {"symmetric", "cholesky"}, default "symmetric"
+        Form of ``K`` (see :mod:`rumbo.fit.forms`): the symmetric root adds no rotation;
+        ``"cholesky"`` is the seed's upper-triangular form, which rotates the sensor frame.
+    field_strength : float, optional
+        Radius of the calibrated sphere in ``units``. Default: 1 (the seed's unit sphere).
+    units : str, optional
+        Unit of the calibrated output (default ``"normalised"``, or ``raw_units`` when
+        ``field_strength`` is given).
+    raw_units : str, default "counts"
+        Unit of the raw samples, recorded in the calibration.
+    refine : bool, default False
+        Follow the algebraic fit with a geometric (radial-residual) Levenberg–Marquardt
+        refinement; it removes the algebraic fit's bias when coverage is partial.
+    outlier_rejection : {None, "magneto"}, default None
+        ``"magneto"``: before fitting, drop samples whose raw length is more than
+        ``rejection_sigma`` standard deviations from the mean (Magneto 1.4's rule).
+    rejection_sigma : float, default 2.0
+        Threshold of ``outlier_rejection``.
+
+    Attributes
+    ----------
+    calibration_ : Calibration
+        The fitted calibration.
+    centre_ : ndarray, shape (3,)
+        Centre of the fitted ellipsoid (= ``calibration_.hard_iron_offset``).
+    shape_matrix_ : ndarray, shape (3, 3)
+        ``A`` in ``(m - b)^T A (m - b) = 1``.
+    inlier_mask_ : ndarray of bool, shape (N,)
+        Samples used by the fit.
+    n_samples_ : int
+        Number of samples used.
+    condition_number_ : float
+        Condition number of the centred design scatter matrix (large: poorly determined).
+    rotation_deg_ : float
+        Rotation that ``K`` applies on top of its symmetric part (0 for ``"symmetric"``).
+
+    Examples
+    --------
+    >>> from rumbo.simulate import Magnetometer, simulate_recording
+    >>> sensor = Magnetometer(hard_iron=[33.0, -120.0, 5.0], scale=[1.0, 1.05, 0.9], noise=0.5)
+    >>> rec = simulate_recording(sensor, n=2000, seed=3)
+    >>> fit = EllipsoidCalibrator().fit(rec.magnetometer)
+    >>> np.round(fit.calibration_.hard_iron_offset)
+    array([  33., -120.,    5.])
+    >>> radius = np.linalg.norm(fit.transform(rec.magnetometer), axis=1)
+    >>> bool(abs(radius.mean() - 1.0) < 1e-3)
+    True
+    """
+
+    def __init__(
+        self,
+        *,
+        shape: str = "full",
+        matrix: str = "symmetric",
+        field_strength: float | None = None,
+        units: str | None = None,
+        raw_units: str = "counts",
+        refine: bool = False,
+        outlier_rejection: str | None = None,
+        rejection_sigma: float = 2.0,
+    ) -> None:
+        self.shape = shape
+        self.matrix = matrix
+        self.field_strength = field_strength
+        self.units = units
+        self.raw_units = raw_units
+        self.refine = refine
+        self.outlier_rejection = outlier_rejection
+        self.rejection_sigma = rejection_sigma
+
+    def _check_settings(self) -> None:
+        if self.shape not in SHAPES:
+            raise InputError(f"shape must be one of {', '.join(SHAPES)}; got {self.shape!r}")
+        if self.matrix not in MATRIX_FORMS:
+            raise InputError(f"matrix must be one of {', '.join(MATRIX_FORMS)}; got {self.matrix!r}")
+        if self.outlier_rejection not in OUTLIER_REJECTIONS:
+            raise InputError(f"outlier_rejection must be None or 'magneto'; got {self.outlier_rejection!r}")
+        if not (isinstance(self.rejection_sigma, (int, float)) and self.rejection_sigma > 0):
+            raise InputError(f"rejection_sigma must be a positive number; got {self.rejection_sigma!r}")
+
+    def fit(self, samples: Any) -> "EllipsoidCalibrator":
+        """Fit the ellipsoid to raw samples (N×3); returns ``self``."""
+        self._forget()
+        self._check_settings()
+        x = as_vectors(samples, "samples", min_samples=MIN_SAMPLES)
+        strength, units = resolve_units(self.field_strength, self.units, self.raw_units)
+        inliers = np.ones(x.shape[0], dtype=bool)
+        if self.outlier_rejection == "magneto":
+            inliers = magneto_inliers(x, float(self.rejection_sigma))
+        used = x[inliers]
+        if used.shape[0] < MIN_SAMPLES:
+            raise InputError(
+                f"only {used.shape[0]} samples remain after outlier rejection; at least {MIN_SAMPLES} are needed"
+            )
+        moments = DesignMoments.from_samples(used)
+        diagonal = self.shape == "diagonal"
+        ellipsoid = fit_diagonal_moments(moments) if diagonal else fit_full_moments(moments)
+        method = f"ellipsoid-{self.shape}/li-griffiths"
+        if self.refine:
+            ellipsoid = refine_ellipsoid(used, ellipsoid, diagonal=diagonal)
+            method += "+geometric"
+        if self.outlier_rejection:
+            method += f"/{self.outlier_rejection}-{self.rejection_sigma:g}sigma"
+        method += f"/{self.matrix}"
+        self.calibration_ = calibration_from_ellipsoid(
+            ellipsoid, form=self.matrix, field_strength=strength, units=units, raw_units=self.raw_units, method=method
+        )
+        centred = moments.centred().scatter
+        terms = np.array(DIAGONAL_TERMS) if diagonal else np.arange(10)
+        self.centre_ = ellipsoid.centre
+        self.shape_matrix_ = ellipsoid.shape
+        self.inlier_mask_ = inliers
+        self.n_samples_ = int(used.shape[0])
+        self.condition_number_ = float(np.linalg.cond(centred[np.ix_(terms, terms)]))
+        self.rotation_deg_ = self.calibration_.rotation_deg
+        return self

@@ -1,0 +1,83 @@
+"""Hard iron only: the best sphere through the samples."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .._validate import as_vectors
+from .base import MIN_SAMPLES, BaseCalibrator
+from .forms import calibration_from_ellipsoid, resolve_units
+from .moments import DesignMoments
+from .quadric import fit_sphere_moments
+from .refine import refine_ellipsoid
+
+__all__ = ["SphereCalibrator"]
+
+
+class SphereCalibrator(BaseCalibrator):
+    """Fit a sphere: the hard-iron offset and one common scale (4 parameters).
+
+    The right model when the sensor's axes are already well matched (a factory-
+    calibrated IMU) or when the data cover too few directions for a full ellipsoid.
+
+    Parameters
+    ----------
+    field_strength : float, optional
+        Radius the calibrated field should have, in ``units``. Default: 1 (normalised).
+    units : str, optional
+        Unit of the calibrated output. Default: ``"normalised"``, or ``raw_units`` when
+        ``field_strength`` is given.
+    raw_units : str, default "counts"
+        Unit of the raw samples, recorded in the calibration.
+    refine : bool, default False
+        Follow the linear least-squares fit with a geometric (radial-residual) refinement.
+
+    Attributes
+    ----------
+    calibration_ : Calibration
+        The fitted calibration, ``K = (F / r) I``.
+    radius_ : float
+        Radius of the fitted sphere in raw units.
+    n_samples_ : int
+        Number of samples used.
+
+    Examples
+    --------
+    >>> from rumbo.simulate import simulate_recording, Magnetometer
+    >>> rec = simulate_recording(Magnetometer(hard_iron=[30.0, -120.0, 5.0], noise=0.5), n=500, seed=1)
+    >>> cal = SphereCalibrator().fit(rec.magnetometer).calibration_
+    >>> np.round(cal.hard_iron_offset)
+    array([  30., -120.,    5.])
+    """
+
+    def __init__(
+        self,
+        *,
+        field_strength: float | None = None,
+        units: str | None = None,
+        raw_units: str = "counts",
+        refine: bool = False,
+    ) -> None:
+        self.field_strength = field_strength
+        self.units = units
+        self.raw_units = raw_units
+        self.refine = refine
+
+    def fit(self, samples: Any) -> "SphereCalibrator":
+        """Fit the sphere to raw samples (N×3); returns ``self``."""
+        self._forget()
+        x = as_vectors(samples, "samples", min_samples=MIN_SAMPLES)
+        strength, units = resolve_units(self.field_strength, self.units, self.raw_units)
+        ellipsoid = fit_sphere_moments(DesignMoments.from_samples(x))
+        method = "sphere/least-squares"
+        if self.refine:
+            ellipsoid = refine_ellipsoid(x, ellipsoid, sphere=True)
+            method += "+geometric"
+        self.calibration_ = calibration_from_ellipsoid(
+            ellipsoid, form="symmetric", field_strength=strength, units=units, raw_units=self.raw_units, method=method
+        )
+        self.radius_ = float(1.0 / np.sqrt(ellipsoid.shape[0, 0]))
+        self.n_samples_ = int(x.shape[0])
+        return self

@@ -1,0 +1,241 @@
+"""The calibration model, written once.
+
+.. math::  \\mathbf{c} = K\\,(\\mathbf{m} - \\mathbf{b})
+
+``m`` is a raw sample, ``b`` the :attr:`Calibration.hard_iron_offset` (raw units), ``K`` the
+:attr:`Calibration.soft_iron_matrix`, and ``c`` the calibrated field, whose magnitude is
+:attr:`Calibration.field_strength` (in :attr:`Calibration.units`) wherever the Earth's field
+is undisturbed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import os
+from typing import Any, Mapping
+
+import numpy as np
+import scipy.linalg
+
+from ._validate import as_matrix, as_vector, as_vectors
+from .errors import FileFormatError, InputError
+
+__all__ = ["Calibration", "SCHEMA", "SCHEMA_VERSION", "MODEL_EQUATION"]
+
+SCHEMA = "rumbo.calibration"
+SCHEMA_VERSION = 1
+MODEL_EQUATION = "calibrated = soft_iron_matrix @ (raw - hard_iron_offset)"
+
+
+def _frozen(array: np.ndarray) -> np.ndarray:
+    array.setflags(write=False)
+    return array
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class Calibration:
+    """A fitted sensor calibration: ``calibrated = K (raw - b)``.
+
+    Parameters
+    ----------
+    hard_iron_offset : array_like, shape (3,)
+        ``b``, the offset subtracted from raw samples, in ``raw_units``.
+    soft_iron_matrix : array_like, shape (3, 3)
+        ``K``; row ``i`` gives calibrated component ``i``. Must be invertible.
+    field_strength : float, default 1.0
+        Magnitude of the calibrated field the fit aimed for, in ``units``
+        (1.0 for the seed's normalised unit sphere).
+    units : str, default "normalised"
+        Unit of the calibrated output (``"normalised"``, ``"uT"``, ``"nT"``, ``"gauss"``, ...).
+    raw_units : str, default "counts"
+        Unit of the raw input samples.
+    method : str, default ""
+        What produced this calibration, e.g. ``"ellipsoid/li-griffiths/symmetric"``.
+    sensor : str, default "magnetometer"
+        ``"magnetometer"`` or ``"accelerometer"``.
+
+    Examples
+    --------
+    >>> cal = Calibration([10.0, -5.0, 2.0], np.diag([0.5, 0.5, 0.25]))
+    >>> cal.apply([[12.0, -5.0, 6.0]])
+    array([[1., 0., 1.]])
+    >>> np.allclose(cal.inverse().apply(cal.apply([[1.0, 2.0, 3.0]])), [[1.0, 2.0, 3.0]])
+    True
+    """
+
+    hard_iron_offset: np.ndarray
+    soft_iron_matrix: np.ndarray
+    field_strength: float = 1.0
+    units: str = "normalised"
+    raw_units: str = "counts"
+    method: str = ""
+    sensor: str = "magnetometer"
+
+    def __post_init__(self) -> None:
+        offset = as_vector(self.hard_iron_offset, "hard_iron_offset")
+        matrix = as_matrix(self.soft_iron_matrix, "soft_iron_matrix")
+        if not np.isfinite(np.linalg.cond(matrix)) or abs(np.linalg.det(matrix)) == 0.0:
+            raise InputError("soft_iron_matrix is singular; a calibration must be invertible")
+        strength = float(self.field_strength)
+        if not (math.isfinite(strength) and strength > 0.0):
+            raise InputError(f"field_strength must be a positive number; got {self.field_strength!r}")
+        if self.sensor not in ("magnetometer", "accelerometer"):
+            raise InputError(f"sensor must be 'magnetometer' or 'accelerometer'; got {self.sensor!r}")
+        object.__setattr__(self, "hard_iron_offset", _frozen(offset))
+        object.__setattr__(self, "soft_iron_matrix", _frozen(matrix))
+        object.__setattr__(self, "field_strength", strength)
+
+    # ------------------------------------------------------------------ the model
+    def apply(self, raw: Any) -> np.ndarray:
+        """Calibrate raw samples: ``K (raw - b)`` for each row. Returns shape (N, 3)."""
+        samples = as_vectors(raw, "raw samples")
+        return (samples - self.hard_iron_offset) @ self.soft_iron_matrix.T
+
+    def inverse(self) -> "Calibration":
+        """The calibration that maps calibrated values back to raw ones.
+
+        ``raw = K⁻¹ c + b`` written in the same model: ``K' = K⁻¹``, ``b' = -K b``.
+        """
+        return dataclasses.replace(
+            self,
+            hard_iron_offset=-self.soft_iron_matrix @ self.hard_iron_offset,
+            soft_iron_matrix=np.linalg.inv(self.soft_iron_matrix),
+            field_strength=self.field_strength,
+            units=self.raw_units,
+            raw_units=self.units,
+            method=f"inverse of {self.method}" if self.method else "inverse",
+        )
+
+    def compose(self, inner: "Calibration") -> "Calibration":
+        """The single calibration equal to applying ``inner`` first, then ``self``.
+
+        Use it to calibrate data that was already corrected by ``inner``:
+        ``K = K_self K_inner`` and ``b = b_inner + K_inner⁻¹ b_self``.
+
+        Examples
+        --------
+        >>> old = Calibration([1.0, 2.0, 3.0], 2.0 * np.eye(3))
+        >>> new = Calibration([0.5, 0.0, 0.0], np.diag([1.0, 1.0, 0.5]))
+        >>> x = np.array([[4.0, 5.0, 6.0]])
+        >>> np.allclose(new.compose(old).apply(x), new.apply(old.apply(x)))
+        True
+        """
+        k_inner = inner.soft_iron_matrix
+        return dataclasses.replace(
+            self,
+            hard_iron_offset=inner.hard_iron_offset + np.linalg.solve(k_inner, self.hard_iron_offset),
+            soft_iron_matrix=self.soft_iron_matrix @ k_inner,
+            raw_units=inner.raw_units,
+            method=f"{self.method} after {inner.method}".strip(),
+        )
+
+    # ------------------------------------------------------------------ structure
+    def polar(self) -> tuple[np.ndarray, np.ndarray]:
+        """Split ``K = R P`` into an orthogonal ``R`` and a symmetric positive-definite ``P``.
+
+        ``P`` carries the scale and non-orthogonality; ``R`` is the rotation (a reflection
+        when ``det K < 0``) that the calibration applies on top. For the seed's upper-
+        triangular (Cholesky) form ``R`` is a spurious rotation of the sensor frame.
+        """
+        rotation, symmetric = scipy.linalg.polar(self.soft_iron_matrix, side="right")
+        return rotation, symmetric
+
+    @property
+    def rotation_deg(self) -> float:
+        """Angle of the rotation part ``R`` of ``K = R P``, in degrees."""
+        rotation, _ = self.polar()
+        if np.linalg.det(rotation) < 0:
+            rotation = -rotation
+        cos_angle = (np.trace(rotation) - 1.0) / 2.0
+        return float(np.degrees(np.arccos(np.clip(cos_angle, -1.0, 1.0))))
+
+    @property
+    def is_reflection(self) -> bool:
+        """True when ``det K < 0``: the calibration mirrors the sensor frame."""
+        return bool(np.linalg.det(self.soft_iron_matrix) < 0)
+
+    def symmetric(self) -> "Calibration":
+        """The same calibration with the rotation removed (``K → P``)."""
+        _, symmetric = self.polar()
+        return dataclasses.replace(self, soft_iron_matrix=symmetric, method=f"{self.method} (symmetric part)")
+
+    def allclose(self, other: "Calibration", *, rtol: float = 1e-9, atol: float = 1e-12) -> bool:
+        """True when both calibrations have the same parameters to within tolerance."""
+        return bool(
+            np.allclose(self.hard_iron_offset, other.hard_iron_offset, rtol=rtol, atol=atol)
+            and np.allclose(self.soft_iron_matrix, other.soft_iron_matrix, rtol=rtol, atol=atol)
+            and math.isclose(self.field_strength, other.field_strength, rel_tol=rtol)
+        )
+
+    # ------------------------------------------------------------------ JSON
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready dictionary with the schema name and version."""
+        return {
+            "schema": SCHEMA,
+            "schema_version": SCHEMA_VERSION,
+            "model": MODEL_EQUATION,
+            "sensor": self.sensor,
+            "method": self.method,
+            "hard_iron_offset": self.hard_iron_offset.tolist(),
+            "soft_iron_matrix": self.soft_iron_matrix.tolist(),
+            "field_strength": self.field_strength,
+            "units": self.units,
+            "raw_units": self.raw_units,
+        }
+
+    @classmethod
+    def from_dict(cls, document: Mapping[str, Any]) -> "Calibration":
+        """Build a calibration from :meth:`to_dict` output (extra keys are ignored)."""
+        if not isinstance(document, Mapping):
+            raise FileFormatError("a calibration must be a JSON object")
+        if document.get("schema") != SCHEMA:
+            raise FileFormatError(
+                f"not a rumbo calibration (schema is {document.get('schema')!r}, expected {SCHEMA!r}); "
+                "create one with 'rumbo fit LOG -o CAL.json'"
+            )
+        version = document.get("schema_version")
+        if version != SCHEMA_VERSION:
+            raise FileFormatError(
+                f"calibration schema_version {version!r} is not supported (this rumbo reads version "
+                f"{SCHEMA_VERSION}); upgrade rumbo or refit"
+            )
+        missing = [key for key in ("hard_iron_offset", "soft_iron_matrix") if key not in document]
+        if missing:
+            raise FileFormatError(f"calibration is missing {', '.join(missing)}")
+        return cls(
+            hard_iron_offset=document["hard_iron_offset"],
+            soft_iron_matrix=document["soft_iron_matrix"],
+            field_strength=document.get("field_strength", 1.0),
+            units=str(document.get("units", "normalised")),
+            raw_units=str(document.get("raw_units", "counts")),
+            method=str(document.get("method", "")),
+            sensor=str(document.get("sensor", "magnetometer")),
+        )
+
+    def to_json(self, **extra: Any) -> str:
+        """JSON text of :meth:`to_dict`, with ``extra`` top-level keys (e.g. ``quality``)."""
+        return json.dumps({**self.to_dict(), **extra}, indent=2) + "\n"
+
+    @classmethod
+    def from_json(cls, text: str) -> "Calibration":
+        """Parse JSON text written by :meth:`to_json`."""
+        try:
+            document = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise FileFormatError(f"calibration is not valid JSON ({exc.msg} at line {exc.lineno})") from None
+        return cls.from_dict(document)
+
+    def save(self, path: str | os.PathLike[str], **extra: Any) -> None:
+        """Write the JSON file atomically (a temporary file renamed into place)."""
+        from .io.atomic import write_text_atomic
+
+        write_text_atomic(path, self.to_json(**extra))
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> "Calibration":
+        """Read a calibration JSON file."""
+        from .io.atomic import read_text
+
+        return cls.from_json(read_text(path, what="calibration file"))
