@@ -14,6 +14,7 @@ from ``seed``.
 from __future__ import annotations
 
 import dataclasses
+import warnings
 from typing import Sequence
 
 import numpy as np
@@ -31,6 +32,9 @@ __all__ = [
     "tilt_limited",
     "tumbling",
     "seed_table_positions",
+    "recording_columns",
+    "seed_experiment",
+    "SEED_MAGNETOMETER",
     "MONTEVIDEO_2012_FIELD_NED_UT",
     "SEED_TABLE_POSES_DEG",
 ]
@@ -295,3 +299,49 @@ def simulate_recording(
         truth=magnetometer.true_calibration(1.0, earth_field=strength),
         rate_hz=float(rate_hz),
     )
+
+
+def recording_columns(recording: Recording) -> dict[str, np.ndarray]:
+    """The columns ``rumbo simulate`` writes: t, mx..mz, ax..az, and the true attitude
+    as yaw_deg, pitch_deg, roll_deg (ZYX, body FRD relative to NED)."""
+    columns: dict[str, np.ndarray] = {"t": recording.time}
+    for i, axis in enumerate("xyz"):
+        columns[f"m{axis}"] = recording.magnetometer[:, i]
+    if recording.accelerometer is not None:
+        for i, axis in enumerate("xyz"):
+            columns[f"a{axis}"] = recording.accelerometer[:, i]
+    with warnings.catch_warnings():  # at pitch ±90° scipy sets roll to 0 and says so
+        warnings.simplefilter("ignore", UserWarning)
+        euler = np.atleast_2d(recording.attitude.as_euler("ZYX", degrees=True))
+    columns["yaw_deg"], columns["pitch_deg"], columns["roll_deg"] = euler[:, 0], euler[:, 1], euler[:, 2]
+    return columns
+
+
+#: The bundled demo's magnetometer: an HMC5883-like sensor on a Mongoose board, in counts
+#: (9.2 counts/µT, so Montevideo's 23 µT reads about 212 counts), with offsets near the
+#: seed's (33, −120, 5) counts and the distortion of the ellipsoid the seed fitted (its
+#: method-2 K, whose weak z axis is the HMC5883's), mounted 3.4° off the body axes;
+#: 2 counts of noise, integer output, 12-bit range.
+SEED_MAGNETOMETER = Magnetometer(
+    hard_iron=(33.0, -120.0, 5.0),
+    soft_iron=((0.9977, 0.0028, -0.0270), (0.0028, 1.0359, -0.0069), (-0.0270, -0.0069, 0.8805)),
+    misalignment_deg=(1.2, -1.8, 2.5),
+    gain=9.2,
+    noise=2.0,
+    quantise=True,
+    saturation=2047.0,
+)
+
+
+def seed_experiment(seed: int = 2012) -> tuple[Recording, Recording]:
+    """The seed's experiment, simulated: a 60 s hand-tumbled sweep at 50 Hz (its second
+    method) and its 18 table positions, 25 static samples each (its first method), both
+    with accelerometer readings in g, at Montevideo in 2012."""
+    accelerometer = Accelerometer(noise=0.004, gravity=1.0)
+    sweep = simulate_recording(
+        SEED_MAGNETOMETER, n=3000, attitude="tumble", accelerometer=accelerometer, rate_hz=50.0, seed=seed
+    )
+    table = simulate_recording(
+        SEED_MAGNETOMETER, n=18 * 25, attitude="table", accelerometer=accelerometer, rate_hz=50.0, seed=seed + 1
+    )
+    return sweep, table

@@ -1,9 +1,9 @@
 """Reading logs and writing outputs. Every reader returns a :class:`SensorLog`."""
 
-from .delimited import read_delimited, write_delimited
+from .delimited import format_delimited, read_delimited, write_delimited
 from .log import SensorLog
 
-__all__ = ["SensorLog", "read_delimited", "write_delimited", "read_log"]
+__all__ = ["SensorLog", "read_delimited", "format_delimited", "write_delimited", "read_log"]
 
 
 def read_log(path, columns=None, **options) -> SensorLog:

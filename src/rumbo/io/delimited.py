@@ -20,7 +20,7 @@ from ..errors import FileFormatError
 from .atomic import open_atomic, read_text
 from .log import SensorLog
 
-__all__ = ["read_delimited", "parse_delimited", "write_delimited", "ROLES"]
+__all__ = ["read_delimited", "parse_delimited", "format_delimited", "write_delimited", "ROLES"]
 
 #: Column roles and the header names that fill them by default (lower case).
 ROLES: dict[str, tuple[str, ...]] = {
@@ -210,11 +210,17 @@ def parse_delimited(
     )
 
 
-def write_delimited(path: str | os.PathLike[str], columns: Mapping[str, np.ndarray]) -> None:
-    """Write named columns as CSV with a header, atomically."""
+def format_delimited(columns: Mapping[str, np.ndarray]) -> str:
+    """Named columns as CSV text with a header row."""
     names = list(columns)
     table = np.column_stack([np.asarray(columns[name], dtype=float) for name in names])
     buffer = io.StringIO()
     np.savetxt(buffer, table, delimiter=",", fmt="%.10g", header=",".join(names), comments="")
+    return buffer.getvalue()
+
+
+def write_delimited(path: str | os.PathLike[str], columns: Mapping[str, np.ndarray]) -> None:
+    """Write named columns as CSV with a header, atomically."""
+    text = format_delimited(columns)
     with open_atomic(path) as stream:
-        stream.write(buffer.getvalue())
+        stream.write(text)

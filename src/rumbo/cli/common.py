@@ -1,0 +1,121 @@
+"""Argument helpers shared by the commands."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import sys
+from typing import Any, NoReturn, Sequence
+
+import numpy as np
+
+from ..conventions import FIELD_UNITS
+from ..errors import InputError
+from ..io import SensorLog, read_log
+from ..io.atomic import check_not_input, write_text_atomic
+
+__all__ = [
+    "ArgumentParser",
+    "parse_vector",
+    "parse_columns",
+    "parse_field_strength",
+    "add_log_arguments",
+    "load_logs",
+    "emit_text",
+]
+
+
+class ArgumentParser(argparse.ArgumentParser):
+    """An argparse parser whose usage errors are one line and exit status 2."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+
+
+def parse_vector(text: str, name: str, size: int = 3) -> np.ndarray:
+    """``"1,2,3"`` → array; a clear error otherwise."""
+    try:
+        values = [float(part) for part in text.replace(" ", "").split(",")]
+    except ValueError:
+        raise InputError(f"{name} must be {size} comma-separated numbers like 1,2,3; got {text!r}") from None
+    if len(values) != size or not all(np.isfinite(values)):
+        raise InputError(f"{name} must be {size} comma-separated finite numbers; got {text!r}")
+    return np.array(values)
+
+
+def parse_columns(text: str | None) -> dict[str, str] | None:
+    """``"mx=MagX,my=MagY,mz=MagZ"`` → mapping of role to column name or 1-based number."""
+    if not text:
+        return None
+    mapping: dict[str, str] = {}
+    for item in text.split(","):
+        role, sep, column = item.partition("=")
+        if not sep or not role.strip() or not column.strip():
+            raise InputError(f"--columns takes ROLE=COLUMN pairs like mx=MagX,my=MagY,mz=MagZ; got {item!r}")
+        mapping[role.strip().lower()] = column.strip()
+    return mapping
+
+
+_STRENGTH = re.compile(r"^\s*([0-9.eE+-]+)\s*([A-Za-z]*)\s*$")
+
+
+def parse_field_strength(text: str | None, raw_units: str) -> tuple[float | None, str | None]:
+    """``"23uT"``, ``"0.23gauss"`` or ``"1000"`` → (value, unit); the unit defaults to the raw unit."""
+    if text is None:
+        return None, None
+    match = _STRENGTH.match(text)
+    value = None
+    if match:
+        try:
+            value = float(match.group(1))
+        except ValueError:
+            value = None
+    if value is None or not np.isfinite(value) or value <= 0:
+        raise InputError(f"--field-strength must be a positive number with an optional unit like 23uT; got {text!r}")
+    unit = match.group(2) if match else ""
+    if unit and unit not in FIELD_UNITS:
+        raise InputError(f"unknown unit {unit!r} in --field-strength; use one of {', '.join(FIELD_UNITS)}")
+    return value, unit or raw_units
+
+
+def add_log_arguments(parser: argparse.ArgumentParser, *, many: bool = False) -> None:
+    """The LOG argument(s) and the column mapping."""
+    if many:
+        parser.add_argument("logs", nargs="+", metavar="LOG", help="log file(s) of raw samples (CSV/TSV); several are fitted together")
+    else:
+        parser.add_argument("log", metavar="LOG", help="log file of raw samples (CSV/TSV)")
+    parser.add_argument(
+        "--columns",
+        metavar="ROLE=COL,...",
+        help="map columns to roles, e.g. mx=MagX,my=MagY,mz=MagZ (names, or 1-based numbers for header-less files)",
+    )
+
+
+def load_logs(paths: Sequence[str], columns_text: str | None) -> SensorLog:
+    """Read one or more logs and join them into one :class:`SensorLog`."""
+    columns = parse_columns(columns_text)
+    logs = [read_log(path, columns) for path in paths]
+    if len(logs) == 1:
+        return logs[0]
+    with_accelerometer = all(log.accelerometer is not None for log in logs)
+    return SensorLog(
+        magnetometer=np.vstack([log.magnetometer for log in logs]),
+        accelerometer=np.vstack([log.accelerometer for log in logs]) if with_accelerometer else None,
+        magnetometer_units=logs[0].magnetometer_units,
+        source=", ".join(log.source for log in logs),
+    )
+
+
+def emit_text(text: str, output: str | None, inputs: Sequence[str] = ()) -> None:
+    """Write ``text`` to ``output`` atomically, or to stdout when ``output`` is None or ``-``."""
+    if output in (None, "-"):
+        sys.stdout.write(text)
+        return
+    check_not_input(output, inputs)
+    write_text_atomic(output, text)
+
+
+def json_text(document: Any) -> str:
+    """Pretty JSON with a trailing newline."""
+    return json.dumps(document, indent=2) + "\n"
