@@ -1,0 +1,36 @@
+"""Shared fixtures: a seeded random generator and access to ../shared/data (skipped when absent)."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def shared_data_dir() -> Path:
+    """``../shared/data`` beside the repository (or $RUMBO_SHARED_DATA)."""
+    override = os.environ.get("RUMBO_SHARED_DATA")
+    return Path(override) if override else ROOT.parent / "shared" / "data"
+
+
+@pytest.fixture
+def rng() -> np.random.Generator:
+    """A generator with a fixed seed, so every test is reproducible."""
+    return np.random.default_rng(20121)
+
+
+@pytest.fixture
+def shared_data():
+    """Return a function giving the path of a file under ../shared/data, or skip the test."""
+
+    def locate(*parts: str) -> Path:
+        path = shared_data_dir().joinpath(*parts)
+        if not path.exists():
+            pytest.skip(f"shared recording {'/'.join(parts)} not found at {path} (only present in the development setup)")
+        return path
+
+    return locate
