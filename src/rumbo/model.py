@@ -18,6 +18,7 @@ from typing import Any, Mapping
 
 import numpy as np
 import scipy.linalg
+from scipy.spatial.transform import Rotation
 
 from ._validate import as_matrix, as_vector, as_vectors
 from .errors import FileFormatError, InputError
@@ -148,8 +149,7 @@ class Calibration:
         rotation, _ = self.polar()
         if np.linalg.det(rotation) < 0:
             rotation = -rotation
-        cos_angle = (np.trace(rotation) - 1.0) / 2.0
-        return float(np.degrees(np.arccos(np.clip(cos_angle, -1.0, 1.0))))
+        return float(np.degrees(Rotation.from_matrix(rotation).magnitude()))
 
     @property
     def is_reflection(self) -> bool:

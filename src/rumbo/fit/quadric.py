@@ -106,10 +106,40 @@ def _solve_constrained(scatter: np.ndarray, quadratic_terms: int, constraint: np
     return np.concatenate([v1, v2])
 
 
+def _check_prefers_ellipsoid(scatter: np.ndarray, quadratic_terms: int) -> None:
+    """Refuse data whose best unconstrained quadric is a hyperboloid.
+
+    The unconstrained fit minimises ``p^T S p`` with the trace of the quadratic part fixed
+    to 1 (a Euclidean-invariant normalisation); an indefinite result means no ellipsoid
+    describes the samples, and the ellipsoid-specific answer would be a forced guess.
+    """
+    trace = np.zeros(scatter.shape[0])
+    trace[:3] = 1.0
+    try:
+        p = np.linalg.solve(scatter, trace)
+    except np.linalg.LinAlgError:
+        return
+    if quadratic_terms == 6:
+        a, b, c, f, g, h = p[:6]
+        quadratic = np.array([[a, h, g], [h, b, f], [g, f, c]])
+        linear, constant = p[6:9], p[9]
+    else:
+        quadratic, linear, constant = np.diag(p[:3]), p[3:6], p[6]
+    try:
+        _ellipsoid_from_quadric(quadratic, linear, float(constant))
+    except NotAnEllipsoidError:
+        raise NotAnEllipsoidError(
+            "the samples fit a hyperboloid better than any ellipsoid: they are disturbed (iron, magnets, "
+            "currents nearby) or cover too few directions; record a fuller sweep away from metal, "
+            "or try --method sphere"
+        ) from None
+
+
 def fit_full_moments(moments: DesignMoments) -> Ellipsoid:
     """Full 10-term ellipsoid (Li & Griffiths), from centred moments."""
     centred = moments.centred()
     check_spread(centred)
+    _check_prefers_ellipsoid(centred.scatter, 6)
     p = _solve_constrained(centred.scatter, 6, _constraint())
     a, b, c, f, g, h = p[:6]
     quadratic = np.array([[a, h, g], [h, b, f], [g, f, c]])
@@ -122,6 +152,7 @@ def fit_diagonal_moments(moments: DesignMoments) -> Ellipsoid:
     centred = moments.centred()
     check_spread(centred)
     index = np.array(DIAGONAL_TERMS)
+    _check_prefers_ellipsoid(centred.scatter[np.ix_(index, index)], 3)
     p = _solve_constrained(centred.scatter[np.ix_(index, index)], 3, _constraint()[:3, :3])
     quadratic = np.diag(p[:3])
     centre, shape = _ellipsoid_from_quadric(quadratic, p[3:6], float(p[6]))
