@@ -16,7 +16,7 @@ import dataclasses
 
 import numpy as np
 
-__all__ = ["DesignMoments", "design_matrix", "SPHERE_MAP", "DIAGONAL_TERMS"]
+__all__ = ["DesignMoments", "design_matrix", "design_rows", "SPHERE_MAP", "DIAGONAL_TERMS"]
 
 #: Rows of the 10-term design kept by the axis-aligned (diagonal) ellipsoid.
 DIAGONAL_TERMS = (0, 1, 2, 6, 7, 8, 9)
@@ -27,12 +27,28 @@ SPHERE_MAP[0, :3] = 1.0
 SPHERE_MAP[1:, 6:] = np.eye(4)
 
 
+def design_rows(y: np.ndarray) -> np.ndarray:
+    """The 10×N transposed design matrix of normalised samples ``y`` (N×3), row by row
+    (contiguous rows are cheaper to fill than the columns of an N×10 array)."""
+    rows = np.empty((10, y.shape[0]))
+    x1, x2, x3 = y[:, 0], y[:, 1], y[:, 2]
+    np.multiply(x1, x1, out=rows[0])
+    np.multiply(x2, x2, out=rows[1])
+    np.multiply(x3, x3, out=rows[2])
+    np.multiply(x2, x3, out=rows[3])
+    np.multiply(x1, x3, out=rows[4])
+    np.multiply(x1, x2, out=rows[5])
+    rows[3:6] *= 2.0
+    np.multiply(x1, 2.0, out=rows[6])
+    np.multiply(x2, 2.0, out=rows[7])
+    np.multiply(x3, 2.0, out=rows[8])
+    rows[9] = 1.0
+    return rows
+
+
 def design_matrix(y: np.ndarray) -> np.ndarray:
     """The N×10 design matrix of normalised samples ``y`` (N×3)."""
-    x1, x2, x3 = y[:, 0], y[:, 1], y[:, 2]
-    return np.column_stack(
-        [x1 * x1, x2 * x2, x3 * x3, 2 * x2 * x3, 2 * x1 * x3, 2 * x1 * x2, 2 * x1, 2 * x2, 2 * x3, np.ones_like(x1)]
-    )
+    return design_rows(y).T
 
 
 def _change_of_frame(gain: float, offset: np.ndarray) -> np.ndarray:
@@ -93,13 +109,13 @@ class DesignMoments:
         y = x - shift
         if scale is None:
             scale = float(np.sqrt(np.mean(np.einsum("ij,ij->i", y, y)))) or 1.0
-        design = design_matrix(y / scale)
+        rows = design_rows(y / scale)
         if weights is None:
-            scatter = design.T @ design
+            scatter = rows @ rows.T
             count = float(x.shape[0])
         else:
             w = np.asarray(weights, dtype=float)
-            scatter = (design * w[:, None]).T @ design
+            scatter = (rows * w) @ rows.T
             count = float(w.sum())
         return cls(scatter=scatter, count=count, shift=np.array(shift, dtype=float), scale=float(scale))
 
