@@ -53,8 +53,9 @@ def run(args: argparse.Namespace) -> int:
             format_calibration(fit.calibration),
             "-- on the sweep it was fitted to",
             format_quality(fit.quality_sweep),
-            "-- applied to the table positions (data it never saw)",
-            format_quality(fit.quality_table),
+            "-- applied to the 18 table positions (data it never saw; their few directions say nothing of coverage)",
+            f"sphere radius     {fit.quality_table.sphere.radius:.4f}, radius error std "
+            f"{fit.quality_table.sphere.radius_error_std:.2e}, radial spread {fit.quality_table.radial_spread_percent:.2f} %",
             f"frame turned      {fit.rotation_from_truth_deg:.2f} deg from the true body frame "
             "(known here because the data is simulated)",
             f"written           {folder / name}",
