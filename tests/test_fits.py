@@ -158,3 +158,32 @@ def test_magneto_rejection_drops_outliers():
     fit = EllipsoidCalibrator(outlier_rejection="magneto").fit(raw)
     assert not fit.inlier_mask_[:20].any()
     assert fit.n_samples_ < 1000
+
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+from scipy.spatial.transform import Rotation  # noqa: E402
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), shift=st.lists(st.floats(-1e4, 1e4), min_size=3, max_size=3))
+def test_fit_is_equivariant_under_rotation_and_translation(seed, shift):
+    """Rotating the raw samples by Q and shifting them by t rotates and shifts the ellipsoid:
+    b' = Q b + t and, for the symmetric form, K' = Q K Qᵀ."""
+    rec = simulate_recording(DISTORTED, n=400, seed=seed % 1000)
+    q = Rotation.random(random_state=seed).as_matrix()
+    moved = rec.magnetometer @ q.T + np.asarray(shift)
+    a = EllipsoidCalibrator().fit(rec.magnetometer).calibration_
+    b = EllipsoidCalibrator().fit(moved).calibration_
+    np.testing.assert_allclose(b.hard_iron_offset, q @ a.hard_iron_offset + shift, atol=1e-6 * (1 + np.abs(shift).max()))
+    np.testing.assert_allclose(b.soft_iron_matrix, q @ a.soft_iron_matrix @ q.T, atol=1e-8)
+
+
+def test_missing_cap_recording_still_recovers_offset():
+    rec = simulate_recording(DISTORTED, n=3000, attitude="cap", cap_deg=60, seed=2)
+    fit = EllipsoidCalibrator().fit(rec.magnetometer)
+    # a quarter of the attitudes (those within 60° of upside down) are missing, so the centre's
+    # standard error grows along the cap's axis: allow 1.5× the whole-sphere value (20 seeds
+    # measured 1.1×)
+    tolerance = 1.5 * SIGMAS * effective_noise(DISTORTED) * np.sqrt(3 / 3000)
+    np.testing.assert_allclose(fit.calibration_.hard_iron_offset, DISTORTED.hard_iron, atol=tolerance)

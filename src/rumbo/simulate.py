@@ -245,6 +245,7 @@ def simulate_recording(
     rate_hz: float = 50.0,
     seed: int | None = 0,
     max_tilt_deg: float = 30.0,
+    cap_deg: float = 60.0,
 ) -> Recording:
     """Simulate a recording.
 
@@ -254,10 +255,12 @@ def simulate_recording(
         The sensor and its errors.
     n : int, optional
         Number of samples (required unless ``attitude`` is a Rotation).
-    attitude : Rotation or {"sphere", "vehicle", "tumble", "table"}
+    attitude : Rotation or {"sphere", "vehicle", "cap", "tumble", "table"}
         Body→NED attitudes, or a named sequence: ``"sphere"`` uniform over all
-        attitudes, ``"vehicle"`` tilts within ``max_tilt_deg``, ``"tumble"`` a smooth
-        hand-tumbled path, ``"table"`` the seed's 18 positions repeated to ``n`` samples.
+        attitudes, ``"vehicle"`` tilts within ``max_tilt_deg``, ``"cap"`` every attitude
+        except those within ``cap_deg`` of upside down (a missing cap), ``"tumble"`` a
+        smooth hand-tumbled path, ``"table"`` the seed's 18 positions repeated to ``n``
+        samples.
     field_ned : 3 floats
         The Earth's field in the world frame, in field units (default: Montevideo 2012, µT).
     accelerometer : Accelerometer, optional
@@ -266,6 +269,10 @@ def simulate_recording(
         Sample rate, used for the time column and the tumbling path.
     seed : int, optional
         Seed of the random generator; the same seed gives the same recording.
+    max_tilt_deg : float
+        Tilt limit of ``"vehicle"``.
+    cap_deg : float
+        Half-angle of the unvisited cap of ``"cap"``.
     """
     rng = np.random.default_rng(seed)
     if isinstance(attitude, str):
@@ -275,13 +282,15 @@ def simulate_recording(
             attitude = tilt_limited(n, 180.0, seed=rng)
         elif attitude == "vehicle":
             attitude = tilt_limited(n, max_tilt_deg, seed=rng)
+        elif attitude == "cap":
+            attitude = tilt_limited(n, 180.0 - cap_deg, seed=rng)
         elif attitude == "tumble":
             attitude = tumbling(n, rate_hz=rate_hz, seed=rng)
         elif attitude == "table":
             positions = seed_table_positions()
             attitude = positions[np.arange(n) * len(positions) // n]
         else:
-            raise InputError(f"unknown attitude sequence {attitude!r}; use sphere, vehicle, tumble or table")
+            raise InputError(f"unknown attitude sequence {attitude!r}; use sphere, vehicle, cap, tumble or table")
     field = _vector(field_ned, "field_ned")
     strength = float(np.linalg.norm(field))
     if strength == 0:

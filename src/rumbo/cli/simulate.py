@@ -8,7 +8,7 @@ from ..io import format_delimited
 from ..simulate import Accelerometer, Magnetometer, recording_columns, simulate_recording, MONTEVIDEO_2012_FIELD_NED_UT
 from .common import emit_text, json_text, parse_vector
 
-ATTITUDES = ("sphere", "vehicle", "tumble", "table")
+ATTITUDES = ("sphere", "vehicle", "cap", "tumble", "table")
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -23,6 +23,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--samples", type=int, default=2000, help="number of samples (default 2000)")
     parser.add_argument("--attitude", choices=ATTITUDES, default="sphere", help="attitude sequence (default sphere)")
     parser.add_argument("--max-tilt-deg", type=float, default=30.0, help="tilt limit of --attitude vehicle")
+    parser.add_argument("--cap-deg", type=float, default=60.0, help="half-angle of the missing cap of --attitude cap")
     parser.add_argument("--hard-iron", default="0,0,0", metavar="X,Y,Z", help="offset in counts")
     parser.add_argument("--scale", default="1,1,1", metavar="X,Y,Z", help="per-axis gain error")
     parser.add_argument("--nonorthogonality-deg", default="0,0,0", metavar="A,B,C", help="axis skew angles")
@@ -73,6 +74,7 @@ def run(args: argparse.Namespace) -> int:
         rate_hz=args.rate_hz,
         seed=args.seed,
         max_tilt_deg=args.max_tilt_deg,
+        cap_deg=args.cap_deg,
     )
     emit_text(format_delimited(recording_columns(recording)), args.output)
     if args.truth:

@@ -18,6 +18,9 @@ import numpy as np
 
 __all__ = ["DesignMoments", "design_matrix", "design_rows", "SPHERE_MAP", "DIAGONAL_TERMS"]
 
+#: Samples per chunk when accumulating moments (10 rows × 8192 doubles ≈ 640 kB).
+_CHUNK = 8192
+
 #: Rows of the 10-term design kept by the axis-aligned (diagonal) ellipsoid.
 DIAGONAL_TERMS = (0, 1, 2, 6, 7, 8, 9)
 
@@ -109,14 +112,16 @@ class DesignMoments:
         y = x - shift
         if scale is None:
             scale = float(np.sqrt(np.mean(np.einsum("ij,ij->i", y, y)))) or 1.0
-        rows = design_rows(y / scale)
-        if weights is None:
-            scatter = rows @ rows.T
-            count = float(x.shape[0])
-        else:
-            w = np.asarray(weights, dtype=float)
-            scatter = (rows * w) @ rows.T
-            count = float(w.sum())
+        y /= scale
+        w = None if weights is None else np.asarray(weights, dtype=float)
+        scatter = np.zeros((10, 10))
+        for start in range(0, y.shape[0], _CHUNK):  # chunks keep the design rows in cache
+            rows = design_rows(y[start : start + _CHUNK])
+            if w is None:
+                scatter += rows @ rows.T
+            else:
+                scatter += (rows * w[start : start + _CHUNK]) @ rows.T
+        count = float(x.shape[0]) if w is None else float(w.sum())
         return cls(scatter=scatter, count=count, shift=np.array(shift, dtype=float), scale=float(scale))
 
     def in_frame(self, shift: np.ndarray, scale: float) -> "DesignMoments":
