@@ -1,0 +1,184 @@
+"""Tilt-compensated heading from an accelerometer and a calibrated magnetometer.
+
+Conventions (``docs/conventions.md``): body FRD, world NED; the accelerometer reads
+specific force, so a level board at rest reads ``(0, 0, -g)``; heading is degrees
+clockwise from north in ``[0, 360)``; declination is east-positive and
+``true = magnetic + declination``.
+
+The heading of a body axis ``u`` is the azimuth of its horizontal projection: with the
+level frame ``n, e, d`` of :func:`rumbo.observations.level_frame`,
+``heading = atan2(e · u, n · u)``. The heading of the vehicle is that of the forward
+axis ``x``. When ``u`` is nearly vertical its heading is undefined (at pitch ±90° the
+forward axis points straight up or down): such samples get NaN with a counted
+:class:`~rumbo.observations.DegenerateSampleWarning`, and :func:`axis_heading` gives the
+heading of another, horizontal, body axis instead.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .errors import InputError
+from .observations import (
+    DEFAULT_GRAVITY_TOLERANCE,
+    DEFAULT_MIN_FIELD_ANGLE_DEG,
+    LevelFrame,
+    checked_level_frame,
+)
+
+__all__ = ["tilt_compensated", "axis_heading", "true_heading", "wrap_heading", "MAX_ELEVATION_DEG"]
+
+#: An axis tilted more than this from horizontal has no trustworthy heading: at
+#: elevation θ a tilt error δ of the gravity estimate moves the heading by about
+#: δ·tan θ, 11× at 85° (and the heading is undefined at 90°).
+MAX_ELEVATION_DEG = 85.0
+
+
+def wrap_heading(degrees: Any) -> np.ndarray:
+    """Wrap angles to ``[0, 360)`` degrees (NaN stays NaN).
+
+    Examples
+    --------
+    >>> wrap_heading([-10.0, 360.0, 725.0, -1e-17])
+    array([350.,   0.,   5.,   0.])
+    """
+    wrapped = np.mod(np.asarray(degrees, dtype=float), 360.0)
+    return np.where(wrapped >= 360.0, 0.0, wrapped)
+
+
+def true_heading(magnetic_heading_deg: Any, declination_deg: Any) -> np.ndarray:
+    """True heading = magnetic heading + declination (east positive), in ``[0, 360)``.
+
+    Examples
+    --------
+    >>> true_heading(5.0, -9.74)  # Montevideo, 2012: declination 9.74° west
+    array(355.26)
+    """
+    declination = np.asarray(declination_deg, dtype=float)
+    if not np.all(np.isfinite(declination)):
+        raise InputError(f"declination_deg must be finite degrees (east positive); got {declination_deg!r}")
+    return wrap_heading(np.asarray(magnetic_heading_deg, dtype=float) + declination)
+
+
+def axis_heading(
+    accelerometer: Any,
+    magnetometer: Any,
+    axis: Any = (1.0, 0.0, 0.0),
+    declination_deg: float = 0.0,
+    *,
+    gravity: float | None = None,
+    gravity_tolerance: float = DEFAULT_GRAVITY_TOLERANCE,
+    min_field_angle_deg: float = DEFAULT_MIN_FIELD_ANGLE_DEG,
+    max_elevation_deg: float = MAX_ELEVATION_DEG,
+) -> np.ndarray:
+    """Heading of the horizontal projection of a body axis, in degrees in ``[0, 360)``.
+
+    Parameters
+    ----------
+    accelerometer, magnetometer : array_like, shape (N, 3) or (3,)
+        Body-frame samples; the magnetometer calibrated (any scale).
+    axis : 3 floats
+        The body axis, e.g. ``(1, 0, 0)`` forward or ``(0, 0, -1)`` the board's top face.
+    declination_deg : float
+        Added to the magnetic heading (east positive); 0 gives magnetic heading.
+    gravity : float, optional
+        The size of 1 g in accelerometer units; when given, samples whose magnitude is
+        more than ``gravity_tolerance`` (relative) from it are rejected.
+    gravity_tolerance, min_field_angle_deg : float
+        See :func:`rumbo.observations.level_frame`.
+    max_elevation_deg : float
+        Samples where ``axis`` is more than this from horizontal get NaN.
+
+    Returns
+    -------
+    ndarray, shape (N,) (or a 0-d array for a single sample)
+        NaN for degenerate samples, counted in one warning; a single degenerate sample raises
+        :class:`~rumbo.errors.DegenerateDataError`.
+
+    Examples
+    --------
+    A board standing on its nose (pitch −90°) whose top face looks east, where the field
+    points north and down:
+
+    >>> float(axis_heading([-1.0, 0.0, 0.0], [0.4, -0.2, 0.0], axis=(0, 0, -1)))
+    90.0
+    """
+    u = np.array(axis, dtype=float).reshape(-1)
+    if u.shape != (3,) or not np.all(np.isfinite(u)) or not np.any(u):
+        raise InputError(f"axis must be a non-zero body vector of 3 numbers; got {axis!r}")
+    u = u / np.linalg.norm(u)
+    if not (0.0 < max_elevation_deg <= 90.0):
+        raise InputError(f"max_elevation_deg must be in (0, 90]; got {max_elevation_deg}")
+    limit = np.sin(np.radians(max_elevation_deg))
+    reason = f"axis {np.round(u, 3).tolist()} within {90 - max_elevation_deg:g}° of vertical (heading undefined)"
+
+    def vertical(frame: LevelFrame) -> dict[str, np.ndarray]:
+        with np.errstate(invalid="ignore"):
+            return {reason: np.abs(frame.down @ u) > limit}
+
+    frame, bad = checked_level_frame(
+        accelerometer,
+        magnetometer,
+        "heading",
+        gravity=gravity,
+        gravity_tolerance=gravity_tolerance,
+        min_field_angle_deg=min_field_angle_deg,
+        more_reasons=vertical,
+    )
+    heading = np.degrees(np.arctan2(frame.east @ u, frame.north @ u))
+    heading[bad] = np.nan
+    result = true_heading(heading, declination_deg)
+    return result[0] if frame.single else result
+
+
+def tilt_compensated(
+    accelerometer: Any,
+    magnetometer: Any,
+    declination_deg: float = 0.0,
+    *,
+    gravity: float | None = None,
+    gravity_tolerance: float = DEFAULT_GRAVITY_TOLERANCE,
+    min_field_angle_deg: float = DEFAULT_MIN_FIELD_ANGLE_DEG,
+    max_pitch_deg: float = MAX_ELEVATION_DEG,
+) -> np.ndarray:
+    """Tilt-compensated heading of the forward (x) axis, degrees clockwise from north in ``[0, 360)``.
+
+    ``d = -a/|a|``, ``e = (d × m)/|d × m|``, ``n = e × d``, heading ``= atan2(e_x, n_x)``
+    plus ``declination_deg``, wrapped to ``[0, 360)``. With ``declination_deg=0`` this
+    is the magnetic heading; with the local declination it is the true heading.
+
+    Vectorised: degenerate samples (zero/NaN vectors, ``|a|`` more than
+    ``gravity_tolerance`` from ``gravity`` when ``gravity`` is given, field within
+    ``min_field_angle_deg`` of gravity, pitch beyond ``±max_pitch_deg`` where the
+    forward axis has no heading) get NaN with one counted
+    :class:`~rumbo.observations.DegenerateSampleWarning`; a single sample of shape
+    ``(3,)`` raises :class:`~rumbo.errors.DegenerateDataError` instead. For a board on
+    end use :func:`axis_heading` with a horizontal body axis.
+
+    Parameters are those of :func:`axis_heading` (``max_pitch_deg`` is its
+    ``max_elevation_deg`` for the forward axis).
+
+    Examples
+    --------
+    Level, nose 30° east of magnetic north, field dipping 40° (southern hemisphere: up):
+
+    >>> import numpy as np
+    >>> h = np.radians(30.0)
+    >>> field = [0.766 * np.cos(h), -0.766 * np.sin(h), -0.643]   # body frame
+    >>> float(tilt_compensated([0.0, 0.0, -1.0], field))
+    30.0
+    >>> float(tilt_compensated([0.0, 0.0, -1.0], field, declination_deg=-9.74))
+    20.26
+    """
+    return axis_heading(
+        accelerometer,
+        magnetometer,
+        (1.0, 0.0, 0.0),
+        declination_deg,
+        gravity=gravity,
+        gravity_tolerance=gravity_tolerance,
+        min_field_angle_deg=min_field_angle_deg,
+        max_elevation_deg=max_pitch_deg,
+    )
