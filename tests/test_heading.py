@@ -12,7 +12,7 @@ from scipy.spatial.transform import Rotation
 
 from rumbo.attitude import euler_zyx, triad
 from rumbo.errors import DegenerateDataError, InputError
-from rumbo.heading import axis_heading, tilt_compensated, true_heading, wrap_heading
+from rumbo.heading import axis_heading, on_end_heading, tilt_compensated, true_heading, wrap_heading
 from rumbo.observations import DegenerateSampleWarning
 from rumbo.simulate import MONTEVIDEO_2012_FIELD_NED_UT, SEED_TABLE_POSES_DEG, seed_table_positions, tilt_limited
 
@@ -173,3 +173,31 @@ def test_heading_noise_matches_first_order_prediction(rng):
     # the sample std of 20000 draws is within 3·σ/√(2n) = 1.5 % of the truth; 5 % allows for 2nd order terms
     assert np.std(heading) == pytest.approx(predicted, rel=0.05)
     assert abs(np.mean(heading)) < 4 * predicted / np.sqrt(n)
+
+
+@pytest.mark.parametrize("pitch", [90.0, -90.0])
+def test_on_end_heading_is_scipy_gimbal_lock_yaw(rng, pitch):
+    yaw, roll = rng.uniform(-180, 180, 50), rng.uniform(-180, 180, 50)
+    attitudes = Rotation.from_euler("ZYX", np.column_stack([yaw, np.full(50, pitch), roll]), degrees=True)
+    accelerometer, magnetometer = readings(attitudes)
+    heading = on_end_heading(accelerometer, magnetometer, declination_deg=DECLINATION)
+    # the on-end heading is the yaw with roll folded in: ψ − φ nose up, ψ + φ nose down
+    expected = yaw - roll if pitch > 0 else yaw + roll
+    assert np.abs(angle_difference(heading, expected)).max() < 1e-6
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # scipy: gimbal lock detected
+        scipy_yaw = attitudes.as_euler("ZYX", degrees=True)[:, 0]
+    assert np.abs(angle_difference(heading, scipy_yaw)).max() < 1e-6
+
+
+@pytest.mark.parametrize("pitch", [88.0, -87.0, 40.0, -20.0])
+def test_on_end_heading_without_roll_is_the_yaw(rng, pitch):
+    yaw = rng.uniform(-180, 180, 50)
+    attitudes = Rotation.from_euler("ZYX", np.column_stack([yaw, np.full(50, pitch), np.zeros(50)]), degrees=True)
+    heading = on_end_heading(*readings(attitudes), declination_deg=DECLINATION)
+    assert np.abs(angle_difference(heading, yaw)).max() < EXACT_DEG
+
+
+def test_on_end_heading_of_a_level_board_is_undefined():
+    with pytest.raises(DegenerateDataError, match="level"):
+        on_end_heading([0, 0, -1.0], [0.2, 0, 0.4])

@@ -16,7 +16,7 @@ heading of another, horizontal, body axis instead.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -28,7 +28,7 @@ from .observations import (
     checked_level_frame,
 )
 
-__all__ = ["tilt_compensated", "axis_heading", "true_heading", "wrap_heading", "MAX_ELEVATION_DEG"]
+__all__ = ["tilt_compensated", "axis_heading", "on_end_heading", "true_heading", "wrap_heading", "MAX_ELEVATION_DEG"]
 
 #: An axis tilted more than this from horizontal has no trustworthy heading: at
 #: elevation θ a tilt error δ of the gravity estimate moves the heading by about
@@ -111,23 +111,37 @@ def axis_heading(
     u = u / np.linalg.norm(u)
     if not (0.0 < max_elevation_deg <= 90.0):
         raise InputError(f"max_elevation_deg must be in (0, 90]; got {max_elevation_deg}")
-    limit = np.sin(np.radians(max_elevation_deg))
-    reason = f"axis {np.round(u, 3).tolist()} within {90 - max_elevation_deg:g}° of vertical (heading undefined)"
-
-    def vertical(frame: LevelFrame) -> dict[str, np.ndarray]:
-        with np.errstate(invalid="ignore"):
-            return {reason: np.abs(frame.down @ u) > limit}
-
-    frame, bad = checked_level_frame(
+    return _heading(
         accelerometer,
         magnetometer,
+        declination_deg,
         "heading",
-        gravity=gravity,
-        gravity_tolerance=gravity_tolerance,
-        min_field_angle_deg=min_field_angle_deg,
-        more_reasons=vertical,
+        f"axis {np.round(u, 3).tolist()} within {90 - max_elevation_deg:g}° of vertical (heading undefined)",
+        lambda frame: np.abs(frame.down @ u) > np.sin(np.radians(max_elevation_deg)),
+        lambda frame: (frame.east @ u, frame.north @ u),
+        dict(gravity=gravity, gravity_tolerance=gravity_tolerance, min_field_angle_deg=min_field_angle_deg),
     )
-    heading = np.degrees(np.arctan2(frame.east @ u, frame.north @ u))
+
+
+def _heading(
+    accelerometer: Any,
+    magnetometer: Any,
+    declination_deg: float,
+    what: str,
+    reason: str,
+    undefined: Callable[[LevelFrame], np.ndarray],
+    east_north: Callable[[LevelFrame], tuple[np.ndarray, np.ndarray]],
+    limits: dict[str, Any],
+) -> np.ndarray:
+    """The shared body of the heading functions: level frame, degenerate samples, atan2, declination."""
+
+    def more_reasons(frame: LevelFrame) -> dict[str, np.ndarray]:
+        with np.errstate(invalid="ignore"):
+            return {reason: undefined(frame)}
+
+    frame, bad = checked_level_frame(accelerometer, magnetometer, what, more_reasons=more_reasons, **limits)
+    east, north = east_north(frame)
+    heading = np.degrees(np.arctan2(east, north))
     heading[bad] = np.nan
     result = true_heading(heading, declination_deg)
     return result[0] if frame.single else result
@@ -181,4 +195,51 @@ def tilt_compensated(
         gravity_tolerance=gravity_tolerance,
         min_field_angle_deg=min_field_angle_deg,
         max_elevation_deg=max_pitch_deg,
+    )
+
+
+def on_end_heading(
+    accelerometer: Any,
+    magnetometer: Any,
+    declination_deg: float = 0.0,
+    *,
+    gravity: float | None = None,
+    gravity_tolerance: float = DEFAULT_GRAVITY_TOLERANCE,
+    min_field_angle_deg: float = DEFAULT_MIN_FIELD_ANGLE_DEG,
+    max_elevation_deg: float = MAX_ELEVATION_DEG,
+) -> np.ndarray:
+    """Heading of a board standing on end: where the nose would point if pitched back to level.
+
+    At pitch ±90° the forward axis is vertical and has no heading, but the body axis
+    ``sign(pitch) · z`` is horizontal: the belly (+z) when the nose is up, the top face
+    (−z) when the nose is down. Its heading is what the nose would read after pitching
+    back to level, and equals the yaw of the ZYX Euler angles with roll set to zero (the
+    convention of scipy's ``as_euler`` at gimbal lock, and of the seed's positions 1–6).
+    Samples where that axis is within ``90 - max_elevation_deg`` degrees of vertical
+    (a nearly level board) get NaN with a counted warning; use :func:`tilt_compensated`
+    there. Other parameters are those of :func:`axis_heading`.
+
+    Examples
+    --------
+    Nose down (pitch −90°), top face looking east, the field north and down:
+
+    >>> float(on_end_heading([-1.0, 0.0, 0.0], [0.4, -0.2, 0.0]))
+    90.0
+    """
+    if not (0.0 < max_elevation_deg <= 90.0):
+        raise InputError(f"max_elevation_deg must be in (0, 90]; got {max_elevation_deg}")
+
+    def east_north(frame: LevelFrame) -> tuple[np.ndarray, np.ndarray]:
+        sign = np.where(frame.down[:, 0] < 0, 1.0, -1.0)  # sign(pitch), pitch = asin(-d_x)
+        return sign * frame.east[:, 2], sign * frame.north[:, 2]
+
+    return _heading(
+        accelerometer,
+        magnetometer,
+        declination_deg,
+        "on-end heading",
+        f"board within {90 - max_elevation_deg:g}° of level (not on end: use tilt_compensated)",
+        lambda frame: np.abs(frame.down[:, 2]) > np.sin(np.radians(max_elevation_deg)),
+        east_north,
+        dict(gravity=gravity, gravity_tolerance=gravity_tolerance, min_field_angle_deg=min_field_angle_deg),
     )
