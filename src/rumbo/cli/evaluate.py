@@ -1,0 +1,92 @@
+"""``rumbo evaluate``: heading, pitch and roll errors of a log against its reference angles."""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from ..errors import InputError
+from ..stats import angle_error_stats
+from .common import emit_text, json_text
+from .orient import add_orientation_arguments, log_orientation
+
+DEFAULT_REFERENCE = "yaw=yaw_deg,pitch=pitch_deg,roll=roll_deg"
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "evaluate",
+        help="error statistics of heading, pitch and roll against reference angles in the log",
+        description=(
+            "Compute heading, pitch and roll as 'rumbo heading' does and compare them with reference "
+            "columns of LOG (by default yaw_deg, pitch_deg, roll_deg, as 'rumbo simulate' writes them): "
+            "errors measured - reference wrapped to (-180, 180], with mean, sample std, RMS, max |error| and n. "
+            "Yaw is the forward heading, or the on-end heading where |pitch| > 85 deg; it is compared as true "
+            "heading when the declination is known, as magnetic heading otherwise."
+        ),
+    )
+    add_orientation_arguments(parser)
+    parser.add_argument(
+        "--reference",
+        metavar="ANGLE=COL,...",
+        default=DEFAULT_REFERENCE,
+        help=f"reference columns for yaw, pitch, roll (default {DEFAULT_REFERENCE}); missing ones are skipped",
+    )
+    parser.add_argument("--remove-bias", action="store_true", help="subtract each angle's mean error (the seed's suggestion)")
+    parser.add_argument("--json", action="store_true", help="print the statistics as JSON")
+    parser.add_argument("-o", "--output", metavar="OUT", default="-", help="write the table (or JSON) here (default: stdout)")
+    parser.set_defaults(run=run)
+
+
+def _reference_columns(text: str) -> dict[str, str]:
+    mapping = {}
+    for item in text.split(","):
+        angle, sep, column = item.partition("=")
+        angle = angle.strip().lower()
+        if not sep or angle not in ("yaw", "pitch", "roll") or not column.strip():
+            raise InputError(f"--reference takes yaw=COL,pitch=COL,roll=COL; got {item!r}")
+        mapping[angle] = column.strip()
+    return mapping
+
+
+def run(args: argparse.Namespace) -> int:
+    wanted = _reference_columns(args.reference)
+    result, log, note, inputs = log_orientation(args)
+    extra = {name.lower(): values for name, values in log.extra.items()}
+    measured = {"yaw": result.yaw_deg(), "pitch": result.pitch_deg, "roll": result.roll_deg}
+    table = {}
+    for angle, column in wanted.items():
+        if column.lower() in extra:
+            if not np.isfinite(measured[angle]).any():
+                raise InputError(
+                    f"no sample of {args.log} has a defined {angle} (see the warning above; check --gravity and the calibrations)"
+                )
+            table[angle] = angle_error_stats(extra[column.lower()], measured[angle], remove_bias=args.remove_bias)
+    if not table:
+        raise InputError(
+            f"{args.log} has none of the reference columns {', '.join(wanted.values())}; name them with --reference"
+        )
+    on_end = int(np.count_nonzero(np.isfinite(result.on_end_heading_deg)))
+    if args.json:
+        document = {
+            "declination_deg": result.declination_deg,
+            "note": note,
+            "on_end_samples": on_end,
+            "angles": {angle: stats.to_dict() for angle, stats in table.items()},
+        }
+        emit_text(json_text(document), args.output, inputs=inputs)
+        return 0
+    lines = [f"{'angle':<7}{'n':>6}{'mean':>10}{'std':>10}{'rms':>10}{'max|e|':>10}{'undefined':>11}   (degrees)"]
+    for angle, stats in table.items():
+        lines.append(
+            f"{angle:<7}{stats.n:>6}{stats.mean_deg:>10.2f}{stats.std_deg:>10.2f}{stats.rms_deg:>10.2f}"
+            f"{stats.max_abs_deg:>10.2f}{stats.n_undefined:>11}"
+        )
+    lines.append(f"{note}; errors are measured - reference, wrapped to (-180, 180]")
+    if on_end:
+        lines.append(f"{on_end} samples stand on end (|pitch| > 85 deg): yaw is their on-end heading, roll is undefined")
+    if args.remove_bias:
+        lines.append("bias removed: rms and max|e| are after subtracting each mean")
+    emit_text("\n".join(lines) + "\n", args.output, inputs=inputs)
+    return 0

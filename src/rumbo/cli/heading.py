@@ -1,0 +1,36 @@
+"""``rumbo heading``: tilt-compensated heading, pitch, roll and attitude for every sample of a log."""
+
+from __future__ import annotations
+
+import argparse
+
+from ..io import format_delimited
+from .common import emit_text
+from .orient import add_orientation_arguments, log_orientation
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "heading",
+        help="tilt-compensated heading, pitch, roll and attitude quaternion of a log",
+        description=(
+            "Calibrate LOG's magnetometer with CAL.json and write, per sample: heading_deg (magnetic, "
+            "clockwise from north, [0, 360)), pitch_deg, roll_deg (ZYX), quaternion_w,x,y,z (body FRD to NED, "
+            "magnetic north), on_end_heading_deg (only where |pitch| > 85 deg, where heading and roll are "
+            "undefined and written as nan), and true_heading_deg, true_on_end_heading_deg when the declination "
+            "is known. See docs/conventions.md."
+        ),
+    )
+    add_orientation_arguments(parser)
+    parser.add_argument("-o", "--output", metavar="OUT.csv", default="-", help="output CSV (default: stdout)")
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    result, log, _, inputs = log_orientation(args)
+    columns = {}
+    if log.time is not None:
+        columns["t"] = log.time
+    columns.update(result.columns())
+    emit_text(format_delimited(columns), args.output, inputs=inputs)
+    return 0
