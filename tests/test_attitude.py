@@ -211,3 +211,34 @@ def test_euler_round_trip_property(yaw, pitch, roll):
     assert abs((float(angles.yaw_deg) - yaw + 180) % 360 - 180) < 1e-7
     assert abs(float(angles.pitch_deg) - pitch) < 1e-7
     assert abs((float(angles.roll_deg) - roll + 180) % 360 - 180) < 1e-7
+
+
+@pytest.mark.parametrize("frame", ["NED", "ENU", "nwu"])
+def test_in_frame_expresses_world_vectors_in_that_frame(attitudes, frame):
+    from rumbo.attitude import in_frame
+    from rumbo.conventions import to_ned
+
+    q = scalar_first(attitudes)
+    body = np.random.default_rng(1).normal(size=(len(attitudes), 3))
+    world_ned = attitudes.apply(body)
+    world_frame = np.einsum("nij,nj->ni", quaternion_to_matrix(in_frame(q, frame)), body)
+    assert np.allclose(to_ned(world_frame, frame.upper()), world_ned, atol=EXACT)
+
+
+def test_in_frame_known_answer_and_bad_frame():
+    from rumbo.attitude import in_frame
+
+    nose_east = from_euler_zyx(90.0, 0.0, 0.0)
+    assert np.allclose(quaternion_to_matrix(in_frame(nose_east, "ENU")) @ [1, 0, 0], [1, 0, 0], atol=EXACT)
+    with pytest.raises(InputError, match="frame"):
+        in_frame(nose_east, "XYZ")
+
+
+def test_magnetometer_only_fails_on_the_seed_positions_as_the_seed_found():
+    # tables 1.1/1.2: Euler angles from the magnetometer alone are tens of degrees off;
+    # with the accelerometer (tables 1.3/1.4) the same noise-free readings are exact.
+    positions = seed_table_positions()
+    accelerometer, magnetometer = readings(positions)
+    wrong = np.degrees(same_rotation(magnetometer_only(magnetometer, FIELD), scalar_first(positions)))
+    right = np.degrees(same_rotation(wahba(accelerometer, magnetometer, FIELD), scalar_first(positions)))
+    assert np.median(wrong) > 20 and right.max() < 1e-6

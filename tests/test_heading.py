@@ -101,7 +101,7 @@ def test_degenerate_samples_nan_with_counted_warning():
     message = str(record[0].message)
     assert "6 of 7 samples" in message
     for part in ("2 zero or non-finite magnetometer", "1 zero or non-finite accelerometer", "1 accelerometer magnitude",
-                 "1 field within", "1 axis"):
+                 "1 field within", "1 nose within 5° of vertical"):
         assert part in message
     assert heading[0] == pytest.approx(0.0) and np.isnan(heading[1:]).all()
 

@@ -4,10 +4,10 @@ The model, written once: ``calibrated = soft_iron_matrix @ (raw - hard_iron_offs
 (see :class:`rumbo.Calibration`).
 """
 
-from . import errors
+from . import attitude, errors, heading, stats
 from .fit import EllipsoidCalibrator, SphereCalibrator
 from .model import Calibration
 
 __version__ = "0.1.0"
 
-__all__ = ["Calibration", "SphereCalibrator", "EllipsoidCalibrator", "errors", "__version__"]
+__all__ = ["Calibration", "SphereCalibrator", "EllipsoidCalibrator", "attitude", "heading", "stats", "errors", "__version__"]

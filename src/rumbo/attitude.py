@@ -42,6 +42,7 @@ __all__ = [
     "wahba",
     "magnetometer_only",
     "axis_heading",
+    "in_frame",
     "euler_zyx",
     "from_euler_zyx",
     "EulerAngles",
@@ -299,3 +300,33 @@ def axis_heading(quaternion: Any, axis: Sequence[float]) -> np.ndarray:
     with np.errstate(invalid="ignore"):
         heading[np.abs(world[:, 2]) > np.sin(np.radians(MAX_ELEVATION_DEG))] = np.nan
     return heading[0] if single else heading
+
+
+def in_frame(quaternion: Any, frame: str) -> np.ndarray:
+    """Re-express body→NED attitudes as body→``frame`` attitudes (``"NED"``, ``"ENU"`` or ``"NWU"``).
+
+    The body frame stays FRD; only the world axes change (``v_frame = T v_ned``), so the
+    rotation becomes ``T R``. Headings are unaffected: they are always clockwise from north.
+
+    Examples
+    --------
+    A level board facing north, in ENU: its body x (north) is the world's y axis.
+
+    >>> quaternion_to_matrix(in_frame([1.0, 0.0, 0.0, 0.0], "ENU")).round(12) + 0.0
+    array([[ 0.,  1.,  0.],
+           [ 1.,  0.,  0.],
+           [ 0.,  0., -1.]])
+    """
+    from .conventions import Frame, to_ned
+    from .quaternion import as_quaternions
+
+    try:
+        target = Frame(str(frame).upper())
+    except ValueError:
+        raise InputError(f"frame must be one of {', '.join(f.value for f in Frame)}; got {frame!r}") from None
+    q, single = as_quaternions(quaternion)
+    ned_to_frame = to_ned(np.eye(3), target).T  # rows: the frame's axes in NED
+    # NED, ENU and NWU are all right-handed (det T = +1), so T R is a proper rotation
+    matrices = ned_to_frame @ quaternion_to_matrix(q)
+    result = matrix_to_quaternion(matrices)
+    return result[0] if single else result

@@ -116,7 +116,11 @@ def axis_heading(
         magnetometer,
         declination_deg,
         "heading",
-        f"axis {np.round(u, 3).tolist()} within {90 - max_elevation_deg:g}° of vertical (heading undefined)",
+        (
+            f"nose within {90 - max_elevation_deg:g}° of vertical (|pitch| > {max_elevation_deg:g}°; see on_end_heading)"
+            if np.array_equal(u, [1.0, 0.0, 0.0])
+            else f"axis {np.round(u, 3).tolist()} within {90 - max_elevation_deg:g}° of vertical"
+        ),
         lambda frame: np.abs(frame.down @ u) > np.sin(np.radians(max_elevation_deg)),
         lambda frame: (frame.east @ u, frame.north @ u),
         dict(gravity=gravity, gravity_tolerance=gravity_tolerance, min_field_angle_deg=min_field_angle_deg),
