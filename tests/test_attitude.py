@@ -242,3 +242,17 @@ def test_magnetometer_only_fails_on_the_seed_positions_as_the_seed_found():
     wrong = np.degrees(same_rotation(magnetometer_only(magnetometer, FIELD), scalar_first(positions)))
     right = np.degrees(same_rotation(wahba(accelerometer, magnetometer, FIELD), scalar_first(positions)))
     assert np.median(wrong) > 20 and right.max() < 1e-6
+
+
+def test_triad_matches_scipy_align_vectors_with_gravity_primary(attitudes):
+    # scipy >= 1.11: an infinite weight makes the first vector pair exact, which is TRIAD
+    accelerometer, magnetometer = readings(attitudes[:100])
+    down = np.array([0.0, 0.0, 1.0])
+    try:
+        reference = [Rotation.align_vectors([down, FIELD], [-a, m], weights=[np.inf, 1.0])[0] for a, m in zip(accelerometer, magnetometer)]
+    except ValueError:
+        pytest.skip("this scipy has no infinite-weight (primary vector) align_vectors")
+    expected = scalar_first(Rotation.concatenate(reference))
+    assert same_rotation(triad(accelerometer, magnetometer), expected).max() > 0.1  # scipy's uses the true field ...
+    magnetic = scalar_first(Rotation.from_euler("z", -DECLINATION, degrees=True) * Rotation.concatenate(reference))
+    assert same_rotation(triad(accelerometer, magnetometer), magnetic).max() < EXACT  # ... TRIAD's magnetic north
