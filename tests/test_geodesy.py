@@ -70,5 +70,9 @@ def test_bad_points():
         grid_bearing((1, 2), (1, 2))
     with pytest.raises(InputError, match="two numbers"):
         grid_bearing((1, 2, 3), (1, 2))
+    with pytest.raises(InputError, match="not a UTM coordinate"):
+        bearing_from_utm((576039, -1e9), (572118, 6136415), "21S")
+    with pytest.raises(InputError, match="not a UTM coordinate"):
+        bearing_from_utm((6135625, 576039), (6136415, 572118), "21S")  # northing first
     with pytest.raises(InputError, match="latitude"):
         bearing_from_latlon((95.0, 0.0), (0.0, 0.0))

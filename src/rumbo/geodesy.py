@@ -161,6 +161,12 @@ def bearing_from_utm(from_easting_northing: Sequence[float], to_easting_northing
     """
     from_en = _point(from_easting_northing, "from point (easting, northing)")
     to_en = _point(to_easting_northing, "to point (easting, northing)")
+    for name, (easting, northing) in (("from", from_en), ("to", to_en)):
+        if not (0.0 < easting < 1_000_000.0 and 0.0 <= northing <= 10_000_000.0):
+            raise InputError(
+                f"the {name} point ({easting:g}, {northing:g}) is not a UTM coordinate: easting must be "
+                "0-1,000,000 m and northing 0-10,000,000 m (give metres, easting first)"
+            )
     to_geographic = _pyproj().Transformer.from_crs(_crs(zone), "EPSG:4326", always_xy=True)
     lon1, lat1 = to_geographic.transform(*from_en)
     lon2, lat2 = to_geographic.transform(*to_en)

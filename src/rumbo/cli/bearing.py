@@ -53,14 +53,14 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print(json_text(result.to_dict()), end="")
         return 0
-    grid = result.grid_bearing_deg
+    grid = round(result.grid_bearing_deg, 2) % 360.0  # so 359.999 prints as 0.00, not 360.00
     side = f"{360 - grid:.2f} deg west" if grid > 180 else f"{grid:.2f} deg east"
     print(
         "\n".join(
             [
                 f"grid bearing      {grid:.2f} deg ({side} of grid north, UTM {result.zone})",
                 f"convergence       {result.convergence_deg:+.3f} deg (true = grid + convergence)",
-                f"true bearing      {result.true_bearing_deg:.2f} deg (geodesic azimuth on WGS 84)",
+                f"true bearing      {round(result.true_bearing_deg, 2) % 360.0:.2f} deg (geodesic azimuth on WGS 84)",
                 f"distance          {result.distance_m:.1f} m",
                 f"from              {result.from_latlon[0]:.6f}, {result.from_latlon[1]:.6f}",
                 f"to                {result.to_latlon[0]:.6f}, {result.to_latlon[1]:.6f}",
