@@ -256,3 +256,19 @@ def test_triad_matches_scipy_align_vectors_with_gravity_primary(attitudes):
     assert same_rotation(triad(accelerometer, magnetometer), expected).max() > 0.1  # scipy's uses the true field ...
     magnetic = scalar_first(Rotation.from_euler("z", -DECLINATION, degrees=True) * Rotation.concatenate(reference))
     assert same_rotation(triad(accelerometer, magnetometer), magnetic).max() < EXACT  # ... TRIAD's magnetic north
+
+
+@settings(max_examples=50, deadline=None)
+@given(
+    angles=st.tuples(st.floats(-180, 180), st.floats(-89, 89), st.floats(-180, 180)),
+    scales=st.tuples(st.floats(1e-3, 1e3), st.floats(1e-3, 1e3)),
+    weights=st.tuples(st.floats(0.01, 100), st.floats(0.01, 100)),
+)
+def test_q_method_svd_and_triad_agree_on_noise_free_data_property(angles, scales, weights):
+    attitude = Rotation.from_euler("ZYX", angles, degrees=True)
+    accelerometer, magnetometer = readings(attitude)
+    a, m = accelerometer * scales[0], magnetometer * scales[1]
+    reference = triad(a, m)
+    for method in ("q-method", "svd"):
+        assert same_rotation(wahba(a, m, weights=weights, method=method), reference).max() < 1e-8
+    assert same_rotation(wahba(a, m, FIELD, weights=weights), scalar_first(attitude)).max() < 1e-8
