@@ -34,7 +34,17 @@ from .observations import (
     checked_level_frame,
     report_degenerate,
 )
-from .quaternion import GIMBAL_LOCK_PITCH_DEG, EulerAngles, euler_zyx, from_euler_zyx, matrix_to_quaternion, quaternion_to_matrix
+from .conventions import Frame, to_ned
+from .heading import MAX_ELEVATION_DEG, wrap_heading
+from .quaternion import (
+    GIMBAL_LOCK_PITCH_DEG,
+    EulerAngles,
+    as_quaternions,
+    euler_zyx,
+    from_euler_zyx,
+    matrix_to_quaternion,
+    quaternion_to_matrix,
+)
 
 __all__ = [
     "roll_pitch",
@@ -288,9 +298,6 @@ def axis_heading(quaternion: Any, axis: Sequence[float]) -> np.ndarray:
     >>> float(axis_heading(from_euler_zyx(120.0, -90.0, 0.0), (0, 0, -1)))
     120.0
     """
-    from .heading import MAX_ELEVATION_DEG, wrap_heading
-    from .quaternion import as_quaternions
-
     u = np.array(axis, dtype=float).reshape(-1)
     if u.shape != (3,) or not np.all(np.isfinite(u)) or not np.any(u):
         raise InputError(f"axis must be a non-zero body vector of 3 numbers; got {axis!r}")
@@ -317,9 +324,6 @@ def in_frame(quaternion: Any, frame: str) -> np.ndarray:
            [ 1.,  0.,  0.],
            [ 0.,  0., -1.]])
     """
-    from .conventions import Frame, to_ned
-    from .quaternion import as_quaternions
-
     try:
         target = Frame(str(frame).upper())
     except ValueError:
