@@ -1,0 +1,73 @@
+/**
+ * @file RumboOnlineCalibrator.h
+ * @brief On-board hard- and soft-iron calibration: every sample updates the fourth-order
+ * moments of the Li–Griffiths ellipsoid fit in fixed memory; Solve runs the same fit as
+ * Python's rumbo.EllipsoidCalibrator (shape "full", matrix "symmetric") on demand.
+ */
+
+#ifndef RUMBO_ONLINE_CALIBRATOR_H
+#define RUMBO_ONLINE_CALIBRATOR_H
+
+//------------------------------------------------------------------------------
+// Includes
+
+#include "RumboCalibration.h"
+#include "RumboCoverage.h"
+#include "RumboMath.h"
+
+//------------------------------------------------------------------------------
+// Definitions
+
+/**
+ * @brief Monomials y1^i y2^j y3^k with i + j + k ≤ 4: every entry of the 10×10 design
+ * scatter matrix is one of them.
+ */
+#define RUMBO_ONLINE_CALIBRATOR_NUMBER_OF_MOMENTS (35)
+
+/**
+ * @brief Samples summed in the block accumulator before it is added to the totals:
+ * two-level summation keeps float rounding at about √(N / block) ulp instead of N ulp.
+ */
+#define RUMBO_ONLINE_CALIBRATOR_BLOCK_SIZE (64)
+
+/**
+ * @brief Fewest samples Solve accepts (Python's MIN_SAMPLES).
+ */
+#define RUMBO_ONLINE_CALIBRATOR_MINIMUM_SAMPLES (10)
+
+/**
+ * @brief Calibrator state. Treat as opaque; sizeof is under 512 bytes.
+ *
+ * The moments are of y = (raw - shift) · inverseScale. The frame (shift, inverseScale)
+ * starts at the first sample and moves to the running mean and spread whenever the
+ * data drift from it, by an exact change of variables of the moments, so the sums stay
+ * centred and of order one in float.
+ */
+typedef struct {
+    float total[RUMBO_ONLINE_CALIBRATOR_NUMBER_OF_MOMENTS];
+    float block[RUMBO_ONLINE_CALIBRATOR_NUMBER_OF_MOMENTS];
+    float shift[3];
+    float inverseScale;
+    uint32_t sampleCount;
+    uint32_t blockCount;
+    float coverageCentre[3];
+    RumboCoverage coverage;
+} RumboOnlineCalibrator;
+
+//------------------------------------------------------------------------------
+// Function declarations
+
+void RumboOnlineCalibratorInitialise(RumboOnlineCalibrator *const calibrator, const RumboVector coverageCentre);
+
+RumboResult RumboOnlineCalibratorAddSample(RumboOnlineCalibrator *const calibrator, const RumboVector magnetometer);
+
+RumboResult RumboOnlineCalibratorSolve(const RumboOnlineCalibrator *const calibrator, const float fieldStrength, RumboCalibration *const calibration);
+
+uint32_t RumboOnlineCalibratorSampleCount(const RumboOnlineCalibrator *const calibrator);
+
+float RumboOnlineCalibratorCoverageFraction(const RumboOnlineCalibrator *const calibrator);
+
+#endif
+
+//------------------------------------------------------------------------------
+// End of file
