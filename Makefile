@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test bench venv clean data
+.PHONY: demo test bench venv clean data vectors c-test c-bench
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -18,8 +18,27 @@ venv: $(STAMP)
 demo: $(STAMP)
 	$(BIN)/rumbo demo
 
-test: $(STAMP)
+test: $(STAMP) c-test
 	$(BIN)/python -m pytest -q
+
+# The C library: strict warnings (-Werror), then AddressSanitizer + UndefinedBehaviorSanitizer;
+# each build runs the shared test vectors and the examples.
+C_BUILD := build/c
+c-test:
+	cmake -S c -B $(C_BUILD)/strict -G Ninja -DCMAKE_BUILD_TYPE=Release > /dev/null
+	cmake --build $(C_BUILD)/strict > /dev/null
+	cd $(C_BUILD)/strict && ctest --output-on-failure > /dev/null && ./RumboTests | tail -2
+	cmake -S c -B $(C_BUILD)/sanitize -G Ninja -DCMAKE_BUILD_TYPE=Debug -DRUMBO_SANITIZE=ON > /dev/null
+	cmake --build $(C_BUILD)/sanitize > /dev/null
+	cd $(C_BUILD)/sanitize && ctest --output-on-failure > /dev/null && ./RumboTests | tail -2
+
+# Instructions per sample (valgrind callgrind) and code size of the C library.
+c-bench: $(STAMP)
+	$(BIN)/python benchmarks/c_cost.py
+
+# Regenerate the cross-language test vectors (a test checks the committed ones match).
+vectors: $(STAMP)
+	$(BIN)/python tools/make_vectors.py
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/fit_speed.py
