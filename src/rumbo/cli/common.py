@@ -12,7 +12,7 @@ import numpy as np
 
 from ..conventions import FIELD_UNITS
 from ..errors import InputError
-from ..io import SensorLog, read_log
+from ..io import FORMATS, MAGNETOMETER_UNITS, SensorLog, read_log
 from ..io.atomic import check_not_input, write_text_atomic
 
 __all__ = [
@@ -22,6 +22,7 @@ __all__ = [
     "parse_field_strength",
     "add_log_arguments",
     "load_logs",
+    "log_options",
     "emit_text",
 ]
 
@@ -82,27 +83,60 @@ def parse_field_strength(text: str | None, raw_units: str) -> tuple[float | None
 def add_log_arguments(parser: argparse.ArgumentParser, *, many: bool = False) -> None:
     """The LOG argument(s) and the column mapping."""
     if many:
-        parser.add_argument("logs", nargs="+", metavar="LOG", help="log file(s) of raw samples (CSV/TSV); several are fitted together")
+        parser.add_argument(
+            "logs", nargs="+", metavar="LOG", help="log file(s) of raw samples (see --format); several are fitted together"
+        )
     else:
-        parser.add_argument("log", metavar="LOG", help="log file of raw samples (CSV/TSV)")
+        parser.add_argument("log", metavar="LOG", help="log file of raw samples (see --format)")
     parser.add_argument(
         "--columns",
         metavar="ROLE=COL,...",
         help="map columns to roles, e.g. mx=MagX,my=MagY,mz=MagZ (names, or 1-based numbers for header-less files)",
     )
+    parser.add_argument(
+        "--format",
+        dest="log_format",
+        choices=tuple(FORMATS),
+        help="log format (default: from the file's first bytes and extension)",
+    )
+    parser.add_argument(
+        "--units",
+        dest="log_units",
+        choices=MAGNETOMETER_UNITS,
+        help="magnetometer unit: what a text log holds, or the unit to convert a ULog/DataFlash/ROS/HDF5 log to",
+    )
+    parser.add_argument(
+        "--accelerometer-units",
+        dest="log_accelerometer_units",
+        choices=("g", "m/s2"),
+        help="accelerometer unit of a text log (converted to g)",
+    )
 
 
-def load_logs(paths: Sequence[str], columns_text: str | None) -> SensorLog:
-    """Read one or more logs and join them into one :class:`SensorLog`."""
+def log_options(args: argparse.Namespace) -> dict[str, Any]:
+    """The reader options ``add_log_arguments`` put in ``args``, for :func:`load_logs`."""
+    return {
+        "format": getattr(args, "log_format", None),
+        "units": getattr(args, "log_units", None),
+        "accelerometer_units": getattr(args, "log_accelerometer_units", None),
+    }
+
+
+def load_logs(paths: Sequence[str], columns_text: str | None, **options: Any) -> SensorLog:
+    """Read one or more logs (``options`` as in :func:`rumbo.io.read_log`) and join them into one :class:`SensorLog`."""
     columns = parse_columns(columns_text)
-    logs = [read_log(path, columns) for path in paths]
+    logs = [read_log(path, columns, **options) for path in paths]
     if len(logs) == 1:
         return logs[0]
+    units = sorted({log.magnetometer_units for log in logs})
+    if len(units) > 1:
+        raise InputError(f"the logs hold the magnetometer in different units ({', '.join(units)}); give --units")
     with_accelerometer = all(log.accelerometer is not None for log in logs)
     return SensorLog(
         magnetometer=np.vstack([log.magnetometer for log in logs]),
         accelerometer=np.vstack([log.accelerometer for log in logs]) if with_accelerometer else None,
         magnetometer_units=logs[0].magnetometer_units,
+        accelerometer_units=logs[0].accelerometer_units,
         source=", ".join(log.source for log in logs),
     )
 

@@ -1,0 +1,93 @@
+"""Which reader reads a file: the ``format`` given, else the extension, else the first bytes."""
+
+from __future__ import annotations
+
+import importlib
+import os
+from pathlib import Path
+from typing import Callable
+
+from ..errors import FileFormatError
+
+__all__ = ["FORMATS", "EXTENSIONS", "detect_format", "reader"]
+
+#: Format name → (module, function) of its reader, imported only when used.
+FORMATS: dict[str, tuple[str, str]] = {
+    "csv": ("delimited", "read_delimited"),
+    "mongoose": ("mongoose", "read_mongoose"),
+    "uquad": ("uquad", "read_uquad"),
+    "hdf5": ("hdf5", "read_hdf5"),
+    "ulog": ("ulog", "read_ulog"),
+    "dataflash": ("dataflash", "read_dataflash"),
+    "ros2": ("ros2", "read_ros2"),
+}
+
+#: File extension → format name (``.log`` and ``.txt`` are looked at before deciding).
+EXTENSIONS = {
+    ".csv": "csv",
+    ".tsv": "csv",
+    ".txt": "csv",
+    ".h5": "hdf5",
+    ".hdf5": "hdf5",
+    ".ulg": "ulog",
+    ".bin": "dataflash",
+    ".mcap": "ros2",
+    ".db3": "ros2",
+}
+
+
+def _sniff_text(path: Path) -> str | None:
+    try:
+        with open(path, "rb") as stream:
+            head = stream.read(4096)
+    except OSError:
+        return None
+    if head.startswith(b"ULog\x01\x12\x35"):
+        return "ulog"
+    if head.startswith(b"\xa3\x95"):
+        return "dataflash"
+    if head.startswith(b"\x89HDF"):
+        return "hdf5"
+    if head.startswith(b"FMT,") or b"\nFMT," in head:
+        return "dataflash"
+    if b"!ANG:" in head:
+        return "mongoose"
+    if head.startswith(b"A\t") or b"\nA\t" in head:
+        return "uquad"
+    return None
+
+
+def detect_format(path: str | os.PathLike[str], format: str | None = None) -> str:
+    """The format name for ``path``.
+
+    Examples
+    --------
+    >>> detect_format("flight.ulg")
+    'ulog'
+    >>> detect_format("x.dat", "mongoose")
+    'mongoose'
+    """
+    if format is not None:
+        name = format.lower()
+        if name in ("tsv", "text"):
+            name = "csv"
+        if name in ("mcap", "rosbag", "ros"):
+            name = "ros2"
+        if name == "h5":
+            name = "hdf5"
+        if name not in FORMATS:
+            raise FileFormatError(f"unknown log format {format!r}; use one of {', '.join(FORMATS)}")
+        return name
+    source = Path(path)
+    if source.is_dir():
+        return "ros2"  # a rosbag2 folder (metadata.yaml + storage files)
+    sniffed = _sniff_text(source)
+    if sniffed is not None:
+        return sniffed
+    return EXTENSIONS.get(source.suffix.lower(), "csv")
+
+
+def reader(name: str) -> Callable:
+    """The reader function of format ``name``."""
+    module, function = FORMATS[name]
+    return getattr(importlib.import_module(f"{__package__}.{module}"), function)
