@@ -1,0 +1,65 @@
+"""ArduPilot compass parameters (a ``.parm`` file for Mission Planner / MAVProxy).
+
+ArduPilot corrects each compass as ``C = s · D · (m + OFS)`` (``AP_Compass_Backend::
+correct_field``), with ``m`` and ``OFS`` in milligauss, ``s = COMPASS_SCALE`` and ``D``
+symmetric, ``DIA_X/Y/Z`` on its diagonal and ``ODI_X = D[0,1]``, ``ODI_Y = D[0,2]``,
+``ODI_Z = D[1,2]``. So ``COMPASS_OFS = -b`` and ``s D = P``, the symmetric part of
+``K``; rumbo writes ``s = 1``. Motor compensation (``COMPASS_MOT``) is added after the
+correction and is not touched. The correction works in the board frame after
+``COMPASS_ORIENT``, which is also the frame of the ``MAG`` messages of a DataFlash log.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import InputError
+from ..model import Calibration
+from ._common import header_lines, in_field_unit, number, symmetric_part
+
+__all__ = ["format_ardupilot", "parameter_names"]
+
+#: ArduPilot refuses to arm with a compass offset longer than COMPASS_OFFS_MAX (default 1800 mGauss).
+OFFSETS_MAX_MGAUSS = 1800.0
+
+
+def parameter_names(instance: int) -> dict[str, str]:
+    """Parameter name prefixes for compass ``instance`` (1, 2 or 3)."""
+    if instance not in (1, 2, 3):
+        raise InputError(f"ArduPilot compass instance must be 1, 2 or 3; got {instance}")
+    suffix = "" if instance == 1 else str(instance)
+    return {key: f"COMPASS_{key}{suffix}" for key in ("OFS", "DIA", "ODI", "SCALE")}
+
+
+def format_ardupilot(calibration: Calibration, *, instance: int | None = None) -> str:
+    """The ``COMPASS_*`` parameters as ``NAME,VALUE`` lines with ``#`` comments.
+
+    Examples
+    --------
+    >>> cal = Calibration([100.0, -50.0, 20.0], np.eye(3), units="mgauss", raw_units="mgauss")
+    >>> [line for line in format_ardupilot(cal).splitlines() if line.startswith("COMPASS_OFS")]
+    ['COMPASS_OFS_X,-100', 'COMPASS_OFS_Y,50', 'COMPASS_OFS_Z,-20']
+    """
+    names = parameter_names(1 if instance is None else instance)
+    symmetric, discarded = symmetric_part(calibration, "ArduPilot")
+    form = in_field_unit(symmetric, "mgauss", "ArduPilot")
+    offsets = -form.offset
+    matrix = form.matrix
+    lines = header_lines(calibration, "ArduPilot compass calibration: C = COMPASS_SCALE * D * (m + COMPASS_OFS)")
+    lines.append(f"# {discarded.message('ArduPilot')}")
+    if form.note:
+        lines.append(f"# note: {form.note}")
+    if np.linalg.norm(offsets) > OFFSETS_MAX_MGAUSS:
+        lines.append(
+            f"# warning: offset length {np.linalg.norm(offsets):.0f} mGauss exceeds COMPASS_OFFS_MAX's default "
+            f"{OFFSETS_MAX_MGAUSS:.0f}; ArduPilot will refuse to arm unless you raise it"
+        )
+    lines.append("# set COMPASS_MOT* after this calibration (motor compensation is applied on top)")
+    for axis, value in zip("XYZ", offsets):
+        lines.append(f"{names['OFS']}_{axis},{number(value)}")
+    for axis, value in zip("XYZ", np.diag(matrix)):
+        lines.append(f"{names['DIA']}_{axis},{number(value)}")
+    for axis, value in zip("XYZ", (matrix[0, 1], matrix[0, 2], matrix[1, 2])):
+        lines.append(f"{names['ODI']}_{axis},{number(value)}")
+    lines.append(f"{names['SCALE']},1")
+    return "\n".join(lines) + "\n"
