@@ -126,6 +126,9 @@ def load_logs(paths: Sequence[str], columns_text: str | None, **options: Any) ->
     """Read one or more logs (``options`` as in :func:`rumbo.io.read_log`) and join them into one :class:`SensorLog`."""
     columns = parse_columns(columns_text)
     logs = [read_log(path, columns, **options) for path in paths]
+    for log in logs:
+        for note in log.notes:
+            print(f"rumbo: note: {log.source}: {note}", file=sys.stderr)
     if len(logs) == 1:
         return logs[0]
     units = sorted({log.magnetometer_units for log in logs})

@@ -59,12 +59,11 @@ def with_units(log: SensorLog, units: str | None = None, accelerometer_units: st
     """
     magnetometer = log.magnetometer
     magnetometer_units = log.magnetometer_units
-    notes = list(log.notes)
     if units is not None and units != magnetometer_units:
         if units not in MAGNETOMETER_UNITS:
             raise InputError(f"unknown magnetometer unit {units!r}; use one of {', '.join(MAGNETOMETER_UNITS)}")
         if magnetometer_units == "counts":
-            notes.append(f"magnetometer declared to be in {units}")
+            pass  # a declaration: the numbers are already in this unit
         elif units == "counts":
             raise InputError(
                 f"{log.source or 'the log'} records the magnetometer in {magnetometer_units}; it cannot be "
@@ -72,7 +71,6 @@ def with_units(log: SensorLog, units: str | None = None, accelerometer_units: st
             )
         else:
             magnetometer = magnetometer * unit_scale(magnetometer_units, units)
-            notes.append(f"magnetometer converted from {magnetometer_units} to {units}")
         magnetometer_units = units
     accelerometer = log.accelerometer
     current = log.accelerometer_units
@@ -91,5 +89,4 @@ def with_units(log: SensorLog, units: str | None = None, accelerometer_units: st
         magnetometer_units=magnetometer_units,
         accelerometer=accelerometer,
         accelerometer_units=current,
-        notes=tuple(notes),
     )

@@ -1,0 +1,114 @@
+"""PX4 ULog files (``.ulg``), through ``pyulog`` (``pip install 'rumbo[ulog]'``).
+
+The magnetometer comes from ``sensor_mag`` (raw, uncalibrated, gauss, in the sensor's
+frame after the driver's rotation; ``instance`` picks the ``multi_id``), the
+accelerometer from ``sensor_accel`` (m/s², converted to g), linearly interpolated to
+the magnetometer's time stamps. ``vehicle_magnetometer`` is already calibrated by PX4:
+it is read only when asked for with ``topic="vehicle_magnetometer"``, and the log is
+marked as calibrated data.
+
+PX4's default log profile records ``sensor_mag`` at about 1 Hz, too slow for a
+calibration dance; enable the high-rate or "sensor comparison" logging profile
+(``SDLOG_PROFILE``) before recording.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import os
+
+import numpy as np
+
+from .._optional import require
+from ..errors import FileFormatError
+from ._align import resample
+from .log import SensorLog
+from .units import accelerometer_to_g
+
+__all__ = ["read_ulog", "TOPICS"]
+
+#: Magnetometer topics and the names of their x, y, z fields.
+TOPICS = {
+    "sensor_mag": ("x", "y", "z"),
+    "vehicle_magnetometer": ("magnetometer_ga[0]", "magnetometer_ga[1]", "magnetometer_ga[2]"),
+}
+_SLOW_HZ = 5.0
+
+
+def _parse(path: str | os.PathLike[str]):
+    pyulog = require("pyulog", "ulog", "reading PX4 ULog files")
+    if not os.path.isfile(path):
+        raise FileFormatError(f"log {path} does not exist; check the path")
+    chatter = io.StringIO()  # pyulog prints its complaints; keep them out of rumbo's output
+    try:
+        with contextlib.redirect_stdout(chatter):
+            ulog = pyulog.ULog(str(path), message_name_filter_list=[*TOPICS, "sensor_accel"])
+    except Exception as exc:  # pyulog raises several types for a damaged file
+        raise FileFormatError(f"{path} is not a readable ULog file ({exc}); check --format or the file") from None
+    return ulog, "corrupt" in chatter.getvalue().lower()
+
+
+def _topic(ulog, name: str, instance: int):
+    for data in ulog.data_list:
+        if data.name == name and data.multi_id == instance:
+            return data
+    return None
+
+
+def read_ulog(path: str | os.PathLike[str], *, instance: int = 0, topic: str = "sensor_mag") -> SensorLog:
+    """Read the magnetometer (gauss) and accelerometer (g) of a PX4 ULog."""
+    if topic not in TOPICS:
+        raise FileFormatError(f"ULog topic must be one of {', '.join(TOPICS)}; got {topic!r}")
+    ulog, damaged = _parse(path)
+    data = _topic(ulog, topic, instance)
+    if data is None and damaged:
+        raise FileFormatError(f"{path} is truncated or damaged before any {topic} data; nothing to read")
+    if data is None:
+        present = sorted({f"{d.name}[{d.multi_id}]" for d in ulog.data_list})
+        hint = ""
+        if topic == "sensor_mag" and any(d.name == "vehicle_magnetometer" for d in ulog.data_list):
+            hint = (
+                "; it has vehicle_magnetometer, which PX4 has already calibrated (read it anyway with "
+                "topic='vehicle_magnetometer'), so log sensor_mag with a higher SDLOG_PROFILE"
+            )
+        raise FileFormatError(
+            f"{path}: no {topic} instance {instance} (found: {', '.join(present) or 'no magnetometer or accelerometer topics'})"
+            f"{hint}"
+        )
+    missing = [field for field in (*TOPICS[topic], "timestamp") if field not in data.data]
+    if missing:
+        raise FileFormatError(f"{path}: {topic} has no field {', '.join(missing)}; is this a PX4 log?")
+    magnetometer = np.column_stack([np.asarray(data.data[field], dtype=float) for field in TOPICS[topic]])
+    stamps = np.asarray(data.data["timestamp"], dtype=float) * 1e-6
+    finite = np.isfinite(magnetometer).all(axis=1)
+    magnetometer, stamps = magnetometer[finite], stamps[finite]
+    if magnetometer.shape[0] == 0:
+        raise FileFormatError(f"{path}: {topic} has no finite samples")
+    notes = ["the file is truncated or damaged; only its complete messages were read"] if damaged else []
+    if topic == "vehicle_magnetometer":
+        notes.append("vehicle_magnetometer is already calibrated by PX4 (CAL_MAG* applied); fitting it refines that calibration")
+    if "device_id" in data.data and len(data.data["device_id"]):
+        notes.append(f"device_id {int(data.data['device_id'][0])} (CAL_MAG{instance}_ID must match it)")
+    if len(stamps) > 1:
+        rate = 1.0 / float(np.median(np.diff(stamps))) if np.median(np.diff(stamps)) > 0 else float("inf")
+        if rate < _SLOW_HZ:
+            notes.append(
+                f"{topic} was logged at {rate:.1f} Hz (PX4's default profile logs it at about 1 Hz); "
+                "set SDLOG_PROFILE to high rate or sensor comparison for calibration flights"
+            )
+    accelerometer = None
+    accel = _topic(ulog, "sensor_accel", 0)
+    if accel is not None and all(field in accel.data for field in ("timestamp", "x", "y", "z")):
+        values = np.column_stack([np.asarray(accel.data[f], dtype=float) for f in "xyz"])
+        accelerometer = resample(stamps, np.asarray(accel.data["timestamp"], dtype=float) * 1e-6, values)
+    acc_g, acc_units = accelerometer_to_g(accelerometer, "m/s2")
+    return SensorLog(
+        magnetometer=magnetometer,
+        accelerometer=acc_g,
+        time=stamps - stamps[0],
+        magnetometer_units="gauss",
+        accelerometer_units=acc_units if acc_g is not None else "counts",
+        source=str(path),
+        notes=tuple(notes),
+    )
