@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["resample"]
+from .log import SensorLog
+from .units import accelerometer_to_g
+
+__all__ = ["resample", "timed_log"]
 
 
 def resample(times: np.ndarray, source_times: np.ndarray, values: np.ndarray) -> np.ndarray | None:
@@ -30,3 +33,31 @@ def resample(times: np.ndarray, source_times: np.ndarray, values: np.ndarray) ->
     if span > 0 and overlap < 0.5 * span:
         return None
     return np.column_stack([np.interp(times, source_times, values[:, k]) for k in range(values.shape[1])])
+
+
+def timed_log(
+    magnetometer: np.ndarray,
+    stamps: np.ndarray,
+    units: str,
+    *,
+    accelerometer_stamps: np.ndarray | None = None,
+    accelerometer_mps2: np.ndarray | None = None,
+    source: str,
+    notes: tuple[str, ...] | list[str] = (),
+) -> SensorLog:
+    """A :class:`SensorLog` from time-stamped magnetometer samples (seconds) and,
+    optionally, an accelerometer in m/s² at its own stamps (resampled, converted to g)."""
+    stamps = np.asarray(stamps, dtype=float)
+    accelerometer = None
+    if accelerometer_stamps is not None and accelerometer_mps2 is not None and len(accelerometer_stamps):
+        accelerometer = resample(stamps, np.asarray(accelerometer_stamps, dtype=float), accelerometer_mps2)
+    acc_g, acc_units = accelerometer_to_g(accelerometer, "m/s2")
+    return SensorLog(
+        magnetometer=np.asarray(magnetometer, dtype=float),
+        accelerometer=acc_g,
+        time=stamps - stamps[0],
+        magnetometer_units=units,
+        accelerometer_units=acc_units if acc_g is not None else "counts",
+        source=source,
+        notes=tuple(notes),
+    )

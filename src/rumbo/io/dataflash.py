@@ -25,9 +25,8 @@ import numpy as np
 
 from .._optional import require
 from ..errors import FileFormatError
-from ._align import resample
+from ._align import timed_log
 from .log import SensorLog
-from .units import accelerometer_to_g
 
 __all__ = ["read_dataflash", "undo_correction"]
 
@@ -127,17 +126,5 @@ def read_dataflash(path: str | os.PathLike[str], *, instance: int = 0) -> Sensor
             f"the log holds no COMPASS_DIA{suffix}/ODI{suffix} parameters: only the offsets and motor "
             "compensation were undone; if a soft-iron matrix was set, the data is still corrected by it"
         ]
-    time = np.array(stamps)
-    accelerometer = None
-    if acc_stamps:
-        accelerometer = resample(time, np.array(acc_stamps), np.array(acc_values, dtype=float))
-    acc_g, acc_units = accelerometer_to_g(accelerometer, "m/s2")
-    return SensorLog(
-        magnetometer=raw,
-        accelerometer=acc_g,
-        time=time - time[0],
-        magnetometer_units="mgauss",
-        accelerometer_units=acc_units if acc_g is not None else "counts",
-        source=str(path),
-        notes=tuple(notes),
-    )
+    return timed_log(raw, np.array(stamps), "mgauss", accelerometer_stamps=np.array(acc_stamps),
+                     accelerometer_mps2=np.array(acc_values, dtype=float).reshape(-1, 3), source=str(path), notes=notes)

@@ -22,9 +22,8 @@ import numpy as np
 
 from .._optional import require
 from ..errors import FileFormatError
-from ._align import resample
+from ._align import timed_log
 from .log import SensorLog
-from .units import accelerometer_to_g
 
 __all__ = ["read_ulog", "TOPICS"]
 
@@ -97,18 +96,10 @@ def read_ulog(path: str | os.PathLike[str], *, instance: int = 0, topic: str = "
                 f"{topic} was logged at {rate:.1f} Hz (PX4's default profile logs it at about 1 Hz); "
                 "set SDLOG_PROFILE to high rate or sensor comparison for calibration flights"
             )
-    accelerometer = None
+    acc_stamps = acc_values = None
     accel = _topic(ulog, "sensor_accel", 0)
     if accel is not None and all(field in accel.data for field in ("timestamp", "x", "y", "z")):
-        values = np.column_stack([np.asarray(accel.data[f], dtype=float) for f in "xyz"])
-        accelerometer = resample(stamps, np.asarray(accel.data["timestamp"], dtype=float) * 1e-6, values)
-    acc_g, acc_units = accelerometer_to_g(accelerometer, "m/s2")
-    return SensorLog(
-        magnetometer=magnetometer,
-        accelerometer=acc_g,
-        time=stamps - stamps[0],
-        magnetometer_units="gauss",
-        accelerometer_units=acc_units if acc_g is not None else "counts",
-        source=str(path),
-        notes=tuple(notes),
-    )
+        acc_values = np.column_stack([np.asarray(accel.data[f], dtype=float) for f in "xyz"])
+        acc_stamps = np.asarray(accel.data["timestamp"], dtype=float) * 1e-6
+    return timed_log(magnetometer, stamps, "gauss", accelerometer_stamps=acc_stamps, accelerometer_mps2=acc_values,
+                     source=str(path), notes=notes)
