@@ -32,7 +32,8 @@ RumboResult RumboCalibrationApply(const RumboCalibration *const calibration, con
         .y = k[1][0] * dx + k[1][1] * dy + k[1][2] * dz,
         .z = k[2][0] * dx + k[2][1] * dy + k[2][2] * dz,
     }};
-    if (RumboVectorIsFinite(result) == 0) {
+    const float sum = result.axis.x + result.axis.y + result.axis.z; // non-finite if any component is
+    if ((isfinite(sum) == 0) && (RumboVectorIsFinite(result) == 0)) {
         return RumboResultNonFiniteInput;
     }
     *calibrated = result;

@@ -18,10 +18,21 @@
 #define NUMBER_OF_ZONES (10)
 
 /**
- * @brief Cosine of the colatitude at the zone edges, +1 down to -1
- * (SphereCells(100).boundaries).
+ * @brief Bands of z (cosine of the colatitude) of height 2/100: every zone edge of
+ * SphereCells(100) (z = 1, 0.98, 0.86, 0.64, 0.34, 0, -0.34, ...) falls on a band edge,
+ * because the cells have equal area and the area of a band is proportional to its height.
  */
-static const float zoneEdges[NUMBER_OF_ZONES + 1] = {1.0f, 0.98f, 0.86f, 0.64f, 0.34f, 0.0f, -0.34f, -0.64f, -0.86f, -0.98f, -1.0f};
+#define NUMBER_OF_BANDS (RUMBO_COVERAGE_NUMBER_OF_CELLS)
+
+/**
+ * @brief Zone of each band, band b covering 1 - (b + 1)/50 < z <= 1 - b/50.
+ */
+static const unsigned char bandZone[NUMBER_OF_BANDS] = {
+    0, 1, 1, 1, 1, 1, 1, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 3, 3, 3, 3, 3, 3, 3,
+    3, 3, 3, 3, 3, 3, 3, 3, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4,
+    5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 6, 6, 6, 6, 6, 6, 6, 6,
+    6, 6, 6, 6, 6, 6, 6, 7, 7, 7, 7, 7, 7, 7, 7, 7, 7, 7, 8, 8, 8, 8, 8, 8, 9,
+};
 
 /**
  * @brief Cells in each zone (SphereCells(100).counts) and index of each zone's first cell.
@@ -86,10 +97,13 @@ int RumboCoverageCell(const RumboVector direction) {
         return -1;
     }
     const float z = direction.axis.z / sqrtf(squared);
-    int zone = 0;
-    while ((zone < (NUMBER_OF_ZONES - 1)) && ((z > zoneEdges[zone + 1]) == 0)) {
-        zone++;
+    int band = (int) ((1.0f - z) * (0.5f * (float) NUMBER_OF_BANDS));
+    if (band > (NUMBER_OF_BANDS - 1)) {
+        band = NUMBER_OF_BANDS - 1;
+    } else if (band < 0) {
+        band = 0;
     }
+    const int zone = bandZone[band];
     const int cells = zoneCells[zone];
     const int first = zoneFirstCell[zone];
     if (cells == 1) {

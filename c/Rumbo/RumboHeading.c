@@ -36,35 +36,42 @@
  * @param frame Axis convention of both vectors.
  * @param headingDegrees Heading, written only on success.
  * @return RumboResultOk; RumboResultNullPointer; RumboResultNonFiniteInput (NaN or infinity);
- * RumboResultZeroVector; RumboResultFieldParallelToGravity (field within 1° of gravity);
+ * RumboResultZeroVector (or too small for float: |a|²|m|² underflows); RumboResultFieldParallelToGravity (field within 1° of gravity);
  * RumboResultHeadingUndefined (pitch beyond ±85°).
  */
 RumboResult RumboHeadingTiltCompensated(const RumboVector accelerometer, const RumboVector magnetometer, const RumboFrame frame, float *const headingDegrees) {
     if (headingDegrees == NULL) {
         return RumboResultNullPointer;
     }
-    if ((RumboVectorIsFinite(accelerometer) == 0) || (RumboVectorIsFinite(magnetometer) == 0)) {
-        return RumboResultNonFiniteInput;
-    }
     const RumboVector a = RumboVectorToNed(accelerometer, frame);
     const RumboVector m = RumboVectorToNed(magnetometer, frame);
     const float aSquared = RumboVectorDot(a, a);
     const float mSquared = RumboVectorDot(m, m);
-    if ((aSquared > 0.0f) == 0 || (mSquared > 0.0f) == 0) {
-        return RumboResultZeroVector;
+    const float product = aSquared * mSquared;
+    if (((product > 0.0f) && (product < INFINITY)) == 0) { // slow path: find out what is wrong
+        if ((RumboVectorIsFinite(accelerometer) == 0) || (RumboVectorIsFinite(magnetometer) == 0)) {
+            return RumboResultNonFiniteInput;
+        }
+        return (product == 0.0f) ? RumboResultZeroVector : RumboResultNonFiniteInput; // zero (or underflow), or overflow
     }
     const RumboVector up = a; // -d scaled by |a|
     const RumboVector east = RumboVectorCross(m, up); // (-a) × m = m × a
     const float eastSquared = RumboVectorDot(east, east);
-    if ((eastSquared > MINIMUM_FIELD_SINE_SQUARED * aSquared * mSquared) == 0) {
+    if ((eastSquared > MINIMUM_FIELD_SINE_SQUARED * product) == 0) {
         return RumboResultFieldParallelToGravity;
     }
     if (a.axis.x * a.axis.x > MAXIMUM_PITCH_SINE_SQUARED * aSquared) {
         return RumboResultHeadingUndefined;
     }
-    const RumboVector north = RumboVectorCross(up, east); // e' × (-a) = a × e'
-    const float heading = RumboRadiansToDegrees(atan2f(sqrtf(aSquared) * east.axis.x, north.axis.x));
-    *headingDegrees = RumboWrap360(heading);
+    const float northX = up.axis.y * east.axis.z - up.axis.z * east.axis.y; // x of e' × (-a) = a × e'
+    float heading = RumboRadiansToDegrees(atan2f(sqrtf(aSquared) * east.axis.x, northX));
+    if (heading < 0.0f) { // atan2f gives [-180, 180]: wrap to [0, 360)
+        heading += 360.0f;
+        if (heading >= 360.0f) {
+            heading = 0.0f;
+        }
+    }
+    *headingDegrees = heading + 0.0f; // -0 becomes +0
     return RumboResultOk;
 }
 

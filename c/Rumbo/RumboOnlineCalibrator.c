@@ -146,6 +146,7 @@ static void ChangeFrame(const float *const source, const float gain, const float
  * @brief Adds the block sums to the totals and moves the frame to the data if they drifted.
  */
 static void FoldBlock(RumboOnlineCalibrator *const calibrator) {
+    calibrator->block[0] = (float) calibrator->blockCount;
     for (int index = 0; index < MOMENTS; index++) {
         calibrator->total[index] += calibrator->block[index];
         calibrator->block[index] = 0.0f;
@@ -202,16 +203,14 @@ RumboResult RumboOnlineCalibratorAddSample(RumboOnlineCalibrator *const calibrat
     const float y = (magnetometer.axis.y - calibrator->shift[1]) * s;
     const float z = (magnetometer.axis.z - calibrator->shift[2]) * s;
     const float xx = x * x, xy = x * y, xz = x * z, yy = y * y, yz = y * z, zz = z * z;
-    const float terms[MOMENTS] = {
-        1.0f, x, y, z,
-        xx, xy, xz, yy, yz, zz,
-        xx * x, xx * y, xx * z, xy * y, xy * z, xz * z, yy * y, yy * z, yz * z, zz * z,
-        xx * xx, xx * xy, xx * xz, xx * yy, xx * yz, xx * zz, xy * yy, xy * yz, xy * zz, xz * zz,
-        yy * yy, yy * yz, yy * zz, yz * zz, zz * zz,
-    };
-    for (int index = 0; index < MOMENTS; index++) {
-        calibrator->block[index] += terms[index];
-    }
+    float *const b = calibrator->block; // b[0], the count, is blockCount until the fold
+    b[1] += x; b[2] += y; b[3] += z;
+    b[4] += xx; b[5] += xy; b[6] += xz; b[7] += yy; b[8] += yz; b[9] += zz;
+    b[10] += xx * x; b[11] += xx * y; b[12] += xx * z; b[13] += xy * y; b[14] += xy * z;
+    b[15] += xz * z; b[16] += yy * y; b[17] += yy * z; b[18] += yz * z; b[19] += zz * z;
+    b[20] += xx * xx; b[21] += xx * xy; b[22] += xx * xz; b[23] += xx * yy; b[24] += xx * yz;
+    b[25] += xx * zz; b[26] += xy * yy; b[27] += xy * yz; b[28] += xy * zz; b[29] += xz * zz;
+    b[30] += yy * yy; b[31] += yy * yz; b[32] += yy * zz; b[33] += yz * zz; b[34] += zz * zz;
     const RumboVector direction = {.axis = {
         .x = magnetometer.axis.x - calibrator->coverageCentre[0],
         .y = magnetometer.axis.y - calibrator->coverageCentre[1],
@@ -385,10 +384,12 @@ RumboResult RumboOnlineCalibratorSolve(const RumboOnlineCalibrator *const calibr
     if (calibrator->sampleCount < RUMBO_ONLINE_CALIBRATOR_MINIMUM_SAMPLES) {
         return RumboResultNotEnoughSamples;
     }
+    const float count = calibrator->total[0] + (float) calibrator->blockCount;
     float moments[MOMENTS];
     for (int index = 0; index < MOMENTS; index++) {
-        moments[index] = (calibrator->total[index] + calibrator->block[index]) / (calibrator->total[0] + calibrator->block[0]);
+        moments[index] = (calibrator->total[index] + calibrator->block[index]) / count;
     }
+    moments[0] = 1.0f;
     // Centre on the mean, scale to unit RMS distance from it (DesignMoments.centred).
     const float mean[3] = {moments[1], moments[2], moments[3]};
     float covariance[9] = {

@@ -38,7 +38,8 @@
 /**
  * @brief Calibrator state. Treat as opaque; sizeof is under 512 bytes.
  *
- * The moments are of y = (raw - shift) · inverseScale. The frame (shift, inverseScale)
+ * The moments are of y = (raw - shift) · inverseScale, summed in blocks of 64 (block),
+ * then in the totals. The frame (shift, inverseScale)
  * starts at the first sample and moves to the running mean and spread whenever the
  * data drift from it, by an exact change of variables of the moments, so the sums stay
  * centred and of order one in float.
