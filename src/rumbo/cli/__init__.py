@@ -12,13 +12,13 @@ import sys
 from typing import Sequence
 
 from ..errors import RumboError
-from . import apply, demo, export, field, fit, simulate
+from . import apply, bearing, demo, evaluate, export, field, fit, heading, simulate
 from .common import ArgumentParser
 
 __all__ = ["main", "build_parser"]
 
 #: Command modules, in the order ``rumbo --help`` lists them.
-COMMANDS = (fit, apply, export, field, simulate, demo)
+COMMANDS = (fit, apply, export, heading, evaluate, bearing, field, simulate, demo)
 
 
 def build_parser() -> ArgumentParser:
