@@ -27,10 +27,10 @@ C_BUILD := build/c
 c-test:
 	cmake -S c -B $(C_BUILD)/strict -G Ninja -DCMAKE_BUILD_TYPE=Release > /dev/null
 	cmake --build $(C_BUILD)/strict > /dev/null
-	cd $(C_BUILD)/strict && ctest --output-on-failure > /dev/null && ./RumboTests | tail -2
+	cd $(C_BUILD)/strict && ./RumboTests && ./Heading > /dev/null
 	cmake -S c -B $(C_BUILD)/sanitize -G Ninja -DCMAKE_BUILD_TYPE=Debug -DRUMBO_SANITIZE=ON > /dev/null
 	cmake --build $(C_BUILD)/sanitize > /dev/null
-	cd $(C_BUILD)/sanitize && ctest --output-on-failure > /dev/null && ./RumboTests | tail -2
+	cd $(C_BUILD)/sanitize && ./RumboTests && ./Heading > /dev/null
 
 # Instructions per sample (valgrind callgrind) and code size of the C library.
 c-bench: $(STAMP)
