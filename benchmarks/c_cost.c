@@ -33,6 +33,17 @@ __attribute__((noinline)) float BenchApplyHeading(const RumboCalibration *const 
     return sum;
 }
 
+__attribute__((noinline)) float BenchTriad(const RumboVector *const accelerometer, const RumboVector *const magnetometer, const int samples) {
+    float sum = 0.0f;
+    for (int i = 0; i < samples; i++) {
+        RumboQuaternion quaternion;
+        if (RumboAttitudeTriad(accelerometer[i % TABLE], magnetometer[i % TABLE], RumboFrameNed, &quaternion) == RumboResultOk) {
+            sum += quaternion.element.w;
+        }
+    }
+    return sum;
+}
+
 __attribute__((noinline)) void BenchAddSample(RumboOnlineCalibrator *const calibrator, const RumboVector *const magnetometer, const int samples) {
     for (int i = 0; i < samples; i++) {
         (void) RumboOnlineCalibratorAddSample(calibrator, magnetometer[i % TABLE]);
@@ -64,7 +75,7 @@ int main(int argc, char *argv[]) {
         magnetometer[i].axis.z = field.axis.z + 15.0f;
     }
     const RumboCalibration calibration = {.hardIronOffset = {120.0f, -40.0f, 15.0f}, .softIronMatrix = {{0.909f, 0.0f, 0.0f}, {0.0f, 1.111f, 0.0f}, {0.0f, 0.0f, 1.0f}}};
-    const float sum = BenchApplyHeading(&calibration, accelerometer, magnetometer, samples);
+    const float sum = BenchApplyHeading(&calibration, accelerometer, magnetometer, samples) + BenchTriad(accelerometer, magnetometer, samples);
     RumboOnlineCalibrator calibrator;
     const RumboVector zero = {.axis = {.x = 0.0f, .y = 0.0f, .z = 0.0f}};
     RumboOnlineCalibratorInitialise(&calibrator, zero);

@@ -26,6 +26,7 @@ MEASURED = [
     ("RumboCalibrationApply", SAMPLES, "RumboCalibrationApply"),
     ("RumboHeadingTiltCompensated", SAMPLES, "RumboHeadingTiltCompensated (with libm atan2f)"),
     ("BenchApplyHeading", SAMPLES, "apply + heading, with the caller's loop"),
+    ("RumboAttitudeTriad", SAMPLES, "RumboAttitudeTriad"),
     ("RumboOnlineCalibratorAddSample", SAMPLES, "RumboOnlineCalibratorAddSample (moments + coverage)"),
     ("RumboCoverageAdd", SAMPLES, "  of which RumboCoverageAdd"),
     ("BenchAddSample", SAMPLES, "AddSample, with the caller's loop"),
