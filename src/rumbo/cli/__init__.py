@@ -12,13 +12,13 @@ import sys
 from typing import Sequence
 
 from ..errors import RumboError
-from . import apply, demo, fit, simulate
+from . import apply, demo, fit, report, simulate
 from .common import ArgumentParser
 
 __all__ = ["main", "build_parser"]
 
 #: Command modules, in the order ``rumbo --help`` lists them.
-COMMANDS = (fit, apply, simulate, demo)
+COMMANDS = (fit, apply, report, simulate, demo)
 
 
 def build_parser() -> ArgumentParser:
@@ -42,6 +42,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
+        args.command_line = ["rumbo", *(sys.argv[1:] if argv is None else argv)]  # shown in reports
         status = args.run(args)
         return int(status or 0)
     except RumboError as exc:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import shlex
 from pathlib import Path
 
 from ..demo import run_demo
@@ -10,6 +11,8 @@ from ..errors import OutputError
 from ..io import write_delimited
 from ..io.atomic import write_text_atomic
 from .common import json_text
+from .demo_report import write_demo_report
+from .progress import add_quiet_argument
 from .summary import format_calibration, format_quality
 
 INTRO = """\
@@ -28,6 +31,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--output-dir", default="rumbo-demo", metavar="DIR", help="folder for the outputs (default: ./rumbo-demo)"
     )
+    add_quiet_argument(parser)
     parser.set_defaults(run=run)
 
 
@@ -69,8 +73,9 @@ def run(args: argparse.Namespace) -> int:
         f"from the body (the sensor's real mounting error), the seed's Cholesky K {cholesky.rotation_from_truth_deg:.1f} deg.",
         "  A rotation of the frame is a heading error; aligning the calibrated frame to the body needs",
         "  an accelerometer or known poses, which no ellipsoid fit alone can give.",
-        f"Outputs are in {folder}/",
     ]
+    lines += write_demo_report(folder, result, shlex.join(getattr(args, "command_line", ["rumbo", "demo"])), quiet=args.quiet)
+    lines += [f"Outputs are in {folder}/"]
     text = "\n".join(lines) + "\n"
     write_text_atomic(folder / "summary.txt", text)
     print(text, end="")

@@ -1,0 +1,74 @@
+"""``rumbo report``: one self-contained HTML page judging a calibration."""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+
+from ..fit import METHODS
+from ..fit.forms import MATRIX_FORMS
+from ..model import Calibration
+from ..report import build_report
+from ..io.atomic import check_not_input
+from .common import add_log_arguments, load_logs
+from .progress import ProgressBar, add_quiet_argument
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "report",
+        help="write an HTML report: parameters, quality numbers with verdicts, plots, exports",
+        description=(
+            "Judge a calibration on LOG and write one self-contained HTML file (images embedded, "
+            "nothing fetched from the network). Without --calibration, LOG is fitted first."
+        ),
+    )
+    add_log_arguments(parser, many=True)
+    parser.add_argument("--calibration", metavar="CAL.json", help="calibration to judge (default: fit LOG)")
+    parser.add_argument("--method", choices=METHODS, default="ellipsoid", help="model fitted without --calibration")
+    parser.add_argument("--matrix", choices=MATRIX_FORMS, default="symmetric", help="form of K fitted without --calibration")
+    parser.add_argument(
+        "--reference",
+        metavar="REF.csv",
+        help="recording with the true attitude (yaw_deg, pitch_deg, roll_deg columns): heading and per-pose errors",
+    )
+    parser.add_argument(
+        "--reference-columns", metavar="ROLE=COL,...", help="column mapping of the reference recording (as --columns)"
+    )
+    parser.add_argument(
+        "--declination-deg",
+        type=float,
+        default=0.0,
+        metavar="DEG",
+        help="east-positive declination added to the measured heading before comparing it with the reference (default 0)",
+    )
+    parser.add_argument("--title", default="rumbo calibration report", help="title of the page")
+    parser.add_argument("-o", "--output", metavar="REPORT.html", default="report.html", help="output file (default: report.html)")
+    add_quiet_argument(parser)
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    inputs = [*args.logs, *(p for p in (args.calibration, args.reference) if p)]
+    check_not_input(args.output, inputs)
+    with ProgressBar("rumbo report", quiet=args.quiet) as bar:
+        bar(0, 0, "reading")
+        log = load_logs(args.logs, args.columns)
+        calibration = Calibration.load(args.calibration) if args.calibration else None
+        reference = load_logs([args.reference], args.reference_columns) if args.reference else None
+        report = build_report(
+            log,
+            calibration=calibration,
+            method=args.method,
+            matrix=args.matrix,
+            reference=reference,
+            declination_deg=args.declination_deg,
+            command=shlex.join(getattr(args, "command_line", ["rumbo", "report", *args.logs])),
+            title=args.title,
+            progress=bar,
+        )
+        report.save(args.output)
+    print(f"verdict           {report.quality.verdict}")
+    print(f"written           {args.output}")
+    return 0
+

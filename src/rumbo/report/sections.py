@@ -1,0 +1,182 @@
+"""The report's sections, each a piece of HTML. Section ids are listed in :data:`SECTIONS`."""
+
+from __future__ import annotations
+
+import importlib
+from typing import Sequence
+
+import numpy as np
+
+from ..errors import RumboError
+from ..model import MODEL_EQUATION, Calibration
+from ..plot import wrapped_difference
+from ..quality import Quality
+from . import html
+from .advice import coverage_gaps
+from .figures import ReportFigure
+from .meanings import quality_rows
+from .reference import ReferenceAnalysis
+
+__all__ = [
+    "SECTIONS",
+    "verdict_section",
+    "parameters_section",
+    "quality_section",
+    "plots_section",
+    "reference_section",
+    "exports_section",
+    "command_section",
+    "what_to_do",
+]
+
+#: ``(id, heading)`` of every section, in page order.
+SECTIONS = (
+    ("verdict", "Verdict"),
+    ("parameters", "Parameters"),
+    ("quality", "Quality numbers"),
+    ("plots", "Plots"),
+    ("reference", "Against the reference orientations"),
+    ("exports", "Exports for autopilots and firmware"),
+    ("command", "Command"),
+)
+_HEADINGS = dict(SECTIONS)
+
+
+def what_to_do(quality: Quality, calibrated: np.ndarray) -> list[str]:
+    """The library's warnings plus which way to turn the sensor for the missing directions."""
+    advice = list(quality.warnings)
+    advice += [gap[0].upper() + gap[1:] for gap in coverage_gaps(calibrated)]
+    if not advice:
+        advice.append("Nothing to do: this calibration fits its samples well; use it.")
+    return advice
+
+
+def verdict_section(quality: Quality, calibrated: np.ndarray, source: str) -> str:
+    body = [
+        html.paragraph(
+            f"Verdict on {html.escape(source or 'the samples')}: {html.verdict_badge(quality.verdict)}", raw=True
+        ),
+        html.paragraph("What to do:"),
+        html.items(what_to_do(quality, calibrated)),
+    ]
+    return html.section("verdict", _HEADINGS["verdict"], body)
+
+
+def _numbers(values: Sequence[float]) -> str:
+    return "  ".join(f"{value:+.6g}" for value in values)
+
+
+def parameters_section(calibration: Calibration) -> str:
+    k = calibration.soft_iron_matrix
+    rows = [
+        ("model", MODEL_EQUATION),
+        ("method", calibration.method or "(not recorded)"),
+        (f"hard_iron_offset b [{calibration.raw_units}]", _numbers(calibration.hard_iron_offset)),
+        ("soft_iron_matrix K, row 1", _numbers(k[0])),
+        ("soft_iron_matrix K, row 2", _numbers(k[1])),
+        ("soft_iron_matrix K, row 3", _numbers(k[2])),
+        ("field_strength", f"{calibration.field_strength:g} {calibration.units}"),
+        ("rotation in K (K = R P)", f"{calibration.rotation_deg:.3f}°"),
+        ("mirrors the frame (det K < 0)", "yes — refit" if calibration.is_reflection else "no"),
+    ]
+    body = [
+        html.paragraph(
+            "Calibrated field = K (raw − b): b is removed first (hard iron), then K rescales and straightens "
+            "the axes (soft iron). The calibration as JSON:"
+        ),
+        html.table(("parameter", "value"), rows, numeric=(1,)),
+        html.pre(calibration.to_json(), "calibration-json"),
+    ]
+    return html.section("parameters", _HEADINGS["parameters"], body)
+
+
+def _quality_table(quality: Quality) -> str:
+    rows = [(label, value, html.verdict_badge(verdict), meaning) for label, value, verdict, meaning in quality_rows(quality)]
+    return html.table(("number", "value", "verdict", "what it means"), rows, numeric=(1,), raw=(2,))
+
+
+def quality_section(quality: Quality) -> str:
+    body = [
+        html.paragraph(
+            "Every number rumbo computes about this calibration on these samples. Graded numbers use the "
+            f"thresholds of rumbo.quality; the overall verdict is the worst of them: {quality.verdict}."
+        ),
+        _quality_table(quality),
+    ]
+    return html.section("quality", _HEADINGS["quality"], body)
+
+
+def plots_section(figures: Sequence[ReportFigure]) -> str:
+    body = [html.figure(item.png, item.name, item.caption) for item in figures]
+    return html.section("plots", _HEADINGS["plots"], body or [html.paragraph("No plots.")])
+
+
+def reference_section(reference: ReferenceAnalysis | None, figures: Sequence[ReportFigure]) -> str:
+    if reference is None:
+        body = [
+            html.paragraph(
+                "No reference recording was given. Pass --reference REF.csv, a recording with the true attitude "
+                "in yaw_deg, pitch_deg, roll_deg columns (for example the seed's table positions), to see this "
+                "calibration on data it was not fitted on, its heading error and its field error per pose."
+            )
+        ]
+        return html.section("reference", _HEADINGS["reference"], body)
+    body = [
+        html.paragraph(f"Reference recording: {reference.source or '(unnamed)'}, which the calibration was not fitted on."),
+        html.paragraph(
+            f"Field direction estimated from it (NED): inclination {reference.field_inclination_deg:+.2f}°, "
+            f"declination {reference.field_declination_deg:+.2f}°."
+        ),
+        html.paragraph(
+            "The calibration's numbers on the reference recording (its coverage says how many directions the "
+            "reference checks, not how good the calibration is):"
+        ),
+        _quality_table(reference.quality),
+    ]
+    if reference.measured_heading_deg is not None:
+        error = wrapped_difference(reference.measured_heading_deg, reference.reference_heading_deg)
+        valid = error[np.isfinite(error)]
+        if valid.size:
+            spread = float(valid.std(ddof=1)) if valid.size > 1 else 0.0
+            body.append(
+                html.paragraph(
+                    f"Heading error over {valid.size} samples: mean {valid.mean():+.2f}°, standard deviation "
+                    f"{spread:.2f}°, largest {np.abs(valid).max():.2f}° ({reference.heading_note})."
+                )
+            )
+    else:
+        body.append(html.paragraph(f"No heading comparison: {reference.heading_note}."))
+    if reference.pose_labels is not None:
+        rows = [
+            (label, f"{direction:.2f}", f"{magnitude:+.2f}")
+            for label, direction, magnitude in zip(
+                reference.pose_labels, reference.pose_direction_error_deg, reference.pose_magnitude_error_percent
+            )
+        ]
+        body.append(html.table(("pose", "direction error [deg]", "magnitude error [%]"), rows, numeric=(1, 2)))
+    body += [html.figure(item.png, item.name, item.caption) for item in figures]
+    return html.section("reference", _HEADINGS["reference"], body)
+
+
+def exports_section(calibration: Calibration) -> str:
+    try:
+        exporters = importlib.import_module("rumbo.export").EXPORTERS
+    except (ImportError, AttributeError):
+        body = [html.paragraph("This build of rumbo has no exporters (rumbo.export); the JSON above is the calibration.")]
+        return html.section("exports", _HEADINGS["exports"], body)
+    body = [html.paragraph("The calibration in the formats of common autopilots and firmware (rumbo export --format NAME).")]
+    for name in sorted(exporters):
+        body.append(f"<h3 id=\"export-{html.escape(name)}\">{html.escape(name)}</h3>")
+        try:
+            body.append(html.pre(str(exporters[name](calibration))))
+        except RumboError as exc:
+            body.append(html.paragraph(f"Not exported: {exc}"))
+    return html.section("exports", _HEADINGS["exports"], body)
+
+
+def command_section(command: str, version: str) -> str:
+    body = [
+        html.paragraph(f"Produced by rumbo {version} with:"),
+        html.pre(command or "(called from Python)", "command-line"),
+    ]
+    return html.section("command", _HEADINGS["command"], body)
