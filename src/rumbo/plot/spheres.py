@@ -101,7 +101,9 @@ def raw_ellipsoid(raw: Any, calibration: Calibration, ax: Any = None, *, max_poi
     centre = calibration.hard_iron_offset
     marker = ax.scatter([centre[0]], [centre[1]], [centre[2]], color="black", marker="+", s=60, label="hard-iron offset")
     marker.set_gid("offset")
-    _finish(ax, np.vstack([samples, surface]), calibration.raw_units, "Raw samples: an ellipsoid off the origin")
+    origin = ax.scatter([0.0], [0.0], [0.0], color="black", marker="o", s=20, label="origin")
+    origin.set_gid("origin")
+    _finish(ax, np.vstack([samples, surface, np.zeros((1, 3))]), calibration.raw_units, "Raw samples: an ellipsoid off the origin")
     return ax
 
 

@@ -15,7 +15,7 @@ import numpy as np
 from .._validate import as_vectors
 from ..coverage import DEFAULT_CELLS, SphereCells
 
-__all__ = ["coverage_gaps", "AXIS_PARTS", "GAP_FRACTION"]
+__all__ = ["coverage_gaps", "missing_axes", "AXIS_PARTS", "GAP_FRACTION"]
 
 #: Body axis directions and the part of the board that faces along them (FRD).
 AXIS_PARTS = {
@@ -52,37 +52,48 @@ def _cell_centres(cells: SphereCells) -> np.ndarray:
     return np.array(centres)
 
 
-def coverage_gaps(directions: Any, cells: int = DEFAULT_CELLS) -> list[str]:
-    """One instruction per sensor axis direction the field (nearly) never took.
+def missing_axes(directions: Any, cells: int = DEFAULT_CELLS) -> list[str]:
+    """The sensor axis directions (``"+x"`` … ``"-z"``) the field (nearly) never took.
 
-    ``directions`` are calibrated samples in sensor axes. Returns an empty list when every
-    axis direction is seen.
+    ``directions`` are calibrated samples in sensor axes.
 
     Examples
     --------
-    >>> rng = np.random.default_rng(0)
-    >>> u = rng.normal(size=(3000, 3))
-    >>> coverage_gaps(u)
+    >>> u = np.random.default_rng(0).normal(size=(3000, 3))
+    >>> missing_axes(u)
     []
-    >>> upper = u[u[:, 0] < 0.2]          # the field never pointed out of the nose
-    >>> coverage_gaps(upper)[0].startswith("the field never pointed along the sensor's +x axis (its nose)")
-    True
+    >>> missing_axes(u[u[:, 0] < 0.2])      # the field never pointed out of the nose
+    ['+x']
     """
     vectors = as_vectors(directions, "directions")
     partition = SphereCells(cells)
     empty = partition.occupancy(vectors) == 0
     centres = _cell_centres(partition)
-    advice = []
+    missing = []
     for name, axis in _AXES.items():
         near = centres @ np.array(axis) >= np.cos(np.radians(45.0))
-        if not near.any() or empty[near].mean() < GAP_FRACTION:
-            continue
-        part = AXIS_PARTS[name]
-        opposite = AXIS_PARTS[("-" if name[0] == "+" else "+") + name[1]]
-        advice.append(
-            f"the field never pointed along the sensor's {name} axis (its {part}): point the {part} along "
-            f"the Earth's field — toward magnetic north, tipped down by the local dip angle (up in the "
-            f"southern hemisphere) — so that the {opposite} faces away from it, and record while turning "
-            "slowly about that direction"
-        )
-    return advice
+        if near.any() and empty[near].mean() >= GAP_FRACTION:
+            missing.append(name)
+    return missing
+
+
+def coverage_gaps(directions: Any, cells: int = DEFAULT_CELLS) -> list[str]:
+    """What to do about the missing directions: one instruction, or none when all axes are seen.
+
+    Examples
+    --------
+    >>> u = np.random.default_rng(0).normal(size=(3000, 3))
+    >>> print(coverage_gaps(u[u[:, 0] < 0.2])[0][:72])
+    The field never pointed along the sensor's +x axis (its nose): point it
+    """
+    missing = missing_axes(directions, cells)
+    if not missing:
+        return []
+    named = [f"{name} axis (its {AXIS_PARTS[name]})" for name in missing]
+    listed = named[0] if len(named) == 1 else ", ".join(named[:-1]) + " or " + named[-1]
+    which = "it" if len(named) == 1 else "each of these in turn"
+    return [
+        f"The field never pointed along the sensor's {listed}: point {which} along the Earth's field — "
+        "toward magnetic north, tipped down by the local dip angle (up in the southern hemisphere) — and "
+        "record while turning slowly about that direction"
+    ]

@@ -144,8 +144,8 @@ def analyse_reference(log: SensorLog, calibration: Calibration, *, declination_d
             members = index == pose
             mean = calibrated[members].mean(axis=0)
             expected = attitude[np.flatnonzero(members)[0]].inv().apply(field)
-            cosine = mean @ expected / np.linalg.norm(mean)
-            direction_error[pose] = np.degrees(np.arccos(np.clip(cosine, -1.0, 1.0)))
+            # atan2(|a × b|, a · b): accurate for small angles, unlike arccos
+            direction_error[pose] = np.degrees(np.arctan2(np.linalg.norm(np.cross(mean, expected)), mean @ expected))
             magnitude_error[pose] = 100.0 * (np.linalg.norm(calibrated[members], axis=1).mean() - 1.0)
         labels = tuple(str(pose + 1) for pose in range(count))
     return ReferenceAnalysis(

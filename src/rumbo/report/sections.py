@@ -44,8 +44,8 @@ _HEADINGS = dict(SECTIONS)
 
 def what_to_do(quality: Quality, calibrated: np.ndarray) -> list[str]:
     """The library's warnings plus which way to turn the sensor for the missing directions."""
-    advice = list(quality.warnings)
-    advice += [gap[0].upper() + gap[1:] for gap in coverage_gaps(calibrated)]
+    advice = [warning[0].upper() + warning[1:] for warning in quality.warnings]
+    advice += coverage_gaps(calibrated)
     if not advice:
         advice.append("Nothing to do: this calibration fits its samples well; use it.")
     return advice
