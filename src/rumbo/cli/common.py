@@ -111,15 +111,24 @@ def add_log_arguments(parser: argparse.ArgumentParser, *, many: bool = False) ->
         choices=("g", "m/s2"),
         help="accelerometer unit of a text log (converted to g)",
     )
+    parser.add_argument("--topic", dest="log_topic", help="ROS 2: the MagneticField topic; ULog: sensor_mag or vehicle_magnetometer")
+    parser.add_argument(
+        "--instance", dest="log_instance", type=int, help="ULog multi_id or DataFlash compass (0 = first; default 0)"
+    )
 
 
 def log_options(args: argparse.Namespace) -> dict[str, Any]:
     """The reader options ``add_log_arguments`` put in ``args``, for :func:`load_logs`."""
-    return {
+    options = {
         "format": getattr(args, "log_format", None),
         "units": getattr(args, "log_units", None),
         "accelerometer_units": getattr(args, "log_accelerometer_units", None),
     }
+    for name in ("topic", "instance"):  # reader options: passed only when given
+        value = getattr(args, f"log_{name}", None)
+        if value is not None:
+            options[name] = value
+    return options
 
 
 def load_logs(paths: Sequence[str], columns_text: str | None, **options: Any) -> SensorLog:

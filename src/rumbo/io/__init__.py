@@ -8,6 +8,7 @@ Formats: ``csv`` (CSV/TSV/whitespace text), ``mongoose`` (CKDevices Mongoose tex
 
 from __future__ import annotations
 
+import inspect
 import os
 from typing import Any, Mapping
 
@@ -73,5 +74,12 @@ def read_log(
     if columns and name != "csv":
         raise FileFormatError(f"--columns applies to CSV logs only; {path} is read as {name}")
     function = reader(name)
+    accepted = inspect.signature(function).parameters
+    for option in options:
+        if option not in accepted:
+            takers = [f for f in FORMATS if option in inspect.signature(reader(f)).parameters]
+            raise FileFormatError(
+                f"{option} applies to {', '.join(takers) or 'no'} logs only; {path} is read as {name}"
+            )
     log = function(path, columns, **options) if name == "csv" else function(path, **options)
     return with_units(log, units, accelerometer_units)

@@ -21,6 +21,7 @@ from scipy.spatial.transform import Rotation
 
 from .._optional import require
 from ..errors import FileFormatError
+from .frames import FLU_TO_FRD, flu_to_frd
 from .log import SensorLog
 from .units import accelerometer_to_g
 
@@ -28,8 +29,6 @@ __all__ = ["read_hdf5", "REFERENCE_COLUMNS", "FLU_TO_FRD", "ENU_TO_NED"]
 
 #: Names of the reference orientation columns (body→NED quaternion, scalar first).
 REFERENCE_COLUMNS = ("reference_qw", "reference_qx", "reference_qy", "reference_qz")
-#: A z-up body frame (x forward, y left) expressed in FRD: a 180° turn about x.
-FLU_TO_FRD = np.diag([1.0, -1.0, -1.0])
 #: ENU world vectors expressed in NED.
 ENU_TO_NED = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
 
@@ -109,9 +108,9 @@ def read_hdf5(path: str | os.PathLike[str]) -> SensorLog:
     time = None
     if rate is not None and np.isfinite(float(rate)) and float(rate) > 0:
         time = np.arange(n) / float(rate)
-    acc_g, acc_units = accelerometer_to_g(None if accelerometer is None else accelerometer @ FLU_TO_FRD.T, "m/s2")
+    acc_g, acc_units = accelerometer_to_g(flu_to_frd(accelerometer), "m/s2")
     return SensorLog(
-        magnetometer=magnetometer @ FLU_TO_FRD.T,
+        magnetometer=flu_to_frd(magnetometer),
         accelerometer=acc_g,
         time=time,
         extra=extra,
