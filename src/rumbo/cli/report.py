@@ -10,7 +10,7 @@ from ..fit.forms import MATRIX_FORMS
 from ..model import Calibration
 from ..report import build_report
 from ..io.atomic import check_not_input
-from .common import add_log_arguments, load_logs
+from .common import add_log_arguments, load_logs, log_options
 from .progress import ProgressBar, add_quiet_argument
 
 
@@ -53,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
     check_not_input(args.output, inputs)
     with ProgressBar("rumbo report", quiet=args.quiet) as bar:
         bar(0, 0, "reading")
-        log = load_logs(args.logs, args.columns)
+        log = load_logs(args.logs, args.columns, **log_options(args))
         calibration = Calibration.load(args.calibration) if args.calibration else None
         reference = load_logs([args.reference], args.reference_columns) if args.reference else None
         report = build_report(

@@ -86,19 +86,24 @@ def _poses(log: SensorLog) -> tuple[np.ndarray, int]:
     return order[inverse.reshape(-1)], len(first)
 
 
-def _heading(log: SensorLog, calibrated: np.ndarray, declination_deg: float) -> tuple[np.ndarray | None, str]:
+def _heading(
+    log: SensorLog, calibrated: np.ndarray, used: np.ndarray, declination_deg: float
+) -> tuple[np.ndarray | None, str]:
+    """Tilt-compensated heading of the ``used`` samples, and a note saying how it was found."""
     try:
         heading = importlib.import_module("rumbo.heading")
     except ImportError:
         return None, "the measured heading needs rumbo.heading, which this build of rumbo does not have"
     if log.accelerometer is None:
         return None, "the reference log has no accelerometer columns (ax, ay, az), so no tilt-compensated heading"
+    if not used.any():
+        return None, "every reference sample has the nose near vertical, where heading is undefined"
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        measured = heading.tilt_compensated(log.accelerometer, calibrated, declination_deg=declination_deg)
+        measured = heading.tilt_compensated(log.accelerometer[used], calibrated[used], declination_deg=declination_deg)
     note = f"tilt-compensated heading from rumbo.heading, declination {declination_deg:+.2f}°"
     if caught:
-        note += f" ({len(caught)} warning{'s' if len(caught) > 1 else ''}: {caught[0].message})"
+        note += "; rumbo.heading warned: " + "; ".join(str(warning.message) for warning in caught[:3])
     return np.asarray(measured, dtype=float), note
 
 
@@ -127,12 +132,10 @@ def analyse_reference(log: SensorLog, calibration: Calibration, *, declination_d
     nose_down = matrices[:, 2, 0]  # down component of the body x axis = -sin(pitch)
     level_enough = np.abs(nose_down) < np.cos(np.radians(VERTICAL_NOSE_DEG))
     reference_heading = np.mod(np.asarray(log.extra["yaw_deg"], dtype=float), 360.0)
-    measured, note = _heading(log, calibrated, float(declination_deg))
+    measured, note = _heading(log, calibrated, level_enough, float(declination_deg))
     left_out = int(np.count_nonzero(~level_enough))
     if measured is not None and left_out:
         note += f"; {left_out} samples with the nose within {VERTICAL_NOSE_DEG:g}° of vertical left out"
-    if measured is not None:
-        measured = measured[level_enough]
     world = np.einsum("nij,nj->ni", matrices, calibrated).mean(axis=0)
     field = world / np.linalg.norm(world)
     labels = direction_error = magnitude_error = None
