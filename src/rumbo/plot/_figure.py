@@ -18,8 +18,9 @@ from ..errors import InputError
 
 __all__ = ["new_axes", "figure_png", "save_png", "subsample", "MAX_POINTS", "PNG_METADATA"]
 
-#: Samples drawn by default in scatter plots: more only slows rendering, the picture is
-#: the same. The drawn samples are evenly spaced through the recording.
+#: Samples drawn by default in scatter plots, evenly spaced through the recording: beyond
+#: a few thousand the cloud turns into a solid blob that hides the wireframe (drawing all
+#: 30 000 samples of a long log costs only ~10 % more time; benchmarks/report_speed.py).
 MAX_POINTS = 4000
 
 #: PNG metadata written with every image: no software version or date, so the same data
