@@ -15,24 +15,14 @@ Run: ``.venv/bin/python benchmarks/report_speed.py``.
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
+from heading import best_of  # benchmarks/heading.py: the same best-of-N timer
 
 from rumbo import plot
 from rumbo.demo import run_demo
 from rumbo.fit import EllipsoidCalibrator
 from rumbo.quality import assess
 from rumbo.report import build_report
-
-
-def best_of(function, repeats=3):
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return min(times)
 
 
 def main() -> None:
@@ -44,17 +34,17 @@ def main() -> None:
         calibration = EllipsoidCalibrator().fit(sweep.magnetometer).calibration_
         assess(calibration, sweep.magnetometer)
 
-    fit_time = best_of(fit_only)
-    plain = best_of(lambda: build_report(sweep))
-    with_reference = best_of(lambda: build_report(sweep, reference=table))
+    fit_time = best_of(fit_only, 3)
+    plain = best_of(lambda: build_report(sweep), 3)
+    with_reference = best_of(lambda: build_report(sweep, reference=table), 3)
     print(f"fit + assess                  {1e3 * fit_time:8.1f} ms   1.0x")
     print(f"report, no reference          {1e3 * plain:8.1f} ms   {plain / fit_time:6.0f}x")
     print(f"report with reference         {1e3 * with_reference:8.1f} ms   {with_reference / fit_time:6.0f}x")
 
     calibration = demo.fits[0].calibration
     big = np.tile(sweep.magnetometer, (10, 1))
-    thinned = best_of(lambda: plot.figure_png(plot.calibrated_sphere(big, calibration)))
-    full = best_of(lambda: plot.figure_png(plot.calibrated_sphere(big, calibration, max_points=None)))
+    thinned = best_of(lambda: plot.figure_png(plot.calibrated_sphere(big, calibration)), 3)
+    full = best_of(lambda: plot.figure_png(plot.calibrated_sphere(big, calibration, max_points=None)), 3)
     print(f"3-D figure, {plot.MAX_POINTS} of {len(big)} samples {1e3 * thinned:8.1f} ms   1.0x")
     print(f"3-D figure, all {len(big)} samples  {1e3 * full:8.1f} ms   {full / thinned:6.1f}x")
 
