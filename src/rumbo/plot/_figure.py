@@ -43,7 +43,12 @@ def new_axes(ax: Any = None, *, three_d: bool = False, size: tuple[float, float]
         return ax
     from matplotlib.figure import Figure
 
-    figure = Figure(figsize=size, layout="constrained")
+    # Fixed margins instead of a layout engine: "constrained" layout doubles the drawing time.
+    figure = Figure(figsize=size)
+    if three_d:
+        figure.subplots_adjust(left=0.02, right=0.9, bottom=0.07, top=0.93)
+    else:
+        figure.subplots_adjust(left=0.16, right=0.87, bottom=0.16, top=0.9)
     return figure.add_subplot(projection="3d" if three_d else None)
 
 

@@ -110,8 +110,8 @@ def coverage_map(
     ax.set_xlim(0.0, 360.0)
     ax.set_ylim(-1.0, 1.0)
     ax.set_xticks([0, 90, 180, 270, 360], ["+x", "+y", "−x", "−y", "+x"])
-    ax.set_yticks([-1, 0, 1], ["−z (top)", "0", "+z (bottom)"])
+    ax.set_yticks([-1, 0, 1], ["−z", "0", "+z"])
     ax.set_xlabel("azimuth of the field in the sensor's x–y plane")
-    ax.set_ylabel("z of the field direction")
+    ax.set_ylabel("z of the field direction\n(+z: out of the underside)")
     ax.set_title(f"Coverage: {fraction:.0%} of {partition.n} equal-area cells")
     return ax

@@ -97,7 +97,8 @@ def heading_error_vs_tilt(tilt_deg: Any, reference_deg: Any, measured_deg: Any, 
     points = ax.scatter(tilt[valid], error[valid], s=8, color="tab:purple", linewidths=0)
     points.set_gid("samples")
     ax.axhline(0.0, color="gray", linewidth=0.8)
-    ax.set_xlim(0.0, max(90.0, float(np.nanmax(tilt)) if np.isfinite(tilt).any() else 90.0))
+    largest = float(np.nanmax(tilt)) if np.isfinite(tilt).any() else 0.0
+    ax.set_xlim(0.0, 1.03 * max(90.0, largest))  # a little room so samples at the limit show
     ax.set_xlabel("tilt [deg]")
     ax.set_ylabel("heading error [deg]")
     ax.set_title(_errors_title(error))

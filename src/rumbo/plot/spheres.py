@@ -56,8 +56,11 @@ def _finish(ax: Any, points: np.ndarray, units: str, title: str) -> None:
     # Equal ranges on the three axes, so a sphere looks like a sphere.
     centre = (points.max(axis=0) + points.min(axis=0)) / 2.0
     half = float(np.max(points.max(axis=0) - points.min(axis=0))) / 2.0 * 1.05 or 1.0
+    from matplotlib.ticker import MaxNLocator
+
     for axis, middle in zip("xyz", centre):
         getattr(ax, f"set_{axis}lim")(middle - half, middle + half)
+        getattr(ax, f"{axis}axis").set_major_locator(MaxNLocator(5))  # fewer, legible ticks
         getattr(ax, f"set_{axis}label")(f"{axis} [{units}]")
     ax.set_box_aspect((1.0, 1.0, 1.0))
     ax.set_title(title, fontsize="medium")
