@@ -147,3 +147,11 @@ def test_exports_section_lists_every_exporter(monkeypatch, plain):
 def test_exports_section_without_the_export_module(monkeypatch, plain):
     monkeypatch.setitem(sys.modules, "rumbo.export", None)  # importing it raises ImportError
     assert "no exporters" in exports_section(plain[1].calibration)
+
+
+def test_exports_section_with_the_real_registry(plain):
+    export = pytest.importorskip("rumbo.export", reason="rumbo.export comes with branch issue5")
+    exports = exports_section(plain[1].calibration)
+    for name in export.EXPORTERS:
+        assert f'id="export-{name}"' in exports
+    assert exports.count("<h3 ") == len(export.EXPORTERS)
