@@ -8,7 +8,7 @@ import types
 
 import numpy as np
 import pytest
-from helpers import as_log, seed_runs
+from report_helpers import as_log, seed_runs
 
 from rumbo import Calibration
 from rumbo.errors import InputError

@@ -13,7 +13,7 @@ import pytest
 pytest.importorskip("matplotlib")
 pytest.importorskip("html5lib")
 
-from helpers import as_log, outline, reference_report, section_text, seed_runs, strict_parse  # noqa: E402
+from report_helpers import as_log, outline, reference_report, section_text, seed_runs, strict_parse  # noqa: E402
 
 from rumbo.errors import RumboError  # noqa: E402
 from rumbo.report import SECTIONS, build_report  # noqa: E402

@@ -7,7 +7,7 @@ import pytest
 pytest.importorskip("matplotlib")
 pytest.importorskip("html5lib")
 
-from helpers import outline, section_text, strict_parse  # noqa: E402
+from report_helpers import outline, section_text, strict_parse  # noqa: E402
 
 from rumbo.fit import EllipsoidCalibrator  # noqa: E402
 from rumbo.io import read_log  # noqa: E402
