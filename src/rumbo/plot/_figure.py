@@ -20,7 +20,7 @@ __all__ = ["new_axes", "figure_png", "save_png", "subsample", "MAX_POINTS", "PNG
 
 #: Samples drawn by default in scatter plots, evenly spaced through the recording: beyond
 #: a few thousand the cloud turns into a solid blob that hides the wireframe (drawing all
-#: 30 000 samples of a long log costs only ~10 % more time; benchmarks/report_speed.py).
+#: 30 000 samples of a long log takes about as long; benchmarks/report_speed.py).
 MAX_POINTS = 4000
 
 #: PNG metadata written with every image: no software version or date, so the same data
