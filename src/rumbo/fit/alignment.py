@@ -218,6 +218,7 @@ def align_to_gravity(
     max_rate_dps: float | None = None,
     min_tilt_deg: float = 10.0,
     max_uncertainty_deg: float = 1.0,
+    refine: bool = True,
 ) -> Alignment:
     """Rotate ``calibration`` so its frame is the accelerometer's (body) frame.
 
@@ -248,6 +249,11 @@ def align_to_gravity(
     max_uncertainty_deg : float, default 1
         Refuse when the rotation about the least well determined axis has a larger
         standard deviation.
+    refine : bool, default True
+        After the rotation, refine ``K`` and ``b`` jointly on both constraints (the field's
+        magnitude on every sample, its angle to gravity on the quasi-static ones). This
+        also corrects the shape an ellipsoid fit gets wrong from a partial sweep (a
+        vehicle that tilts ±30°), which no rotation can.
 
     Returns
     -------
@@ -296,7 +302,6 @@ def align_to_gravity(
             f"{rate_note}); at least {MIN_STATIC} are needed: pause in several tilted orientations while recording"
         )
     down = _unit(-a[static])
-    field_dirs = directions[static]
     mean_down = down.mean(axis=0)
     spread = float(np.degrees(np.sqrt(np.mean(_angle(down, np.tile(mean_down, (len(down), 1))) ** 2))))
     if spread < min_tilt_deg:
@@ -305,27 +310,17 @@ def align_to_gravity(
             "the rotation about the vertical cannot be seen from gravity; tilt the board (nose up and down, each "
             "side down) while recording, or align to known poses (--align poses LOG2)"
         )
-    fixed = inclination_deg is not None
-    if fixed:
-        dip_given = float(inclination_deg)  # type: ignore[arg-type]
+    sin_dip = None
+    if inclination_deg is not None:
+        dip_given = float(inclination_deg)
         if not (np.isfinite(dip_given) and -90.0 <= dip_given <= 90.0):
             raise InputError(f"inclination_deg must be between -90 and 90; got {inclination_deg!r}")
-        target = np.radians(90.0 - dip_given)
-
-    def residuals(theta: np.ndarray, down: np.ndarray, field_dirs: np.ndarray) -> np.ndarray:
-        turned = Rotation.from_rotvec(theta[:3]).apply(field_dirs)
-        return _angle(down, turned) - (target if fixed else theta[3])
-
-    start = np.zeros(3) if fixed else np.array([0.0, 0.0, 0.0, float(np.median(_angle(down, field_dirs)))])
-    solution = scipy.optimize.least_squares(residuals, start, args=(down, field_dirs), method="lm", xtol=1e-12)
-    robust_sigma = 1.4826 * np.median(np.abs(solution.fun - np.median(solution.fun)))
-    inliers = np.abs(solution.fun) <= _OUTLIER_SIGMA * max(robust_sigma, 1e-12)
-    if inliers.sum() >= MIN_STATIC and not inliers.all():
-        down, field_dirs = down[inliers], field_dirs[inliers]
-        solution = scipy.optimize.least_squares(residuals, solution.x, args=(down, field_dirs), method="lm", xtol=1e-12)
-    angle_to_field = np.degrees(_angle(down, Rotation.from_rotvec(solution.x[:3]).apply(field_dirs)))
-    dip = 90.0 - angle_to_field
-    if not fixed and abs(float(dip.mean())) > _DEGENERATE_DIP_DEG:
+        sin_dip = float(np.sin(np.radians(dip_given)))
+    used, solution = _fit_rotation(down, directions[static], sin_dip)
+    used = np.flatnonzero(static)[used]
+    rotation = Rotation.from_rotvec(solution.x[:3]).as_matrix()
+    dip = 90.0 - np.degrees(_angle(_unit(-a[used]), directions[used] @ rotation.T))
+    if sin_dip is None and abs(float(dip.mean())) > _DEGENERATE_DIP_DEG:
         raise DegenerateDataError(
             f"the fit made the field nearly parallel to gravity (dip {dip.mean():.1f} deg): the data cannot "
             "determine the alignment; give the location and date so the dip is held at the World Magnetic "
@@ -336,15 +331,16 @@ def align_to_gravity(
         raise DegenerateDataError(
             f"the alignment is too uncertain ({worst:.2g} deg standard deviation about its weakest axis, limit "
             f"{max_uncertainty_deg:g} deg): record more quasi-static samples at varied tilts"
-            + ("" if fixed else ", or give the location and date to hold the dip at the World Magnetic Model's")
+            + ("" if sin_dip is not None else ", or give the location and date to hold the dip at the WMM's")
         )
-    rotation = Rotation.from_rotvec(solution.x[:3]).as_matrix()
-    angle, axis = _axis_angle(rotation)
     aligned = dataclasses.replace(
         calibration,
         soft_iron_matrix=rotation @ calibration.soft_iron_matrix,
         method=f"{calibration.method}/gravity-aligned".lstrip("/"),
     )
+    if refine:
+        aligned, rotation, uncertainty, worst, dip = _refine_jointly(calibration, aligned, m, _unit(-a[used]), used, sin_dip)
+    angle, axis = _axis_angle(rotation)
     return Alignment(
         calibration=aligned,
         rotation=rotation,
@@ -355,13 +351,96 @@ def align_to_gravity(
         scale=1.0,
         method="gravity",
         n_samples=int(len(m)),
-        n_used=int(len(down)),
+        n_used=int(len(used)),
         residual_rms_deg=float(np.degrees(np.sqrt(np.mean(solution.fun**2)))),
         dip_deg=float(dip.mean()),
         dip_std_deg=float(dip.std(ddof=1)),
-        dip_source="wmm" if fixed else "fitted",
+        dip_source="fitted" if sin_dip is None else "wmm",
         tilt_spread_deg=spread,
     )
+
+
+def _fit_rotation(down: np.ndarray, directions: np.ndarray, sin_dip: float | None):
+    """The rotation ``Q`` making ``angle(d, Q u)`` equal to ``90° - I`` (``I`` fitted when
+    ``sin_dip`` is None), starting from no rotation; residuals beyond
+    ``_OUTLIER_SIGMA`` robust standard deviations (samples taken in motion) are dropped
+    and the fit repeated. Returns (mask of samples used, scipy result)."""
+    target = None if sin_dip is None else float(np.pi / 2 - np.arcsin(sin_dip))
+
+    def residuals(theta: np.ndarray, down: np.ndarray, directions: np.ndarray) -> np.ndarray:
+        turned = Rotation.from_rotvec(theta[:3]).apply(directions)
+        return _angle(down, turned) - (theta[3] if target is None else target)
+
+    start = np.zeros(3) if target is not None else np.array([0.0, 0.0, 0.0, float(np.median(_angle(down, directions)))])
+    solution = scipy.optimize.least_squares(residuals, start, args=(down, directions), method="lm", xtol=1e-12)
+    robust_sigma = 1.4826 * np.median(np.abs(solution.fun - np.median(solution.fun)))
+    used = np.abs(solution.fun) <= _OUTLIER_SIGMA * max(robust_sigma, 1e-12)
+    if used.sum() < MIN_STATIC or used.all():
+        return np.ones(len(down), dtype=bool), solution
+    solution = scipy.optimize.least_squares(residuals, solution.x, args=(down[used], directions[used]), method="lm", xtol=1e-12)
+    return used, solution
+
+
+def _polar_rotation(matrix: np.ndarray) -> np.ndarray:
+    u, _, vt = np.linalg.svd(matrix)
+    return u @ vt
+
+
+def _refine_jointly(
+    original: Calibration,
+    start: Calibration,
+    magnetometer: np.ndarray,
+    down: np.ndarray,
+    static: np.ndarray,
+    sin_dip: float | None,
+) -> tuple[Calibration, np.ndarray, np.ndarray, float, np.ndarray]:
+    """Refine ``K`` and ``b`` on both constraints: ``|c| = F`` on every sample and
+    ``d · c = F sin I`` on the quasi-static ones; each group weighted by its own noise.
+
+    Returns the calibration, the rotation of ``K K_original⁻¹`` (polar part), its
+    standard deviations about x, y, z and the worst axis, and the per-sample dip.
+    """
+    strength = original.field_strength
+    scale = float(np.linalg.norm(start.soft_iron_matrix, 2))
+    free_dip = sin_dip is None
+    x0 = np.concatenate([start.soft_iron_matrix.ravel() / scale, start.hard_iron_offset])
+    if free_dip:
+        x0 = np.append(x0, np.median(np.einsum("ij,ij->i", down, start.apply(magnetometer[static]))) / strength)
+    weights = np.ones(2)
+
+    def unpack(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return theta[:9].reshape(3, 3) * scale, theta[9:12]
+
+    def residuals(theta: np.ndarray) -> np.ndarray:
+        matrix, offset = unpack(theta)
+        calibrated = (magnetometer - offset) @ matrix.T / strength
+        vertical = np.einsum("ij,ij->i", down, calibrated[static]) - (theta[12] if free_dip else sin_dip)
+        return np.concatenate([weights[0] * (np.linalg.norm(calibrated, axis=1) - 1.0), weights[1] * vertical])
+
+    n = len(magnetometer)
+    solution = scipy.optimize.least_squares(residuals, x0, method="lm", x_scale="jac")
+    spreads = np.array([np.std(solution.fun[:n]), np.std(solution.fun[n:])])
+    weights = 1.0 / np.maximum(spreads, 1e-12)
+    solution = scipy.optimize.least_squares(residuals, solution.x, method="lm", x_scale="jac")
+    matrix, offset = unpack(solution.x)
+    covariance = _covariance(solution.jac, solution.fun)[:9, :9] * scale**2
+    inverse = np.linalg.inv(original.soft_iron_matrix)
+
+    def rotation_vector(entries: np.ndarray) -> np.ndarray:
+        return Rotation.from_matrix(_polar_rotation(entries.reshape(3, 3) @ inverse)).as_rotvec()
+
+    centre = rotation_vector(matrix.ravel())
+    step = 1e-7 * scale
+    gradient = np.column_stack(
+        [(rotation_vector(matrix.ravel() + step * e) - centre) / step for e in np.eye(9)]
+    )
+    uncertainty, worst = _uncertainty(gradient @ covariance @ gradient.T) if np.isfinite(covariance).all() else (
+        np.full(3, np.inf), float("inf"))  # fmt: skip
+    aligned = dataclasses.replace(start, soft_iron_matrix=matrix, hard_iron_offset=offset,
+                                  method=f"{start.method}+joint")  # fmt: skip
+    calibrated = aligned.apply(magnetometer[static])
+    dip = 90.0 - np.degrees(_angle(down, calibrated))
+    return aligned, Rotation.from_rotvec(centre).as_matrix(), uncertainty, worst, dip
 
 
 def align_to_poses(
