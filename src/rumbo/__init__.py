@@ -5,9 +5,16 @@ The model, written once: ``calibrated = soft_iron_matrix @ (raw - hard_iron_offs
 """
 
 from . import errors
-from .fit import EllipsoidCalibrator, SphereCalibrator
+from .fit import EllipsoidCalibrator, OrientationCalibrator, SphereCalibrator
 from .model import Calibration
 
 __version__ = "0.1.0"
 
-__all__ = ["Calibration", "SphereCalibrator", "EllipsoidCalibrator", "errors", "__version__"]
+__all__ = [
+    "Calibration",
+    "SphereCalibrator",
+    "EllipsoidCalibrator",
+    "OrientationCalibrator",
+    "errors",
+    "__version__",
+]

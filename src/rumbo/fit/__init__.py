@@ -8,9 +8,17 @@ from ..errors import InputError
 from .base import BaseCalibrator
 from .ellipsoid import EllipsoidCalibrator
 from .moments import DesignMoments
+from .orientations import OrientationCalibrator
 from .sphere import SphereCalibrator
 
-__all__ = ["SphereCalibrator", "EllipsoidCalibrator", "DesignMoments", "METHODS", "make_calibrator"]
+__all__ = [
+    "SphereCalibrator",
+    "EllipsoidCalibrator",
+    "OrientationCalibrator",
+    "DesignMoments",
+    "METHODS",
+    "make_calibrator",
+]
 
 #: Method names accepted by :func:`make_calibrator` and ``rumbo fit --method``.
 METHODS = ("sphere", "diagonal", "ellipsoid")

@@ -290,7 +290,7 @@ def _solve(design: np.ndarray, basis: tuple[np.ndarray, ...], weights: np.ndarra
         ddv = np.array([-np.cos(angle), -np.sin(angle), 0.0])
         curvature = 2.0 * (dv @ gram @ dv + ddv @ gram @ v)
         dof = max(parts[0].size - design.shape[1] * 3 - 1, 1)
-        variance = cost(angle) / dof
+        variance = max(cost(angle), 0.0) / dof
         angle_std = float(np.degrees(np.sqrt(2.0 * variance / curvature))) if curvature > 0 else float("inf")
     target = np.cos(angle) * basis[0] + np.sin(angle) * basis[1] + basis[2]
     parameters = np.linalg.solve(r, q.T @ (target * root)).T
