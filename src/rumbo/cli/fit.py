@@ -3,22 +3,37 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 
+from ..errors import InputError
 from ..fit import METHODS, make_calibrator
+from ..fit.alignment import check_accelerometer
 from ..fit.forms import MATRIX_FORMS
 from ..quality import assess
 from .common import add_log_arguments, emit_text, json_text, load_logs, parse_field_strength
-from .summary import format_calibration, format_quality
+from .known import align, fit_orientations, format_alignment, format_orientations
+from .reference import add_reference_arguments, reference_field
+from .summary import format_calibration, format_quality, format_sphere
+
+SENSORS = ("magnetometer", "accelerometer")
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "fit",
-        help="fit a calibration to raw magnetometer samples",
-        description="Fit hard- and soft-iron calibration parameters to raw magnetometer samples.",
+        help="fit a calibration to raw magnetometer (or accelerometer) samples",
+        description=(
+            "Fit hard- and soft-iron calibration parameters to raw magnetometer samples: an ellipsoid "
+            "(the seed's second method), optionally aligned to the body by gravity or known poses, or "
+            "a full K from known orientations (the seed's first method). --sensor accelerometer fits "
+            "the accelerometer's gravity sphere with the same model."
+        ),
     )
     add_log_arguments(parser, many=True)
-    parser.add_argument("--method", choices=METHODS, default="ellipsoid", help="model to fit (default: ellipsoid)")
+    parser.add_argument(
+        "--method", choices=METHODS + ("orientations",), default="ellipsoid",
+        help="model to fit (default: ellipsoid); orientations needs yaw_deg,pitch_deg,roll_deg columns",
+    )  # fmt: skip
     parser.add_argument("--matrix", choices=MATRIX_FORMS, default="symmetric", help="form of K (default: symmetric)")
     parser.add_argument(
         "--field-strength",
@@ -29,35 +44,100 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--reject", choices=("magneto",), help="drop outliers before fitting (magneto: raw length beyond 2 sigma)"
     )
+    parser.add_argument("--sensor", choices=SENSORS, default="magnetometer", help="which sensor to calibrate")
+    add_reference_arguments(parser)
+    parser.add_argument(
+        "--units", default="uT", metavar="UNIT",
+        help="unit of --field and of the output when the field is known (default uT; also nT, gauss, ...)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--heading-offset", action="store_true",
+        help="orientations: also estimate a yaw offset common to all poses (table aligned to a rough landmark)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--align", nargs="+", metavar="MODE",
+        help="align the ellipsoid to the body: 'gravity' (needs ax,ay,az) or 'poses LOG2' (a log of known poses)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--accelerometer-calibration", metavar="ACAL.json",
+        help="with --align gravity: calibrate the accelerometer first (from 'rumbo fit --sensor accelerometer')",
+    )  # fmt: skip
+    parser.add_argument(
+        "--max-rate-dps", type=float, default=30.0, metavar="DPS",
+        help="with --align gravity and a time column: quasi-static samples turn slower than this (default 30; "
+        "0 to keep every sample whose |a| is near 1 g, e.g. for logs of separate static poses)",
+    )  # fmt: skip
     parser.add_argument("-o", "--output", metavar="CAL.json", help="write the calibration JSON file here")
     parser.add_argument("--json", action="store_true", help="print the calibration and quality as one JSON object")
     parser.set_defaults(run=run)
 
 
+def _check_combinations(args: argparse.Namespace) -> None:
+    if args.sensor == "accelerometer" and (args.method == "orientations" or args.align):
+        raise InputError("--sensor accelerometer fits gravity's sphere: it takes no --method orientations or --align")
+    if args.method == "orientations" and args.align:
+        raise InputError("--method orientations is already aligned to the body by its poses; drop --align")
+    if args.method == "orientations" and args.field_strength:
+        raise InputError("with --method orientations the field strength comes from --field or --location; drop --field-strength")
+    if args.heading_offset and args.method != "orientations":
+        raise InputError("--heading-offset applies to --method orientations only")
+    if args.accelerometer_calibration and not (args.align and args.align[0] == "gravity"):
+        raise InputError("--accelerometer-calibration is used by --align gravity only")
+
+
 def run(args: argparse.Namespace) -> int:
-    log = load_logs(args.logs, args.columns)
-    strength, units = parse_field_strength(args.field_strength, log.magnetometer_units)
-    settings = dict(
-        matrix=args.matrix,
-        field_strength=strength,
-        units=units,
-        raw_units=log.magnetometer_units,
-        refine=args.refine,
-    )
-    if args.reject:
-        settings["outlier_rejection"] = args.reject
-    calibrator = make_calibrator(args.method, **settings)
-    calibrator.fit(log.magnetometer)
-    calibration = calibrator.calibration_
-    quality = assess(calibration, log.magnetometer, condition_number=getattr(calibrator, "condition_number_", None))
-    document = {**calibration.to_dict(), "quality": quality.to_dict(), "source": log.source}
+    _check_combinations(args)
+    field_vector, wmm = reference_field(args, args.units)
+    extra: dict = {}
+    if args.method == "orientations":
+        calibrator, samples, extra["orientations"], source = fit_orientations(args, field_vector)
+        calibration = calibrator.calibration_
+    else:
+        log = load_logs(args.logs, args.columns)
+        source = log.source
+        samples = _sensor_samples(log, args.sensor)
+        raw_units = log.magnetometer_units if args.sensor == "magnetometer" else log.accelerometer_units
+        strength, units = parse_field_strength(args.field_strength, raw_units)
+        if strength is None and args.sensor == "accelerometer":
+            units = "g"
+        elif strength is None and field_vector is not None:
+            strength, units = float((field_vector**2).sum() ** 0.5), args.units
+        settings = dict(matrix=args.matrix, field_strength=strength, units=units, raw_units=raw_units, refine=args.refine)
+        if args.reject:
+            settings["outlier_rejection"] = args.reject
+        calibrator = make_calibrator(args.method, **settings).fit(samples)
+        calibration = calibrator.calibration_
+        if args.sensor == "accelerometer":
+            calibration = dataclasses.replace(calibration, sensor="accelerometer")
+        if args.align:
+            alignment = align(args, log, calibration, field_vector, wmm)
+            calibration = alignment.calibration
+            extra["alignment"] = alignment.to_dict()
+    quality = assess(calibration, samples, condition_number=getattr(calibrator, "condition_number_", None))
+    # Known poses fix K whatever the coverage, so the ellipsoid's coverage verdict does not apply.
+    judged = {"sphere_fit": quality.sphere.to_dict()} if args.method == "orientations" else {"quality": quality.to_dict()}
+    document = {**calibration.to_dict(), **judged, **extra, "source": source}
+    if wmm is not None:
+        document["reference_field"] = wmm.to_dict(args.units)
     if args.output:
-        emit_text(json_text(document), args.output, inputs=args.logs)
+        emit_text(json_text(document), args.output, inputs=args.logs + (args.align[1:] if args.align else []))
     if args.json:
         emit_text(json_text(document), None)
-    else:
-        print(format_calibration(calibration))
-        print(format_quality(quality))
-        if args.output:
-            print(f"written           {args.output}")
+        return 0
+    print(format_calibration(calibration))
+    if "orientations" in extra:
+        print(format_orientations(extra["orientations"], calibration.units))
+    if "alignment" in extra:
+        print(format_alignment(extra["alignment"]))
+    print(format_sphere(quality.sphere) if args.method == "orientations" else format_quality(quality))
+    if args.output:
+        print(f"written           {args.output}")
     return 0
+
+
+def _sensor_samples(log, sensor: str):
+    if sensor == "magnetometer":
+        return log.magnetometer
+    if log.accelerometer is None:
+        raise InputError(f"{log.source} has no accelerometer columns; name them ax,ay,az or map them with --columns")
+    return check_accelerometer(log.accelerometer, min_samples=10)

@@ -300,7 +300,9 @@ def align_to_gravity(
         raise DegenerateDataError(
             f"only {n_static} of {len(m)} samples are quasi-static (|a| within {magnitude_tolerance:.0%} of g"
             f"{rate_note}); at least {MIN_STATIC} are needed: pause in several tilted orientations while recording"
-        )
+            + (", or allow faster turns (max_rate_dps, rumbo fit --max-rate-dps) if the rows are separate static poses"
+               if rate_note else "")
+        )  # fmt: skip
     down = _unit(-a[static])
     mean_down = down.mean(axis=0)
     spread = float(np.degrees(np.sqrt(np.mean(_angle(down, np.tile(mean_down, (len(down), 1))) ** 2))))
