@@ -12,13 +12,13 @@ import sys
 from typing import Sequence
 
 from ..errors import RumboError
-from . import apply, demo, field, fit, simulate
+from . import apply, compare, demo, field, fit, simulate
 from .common import ArgumentParser
 
 __all__ = ["main", "build_parser"]
 
 #: Command modules, in the order ``rumbo --help`` lists them.
-COMMANDS = (fit, apply, field, simulate, demo)
+COMMANDS = (fit, apply, compare, field, simulate, demo)
 
 
 def build_parser() -> ArgumentParser:
