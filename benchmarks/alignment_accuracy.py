@@ -34,8 +34,6 @@ SITE = field(-34.90, -56.16, 0.0, "2012-07-01")
 FIELD_UT = SITE.vector("uT")
 GAIN = 9.2  # counts per µT
 TILTS_DEG = (0.0, 15.0, 30.0)
-import os
-REFINE = False
 
 
 def sensor(misalignment_deg: float = 5.0, noise_fraction: float = 0.01) -> Magnetometer:
@@ -105,7 +103,7 @@ def run(seed: int) -> dict[str, list[float]]:
             magnetometer, n=2000, attitude=attitude, field_ned=FIELD_UT, accelerometer=accelerometer,
             seed=seed, max_tilt_deg=30.0,
         )  # fmt: skip
-        fitted = EllipsoidCalibrator(refine=REFINE).fit(sweep.magnetometer).calibration_
+        fitted = EllipsoidCalibrator().fit(sweep.magnetometer).calibration_
         results[f"{name}: ellipsoid alone"] = rms_by_tilt(heading_errors(fitted, magnetometer, poses))
         aligned = align_to_gravity(fitted, sweep.magnetometer, sweep.accelerometer, inclination_deg=SITE.inclination_deg)
         results[f"{name}: + align gravity (WMM dip)"] = rms_by_tilt(heading_errors(aligned.calibration, magnetometer, poses))

@@ -31,7 +31,10 @@ from scipy.spatial.transform import Rotation
 from .._validate import as_vector, as_vectors
 from ..errors import DegenerateDataError, InputError
 from ..model import Calibration
+from ._geometry import angle_between, axis_angle, covariance, unit, uncertainty_deg
+from .joint import refine_jointly
 from .orientations import attitudes_from_euler
+from .static import check_accelerometer, static_mask
 
 __all__ = ["Alignment", "align_to_gravity", "align_to_poses", "static_mask", "check_accelerometer", "MIN_STATIC"]
 
@@ -111,98 +114,6 @@ class Alignment:
             "dip_source": self.dip_source,
             "tilt_spread_deg": None if np.isnan(self.tilt_spread_deg) else self.tilt_spread_deg,
         }
-
-
-def _unit(vectors: np.ndarray) -> np.ndarray:
-    return vectors / np.linalg.norm(vectors, axis=1, keepdims=True)
-
-
-def _angle(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Angle in radians between rows of ``a`` and ``b`` (accurate near 0 and π)."""
-    return np.arctan2(np.linalg.norm(np.cross(a, b), axis=1), np.einsum("ij,ij->i", a, b))
-
-
-def _axis_angle(rotation: np.ndarray) -> tuple[float, np.ndarray]:
-    vector = Rotation.from_matrix(rotation).as_rotvec()
-    angle = float(np.linalg.norm(vector))
-    return float(np.degrees(angle)), vector / angle if angle > 0 else np.zeros(3)
-
-
-def check_accelerometer(accelerometer: Any, name: str = "accelerometer", *, min_samples: int = 1) -> np.ndarray:
-    """Accelerometer samples as float64 (N, 3); refuses an axis whose column never changes.
-
-    A constant column is a stuck axis or a column that is not an accelerometer's.
-    """
-    a = as_vectors(accelerometer, name, min_samples=min_samples)
-    if a.shape[0] > 1:
-        constant = [axis for axis, span in zip("xyz", np.ptp(a, axis=0)) if span == 0]
-        if constant:
-            raise InputError(
-                f"{name} axis {', '.join(constant)} is constant ({a[0, 'xyz'.index(constant[0])]:g} in every row): "
-                "that axis is stuck or the column is not an accelerometer; check the log's columns"
-            )
-    if not (np.linalg.norm(a, axis=1) > 0).all():
-        raise InputError(f"{name} has all-zero rows; remove them (an accelerometer at rest reads 1 g)")
-    return a
-
-
-def static_mask(
-    accelerometer: np.ndarray,
-    *,
-    gravity: float | None = None,
-    magnitude_tolerance: float = 0.05,
-    time: np.ndarray | None = None,
-    max_rate_dps: float | None = None,
-    directions: np.ndarray | None = None,
-) -> np.ndarray:
-    """Which samples are quasi-static: ``| |a| - g | <= magnitude_tolerance · g`` and, when
-    ``time`` and ``max_rate_dps`` are given, turning slower than ``max_rate_dps``.
-
-    ``g`` defaults to the median ``|a|``. The rate is the larger of the angles the
-    accelerometer and ``directions`` (e.g. the calibrated field) turn between
-    neighbouring samples, divided by the time step.
-
-    Examples
-    --------
-    >>> a = np.array([[0, 0, -1.0], [0, 0, -1.2], [0, 0.01, -1.0]])
-    >>> static_mask(a, gravity=1.0)
-    array([ True, False,  True])
-    """
-    a = np.asarray(accelerometer, dtype=float)
-    magnitude = np.linalg.norm(a, axis=1)
-    g = float(np.median(magnitude)) if gravity is None else float(gravity)
-    mask = np.abs(magnitude - g) <= magnitude_tolerance * g
-    if time is not None and max_rate_dps is not None and len(a) > 1:
-        t = np.asarray(time, dtype=float).reshape(-1)
-        if t.shape[0] != len(a):
-            raise InputError(f"time has {t.shape[0]} values for {len(a)} samples")
-        step = np.diff(t)
-        if not (step > 0).all():
-            raise InputError("sample times must increase strictly; sort the log or drop repeated rows")
-        turn = _angle(a[1:], a[:-1])
-        if directions is not None:
-            turn = np.maximum(turn, _angle(directions[1:], directions[:-1]))
-        rate = np.degrees(turn) / step
-        per_sample = np.maximum(np.concatenate([rate, [rate[-1]]]), np.concatenate([[rate[0]], rate]))
-        mask &= per_sample <= max_rate_dps
-    return mask
-
-
-def _covariance(jacobian: np.ndarray, residuals: np.ndarray) -> np.ndarray:
-    n, p = jacobian.shape
-    variance = float(residuals @ residuals) / max(n - p, 1)
-    information = jacobian.T @ jacobian
-    eigenvalues = np.linalg.eigvalsh(information)
-    if not eigenvalues[0] > 1e-12 * max(eigenvalues[-1], 1e-300):
-        return np.full((p, p), np.inf)
-    return variance * np.linalg.inv(information)
-
-
-def _uncertainty(covariance: np.ndarray) -> tuple[np.ndarray, float]:
-    block = covariance[:3, :3]
-    if not np.isfinite(block).all():
-        return np.full(3, np.inf), float("inf")
-    return np.degrees(np.sqrt(np.diag(block))), float(np.degrees(np.sqrt(np.linalg.eigvalsh(block)[-1])))
 
 
 def align_to_gravity(
@@ -285,7 +196,7 @@ def align_to_gravity(
     if accelerometer_calibration is not None:
         a = accelerometer_calibration.apply(a)
         gravity = accelerometer_calibration.field_strength if gravity is None else gravity
-    directions = _unit(calibration.apply(m))
+    directions = unit(calibration.apply(m))
     static = static_mask(
         a,
         gravity=gravity,
@@ -303,9 +214,9 @@ def align_to_gravity(
             + (", or allow faster turns (max_rate_dps, rumbo fit --max-rate-dps) if the rows are separate static poses"
                if rate_note else "")
         )  # fmt: skip
-    down = _unit(-a[static])
+    down = unit(-a[static])
     mean_down = down.mean(axis=0)
-    spread = float(np.degrees(np.sqrt(np.mean(_angle(down, np.tile(mean_down, (len(down), 1))) ** 2))))
+    spread = float(np.degrees(np.sqrt(np.mean(angle_between(down, np.tile(mean_down, (len(down), 1))) ** 2))))
     if spread < min_tilt_deg:
         raise DegenerateDataError(
             f"the quasi-static samples tilt by only {spread:.1f} deg RMS (at least {min_tilt_deg:g} deg is needed): "
@@ -321,14 +232,14 @@ def align_to_gravity(
     used, solution = _fit_rotation(down, directions[static], sin_dip)
     used = np.flatnonzero(static)[used]
     rotation = Rotation.from_rotvec(solution.x[:3]).as_matrix()
-    dip = 90.0 - np.degrees(_angle(_unit(-a[used]), directions[used] @ rotation.T))
+    dip = 90.0 - np.degrees(angle_between(unit(-a[used]), directions[used] @ rotation.T))
     if sin_dip is None and abs(float(dip.mean())) > _DEGENERATE_DIP_DEG:
         raise DegenerateDataError(
             f"the fit made the field nearly parallel to gravity (dip {dip.mean():.1f} deg): the data cannot "
             "determine the alignment; give the location and date so the dip is held at the World Magnetic "
             "Model's, or record more tilted orientations"
         )
-    uncertainty, worst = _uncertainty(_covariance(solution.jac, solution.fun))
+    uncertainty, worst = uncertainty_deg(covariance(solution.jac, solution.fun))
     if not worst <= max_uncertainty_deg:
         raise DegenerateDataError(
             f"the alignment is too uncertain ({worst:.2g} deg standard deviation about its weakest axis, limit "
@@ -341,8 +252,8 @@ def align_to_gravity(
         method=f"{calibration.method}/gravity-aligned".lstrip("/"),
     )
     if refine:
-        aligned, rotation, uncertainty, worst, dip = _refine_jointly(calibration, aligned, m, _unit(-a[used]), used, sin_dip)
-    angle, axis = _axis_angle(rotation)
+        aligned, rotation, uncertainty, worst, dip = refine_jointly(calibration, aligned, m, unit(-a[used]), used, sin_dip)
+    angle, axis = axis_angle(rotation)
     return Alignment(
         calibration=aligned,
         rotation=rotation,
@@ -371,9 +282,9 @@ def _fit_rotation(down: np.ndarray, directions: np.ndarray, sin_dip: float | Non
 
     def residuals(theta: np.ndarray, down: np.ndarray, directions: np.ndarray) -> np.ndarray:
         turned = Rotation.from_rotvec(theta[:3]).apply(directions)
-        return _angle(down, turned) - (theta[3] if target is None else target)
+        return angle_between(down, turned) - (theta[3] if target is None else target)
 
-    start = np.zeros(3) if target is not None else np.array([0.0, 0.0, 0.0, float(np.median(_angle(down, directions)))])
+    start = np.zeros(3) if target is not None else np.array([0.0, 0.0, 0.0, float(np.median(angle_between(down, directions)))])
     solution = scipy.optimize.least_squares(residuals, start, args=(down, directions), method="lm", xtol=1e-12)
     robust_sigma = 1.4826 * np.median(np.abs(solution.fun - np.median(solution.fun)))
     used = np.abs(solution.fun) <= _OUTLIER_SIGMA * max(robust_sigma, 1e-12)
@@ -381,68 +292,6 @@ def _fit_rotation(down: np.ndarray, directions: np.ndarray, sin_dip: float | Non
         return np.ones(len(down), dtype=bool), solution
     solution = scipy.optimize.least_squares(residuals, solution.x, args=(down[used], directions[used]), method="lm", xtol=1e-12)
     return used, solution
-
-
-def _polar_rotation(matrix: np.ndarray) -> np.ndarray:
-    u, _, vt = np.linalg.svd(matrix)
-    return u @ vt
-
-
-def _refine_jointly(
-    original: Calibration,
-    start: Calibration,
-    magnetometer: np.ndarray,
-    down: np.ndarray,
-    static: np.ndarray,
-    sin_dip: float | None,
-) -> tuple[Calibration, np.ndarray, np.ndarray, float, np.ndarray]:
-    """Refine ``K`` and ``b`` on both constraints: ``|c| = F`` on every sample and
-    ``d · c = F sin I`` on the quasi-static ones; each group weighted by its own noise.
-
-    Returns the calibration, the rotation of ``K K_original⁻¹`` (polar part), its
-    standard deviations about x, y, z and the worst axis, and the per-sample dip.
-    """
-    strength = original.field_strength
-    scale = float(np.linalg.norm(start.soft_iron_matrix, 2))
-    free_dip = sin_dip is None
-    x0 = np.concatenate([start.soft_iron_matrix.ravel() / scale, start.hard_iron_offset])
-    if free_dip:
-        x0 = np.append(x0, np.median(np.einsum("ij,ij->i", down, start.apply(magnetometer[static]))) / strength)
-    weights = np.ones(2)
-
-    def unpack(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        return theta[:9].reshape(3, 3) * scale, theta[9:12]
-
-    def residuals(theta: np.ndarray) -> np.ndarray:
-        matrix, offset = unpack(theta)
-        calibrated = (magnetometer - offset) @ matrix.T / strength
-        vertical = np.einsum("ij,ij->i", down, calibrated[static]) - (theta[12] if free_dip else sin_dip)
-        return np.concatenate([weights[0] * (np.linalg.norm(calibrated, axis=1) - 1.0), weights[1] * vertical])
-
-    n = len(magnetometer)
-    solution = scipy.optimize.least_squares(residuals, x0, method="lm", x_scale="jac")
-    spreads = np.array([np.std(solution.fun[:n]), np.std(solution.fun[n:])])
-    weights = 1.0 / np.maximum(spreads, 1e-12)
-    solution = scipy.optimize.least_squares(residuals, solution.x, method="lm", x_scale="jac")
-    matrix, offset = unpack(solution.x)
-    covariance = _covariance(solution.jac, solution.fun)[:9, :9] * scale**2
-    inverse = np.linalg.inv(original.soft_iron_matrix)
-
-    def rotation_vector(entries: np.ndarray) -> np.ndarray:
-        return Rotation.from_matrix(_polar_rotation(entries.reshape(3, 3) @ inverse)).as_rotvec()
-
-    centre = rotation_vector(matrix.ravel())
-    step = 1e-7 * scale
-    gradient = np.column_stack(
-        [(rotation_vector(matrix.ravel() + step * e) - centre) / step for e in np.eye(9)]
-    )
-    uncertainty, worst = _uncertainty(gradient @ covariance @ gradient.T) if np.isfinite(covariance).all() else (
-        np.full(3, np.inf), float("inf"))  # fmt: skip
-    aligned = dataclasses.replace(start, soft_iron_matrix=matrix, hard_iron_offset=offset,
-                                  method=f"{start.method}+joint")  # fmt: skip
-    calibrated = aligned.apply(magnetometer[static])
-    dip = 90.0 - np.degrees(_angle(down, calibrated))
-    return aligned, Rotation.from_rotvec(centre).as_matrix(), uncertainty, worst, dip
 
 
 def align_to_poses(
@@ -481,7 +330,7 @@ def align_to_poses(
         raise InputError("field_ned has zero length; give the Earth's field (north, east, down), not zeros")
     calibrated = calibration.apply(m) / calibration.field_strength
     expected = rotation.inv().apply(np.tile(reference, (len(m), 1)))
-    singular = np.linalg.svd(_unit(expected).T @ _unit(calibrated), compute_uv=False)
+    singular = np.linalg.svd(unit(expected).T @ unit(calibrated), compute_uv=False)
     if not singular[1] > 1e-3 * singular[0]:
         raise DegenerateDataError(
             "every pose gives the same field direction in the body: the rotation about it is unobservable; "
@@ -490,15 +339,15 @@ def align_to_poses(
     turn, _ = Rotation.align_vectors(expected, calibrated)
     turned = turn.apply(calibrated)
     scale = float(np.einsum("ij,ij->", expected, turned) / np.einsum("ij,ij->", turned, turned))
-    error = _angle(turned, expected)
+    error = angle_between(turned, expected)
     sigma = float(np.sqrt(np.sum(error**2) / max(len(m) - 3, 1)))
-    unit_expected = _unit(expected)
+    unit_expected = unit(expected)
     information = np.einsum("ij,ik->jk", unit_expected, unit_expected)
     information = len(m) * np.eye(3) - information
-    covariance = sigma**2 * np.linalg.inv(information) if np.linalg.eigvalsh(information)[0] > 0 else np.full((3, 3), np.inf)
-    uncertainty, worst = _uncertainty(covariance)
+    rotation_covariance = sigma**2 * np.linalg.inv(information) if np.linalg.eigvalsh(information)[0] > 0 else np.full((3, 3), np.inf)
+    uncertainty, worst = uncertainty_deg(rotation_covariance)
     matrix = turn.as_matrix()
-    angle, axis = _axis_angle(matrix)
+    angle, axis = axis_angle(matrix)
     aligned = dataclasses.replace(
         calibration,
         soft_iron_matrix=(scale / calibration.field_strength) * matrix @ calibration.soft_iron_matrix,
