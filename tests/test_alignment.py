@@ -9,6 +9,7 @@ from scipy.spatial.transform import Rotation
 from rumbo.errors import DegenerateDataError, InputError
 from rumbo.fit import EllipsoidCalibrator
 from rumbo.fit.alignment import align_to_gravity, align_to_poses, check_accelerometer, static_mask
+from rumbo.geomag import field
 from rumbo.io import read_log
 from rumbo.model import Calibration
 from rumbo.simulate import Accelerometer, Magnetometer, seed_table_positions, simulate_recording
@@ -140,7 +141,9 @@ def test_static_mask_rate():
     field_dirs = attitude.inv().apply(FIELD / STRENGTH)
     time = np.arange(20) / 50.0
     mask = static_mask(accelerometer, time=time, max_rate_dps=30.0, directions=field_dirs)
-    assert not mask[:10].any() and mask[11:].all()
+    # The rate is measured across 0.2 s (5 samples either side), so the 5 samples after
+    # the turn still see it.
+    assert not mask[:10].any() and mask[15:].all()
     assert static_mask(accelerometer).all()
 
 
@@ -216,3 +219,43 @@ def test_real_recording_alignment_reduces_the_dip_spread(shared_data):
         return float(np.degrees(np.arcsin(np.clip(np.einsum("ij,ij->i", down, field), -1, 1))).std())
 
     assert dip_spread(result.calibration) < dip_spread(fitted)
+
+
+BROAD_ROTATION_TRIALS = ("02_undisturbed_slow_rotation_B", "05_undisturbed_slow_rotation_with_breaks_B")
+
+
+def broad_trial(shared_data, name: str):
+    h5py = pytest.importorskip("h5py")
+    with h5py.File(shared_data("broad", f"{name}.hdf5"), "r") as trial:
+        rate = float(trial.attrs["sampling_rate"])
+        accelerometer, magnetometer, quaternion = (trial[key][:] for key in ("imu_acc", "imu_mag", "opt_quat"))
+    return accelerometer, magnetometer, quaternion, np.arange(len(accelerometer)) / rate
+
+
+@pytest.mark.parametrize("name", BROAD_ROTATION_TRIALS)
+def test_broad_static_samples_carry_gravity(shared_data, name):
+    # Optical motion capture is the oracle: in quasi-static samples the accelerometer's up
+    # direction, turned into ENU by the optical attitude, points up far better than in the
+    # samples the detector calls moving.
+    accelerometer, magnetometer, quaternion, time = broad_trial(shared_data, name)
+    tracked = np.isfinite(quaternion).all(axis=1)
+    attitude = Rotation.from_quat(quaternion[tracked][:, [1, 2, 3, 0]])
+    fitted = EllipsoidCalibrator().fit(magnetometer).calibration_
+    field = fitted.apply(magnetometer[tracked])
+    static = static_mask(accelerometer[tracked], time=time[tracked], max_rate_dps=10.0,
+                         directions=field / np.linalg.norm(field, axis=1, keepdims=True))  # fmt: skip
+    up = attitude.apply(accelerometer[tracked] / np.linalg.norm(accelerometer[tracked], axis=1, keepdims=True))
+    error = np.degrees(np.arccos(np.clip(up[:, 2], -1.0, 1.0)))
+    assert 0.1 < static.mean() < 0.9
+    assert np.percentile(error[static], 90) < 1.0 < np.percentile(error[~static], 90)
+
+
+@pytest.mark.parametrize("name", BROAD_ROTATION_TRIALS)
+def test_broad_rotations_about_the_vertical_are_refused(shared_data, name):
+    # BROAD's "rotation" trials turn the IMU mostly about the vertical and pause near level:
+    # the real case where a free solver finds a wrong rotation. The answer must be a refusal.
+    accelerometer, magnetometer, _, time = broad_trial(shared_data, name)
+    fitted = EllipsoidCalibrator().fit(magnetometer).calibration_
+    berlin_dip = field(52.51, 13.33, 50.0, "2020-06-01").inclination_deg  # TU Berlin; the data set is from 2020-21
+    with pytest.raises(DegenerateDataError, match="tilt by only"):
+        align_to_gravity(fitted, magnetometer, accelerometer, time=time, inclination_deg=berlin_dip)

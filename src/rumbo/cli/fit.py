@@ -63,8 +63,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="with --align gravity: calibrate the accelerometer first (from 'rumbo fit --sensor accelerometer')",
     )  # fmt: skip
     parser.add_argument(
-        "--max-rate-dps", type=float, default=30.0, metavar="DPS",
-        help="with --align gravity and a time column: quasi-static samples turn slower than this (default 30; "
+        "--max-rate-dps", type=float, default=10.0, metavar="DPS",
+        help="with --align gravity and a time column: quasi-static samples turn slower than this (default 10; "
         "0 to keep every sample whose |a| is near 1 g, e.g. for logs of separate static poses)",
     )  # fmt: skip
     parser.add_argument("-o", "--output", metavar="CAL.json", help="write the calibration JSON file here")

@@ -126,7 +126,7 @@ def align_to_gravity(
     gravity: float | None = None,
     magnitude_tolerance: float = 0.05,
     time: Any = None,
-    max_rate_dps: float | None = None,
+    max_rate_dps: float | None = 10.0,
     min_tilt_deg: float = 10.0,
     max_uncertainty_deg: float = 1.0,
     refine: bool = True,
@@ -152,8 +152,11 @@ def align_to_gravity(
     time : array_like, optional
         Sample times in seconds; with ``max_rate_dps`` they reject samples taken while
         the board turned quickly (the accelerometer is then off by degrees).
-    max_rate_dps : float, optional
-        Fastest turn rate, in degrees per second, of a quasi-static sample.
+    max_rate_dps : float or None, default 10
+        Fastest turn rate, in degrees per second, of a quasi-static sample (used when
+        ``time`` is given; None keeps every sample whose ``|a|`` is near 1 g). On BROAD's
+        real recordings the accelerometer's vertical agrees with the optical reference
+        to 0.7° (90th percentile) below 10°/s, but only to 2° below 30°/s.
     min_tilt_deg : float, default 10
         Refuse when the static down directions spread by less than this (RMS, in the
         body): the rotation about the vertical is then unobservable.

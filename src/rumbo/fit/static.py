@@ -44,13 +44,16 @@ def static_mask(
     time: np.ndarray | None = None,
     max_rate_dps: float | None = None,
     directions: np.ndarray | None = None,
+    rate_window_s: float = 0.2,
 ) -> np.ndarray:
     """Which samples are quasi-static: ``| |a| - g | <= magnitude_tolerance · g`` and, when
     ``time`` and ``max_rate_dps`` are given, turning slower than ``max_rate_dps``.
 
-    ``g`` defaults to the median ``|a|``. The rate is the larger of the angles the
-    accelerometer and ``directions`` (e.g. the calibrated field) turn between
-    neighbouring samples, divided by the time step.
+    ``g`` defaults to the median ``|a|``. The turn rate at a sample is the larger of the
+    angles the accelerometer and ``directions`` (e.g. the calibrated field) turn across a
+    window of about ``rate_window_s`` centred on it, divided by the window's duration. A
+    window, not the step to the next sample, keeps sensor noise out of the rate: at
+    285 Hz, 0.1° of noise per sample alone looks like 40°/s between neighbours.
 
     Examples
     --------
@@ -62,17 +65,18 @@ def static_mask(
     magnitude = np.linalg.norm(a, axis=1)
     g = float(np.median(magnitude)) if gravity is None else float(gravity)
     mask = np.abs(magnitude - g) <= magnitude_tolerance * g
-    if time is not None and max_rate_dps is not None and len(a) > 1:
-        t = np.asarray(time, dtype=float).reshape(-1)
-        if t.shape[0] != len(a):
-            raise InputError(f"time has {t.shape[0]} values for {len(a)} samples")
-        step = np.diff(t)
-        if not (step > 0).all():
-            raise InputError("sample times must increase strictly; sort the log or drop repeated rows")
-        turn = angle_between(a[1:], a[:-1])
-        if directions is not None:
-            turn = np.maximum(turn, angle_between(directions[1:], directions[:-1]))
-        rate = np.degrees(turn) / step
-        per_sample = np.maximum(np.concatenate([rate, [rate[-1]]]), np.concatenate([[rate[0]], rate]))
-        mask &= per_sample <= max_rate_dps
-    return mask
+    if time is None or max_rate_dps is None or len(a) < 2:
+        return mask
+    t = np.asarray(time, dtype=float).reshape(-1)
+    if t.shape[0] != len(a):
+        raise InputError(f"time has {t.shape[0]} values for {len(a)} samples")
+    if not (np.diff(t) > 0).all():
+        raise InputError("sample times must increase strictly; sort the log or drop repeated rows")
+    half = max(1, int(round(rate_window_s / 2.0 / float(np.median(np.diff(t))))))
+    index = np.arange(len(a))
+    first, last = np.maximum(index - half, 0), np.minimum(index + half, len(a) - 1)
+    turn = angle_between(a[first], a[last])
+    if directions is not None:
+        turn = np.maximum(turn, angle_between(directions[first], directions[last]))
+    rate = np.degrees(turn) / (t[last] - t[first])
+    return mask & (rate <= max_rate_dps)
