@@ -105,7 +105,10 @@ def run(seed: int) -> dict[str, list[float]]:
         )  # fmt: skip
         fitted = EllipsoidCalibrator().fit(sweep.magnetometer).calibration_
         results[f"{name}: ellipsoid alone"] = rms_by_tilt(heading_errors(fitted, magnetometer, poses))
-        aligned = align_to_gravity(fitted, sweep.magnetometer, sweep.accelerometer, inclination_deg=SITE.inclination_deg)
+        dip = SITE.inclination_deg
+        rotated = align_to_gravity(fitted, sweep.magnetometer, sweep.accelerometer, inclination_deg=dip, refine=False)
+        results[f"{name}: + gravity rotation only"] = rms_by_tilt(heading_errors(rotated.calibration, magnetometer, poses))
+        aligned = align_to_gravity(fitted, sweep.magnetometer, sweep.accelerometer, inclination_deg=dip)
         results[f"{name}: + align gravity (WMM dip)"] = rms_by_tilt(heading_errors(aligned.calibration, magnetometer, poses))
         free = align_to_gravity(fitted, sweep.magnetometer, sweep.accelerometer)
         results[f"{name}: + align gravity (dip fitted)"] = rms_by_tilt(heading_errors(free.calibration, magnetometer, poses))
