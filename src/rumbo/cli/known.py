@@ -142,7 +142,10 @@ def format_alignment(alignment: dict[str, Any]) -> str:
             f"dip               {alignment['dip_deg']:+.2f} deg, spread {alignment['dip_std_deg']:.2f} deg over "
             f"{alignment['n_used']} of {alignment['n_samples']} samples (quasi-static; {source})",
             f"tilt spread       {alignment['tilt_spread_deg']:.1f} deg RMS of the static down directions",
-        ]
+            "quasi-static      |a| within 5% of g, "
+            + (f"turning slower than {alignment['rate_limit_dps']:g} deg/s" if alignment["rate_limit_dps"]
+               else "turn rate not checked (no time column, or --max-rate-dps 0)"),
+        ]  # fmt: skip
     else:
         lines.append(
             f"poses fit         {alignment['n_used']} rows, {alignment['residual_rms_deg']:.2f} deg RMS direction residual, "

@@ -79,6 +79,9 @@ class Alignment:
         ``"wmm"`` (held at the World Magnetic Model's inclination), ``"fitted"`` or ``"poses"``.
     tilt_spread_deg : float
         Gravity only: RMS angle of the static down directions from their mean, in the body.
+    rate_limit_dps : float or None
+        Gravity only: the turn-rate limit applied to quasi-static samples (None when the
+        samples had no times or no limit was set).
     """
 
     calibration: Calibration
@@ -96,6 +99,7 @@ class Alignment:
     dip_std_deg: float = float("nan")
     dip_source: str = "poses"
     tilt_spread_deg: float = float("nan")
+    rate_limit_dps: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -113,6 +117,7 @@ class Alignment:
             "dip_std_deg": None if np.isnan(self.dip_std_deg) else self.dip_std_deg,
             "dip_source": self.dip_source,
             "tilt_spread_deg": None if np.isnan(self.tilt_spread_deg) else self.tilt_spread_deg,
+            "rate_limit_dps": self.rate_limit_dps,
         }
 
 
@@ -273,6 +278,7 @@ def align_to_gravity(
         dip_std_deg=float(dip.std(ddof=1)),
         dip_source="fitted" if sin_dip is None else "wmm",
         tilt_spread_deg=spread,
+        rate_limit_dps=float(max_rate_dps) if time is not None and max_rate_dps else None,
     )
 
 
