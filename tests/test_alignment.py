@@ -57,7 +57,7 @@ def test_noise_free_gravity_alignment_recovers_the_body_frame():
     truth = magnetometer.true_calibration(1.0, earth_field=STRENGTH)
     assert np.allclose(result.calibration.soft_iron_matrix, truth.soft_iron_matrix, rtol=1e-6, atol=1e-9)
     assert result.dip_deg == pytest.approx(DIP, abs=1e-6) and result.dip_std_deg < 1e-5
-    assert result.dip_source == "wmm" and result.method == "gravity"
+    assert result.dip_source == "given" and result.method == "gravity"
     # The rotation reported is the one between the ellipsoid's frame and the body.
     relative = result.calibration.soft_iron_matrix @ np.linalg.inv(fitted.soft_iron_matrix)
     assert np.isclose(result.angle_deg, Calibration(np.zeros(3), relative).rotation_deg, atol=1e-6)
@@ -171,7 +171,7 @@ def test_inputs_are_not_mutated_and_lists_are_accepted():
     fitted = EllipsoidCalibrator().fit(m).calibration_
     result = align_to_gravity(fitted, m.tolist(), a, inclination_deg=DIP)
     assert np.array_equal(m, before[0]) and np.array_equal(a, before[1])
-    assert result.to_dict()["dip_source"] == "wmm"
+    assert result.to_dict()["dip_source"] == "given"
 
 
 # ------------------------------------------------------------------ poses

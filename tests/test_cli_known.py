@@ -88,7 +88,7 @@ def test_align_gravity_on_the_bundled_sweep(capsys):
     assert rotation_from_truth_deg(plain) > 3.0
     assert rotation_from_truth_deg(document) < 0.15
     alignment = document["alignment"]
-    assert alignment["dip_source"] == "wmm" and alignment["dip_deg"] == pytest.approx(-39.89, abs=0.1)
+    assert alignment["dip_source"] == "given" and alignment["dip_deg"] == pytest.approx(-39.89, abs=0.1)
     assert document["field_strength"] == pytest.approx(STRENGTH, rel=1e-4)  # the WMM's total, in uT
 
 

@@ -56,7 +56,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )  # fmt: skip
     parser.add_argument(
         "--align", nargs="+", metavar="MODE",
-        help="align the ellipsoid to the body: 'gravity' (needs ax,ay,az) or 'poses LOG2' (a log of known poses)",
+        help="align the ellipsoid to the body: 'gravity' (needs ax,ay,az) or 'poses LOG2' (a log of known poses); "
+        "give it after LOG",
     )  # fmt: skip
     parser.add_argument(
         "--accelerometer-calibration", metavar="ACAL.json",

@@ -137,7 +137,7 @@ def format_alignment(alignment: dict[str, Any]) -> str:
         f"± {alignment['worst_uncertainty_deg']:.2g} deg on its weakest axis",
     ]
     if alignment["method"] == "gravity":
-        source = "held at the WMM's inclination" if alignment["dip_source"] == "wmm" else "fitted"
+        source = "held at the reference field's inclination" if alignment["dip_source"] == "given" else "fitted"
         lines += [
             f"dip               {alignment['dip_deg']:+.2f} deg, spread {alignment['dip_std_deg']:.2f} deg over "
             f"{alignment['n_used']} of {alignment['n_samples']} samples (quasi-static; {source})",

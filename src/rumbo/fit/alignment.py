@@ -76,7 +76,8 @@ class Alignment:
         Gravity only: mean and spread of the dip measured over the used samples after
         alignment (NaN for poses).
     dip_source : str
-        ``"wmm"`` (held at the World Magnetic Model's inclination), ``"fitted"`` or ``"poses"``.
+        ``"given"`` (held at ``inclination_deg``, e.g. the World Magnetic Model's),
+        ``"fitted"``, or ``"poses"`` for a pose alignment.
     tilt_spread_deg : float
         Gravity only: RMS angle of the static down directions from their mean, in the body.
     rate_limit_dps : float or None
@@ -201,6 +202,12 @@ def align_to_gravity(
     a = check_accelerometer(accelerometer, min_samples=MIN_STATIC)
     if a.shape[0] != m.shape[0]:
         raise InputError(f"magnetometer has {m.shape[0]} rows but accelerometer has {a.shape[0]}; give simultaneous samples")
+    sin_dip = None
+    if inclination_deg is not None:
+        dip_given = float(inclination_deg)
+        if not (np.isfinite(dip_given) and -90.0 <= dip_given <= 90.0):
+            raise InputError(f"inclination_deg must be between -90 and 90; got {inclination_deg!r}")
+        sin_dip = float(np.sin(np.radians(dip_given)))
     if accelerometer_calibration is not None:
         a = accelerometer_calibration.apply(a)
         gravity = accelerometer_calibration.field_strength if gravity is None else gravity
@@ -231,12 +238,6 @@ def align_to_gravity(
             "the rotation about the vertical cannot be seen from gravity; tilt the board (nose up and down, each "
             "side down) while recording, or align to known poses (--align poses LOG2)"
         )
-    sin_dip = None
-    if inclination_deg is not None:
-        dip_given = float(inclination_deg)
-        if not (np.isfinite(dip_given) and -90.0 <= dip_given <= 90.0):
-            raise InputError(f"inclination_deg must be between -90 and 90; got {inclination_deg!r}")
-        sin_dip = float(np.sin(np.radians(dip_given)))
     used, solution = _fit_rotation(down, directions[static], sin_dip)
     used = np.flatnonzero(static)[used]
     rotation = Rotation.from_rotvec(solution.x[:3]).as_matrix()
@@ -276,7 +277,7 @@ def align_to_gravity(
         residual_rms_deg=float(np.degrees(np.sqrt(np.mean(solution.fun**2)))),
         dip_deg=float(dip.mean()),
         dip_std_deg=float(dip.std(ddof=1)),
-        dip_source="fitted" if sin_dip is None else "wmm",
+        dip_source="fitted" if sin_dip is None else "given",
         tilt_spread_deg=spread,
         rate_limit_dps=float(max_rate_dps) if time is not None and max_rate_dps else None,
     )

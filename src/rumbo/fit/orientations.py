@@ -215,11 +215,9 @@ class OrientationCalibrator(BaseCalibrator):
             raise InputError("the field has no horizontal part (at a magnetic pole): a heading offset is undefined")
         design = np.column_stack([x, np.ones(len(x))])
         weights = np.ones(len(x))
-        for _ in range(_ROBUST_PASSES if self.robust else 1):
-            solution = _solve(design, basis, weights, declination, estimate)
+        solution = _solve(design, basis, weights, declination, estimate)
+        for _ in range(_ROBUST_PASSES if self.robust else 0):
             residual_norm = np.linalg.norm(solution.residuals, axis=1)
-            if not self.robust:
-                break
             scale = 1.4826 * np.median(residual_norm)
             if not scale > 0:
                 break
@@ -227,6 +225,7 @@ class OrientationCalibrator(BaseCalibrator):
             if np.allclose(updated, weights, atol=1e-6):
                 break
             weights = updated
+            solution = _solve(design, basis, weights, declination, estimate)
         matrix, constant = solution.parameters[:, :3], solution.parameters[:, 3]
         if not np.isfinite(np.linalg.cond(matrix)) or abs(np.linalg.det(matrix)) == 0:
             raise InputError("the poses do not determine K (singular solution); record more, different poses")
