@@ -121,6 +121,22 @@ def test_accelerometer_calibration_and_its_use(capsys, tmp_path):
     assert rotation_from_truth_deg(aligned) < 0.15
 
 
+def test_accelerometer_fit_reproduces_magneto(shared_data, capsys):
+    # Magneto 1.4's published result on jremington's raw ICM-20948 accelerometer log
+    # (2-sigma rejection, Hm = 16604): B printed to 0.01 and Ainv to 1e-5, so a right
+    # answer is within half of that.
+    path = str(shared_data("jremington-icm20948", "icm_20948_cal_acc.csv"))
+    document = run_json(
+        ["fit", path, "--sensor", "accelerometer", "--reject", "magneto", "--field-strength", "16604",
+         "--columns", "mx=1,my=2,mz=3,ax=1,ay=2,az=3"],
+        capsys,
+    )  # fmt: skip
+    assert document["sensor"] == "accelerometer"
+    assert np.allclose(document["hard_iron_offset"], [79.60, -18.56, 383.31], atol=0.005 + 1e-9)
+    ainv = [[1.00847, 0.00470, -0.00428], [0.00470, 1.00846, -0.00328], [-0.00428, -0.00328, 0.99559]]
+    assert np.allclose(document["soft_iron_matrix"], ainv, atol=5e-6 + 1e-12)
+
+
 @pytest.mark.parametrize(
     "argv, message",
     [

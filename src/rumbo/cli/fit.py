@@ -140,5 +140,8 @@ def _sensor_samples(log, sensor: str):
     if sensor == "magnetometer":
         return log.magnetometer
     if log.accelerometer is None:
-        raise InputError(f"{log.source} has no accelerometer columns; name them ax,ay,az or map them with --columns")
+        raise InputError(
+            f"{log.source} has no accelerometer columns; name them ax,ay,az or map them with --columns "
+            "(a file of three bare accelerometer columns: --columns mx=1,my=2,mz=3,ax=1,ay=2,az=3)"
+        )
     return check_accelerometer(log.accelerometer, min_samples=10)
