@@ -11,6 +11,7 @@ from rumbo.data import demo_path
 from rumbo.errors import DegenerateDataError, InputError, NotFittedError
 from rumbo.fit.orientations import attitudes_from_euler
 from rumbo.io import read_log
+from rumbo.model import Calibration
 from rumbo.simulate import (
     SEED_MAGNETOMETER,
     SEED_TABLE_POSES_DEG,
@@ -111,6 +112,19 @@ def test_heading_offset_with_noise_is_within_its_reported_uncertainty():
     assert abs(fit.heading_offset_deg_ - (-12.0)) < 4 * fit.heading_offset_std_deg_
     plain = OrientationCalibrator(field_ned=FIELD).fit(recording.magnetometer, stated)
     assert plain.field_error_.angle_rms_deg > 5 * fit.field_error_.angle_rms_deg
+
+
+def test_poses_stated_to_a_few_tenths_of_a_degree_stay_stable():
+    # Each pose is stated 0.3 deg RMS per axis off its true attitude. Every axis of the
+    # fitted rotation averages the 18 independent pose errors, sigma ~ 0.3 / sqrt(18)
+    # = 0.07 deg; allow 4 sigma on each of the 3 axes: 4 * sqrt(3) * 0.07 = 0.49 deg.
+    magnetometer = sensor(1.0)
+    recording = table(magnetometer, seed=7)
+    errors = Rotation.from_rotvec(np.radians(np.random.default_rng(7).normal(0.0, 0.3, (18, 3))))
+    stated = recording.attitude * errors[np.repeat(np.arange(18), 25)]
+    fit = OrientationCalibrator(field_ned=FIELD).fit(recording.magnetometer, stated)
+    relative = fit.calibration_.soft_iron_matrix @ np.linalg.inv(truth(magnetometer).soft_iron_matrix)
+    assert Calibration(np.zeros(3), relative).rotation_deg < 4 * np.sqrt(3) * 0.3 / np.sqrt(18)
 
 
 def test_robust_weights_ignore_a_wrongly_stated_pose():
