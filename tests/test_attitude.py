@@ -211,3 +211,64 @@ def test_euler_round_trip_property(yaw, pitch, roll):
     assert abs((float(angles.yaw_deg) - yaw + 180) % 360 - 180) < 1e-7
     assert abs(float(angles.pitch_deg) - pitch) < 1e-7
     assert abs((float(angles.roll_deg) - roll + 180) % 360 - 180) < 1e-7
+
+
+@pytest.mark.parametrize("frame", ["NED", "ENU", "nwu"])
+def test_in_frame_expresses_world_vectors_in_that_frame(attitudes, frame):
+    from rumbo.attitude import in_frame
+    from rumbo.conventions import to_ned
+
+    q = scalar_first(attitudes)
+    body = np.random.default_rng(1).normal(size=(len(attitudes), 3))
+    world_ned = attitudes.apply(body)
+    world_frame = np.einsum("nij,nj->ni", quaternion_to_matrix(in_frame(q, frame)), body)
+    assert np.allclose(to_ned(world_frame, frame.upper()), world_ned, atol=EXACT)
+
+
+def test_in_frame_known_answer_and_bad_frame():
+    from rumbo.attitude import in_frame
+
+    nose_east = from_euler_zyx(90.0, 0.0, 0.0)
+    assert np.allclose(quaternion_to_matrix(in_frame(nose_east, "ENU")) @ [1, 0, 0], [1, 0, 0], atol=EXACT)
+    with pytest.raises(InputError, match="frame"):
+        in_frame(nose_east, "XYZ")
+
+
+def test_magnetometer_only_fails_on_the_seed_positions_as_the_seed_found():
+    # tables 1.1/1.2: Euler angles from the magnetometer alone are tens of degrees off;
+    # with the accelerometer (tables 1.3/1.4) the same noise-free readings are exact.
+    positions = seed_table_positions()
+    accelerometer, magnetometer = readings(positions)
+    wrong = np.degrees(same_rotation(magnetometer_only(magnetometer, FIELD), scalar_first(positions)))
+    right = np.degrees(same_rotation(wahba(accelerometer, magnetometer, FIELD), scalar_first(positions)))
+    assert np.median(wrong) > 20 and right.max() < 1e-6
+
+
+def test_triad_matches_scipy_align_vectors_with_gravity_primary(attitudes):
+    # scipy >= 1.11: an infinite weight makes the first vector pair exact, which is TRIAD
+    accelerometer, magnetometer = readings(attitudes[:100])
+    down = np.array([0.0, 0.0, 1.0])
+    try:
+        reference = [Rotation.align_vectors([down, FIELD], [-a, m], weights=[np.inf, 1.0])[0] for a, m in zip(accelerometer, magnetometer)]
+    except ValueError:
+        pytest.skip("this scipy has no infinite-weight (primary vector) align_vectors")
+    expected = scalar_first(Rotation.concatenate(reference))
+    assert same_rotation(triad(accelerometer, magnetometer), expected).max() > 0.1  # scipy's uses the true field ...
+    magnetic = scalar_first(Rotation.from_euler("z", -DECLINATION, degrees=True) * Rotation.concatenate(reference))
+    assert same_rotation(triad(accelerometer, magnetometer), magnetic).max() < EXACT  # ... TRIAD's magnetic north
+
+
+@settings(max_examples=50, deadline=None)
+@given(
+    angles=st.tuples(st.floats(-180, 180), st.floats(-89, 89), st.floats(-180, 180)),
+    scales=st.tuples(st.floats(1e-3, 1e3), st.floats(1e-3, 1e3)),
+    weights=st.tuples(st.floats(0.01, 100), st.floats(0.01, 100)),
+)
+def test_q_method_svd_and_triad_agree_on_noise_free_data_property(angles, scales, weights):
+    attitude = Rotation.from_euler("ZYX", angles, degrees=True)
+    accelerometer, magnetometer = readings(attitude)
+    a, m = accelerometer * scales[0], magnetometer * scales[1]
+    reference = triad(a, m)
+    for method in ("q-method", "svd"):
+        assert same_rotation(wahba(a, m, weights=weights, method=method), reference).max() < 1e-8
+    assert same_rotation(wahba(a, m, FIELD, weights=weights), scalar_first(attitude)).max() < 1e-8

@@ -4,7 +4,7 @@ The model, written once: ``calibrated = soft_iron_matrix @ (raw - hard_iron_offs
 (see :class:`rumbo.Calibration`).
 """
 
-from . import errors
+from . import attitude, errors, heading, stats
 from .fit import EllipsoidCalibrator, OrientationCalibrator, SphereCalibrator
 from .model import Calibration
 
@@ -15,6 +15,9 @@ __all__ = [
     "SphereCalibrator",
     "EllipsoidCalibrator",
     "OrientationCalibrator",
+    "attitude",
+    "heading",
+    "stats",
     "errors",
     "__version__",
 ]
