@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import dataclasses
 
+import numpy as np
+
 from ..errors import InputError
 from ..fit import METHODS, make_calibrator
 from ..fit.alignment import check_accelerometer
@@ -74,8 +76,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _check_combinations(args: argparse.Namespace) -> None:
-    if args.sensor == "accelerometer" and (args.method == "orientations" or args.align):
-        raise InputError("--sensor accelerometer fits gravity's sphere: it takes no --method orientations or --align")
+    if args.sensor == "accelerometer" and (args.method == "orientations" or args.align or args.field or args.location):
+        raise InputError(
+            "--sensor accelerometer fits gravity's sphere: it takes no --method orientations, --align or magnetic field"
+        )
+    if args.align and args.align[0] == "poses" and args.field_strength:
+        raise InputError("with --align poses the field strength comes from --field or --location; drop --field-strength")
     if args.method == "orientations" and args.align:
         raise InputError("--method orientations is already aligned to the body by its poses; drop --align")
     if args.method == "orientations" and args.field_strength:
@@ -102,7 +108,7 @@ def run(args: argparse.Namespace) -> int:
         if strength is None and args.sensor == "accelerometer":
             units = "g"
         elif strength is None and field_vector is not None:
-            strength, units = float((field_vector**2).sum() ** 0.5), args.units
+            strength, units = float(np.linalg.norm(field_vector)), args.units
         settings = dict(matrix=args.matrix, field_strength=strength, units=units, raw_units=raw_units, refine=args.refine)
         if args.reject:
             settings["outlier_rejection"] = args.reject

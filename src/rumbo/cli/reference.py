@@ -10,6 +10,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..geomag import GeomagneticField, field
+from .common import parse_vector
 
 __all__ = ["parse_location", "add_reference_arguments", "location_field", "reference_field"]
 
@@ -69,8 +70,6 @@ def reference_field(args: argparse.Namespace, units: str) -> tuple[np.ndarray | 
 
     Returns (vector or None, the WMM result when the location gave it).
     """
-    from .common import parse_vector
-
     wmm = location_field(args)
     given = getattr(args, "field", None)
     if given is not None and wmm is not None:
