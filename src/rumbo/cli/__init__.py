@@ -12,13 +12,13 @@ import sys
 from typing import Sequence
 
 from ..errors import RumboError
-from . import apply, bearing, demo, evaluate, export, field, fit, heading, report, simulate
+from . import apply, bearing, compare, demo, evaluate, export, field, fit, heading, report, simulate
 from .common import ArgumentParser
 
 __all__ = ["main", "build_parser"]
 
 #: Command modules, in the order ``rumbo --help`` lists them.
-COMMANDS = (fit, apply, report, export, heading, evaluate, bearing, field, simulate, demo)
+COMMANDS = (fit, apply, compare, report, export, heading, evaluate, bearing, field, simulate, demo)
 
 
 def build_parser() -> ArgumentParser:

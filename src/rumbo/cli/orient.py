@@ -10,7 +10,7 @@ from ..errors import InputError
 from ..model import Calibration
 from ..observations import DegenerateSampleWarning
 from ..orientation import Orientation, orientation
-from .common import add_log_arguments, load_logs
+from .common import add_log_arguments, load_logs, log_options
 
 __all__ = ["add_orientation_arguments", "log_orientation"]
 
@@ -68,7 +68,7 @@ def log_orientation(args: argparse.Namespace) -> tuple[Orientation, "object", st
     """
     declination, note = _declination(args)
     calibration = Calibration.load(args.calibration)
-    log = load_logs([args.log], args.columns)
+    log = load_logs([args.log], args.columns, **log_options(args))
     if log.accelerometer is None:
         raise InputError(
             f"{args.log} has no accelerometer columns (ax, ay, az); heading needs gravity: "
