@@ -170,3 +170,16 @@ def test_demo_runs_and_writes_its_outputs(tmp_path, capsys):
     names = {p.name for p in (tmp_path / "demo").iterdir()}
     assert {"calibration-symmetric.json", "calibration-cholesky.json", "summary.txt"} <= names
     assert "What the numbers say" in out and "verdict           good" in out
+
+
+def test_outputs_get_ordinary_file_permissions(log_file, tmp_path, capsys):
+    import os
+    import stat
+
+    cal = tmp_path / "cal.json"
+    umask = os.umask(0o022)
+    try:
+        run(["fit", log_file, "-o", cal], capsys)
+    finally:
+        os.umask(umask)
+    assert stat.S_IMODE(cal.stat().st_mode) == 0o644

@@ -187,3 +187,14 @@ def test_missing_cap_recording_still_recovers_offset():
     # measured 1.1×)
     tolerance = 1.5 * SIGMAS * effective_noise(DISTORTED) * np.sqrt(3 / 3000)
     np.testing.assert_allclose(fit.calibration_.hard_iron_offset, DISTORTED.hard_iron, atol=tolerance)
+
+
+@pytest.mark.parametrize("n", [10, 100, 1500])
+def test_exact_noise_free_ellipsoid_is_recovered_exactly(n, rng):
+    """On exact data the Li–Griffiths solution is the null vector of the reduced scatter
+    (eigenvalue zero up to rounding); it must be chosen, not refused."""
+    u = rng.normal(size=(n, 3))
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    fit = EllipsoidCalibrator().fit(u * [100.0, 90.0, 80.0] + [20.0, -5.0, 3.0])
+    np.testing.assert_allclose(fit.calibration_.hard_iron_offset, [20.0, -5.0, 3.0], atol=1e-9)
+    np.testing.assert_allclose(fit.calibration_.soft_iron_matrix, np.diag([1 / 100, 1 / 90, 1 / 80]), atol=1e-12)

@@ -93,15 +93,22 @@ def _solve_constrained(scatter: np.ndarray, quadratic_terms: int, constraint: np
     except np.linalg.LinAlgError:
         raise DegenerateDataError("the samples do not determine a centre; rotate the sensor through more orientations") from None
     reduced = s11 - s12 @ s22_inv_s21
-    eigenvalues, eigenvectors = np.linalg.eig(np.linalg.solve(constraint, reduced))
-    eigenvalues = np.real(eigenvalues)
+    _, eigenvectors = np.linalg.eig(np.linalg.solve(constraint, reduced))
     eigenvectors = np.real(eigenvectors)
-    best = int(np.argmax(eigenvalues))
-    if not eigenvalues[best] > 0:
+    # Minimise v^T M v subject to v^T C v = 1: among eigenvectors on the feasible side
+    # (v^T C v > 0) take the one with the smallest objective. Li & Griffiths show there is
+    # one with a positive eigenvalue; on exact, noise-free data it is the null vector of M,
+    # whose eigenvalue is zero up to rounding, so the choice is made on the objective.
+    feasibility = np.einsum("ij,ik,kj->j", eigenvectors, constraint, eigenvectors)
+    objective = np.einsum("ij,ik,kj->j", eigenvectors, reduced, eigenvectors)
+    scale = np.einsum("ij,ij->j", eigenvectors, eigenvectors)
+    feasible = feasibility > 1e-9 * scale
+    if not feasible.any():
         raise NotAnEllipsoidError(
             "no ellipsoid fits these samples; they may be disturbed or cover too few directions"
         )
-    v1 = eigenvectors[:, best]
+    ratio = np.where(feasible, objective / np.where(feasible, feasibility, 1.0), np.inf)
+    v1 = eigenvectors[:, int(np.argmin(ratio))]
     v2 = -s22_inv_s21 @ v1
     return np.concatenate([v1, v2])
 
