@@ -168,7 +168,8 @@ def test_demo_runs_and_writes_its_outputs(tmp_path, capsys):
     status, out, _ = run(["demo", "--output-dir", tmp_path / "demo"], capsys)
     assert status == 0
     names = {p.name for p in (tmp_path / "demo").iterdir()}
-    assert {"calibration-symmetric.json", "calibration-cholesky.json", "summary.txt"} <= names
+    assert {"calibration-symmetric.json", "calibration-cholesky.json", "calibration-orientations.json",
+            "calibration-gravity.json", "summary.txt", "report.html"} <= names
     assert "What the numbers say" in out and "verdict           good" in out
 
 
@@ -183,3 +184,21 @@ def test_outputs_get_ordinary_file_permissions(log_file, tmp_path, capsys):
     finally:
         os.umask(umask)
     assert stat.S_IMODE(cal.stat().st_mode) == 0o644
+
+
+def test_demo_tells_the_seeds_story():
+    """The demo's four calibrations behave as the physics says: the ellipsoid alone keeps the
+    sensor's 3.3° mounting error (Cholesky adds more), known poses and gravity alignment remove
+    it; the heading bias at the table poses follows."""
+    from rumbo.demo import run_demo
+
+    result = run_demo()
+    rotation = {fit.name: fit.rotation_from_truth_deg for fit in result.fits}
+    assert rotation["symmetric"] == pytest.approx(3.3, abs=0.2)  # the simulated misalignment is 3.33°
+    assert rotation["cholesky"] > rotation["symmetric"] + 0.5
+    assert rotation["orientations"] < 0.3 and rotation["gravity"] < 0.3
+    for name in ("orientations", "gravity"):
+        heading = result.fit(name).heading
+        # 450 samples at 18 poses; 2-count noise on 212 counts is ~0.5° of heading per sample
+        assert abs(heading.mean_deg) < 0.3 and heading.std_deg < 1.5
+    assert abs(result.fit("cholesky").heading.mean_deg) > 1.0

@@ -1,23 +1,42 @@
-"""The demo job: the seed's second method on the bundled recording, both matrix forms.
+"""The demo job: the seed's whole study on the bundled recording, and rumbo's answer to it.
 
 The bundled recording is the seed's experiment simulated (so the truth is known): a
-hand-tumbled sweep and the 18 table positions of an HMC5883 at Montevideo, 2012.
+hand-tumbled sweep and the 18 table positions of an HMC5883 at Montevideo, 2012, with
+accelerometer readings. The demo calibrates it four ways —
+
+- the seed's second method: an ellipsoid fit with the upper-triangular (Cholesky) K;
+- the same ellipsoid with rumbo's default symmetric K;
+- the seed's first method: full K from the known table poses and the WMM field;
+- rumbo's answer: the ellipsoid aligned to the body with gravity (the dip is constant);
+
+— and evaluates each as the seed does: a sphere fit of the calibrated sweep (§1.4.3, so the
+first method is applied to the second's data), and the tilt-compensated true heading at the
+table positions against their known yaw (its tables 1.3 and 1.4).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import warnings
 
 import numpy as np
 
 from .data import demo_path
-from .fit import EllipsoidCalibrator
+from .fit import EllipsoidCalibrator, OrientationCalibrator
+from .fit.alignment import align_to_gravity
+from .geomag import GeomagneticField, field
 from .io import SensorLog, read_log
 from .model import Calibration
+from .observations import DegenerateSampleWarning
+from .orientation import orientation
 from .quality import Quality, assess
-from .simulate import SEED_MAGNETOMETER, MONTEVIDEO_2012_FIELD_NED_UT
+from .simulate import SEED_MAGNETOMETER
+from .stats import AngleErrorStats, angle_error_stats
 
-__all__ = ["DemoFit", "DemoResult", "run_demo", "rotation_between"]
+__all__ = ["DemoFit", "DemoResult", "run_demo", "rotation_between", "table_heading_errors", "DEMO_SITE"]
+
+#: Where and when the bundled recording was "taken": Montevideo, sea level, mid 2012.
+DEMO_SITE = {"latitude_deg": -34.9011, "longitude_deg": -56.1645, "altitude_m": 0.0, "date": "2012-07-01"}
 
 
 def rotation_between(fitted: Calibration, truth: Calibration) -> float:
@@ -27,15 +46,29 @@ def rotation_between(fitted: Calibration, truth: Calibration) -> float:
     return Calibration(np.zeros(3), relative).rotation_deg
 
 
+def table_heading_errors(calibration: Calibration, table: SensorLog, declination_deg: float) -> AngleErrorStats:
+    """True heading at the table positions against their known yaw (the seed's tables 1.3/1.4).
+
+    Where the board stands on end (positions 1–6) the forward heading is undefined; the
+    heading of the nose pitched back to level is used there, as the seed's tables do.
+    """
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DegenerateSampleWarning)
+        result = orientation(table.accelerometer, calibration.apply(table.magnetometer), declination_deg)
+    measured = np.where(np.isnan(result.true_heading_deg), result.true_on_end_heading_deg, result.true_heading_deg)
+    return angle_error_stats(table.extra["yaw_deg"], measured)
+
+
 @dataclasses.dataclass(frozen=True)
 class DemoFit:
-    """One matrix form's result."""
+    """One calibration of the demo and its evaluation."""
 
-    form: str
+    name: str
+    label: str
     calibration: Calibration
     quality_sweep: Quality
-    quality_table: Quality
     rotation_from_truth_deg: float
+    heading: AngleErrorStats
 
 
 @dataclasses.dataclass(frozen=True)
@@ -45,25 +78,45 @@ class DemoResult:
     sweep: SensorLog
     table: SensorLog
     truth: Calibration
+    site: GeomagneticField
     fits: tuple[DemoFit, ...]
+
+    def fit(self, name: str) -> DemoFit:
+        """The fit called ``name``: cholesky, symmetric, orientations or gravity."""
+        return next(item for item in self.fits if item.name == name)
 
 
 def run_demo() -> DemoResult:
-    """Fit the bundled sweep with both matrix forms and evaluate each as the seed does."""
+    """Calibrate the bundled recording four ways and evaluate each as the seed does."""
     sweep = read_log(demo_path("sweep"))
     table = read_log(demo_path("table"))
-    truth = SEED_MAGNETOMETER.true_calibration(earth_field=float(np.linalg.norm(MONTEVIDEO_2012_FIELD_NED_UT)))
-    fits = []
-    for form in ("symmetric", "cholesky"):
-        calibrator = EllipsoidCalibrator(matrix=form).fit(sweep.magnetometer)
-        calibration = calibrator.calibration_
-        fits.append(
-            DemoFit(
-                form=form,
-                calibration=calibration,
-                quality_sweep=assess(calibration, sweep.magnetometer, condition_number=calibrator.condition_number_),
-                quality_table=assess(calibration, table.magnetometer),
-                rotation_from_truth_deg=rotation_between(calibration, truth),
-            )
+    site = field(**DEMO_SITE)
+    field_ned_ut = np.array([site.north_nT, site.east_nT, site.down_nT]) / 1000.0
+    truth = SEED_MAGNETOMETER.true_calibration(earth_field=float(np.linalg.norm(field_ned_ut)))
+    symmetric = EllipsoidCalibrator(matrix="symmetric").fit(sweep.magnetometer)
+    cholesky = EllipsoidCalibrator(matrix="cholesky").fit(sweep.magnetometer)
+    poses = np.column_stack([table.extra[name] for name in ("yaw_deg", "pitch_deg", "roll_deg")])
+    known = OrientationCalibrator(field_ned=field_ned_ut, units="uT").fit(table.magnetometer, poses)
+    # the simulated hand never pauses, so every sample with |a| near 1 g counts as static
+    aligned = align_to_gravity(
+        symmetric.calibration_, sweep.magnetometer, sweep.accelerometer,
+        inclination_deg=site.inclination_deg, max_rate_dps=None,
+    )  # fmt: skip
+    candidates = (
+        ("cholesky", "seed method 2: ellipsoid, Cholesky K", cholesky.calibration_, cholesky.condition_number_),
+        ("symmetric", "ellipsoid, symmetric K (rumbo's default)", symmetric.calibration_, symmetric.condition_number_),
+        ("orientations", "seed method 1: known table poses", known.calibration_, None),
+        ("gravity", "ellipsoid aligned with gravity (rumbo)", aligned.calibration, symmetric.condition_number_),
+    )
+    fits = tuple(
+        DemoFit(
+            name=name,
+            label=label,
+            calibration=calibration,
+            quality_sweep=assess(calibration, sweep.magnetometer, condition_number=condition),
+            rotation_from_truth_deg=rotation_between(calibration, truth),
+            heading=table_heading_errors(calibration, table, site.declination_deg),
         )
-    return DemoResult(sweep=sweep, table=table, truth=truth, fits=tuple(fits))
+        for name, label, calibration, condition in candidates
+    )
+    return DemoResult(sweep=sweep, table=table, truth=truth, site=site, fits=fits)

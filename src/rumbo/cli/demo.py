@@ -6,21 +6,38 @@ import argparse
 import shlex
 from pathlib import Path
 
-from ..demo import run_demo
+from ..demo import DEMO_SITE, run_demo
 from ..errors import OutputError
 from ..io import write_delimited
 from ..io.atomic import write_text_atomic
 from .common import json_text
 from .demo_report import write_demo_report
 from .progress import add_quiet_argument
+import numpy as np
+
 from .summary import format_calibration, format_quality
 
 INTRO = """\
 rumbo demo: the seed's magnetometer study, on a simulated copy of its experiment
-  an HMC5883 magnetometer (counts) on a Mongoose IMU at Montevideo, 2012 (23.1 uT, dip -39.9 deg);
-  {n_sweep} samples of a hand-tumbled sweep, and {n_table} samples at the seed's 18 table positions.
-  The seed's second method: fit an ellipsoid, map it onto the unit sphere, K in two forms."""
+  an HMC5883 magnetometer (counts) on a Mongoose IMU, mounted 3.3 deg off the body axes;
+  {n_sweep} samples of a hand-tumbled sweep and {n_table} samples at the seed's 18 table positions, with accelerometer;
+  the site: Montevideo, {date} ({edition}): {total:.2f} uT, inclination {inclination:.1f} deg, declination {declination:.2f} deg."""
 
+HEADER = (
+    "calibration                                 sphere fit of the sweep (seed 1.4.3)   frame vs   true heading error at the\n"
+    "                                            radius   error std   |centre|          body       18 table poses: mean, std, max"
+)
+
+MEANING = """\
+What the numbers say
+  Every calibration makes the sweep a unit sphere to within the sensor's noise (error std ~0.0099): the sphere
+  fit cannot tell them apart, and it cannot see how the sensor sits on the body.
+  The ellipsoid fixes only K^T K. The symmetric K keeps the sensor's own mounting error ({symmetric:.1f} deg); the
+  seed's upper-triangular K adds its own rotation on top ({cholesky:.1f} deg): both are heading errors.
+  The seed's first method (known poses) and rumbo's gravity alignment (the dip is the same in every
+  orientation) turn the frame onto the body ({orientations:.2f} and {gravity:.2f} deg): the heading error's bias goes away
+  and what remains is noise. The seed, on its real board, measured mean -4.61 / std 3.83 deg (method 1)
+  and -7.10 / 3.28 deg (method 2)."""
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
@@ -42,38 +59,41 @@ def run(args: argparse.Namespace) -> int:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise OutputError(f"cannot create output folder {folder}: {exc.strerror}") from None
-    lines = [INTRO.format(n_sweep=len(result.sweep), n_table=len(result.table)), ""]
+    site = result.site
+    lines = [
+        INTRO.format(
+            n_sweep=len(result.sweep), n_table=len(result.table), date=DEMO_SITE["date"],
+            edition=site.model, total=site.total_nT / 1000, inclination=site.inclination_deg,
+            declination=site.declination_deg,
+        ),
+        "",
+        HEADER,
+    ]  # fmt: skip
     for fit in result.fits:
-        name = f"calibration-{fit.form}.json"
-        document = {**fit.calibration.to_dict(), "quality": fit.quality_sweep.to_dict(), "source": "bundled demo sweep"}
-        write_text_atomic(folder / name, json_text(document))
-        calibrated = fit.calibration.apply(result.sweep.magnetometer)
-        write_delimited(
-            folder / f"sweep-calibrated-{fit.form}.csv",
-            {"mx": calibrated[:, 0], "my": calibrated[:, 1], "mz": calibrated[:, 2]},
+        sphere, heading = fit.quality_sweep.sphere, fit.heading
+        lines.append(
+            f"{fit.label:43s} {sphere.radius:7.4f}   {sphere.radius_error_std:9.4f}   {np.linalg.norm(sphere.centre):8.4f}"
+            f"          {fit.rotation_from_truth_deg:5.2f} deg  {heading.mean_deg:+6.2f} {heading.std_deg:6.2f} {heading.max_abs_deg:6.2f} deg"
         )
-        lines += [
-            f"== K {fit.form} " + "=" * (60 - len(fit.form)),
-            format_calibration(fit.calibration),
-            "-- on the sweep it was fitted to",
-            format_quality(fit.quality_sweep),
-            "-- applied to the 18 table positions (data it never saw; their few directions say nothing of coverage)",
-            f"sphere radius     {fit.quality_table.sphere.radius:.4f}, radius error std "
-            f"{fit.quality_table.sphere.radius_error_std:.2e}, radial spread {fit.quality_table.radial_spread_percent:.2f} %",
-            f"frame turned      {fit.rotation_from_truth_deg:.2f} deg from the true body frame "
-            "(known here because the data is simulated)",
-            f"written           {folder / name}",
-            "",
-        ]
-    symmetric, cholesky = result.fits
+        name = f"calibration-{fit.name}.json"
+        document = {**fit.calibration.to_dict(), "quality": fit.quality_sweep.to_dict(), "source": "bundled demo recording"}
+        write_text_atomic(folder / name, json_text(document))
+    best = result.fit("gravity")
+    calibrated = best.calibration.apply(result.sweep.magnetometer)
+    write_delimited(
+        folder / "sweep-calibrated.csv", {"mx": calibrated[:, 0], "my": calibrated[:, 1], "mz": calibrated[:, 2]}
+    )
     lines += [
-        "What the numbers say",
-        f"  Both forms make the same sphere (radius spread {symmetric.quality_sweep.radial_spread_percent:.2f} % vs "
-        f"{cholesky.quality_sweep.radial_spread_percent:.2f} %): the ellipsoid fixes only K^T K.",
-        f"  They differ by a rotation: the symmetric K turns the frame {symmetric.rotation_from_truth_deg:.1f} deg "
-        f"from the body (the sensor's real mounting error), the seed's Cholesky K {cholesky.rotation_from_truth_deg:.1f} deg.",
-        "  A rotation of the frame is a heading error; aligning the calibrated frame to the body needs",
-        "  an accelerometer or known poses, which no ellipsoid fit alone can give.",
+        "(frame vs body is known here because the data is simulated)",
+        "",
+        f"== the recommended calibration: {best.label} " + "=" * 20,
+        format_calibration(best.calibration),
+        format_quality(best.quality_sweep),
+        "",
+        MEANING.format(**{fit.name: fit.rotation_from_truth_deg for fit in result.fits}),
+        "",
+        f"calibrations      {', '.join(f'calibration-{fit.name}.json' for fit in result.fits)}",
+        "calibrated sweep  sweep-calibrated.csv (the recommended calibration)",
     ]
     lines += write_demo_report(folder, result, shlex.join(getattr(args, "command_line", ["rumbo", "demo"])), quiet=args.quiet)
     lines += [f"Outputs are in {folder}/"]

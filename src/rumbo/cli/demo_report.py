@@ -5,13 +5,11 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
-import numpy as np
 
 from .._optional import MissingExtraError, require
 from ..demo import DemoResult
 from ..errors import OutputError
 from ..io.atomic import open_atomic
-from ..simulate import MONTEVIDEO_2012_FIELD_NED_UT
 from .progress import ProgressBar
 
 __all__ = ["write_demo_report"]
@@ -20,8 +18,8 @@ __all__ = ["write_demo_report"]
 def write_demo_report(folder: Path, result: DemoResult, command: str, *, quiet: bool = False) -> list[str]:
     """Write ``folder/report.html`` and ``folder/figures/*.png``; returns summary lines.
 
-    The report judges the symmetric fit on the sweep, with the table positions as the
-    known-orientation reference and the simulated field's declination.
+    The report judges the recommended (gravity-aligned) fit on the sweep, with the table
+    positions as the known-orientation reference and the site's WMM declination.
     """
     try:
         require("matplotlib", "plot", "the demo's report.html")
@@ -29,17 +27,16 @@ def write_demo_report(folder: Path, result: DemoResult, command: str, *, quiet: 
         return [f"report            not written: {exc}"]
     from ..report import build_report
 
-    north, east, _ = MONTEVIDEO_2012_FIELD_NED_UT
-    fit = result.fits[0]
+    fit = result.fit("gravity")
     with ProgressBar("rumbo demo report", quiet=quiet) as bar:
         report = build_report(
             dataclasses.replace(result.sweep, source="the bundled demo sweep (montevideo_sweep.csv)"),
             calibration=fit.calibration,
             condition_number=fit.quality_sweep.condition_number,
             reference=dataclasses.replace(result.table, source="the bundled table positions (montevideo_table.csv)"),
-            declination_deg=float(np.degrees(np.arctan2(east, north))),
+            declination_deg=result.site.declination_deg,
             command=command,
-            title=f"rumbo demo: the seed's magnetometer study (K {fit.form})",
+            title=f"rumbo demo: the seed's magnetometer study ({fit.label})",
             progress=bar,
         )
     figures = folder / "figures"

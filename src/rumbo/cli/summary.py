@@ -25,7 +25,7 @@ def format_calibration(calibration: Calibration) -> str:
         f"                  {_row(k[1])}",
         f"                  {_row(k[2])}",
         f"field strength    {calibration.field_strength:g} {calibration.units}",
-        f"rotation in K     {calibration.rotation_deg:.2f} deg (of K = R P; 0 for the symmetric form)",
+        f"rotation in K     {calibration.rotation_deg:.2f} deg (the rotation part R of K = R P)",
     ]
     return "\n".join(lines)
 
