@@ -15,6 +15,9 @@ __all__ = [
     "NotFittedError",
     "FileFormatError",
     "OutputError",
+    "ImplausibleResultError",
+    "MirrorImageError",
+    "FieldStrengthError",
 ]
 
 
@@ -45,3 +48,16 @@ class FileFormatError(InputError):
 
 class OutputError(RumboError, OSError):
     """An output file cannot be written safely (e.g. it would overwrite an input)."""
+
+
+class ImplausibleResultError(InputError):
+    """A fit finished but its result cannot be right (not finite, absurd axis ratio, ...);
+    rumbo refuses it rather than return a wrong answer in silence."""
+
+
+class MirrorImageError(ImplausibleResultError):
+    """The soft-iron matrix has a negative determinant: it would mirror the sensor frame."""
+
+
+class FieldStrengthError(ImplausibleResultError):
+    """The fitted field strength is far outside the Earth's (wrong unit, or not the Earth's field)."""

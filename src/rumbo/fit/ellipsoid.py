@@ -13,6 +13,7 @@ from .forms import MATRIX_FORMS, calibration_from_ellipsoid, resolve_units
 from .moments import DIAGONAL_TERMS, DesignMoments
 from .quadric import fit_diagonal_moments, fit_full_moments
 from .refine import refine_ellipsoid
+from .robust import check_loss, robust_fit
 
 __all__ = ["EllipsoidCalibrator", "SHAPES", "OUTLIER_REJECTIONS"]
 
@@ -61,6 +62,10 @@ class EllipsoidCalibrator(BaseCalibrator):
         ``rejection_sigma`` standard deviations from the mean (Magneto 1.4's rule).
     rejection_sigma : float, default 2.0
         Threshold of ``outlier_rejection``.
+    robust : {None, "biweight", "huber", "cauchy"}, default None
+        Fit by iteratively re-weighted least squares with this loss on the radial
+        residual (:mod:`rumbo.fit.robust`), down-weighting samples taken near iron,
+        magnets or wires; ``rejected_fraction_`` reports the share set aside.
 
     Attributes
     ----------
@@ -74,6 +79,8 @@ class EllipsoidCalibrator(BaseCalibrator):
         Samples used by the fit.
     n_samples_ : int
         Number of samples used.
+    rejected_fraction_ : float
+        Share of the samples set aside (by ``outlier_rejection`` or ``robust``).
     condition_number_ : float
         Condition number of the centred design scatter matrix (large: poorly determined).
     rotation_deg_ : float
@@ -103,6 +110,7 @@ class EllipsoidCalibrator(BaseCalibrator):
         refine: bool = False,
         outlier_rejection: str | None = None,
         rejection_sigma: float = 2.0,
+        robust: str | None = None,
     ) -> None:
         self.shape = shape
         self.matrix = matrix
@@ -112,6 +120,7 @@ class EllipsoidCalibrator(BaseCalibrator):
         self.refine = refine
         self.outlier_rejection = outlier_rejection
         self.rejection_sigma = rejection_sigma
+        self.robust = robust
 
     def _check_settings(self) -> None:
         if self.shape not in SHAPES:
@@ -122,6 +131,8 @@ class EllipsoidCalibrator(BaseCalibrator):
             raise InputError(f"outlier_rejection must be None or 'magneto'; got {self.outlier_rejection!r}")
         if not (isinstance(self.rejection_sigma, (int, float)) and self.rejection_sigma > 0):
             raise InputError(f"rejection_sigma must be a positive number; got {self.rejection_sigma!r}")
+        if self.robust is not None:
+            check_loss(self.robust)
 
     def fit(self, samples: Any) -> "EllipsoidCalibrator":
         """Fit the ellipsoid to raw samples (N×3); returns ``self``."""
@@ -137,10 +148,20 @@ class EllipsoidCalibrator(BaseCalibrator):
             raise InputError(
                 f"only {used.shape[0]} samples remain after outlier rejection; at least {MIN_SAMPLES} are needed"
             )
-        moments = DesignMoments.from_samples(used)
         diagonal = self.shape == "diagonal"
-        ellipsoid = fit_diagonal_moments(moments) if diagonal else fit_full_moments(moments)
+        fit_moments = fit_diagonal_moments if diagonal else fit_full_moments
+        if self.robust is not None:
+            robust = robust_fit(used, fit_moments, loss=self.robust, min_samples=MIN_SAMPLES)
+            inliers[np.flatnonzero(inliers)[~robust.inliers]] = False
+            used = x[inliers]
+            moments = DesignMoments.from_samples(used)
+            ellipsoid = robust.ellipsoid
+        else:
+            moments = DesignMoments.from_samples(used)
+            ellipsoid = fit_moments(moments)
         method = f"ellipsoid-{self.shape}/li-griffiths"
+        if self.robust is not None:
+            method += f"/robust-{self.robust}"
         if self.refine:
             ellipsoid = refine_ellipsoid(used, ellipsoid, diagonal=diagonal)
             method += "+geometric"
@@ -156,6 +177,7 @@ class EllipsoidCalibrator(BaseCalibrator):
         self.shape_matrix_ = ellipsoid.shape
         self.inlier_mask_ = inliers
         self.n_samples_ = int(used.shape[0])
+        self.rejected_fraction_ = float(1.0 - used.shape[0] / x.shape[0])
         self.condition_number_ = float(np.linalg.cond(centred[np.ix_(terms, terms)]))
         self.rotation_deg_ = self.calibration_.rotation_deg
         return self

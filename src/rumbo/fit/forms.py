@@ -17,6 +17,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..model import Calibration
+from .checks import check_calibration, check_ellipsoid
 from .quadric import Ellipsoid
 
 __all__ = ["MATRIX_FORMS", "soft_iron_from_shape", "calibration_from_ellipsoid", "resolve_units"]
@@ -53,9 +54,11 @@ def calibration_from_ellipsoid(
     raw_units: str,
     method: str,
 ) -> Calibration:
-    """The calibration mapping ``ellipsoid`` onto a sphere of radius ``field_strength``."""
+    """The calibration mapping ``ellipsoid`` onto a sphere of radius ``field_strength``,
+    after the checks of :mod:`rumbo.fit.checks`."""
+    check_ellipsoid(ellipsoid, raw_units)
     matrix = field_strength * soft_iron_from_shape(ellipsoid.shape, form)
-    return Calibration(
+    calibration = Calibration(
         hard_iron_offset=ellipsoid.centre,
         soft_iron_matrix=matrix,
         field_strength=field_strength,
@@ -63,3 +66,5 @@ def calibration_from_ellipsoid(
         raw_units=raw_units,
         method=method,
     )
+    check_calibration(calibration)
+    return calibration

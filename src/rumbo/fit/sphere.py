@@ -12,6 +12,7 @@ from .forms import calibration_from_ellipsoid, resolve_units
 from .moments import DesignMoments
 from .quadric import fit_sphere_moments
 from .refine import refine_ellipsoid
+from .robust import check_loss, robust_fit
 
 __all__ = ["SphereCalibrator"]
 
@@ -33,6 +34,9 @@ class SphereCalibrator(BaseCalibrator):
         Unit of the raw samples, recorded in the calibration.
     refine : bool, default False
         Follow the linear least-squares fit with a geometric (radial-residual) refinement.
+    robust : {None, "biweight", "huber", "cauchy"}, default None
+        Fit by iteratively re-weighted least squares with this loss on the radial
+        residual (:mod:`rumbo.fit.robust`).
 
     Attributes
     ----------
@@ -42,6 +46,10 @@ class SphereCalibrator(BaseCalibrator):
         Radius of the fitted sphere in raw units.
     n_samples_ : int
         Number of samples used.
+    inlier_mask_ : ndarray of bool, shape (N,)
+        Samples used by the fit.
+    rejected_fraction_ : float
+        Share of the samples set aside by ``robust``.
 
     Examples
     --------
@@ -59,25 +67,35 @@ class SphereCalibrator(BaseCalibrator):
         units: str | None = None,
         raw_units: str = "counts",
         refine: bool = False,
+        robust: str | None = None,
     ) -> None:
         self.field_strength = field_strength
         self.units = units
         self.raw_units = raw_units
         self.refine = refine
+        self.robust = robust
 
     def fit(self, samples: Any) -> "SphereCalibrator":
         """Fit the sphere to raw samples (N×3); returns ``self``."""
         self._forget()
         x = as_vectors(samples, "samples", min_samples=MIN_SAMPLES)
         strength, units = resolve_units(self.field_strength, self.units, self.raw_units)
-        ellipsoid = fit_sphere_moments(DesignMoments.from_samples(x))
+        inliers = np.ones(x.shape[0], dtype=bool)
         method = "sphere/least-squares"
+        if self.robust is not None:
+            robust = robust_fit(x, fit_sphere_moments, loss=check_loss(self.robust), min_samples=MIN_SAMPLES)
+            ellipsoid, inliers = robust.ellipsoid, robust.inliers
+            method += f"/robust-{self.robust}"
+        else:
+            ellipsoid = fit_sphere_moments(DesignMoments.from_samples(x))
         if self.refine:
-            ellipsoid = refine_ellipsoid(x, ellipsoid, sphere=True)
+            ellipsoid = refine_ellipsoid(x[inliers], ellipsoid, sphere=True)
             method += "+geometric"
         self.calibration_ = calibration_from_ellipsoid(
             ellipsoid, form="symmetric", field_strength=strength, units=units, raw_units=self.raw_units, method=method
         )
         self.radius_ = float(1.0 / np.sqrt(ellipsoid.shape[0, 0]))
-        self.n_samples_ = int(x.shape[0])
+        self.n_samples_ = int(np.count_nonzero(inliers))
+        self.inlier_mask_ = inliers
+        self.rejected_fraction_ = float(1.0 - self.n_samples_ / x.shape[0])
         return self
