@@ -56,6 +56,9 @@ STEP_LIMIT_DEG = 30.0
 #: Sample rate below which a timed log is reported, in Hz.
 RATE_LIMIT_HZ = 5.0
 
+#: Segments of one kind reported one by one; later ones are summarised in one finding.
+MAX_SEGMENTS = 3
+
 _SMOOTHING = 5  # samples in the running median that suppresses single-sample noise
 _GAP = 5  # flagged runs closer than this many samples are one segment
 
@@ -93,9 +96,9 @@ def _robust_sigma(values: np.ndarray) -> float:
     return 1.4826 * float(np.median(np.abs(values - np.median(values))))
 
 
-def _runs(flags: np.ndarray) -> list[tuple[int, int]]:
-    """``(start, stop)`` of the runs of True in ``flags``, gaps under ``_GAP`` bridged."""
-    bridged = scipy.ndimage.binary_closing(flags, structure=np.ones(_GAP, dtype=bool)) | flags
+def _runs(flags: np.ndarray, gap: int) -> list[tuple[int, int]]:
+    """``(start, stop)`` of the runs of True in ``flags``, gaps under ``gap`` samples bridged."""
+    bridged = scipy.ndimage.binary_closing(flags, structure=np.ones(gap, dtype=bool)) | flags
     edges = np.diff(np.concatenate([[0], bridged.astype(np.int8), [0]]))
     return list(zip(np.flatnonzero(edges == 1).tolist(), np.flatnonzero(edges == -1).tolist()))
 
@@ -107,17 +110,51 @@ def _where(start: int, stop: int, time: np.ndarray | None) -> str:
 
 
 def _segments(deviation: np.ndarray, floor: float) -> list[tuple[int, int, float]]:
-    """Segments where ``deviation`` (one value per sample, about 0) departs from 0."""
+    """Segments ``(start, stop, median deviation)`` where ``deviation`` (about 0) departs from 0.
+
+    Runs closer than ``max(5, N / 100)`` samples are one segment (a disturbance that comes
+    and goes as the board turns); runs shorter than ``max(5, N / 200)`` are ignored.
+    """
     n = deviation.size
     if n < 2 * _SMOOTHING:
         return []
     smooth = scipy.ndimage.median_filter(deviation, size=_SMOOTHING, mode="nearest")
     limit = max(SEGMENT_SIGMAS * _robust_sigma(deviation), floor)
+    flagged = np.abs(smooth) > limit
     found = []
-    for start, stop in _runs(np.abs(smooth) > limit):
-        if stop - start >= max(5, n // 200):
-            found.append((start, stop, float(np.median(smooth[start:stop]))))
+    for start, stop in _runs(flagged, max(_GAP, n // 100)):
+        if np.count_nonzero(flagged[start:stop]) >= max(5, n // 200):
+            found.append((start, stop, float(np.median(smooth[start:stop][flagged[start:stop]]))))
     return found
+
+
+def _segment_findings(kind: str, segments: list, n: int, time: np.ndarray | None, describe) -> list[Finding]:
+    """One finding per segment, the :data:`MAX_SEGMENTS`-th and later ones merged into one."""
+    findings = [
+        Finding(kind=kind, message=f"{_where(a, b, time)}: {describe(level)}", start=a, stop=b, fraction=(b - a) / n)
+        for a, b, level in segments[: MAX_SEGMENTS - 1]
+    ]
+    rest = segments[MAX_SEGMENTS - 1 :]
+    if len(rest) == 1:
+        a, b, level = rest[0]
+        findings.append(
+            Finding(kind=kind, message=f"{_where(a, b, time)}: {describe(level)}", start=a, stop=b, fraction=(b - a) / n)
+        )
+    elif rest:
+        a, b = rest[0][0], rest[-1][1]
+        levels = np.array([level for *_, level in rest])
+        share = sum(stop - start for start, stop, _ in rest) / n
+        typical = float(levels[np.argmax(np.abs(levels))])
+        findings.append(
+            Finding(
+                kind=kind,
+                message=f"{len(rest)} more segments in {_where(a, b, time)}, {share:.0%} of the log, up to: {describe(typical)}",
+                start=a,
+                stop=b,
+                fraction=share,
+            )
+        )
+    return findings
 
 
 def magnitude_segments(calibrated: Any, *, time: np.ndarray | None = None) -> list[Finding]:
@@ -136,22 +173,14 @@ def magnitude_segments(calibrated: Any, *, time: np.ndarray | None = None) -> li
     c = np.asarray(calibrated, dtype=float)
     magnitude = np.linalg.norm(c, axis=1)
     deviation = magnitude / np.median(magnitude) - 1.0
-    findings = []
-    for start, stop, level in _segments(deviation, MAGNITUDE_FLOOR):
-        findings.append(
-            Finding(
-                kind="magnitude",
-                message=(
-                    f"{_where(start, stop, time)}: the field is {abs(level):.0%} "
-                    f"{'stronger' if level > 0 else 'weaker'} than in the rest of the recording — a magnet, iron "
-                    "or a current was near the sensor; record again away from it or fit with --robust"
-                ),
-                start=start,
-                stop=stop,
-                fraction=(stop - start) / c.shape[0],
-            )
+
+    def describe(level: float) -> str:
+        return (
+            f"the field is {abs(level):.0%} {'stronger' if level > 0 else 'weaker'} than in the rest of the recording "
+            "— a magnet, iron or a current was near the sensor; record again away from it or fit with --robust"
         )
-    return findings
+
+    return _segment_findings("magnitude", _segments(deviation, MAGNITUDE_FLOOR), c.shape[0], time, describe)
 
 
 def dip_angles_deg(calibrated: Any, accelerometer: Any) -> np.ndarray:
@@ -175,27 +204,18 @@ def dip_angles_deg(calibrated: Any, accelerometer: Any) -> np.ndarray:
 def dip_segments(calibrated: Any, accelerometer: Any, *, time: np.ndarray | None = None) -> list[Finding]:
     """Segments where the dip angle departs from its median by more than :data:`DIP_FLOOR_DEG`."""
     a = np.asarray(accelerometer, dtype=float)
-    usable = np.linalg.norm(a, axis=1) > 0
-    if not usable.all():
+    if not (np.linalg.norm(a, axis=1) > 0).all():
         return []
     dip = dip_angles_deg(calibrated, a)
     median = float(np.median(dip))
-    findings = []
-    for start, stop, level in _segments(dip - median, DIP_FLOOR_DEG):
-        findings.append(
-            Finding(
-                kind="dip",
-                message=(
-                    f"{_where(start, stop, time)}: the field dips {abs(level):.0f}° "
-                    f"{'more' if level > 0 else 'less'} than elsewhere ({median:.0f}°) — its direction was "
-                    "disturbed (iron nearby), or the board was accelerating; record again away from it"
-                ),
-                start=start,
-                stop=stop,
-                fraction=(stop - start) / dip.size,
-            )
+
+    def describe(level: float) -> str:
+        return (
+            f"the field dips {abs(level):.0f}° {'more' if level > 0 else 'less'} than elsewhere ({median:.0f}°) — "
+            "its direction was disturbed (iron nearby), or the board was accelerating; record again away from it"
         )
-    return findings
+
+    return _segment_findings("dip", _segments(dip - median, DIP_FLOOR_DEG), dip.size, time, describe)
 
 
 def saturation(raw: Any) -> list[Finding]:

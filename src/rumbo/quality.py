@@ -91,6 +91,9 @@ class Quality:
     condition_number: float | None
     verdict: str
     warnings: tuple[str, ...]
+    #: Robustness, disturbance, uncertainty and coverage findings (a
+    #: :class:`rumbo.trust.TrustReport`, set by :func:`rumbo.trust.assess_fit`).
+    trust: Any = None
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -104,6 +107,7 @@ class Quality:
             "condition_number": self.condition_number,
             "verdict": self.verdict,
             "warnings": list(self.warnings),
+            **(self.trust.to_dict() if self.trust is not None else {}),
         }
 
 

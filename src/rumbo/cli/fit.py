@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import argparse
 
-from ..fit import METHODS, make_calibrator
+from ..fit import METHODS
 from ..fit.forms import MATRIX_FORMS
-from ..quality import assess
 from .common import add_log_arguments, emit_text, json_text, load_logs, parse_field_strength
+from .fit_trust import add_trust_arguments, fit_and_assess, format_trust
 from .summary import format_calibration, format_quality
 
 
@@ -18,7 +18,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Fit hard- and soft-iron calibration parameters to raw magnetometer samples.",
     )
     add_log_arguments(parser, many=True)
-    parser.add_argument("--method", choices=METHODS, default="ellipsoid", help="model to fit (default: ellipsoid)")
+    parser.add_argument(
+        "--method",
+        choices=METHODS + ("auto",),
+        default="ellipsoid",
+        help="model to fit (default: ellipsoid; auto: the richest model the data determine, and why)",
+    )
     parser.add_argument("--matrix", choices=MATRIX_FORMS, default="symmetric", help="form of K (default: symmetric)")
     parser.add_argument(
         "--field-strength",
@@ -29,6 +34,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--reject", choices=("magneto",), help="drop outliers before fitting (magneto: raw length beyond 2 sigma)"
     )
+    add_trust_arguments(parser)
     parser.add_argument("-o", "--output", metavar="CAL.json", help="write the calibration JSON file here")
     parser.add_argument("--json", action="store_true", help="print the calibration and quality as one JSON object")
     parser.set_defaults(run=run)
@@ -46,11 +52,14 @@ def run(args: argparse.Namespace) -> int:
     )
     if args.reject:
         settings["outlier_rejection"] = args.reject
-    calibrator = make_calibrator(args.method, **settings)
-    calibrator.fit(log.magnetometer)
+    calibrator, quality = fit_and_assess(args, log, settings)
     calibration = calibrator.calibration_
-    quality = assess(calibration, log.magnetometer, condition_number=getattr(calibrator, "condition_number_", None))
-    document = {**calibration.to_dict(), "quality": quality.to_dict(), "source": log.source}
+    document = {
+        **calibration.to_dict(),
+        "rejected_fraction": quality.trust.rejected_fraction,
+        "quality": quality.to_dict(),
+        "source": log.source,
+    }
     if args.output:
         emit_text(json_text(document), args.output, inputs=args.logs)
     if args.json:
@@ -58,6 +67,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         print(format_calibration(calibration))
         print(format_quality(quality))
+        print(format_trust(quality.trust))
         if args.output:
             print(f"written           {args.output}")
     return 0

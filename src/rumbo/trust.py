@@ -1,0 +1,199 @@
+"""Can this fit be trusted? The quality numbers plus everything a bad log can hide.
+
+:func:`assess_fit` evaluates a fitted calibrator on its samples: the seed's quality
+numbers (:func:`rumbo.quality.assess`), then the share of samples the robust fit set
+aside, disturbances and defects (:mod:`rumbo.diagnostics`), the parameters' uncertainty
+and the heading error it implies (:mod:`rumbo.uncertainty`), and the orientations the
+recording never visited (:mod:`rumbo.guidance`). Each problem becomes a warning that
+says what to do, and the verdict is the worst grade of all.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import numpy as np
+
+from ._validate import as_vectors
+from .diagnostics import Finding, diagnose, dip_angles_deg
+from .errors import InputError
+from .fit.sphere import SphereCalibrator
+from .guidance import MethodChoice, missing_directions
+from .quality import Quality, assess
+from .uncertainty import Uncertainty, bootstrap_covariance, expected_heading_error, parameter_covariance
+
+__all__ = ["TrustReport", "assess_fit", "UNCERTAINTY_METHODS", "LIMITS"]
+
+UNCERTAINTY_METHODS = ("jacobian", "bootstrap")
+
+#: (marginal above, poor above) for the rejected share and the expected heading error (°).
+LIMITS = {"rejected_fraction": (0.2, 0.5), "heading_error_deg": (1.0, 3.0), "offset_std_percent": (1.0, 3.0)}
+
+_GRADES = ("good", "marginal", "poor")
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class TrustReport:
+    """What :func:`assess_fit` adds to :class:`~rumbo.quality.Quality` (its ``trust`` field).
+
+    Attributes
+    ----------
+    rejected_fraction : float
+        Share of the samples the fit set aside (robust fit or Magneto's rule).
+    findings : tuple of Finding
+        Disturbances and defects, from :func:`rumbo.diagnostics.diagnose`.
+    uncertainty : Uncertainty
+        Covariance of the parameters.
+    inclination_deg : float or None
+        Inclination used for the heading error: given, or the median dip measured with the accelerometer.
+    inclination_source : str or None
+        ``"given"`` or ``"accelerometer"``.
+    heading_error_deg : float or None
+        RMS heading error the calibration's uncertainty causes at ``inclination_deg``.
+    missing_directions : tuple of str
+        Orientations never visited, in the board's terms.
+    method_choice : MethodChoice or None
+        What ``--method auto`` chose and why.
+    """
+
+    rejected_fraction: float
+    findings: tuple[Finding, ...]
+    uncertainty: Uncertainty
+    inclination_deg: float | None
+    inclination_source: str | None
+    heading_error_deg: float | None
+    missing_directions: tuple[str, ...]
+    method_choice: MethodChoice | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "rejected_fraction": self.rejected_fraction,
+            "diagnostics": [finding.to_dict() for finding in self.findings],
+            "uncertainty": {
+                **self.uncertainty.to_dict(),
+                "inclination_deg": self.inclination_deg,
+                "inclination_source": self.inclination_source,
+                "heading_error_deg": self.heading_error_deg,
+            },
+            "missing_directions": list(self.missing_directions),
+            "method_choice": self.method_choice.to_dict() if self.method_choice else None,
+        }
+
+    def graded_warnings(self, model: str) -> list[tuple[int, str]]:
+        """``(grade, message)`` for every problem: 1 marginal, 2 poor."""
+        out: list[tuple[int, str]] = [(2 if f.severity == "poor" else 1, f.message) for f in self.findings]
+        grade = _grade(self.rejected_fraction, LIMITS["rejected_fraction"])
+        if grade:
+            out.append((grade, f"the fit set aside {self.rejected_fraction:.0%} of the samples as disturbed: "
+                        "much of the recording was near iron, magnets or wires; record again away from them"))
+        grade = _grade(self.uncertainty.offset_std_percent, LIMITS["offset_std_percent"])
+        if grade:
+            out.append((grade, f"the hard-iron offset is determined only to ±{self.uncertainty.offset_std_percent:.1f}% "
+                        "of the field: record more samples over more orientations"))
+        if self.heading_error_deg is not None:
+            grade = _grade(self.heading_error_deg, LIMITS["heading_error_deg"])
+            if grade:
+                out.append((grade, f"this calibration alone leaves an expected heading error of {self.heading_error_deg:.1f}° "
+                            f"at inclination {self.inclination_deg:.0f}°: record a fuller, longer sweep"))
+        if self.missing_directions and model != "sphere":
+            out.append((1, f"no samples with {'; '.join(self.missing_directions)}: the {model} fit extrapolates there; "
+                        "turn the board that way while recording, or use --method sphere (or --method auto)"))
+        return out
+
+
+def _grade(value: float, limits: tuple[float, float]) -> int:
+    marginal, poor = limits
+    return 2 if value > poor else 1 if value > marginal else 0
+
+
+def _model(calibrator: Any) -> str:
+    if isinstance(calibrator, SphereCalibrator):
+        return "sphere"
+    return "diagonal" if getattr(calibrator, "shape", "full") == "diagonal" else "full"
+
+
+def assess_fit(
+    calibrator: Any,
+    samples: Any,
+    *,
+    accelerometer: Any = None,
+    time: Any = None,
+    inclination_deg: float | None = None,
+    uncertainty: str = "jacobian",
+    method_choice: MethodChoice | None = None,
+) -> Quality:
+    """The quality of a fitted ``calibrator`` on its raw ``samples`` (N×3), with trust findings.
+
+    Parameters
+    ----------
+    calibrator : SphereCalibrator or EllipsoidCalibrator
+        Fitted on ``samples``.
+    samples : array_like, shape (N, 3)
+        The raw samples it was fitted on, in time order.
+    accelerometer : array_like, shape (N, 3), optional
+        Simultaneous accelerometer samples: enables the dip-angle check, poses in the
+        coverage guidance and, without ``inclination_deg``, the measured inclination.
+    time : array_like, shape (N,), optional
+        Sample times in seconds (for the sample-rate check and segment times).
+    inclination_deg : float, optional
+        The site's inclination (from the World Magnetic Model) for the heading error.
+    uncertainty : {"jacobian", "bootstrap"}
+        How the parameter covariance is computed.
+    method_choice : MethodChoice, optional
+        Recorded in the report when ``--method auto`` chose the model.
+
+    Examples
+    --------
+    >>> from rumbo.simulate import Magnetometer, simulate_recording
+    >>> from rumbo.fit import EllipsoidCalibrator
+    >>> rec = simulate_recording(Magnetometer(hard_iron=[30.0, 0.0, 0.0], noise=0.1), n=2000, attitude="tumble", seed=0)
+    >>> fit = EllipsoidCalibrator().fit(rec.magnetometer)
+    >>> quality = assess_fit(fit, rec.magnetometer, time=rec.time, inclination_deg=-40.0)
+    >>> quality.verdict, quality.trust.findings
+    ('good', ())
+    >>> bool(quality.trust.heading_error_deg < 0.2)
+    True
+    """
+    if uncertainty not in UNCERTAINTY_METHODS:
+        raise InputError(f"uncertainty must be one of {', '.join(UNCERTAINTY_METHODS)}; got {uncertainty!r}")
+    x = as_vectors(samples, "samples")
+    calibration = calibrator._check_fitted()
+    inliers = getattr(calibrator, "inlier_mask_", np.ones(x.shape[0], dtype=bool))
+    used = x[inliers]
+    base = assess(calibration, used, condition_number=getattr(calibrator, "condition_number_", None))
+    acc = None if accelerometer is None else as_vectors(accelerometer, "accelerometer")
+    if acc is not None and acc.shape[0] != x.shape[0]:
+        raise InputError(f"accelerometer has {acc.shape[0]} samples, the magnetometer {x.shape[0]}; they must match")
+    calibrated = calibration.apply(x) / calibration.field_strength
+    findings = diagnose(calibrated, x, accelerometer=acc, time=time)
+    model = _model(calibrator)
+    if uncertainty == "bootstrap":
+        spread = bootstrap_covariance(x, calibrator)
+    else:
+        spread = parameter_covariance(used, calibration, model=model)
+    source = None
+    if inclination_deg is not None:
+        source = "given"
+    elif acc is not None:
+        inclination_deg, source = float(np.median(dip_angles_deg(calibrated[inliers], acc[inliers]))), "accelerometer"
+    heading_error = None if inclination_deg is None else expected_heading_error(calibration, spread, inclination_deg)
+    report = TrustReport(
+        rejected_fraction=float(1.0 - used.shape[0] / x.shape[0]),
+        findings=findings,
+        uncertainty=spread,
+        inclination_deg=inclination_deg,
+        inclination_source=source,
+        heading_error_deg=heading_error,
+        missing_directions=missing_directions(calibrated[inliers], None if acc is None else acc[inliers]),
+        method_choice=method_choice,
+    )
+    graded = report.graded_warnings(model)
+    worst = max([_GRADES.index(base.verdict)] + [grade for grade, _ in graded])
+    return dataclasses.replace(
+        base,
+        n_samples=int(x.shape[0]),
+        verdict=_GRADES[worst],
+        warnings=base.warnings + tuple(message for _, message in graded),
+        trust=report,
+    )
