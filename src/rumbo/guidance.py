@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from ._validate import as_vectors
-from .errors import DegenerateDataError
+from .errors import DegenerateDataError, ImplausibleResultError
 from .fit import make_calibrator
 from .fit.base import MIN_SAMPLES
 from .uncertainty import parameter_covariance
@@ -101,7 +101,9 @@ class MethodChoice:
 def choose_method(samples: Any, **settings: Any) -> MethodChoice:
     """Choose ``"ellipsoid"``, ``"diagonal"`` or ``"sphere"`` for raw ``samples`` (N×3).
 
-    ``settings`` go to each candidate calibrator (e.g. ``robust="biweight"``).
+    ``settings`` go to each candidate calibrator (e.g. ``robust="biweight"``). Candidates are
+    refined geometrically (``refine=True`` unless ``settings`` say otherwise), so that each
+    one's residual is the least its model allows and the criterion compares like with like.
 
     Examples
     --------
@@ -121,8 +123,8 @@ def choose_method(samples: Any, **settings: Any) -> MethodChoice:
     failures: dict[str, str] = {}
     for method, parameters in _PARAMETERS.items():
         try:
-            calibrator = make_calibrator(method, **settings).fit(x)
-        except DegenerateDataError as exc:
+            calibrator = make_calibrator(method, **{"refine": True, **settings}).fit(x)
+        except (DegenerateDataError, ImplausibleResultError) as exc:
             failures[method] = str(exc)
             continue
         used = x[getattr(calibrator, "inlier_mask_", np.ones(len(x), dtype=bool))]
@@ -142,7 +144,7 @@ def choose_method(samples: Any, **settings: Any) -> MethodChoice:
             f"was chosen; record a fuller sweep ({described})",
         )
     best = min(determined, key=lambda m: determined[m][0])
-    undetermined = [m for m in scores if m not in determined]
+    undetermined = [m for m in scores if m not in determined] + list(failures)
     why = f"lowest BIC among the models whose offset is determined to {OFFSET_LIMIT_PERCENT:g}% of the field"
     if undetermined:
         why += f" ({', '.join(undetermined)} left out: too uncertain for this coverage)"

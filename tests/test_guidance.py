@@ -1,0 +1,67 @@
+"""Coverage guidance in board terms and --method auto (rumbo.guidance)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from rumbo.errors import DegenerateDataError
+from rumbo.guidance import FIELD_FACES, POSES, choose_method, missing_directions
+from rumbo.simulate import Accelerometer, Magnetometer, simulate_recording
+
+SOFT_IRON = [[1.0, 0.08, 0.0], [0.08, 1.05, 0.03], [0.0, 0.03, 0.92]]
+
+
+def test_full_sweep_misses_nothing():
+    rec = simulate_recording(Magnetometer(), n=2000, accelerometer=Accelerometer(), seed=0)
+    assert missing_directions(rec.magnetometer, rec.accelerometer) == ()
+    assert missing_directions(rec.magnetometer) == ()
+
+
+def test_vehicle_tilting_30_degrees_misses_every_pose_but_level():
+    rec = simulate_recording(Magnetometer(), n=2000, attitude="vehicle", max_tilt_deg=30.0, accelerometer=Accelerometer(), seed=0)
+    assert missing_directions(rec.magnetometer, rec.accelerometer) == tuple(words for _, words in POSES[1:])
+
+
+def test_nose_never_down():
+    # Every attitude except those with the nose (body x) within 60° of straight down.
+    rec = simulate_recording(Magnetometer(), n=4000, accelerometer=Accelerometer(), seed=1)
+    down_in_body = -rec.accelerometer / np.linalg.norm(rec.accelerometer, axis=1, keepdims=True)
+    keep = down_in_body[:, 0] < np.cos(np.radians(60.0))
+    assert missing_directions(rec.magnetometer[keep], rec.accelerometer[keep]) == ("the nose pointing down",)
+
+
+def test_without_accelerometer_speaks_of_the_field():
+    # Field always with a positive x component: it never entered along the tail.
+    rec = simulate_recording(Magnetometer(), n=3000, seed=2)
+    keep = rec.magnetometer[:, 0] > 0
+    assert missing_directions(rec.magnetometer[keep]) == (FIELD_FACES[1][1],)
+
+
+@pytest.mark.parametrize(
+    "errors, expected",
+    [
+        ({"hard_iron": [30.0, 0.0, 0.0]}, "sphere"),
+        ({"scale": [1.0, 1.1, 0.9]}, "diagonal"),
+        ({"soft_iron": SOFT_IRON}, "ellipsoid"),
+    ],
+)
+def test_auto_finds_the_true_model_on_a_full_sweep(errors, expected):
+    rec = simulate_recording(Magnetometer(noise=0.2, **errors), n=2000, seed=3)
+    choice = choose_method(rec.magnetometer)
+    assert choice.method == expected
+    assert "lowest BIC" in choice.reason
+
+
+def test_auto_falls_back_to_a_constrained_model_on_poor_coverage():
+    # A vehicle that tilts only ±20°: the ellipsoids' offsets are undetermined vertically.
+    rec = simulate_recording(Magnetometer(noise=0.3, soft_iron=SOFT_IRON), n=2000, attitude="vehicle", max_tilt_deg=20.0, seed=4)
+    choice = choose_method(rec.magnetometer)
+    assert choice.method == "sphere"
+    assert "ellipsoid" in choice.reason and "too uncertain" in choice.reason
+
+
+def test_auto_refuses_planar_data():
+    rec = simulate_recording(Magnetometer(noise=0.1), n=500, attitude="vehicle", max_tilt_deg=0.01, seed=5)
+    with pytest.raises(DegenerateDataError, match="one axis only"):
+        choose_method(rec.magnetometer)
