@@ -1,0 +1,112 @@
+"""The trust report in the quality section (rumbo.trust) and rumbo fit's new options."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from rumbo.cli import main
+from rumbo.errors import InputError
+from rumbo.faults import near_magnet
+from rumbo.fit import EllipsoidCalibrator, SphereCalibrator
+from rumbo.io import write_delimited
+from rumbo.simulate import SEED_MAGNETOMETER, Accelerometer, recording_columns, simulate_recording
+from rumbo.trust import assess_fit
+
+
+@pytest.fixture(scope="module")
+def sweep():
+    return simulate_recording(SEED_MAGNETOMETER, n=2000, attitude="tumble", accelerometer=Accelerometer(noise=0.004), seed=5)
+
+
+@pytest.fixture(scope="module")
+def disturbed(sweep):
+    return near_magnet(sweep, SEED_MAGNETOMETER, where=slice(800, 1000), disturbance_ned=0.3 * sweep.field_ned)
+
+
+def test_clean_sweep_is_good_and_measures_its_inclination(sweep):
+    fit = EllipsoidCalibrator().fit(sweep.magnetometer)
+    quality = assess_fit(fit, sweep.magnetometer, accelerometer=sweep.accelerometer, time=sweep.time)
+    assert quality.verdict == "good" and quality.warnings == ()
+    north, east, down = sweep.field_ned
+    truth = np.degrees(np.arctan2(down, np.hypot(north, east)))
+    # Accelerometer noise 0.004 g and the sensor's 3.4° misalignment scatter the dip by a few
+    # degrees per sample; the median over 2000 samples is within a degree of the truth.
+    assert quality.trust.inclination_deg == pytest.approx(truth, abs=1.0)
+    assert quality.trust.inclination_source == "accelerometer"
+    assert 0.0 < quality.trust.heading_error_deg < 0.5
+
+
+def test_disturbed_sweep_reports_rejection_and_segment(disturbed):
+    fit = EllipsoidCalibrator(robust="biweight").fit(disturbed.magnetometer)
+    quality = assess_fit(fit, disturbed.magnetometer, time=disturbed.time, inclination_deg=-40.0)
+    assert quality.trust.rejected_fraction == pytest.approx(0.1)
+    (finding,) = quality.trust.findings
+    assert finding.kind == "magnitude" and abs(finding.start - 800) <= 2
+    assert quality.verdict == "marginal"
+    assert any("30% stronger" in warning for warning in quality.warnings)
+    document = quality.to_dict()
+    assert document["rejected_fraction"] == pytest.approx(0.1)
+    assert document["diagnostics"][0]["kind"] == "magnitude"
+    assert document["uncertainty"]["inclination_source"] == "given"
+    json.dumps(document)  # everything is plain JSON
+
+
+def test_poor_coverage_names_the_missing_poses():
+    rec = simulate_recording(SEED_MAGNETOMETER, n=2000, attitude="vehicle", max_tilt_deg=45.0, accelerometer=Accelerometer(), seed=6)
+    fit = EllipsoidCalibrator().fit(rec.magnetometer)
+    quality = assess_fit(fit, rec.magnetometer, accelerometer=rec.accelerometer)
+    assert "the board upside down" in quality.trust.missing_directions
+    assert any("no samples with the board upside down" in warning for warning in quality.warnings)
+    sphere = assess_fit(SphereCalibrator().fit(rec.magnetometer), rec.magnetometer, accelerometer=rec.accelerometer)
+    assert not any("no samples with" in warning for warning in sphere.warnings)
+
+
+def test_bad_arguments(sweep):
+    fit = EllipsoidCalibrator().fit(sweep.magnetometer)
+    with pytest.raises(InputError, match="uncertainty must be one of jacobian, bootstrap"):
+        assess_fit(fit, sweep.magnetometer, uncertainty="guess")
+    with pytest.raises(InputError, match="accelerometer has 10 samples"):
+        assess_fit(fit, sweep.magnetometer, accelerometer=np.ones((10, 3)))
+
+
+@pytest.fixture
+def logs(tmp_path, sweep, disturbed):
+    paths = {}
+    for name, rec in (("clean", sweep), ("disturbed", disturbed)):
+        paths[name] = tmp_path / f"{name}.csv"
+        write_delimited(paths[name], recording_columns(rec))
+    return paths
+
+
+def test_cli_robust_json(logs, capsys):
+    assert main(["fit", str(logs["disturbed"]), "--robust", "--json"]) == 0
+    document = json.loads(capsys.readouterr().out)
+    assert document["rejected_fraction"] == pytest.approx(0.1)
+    assert document["quality"]["rejected_fraction"] == pytest.approx(0.1)
+    assert "robust-biweight" in document["method"]
+    assert document["quality"]["diagnostics"][0]["kind"] == "magnitude"
+    assert document["quality"]["uncertainty"]["inclination_source"] == "accelerometer"
+
+
+def test_cli_plain_fit_reports_zero_rejected(logs, capsys):
+    assert main(["fit", str(logs["clean"]), "--json", "--inclination", "-39.9"]) == 0
+    document = json.loads(capsys.readouterr().out)
+    assert document["rejected_fraction"] == 0.0
+    assert document["quality"]["uncertainty"]["inclination_deg"] == -39.9
+
+
+def test_cli_auto_says_what_and_why(logs, capsys):
+    assert main(["fit", str(logs["clean"]), "--method", "auto", "--uncertainty", "bootstrap"]) == 0
+    out = capsys.readouterr().out
+    assert "method auto       chose ellipsoid: lowest BIC" in out
+    assert "bootstrap" in out
+
+
+def test_cli_rejects_unknown_loss(logs, capsys):
+    with pytest.raises(SystemExit) as stop:
+        main(["fit", str(logs["clean"]), "--robust", "tukey"])
+    assert stop.value.code == 2
+    assert "invalid choice: 'tukey'" in capsys.readouterr().err
