@@ -24,7 +24,6 @@ import numpy as np
 
 from ._validate import as_vectors
 from .errors import InputError
-from .fit.forms import soft_iron_from_shape
 from .model import Calibration
 
 __all__ = ["Uncertainty", "MODELS", "parameter_covariance", "bootstrap_covariance", "expected_heading_error"]
@@ -221,16 +220,23 @@ def expected_heading_error(
     raw = field @ np.linalg.inv(k).T + calibration.hard_iron_offset
     reference = _headings_deg(field)
     rng = np.random.default_rng(seed)
-    samples = rng.multivariate_normal(uncertainty.parameters, uncertainty.covariance, size=int(draws), method="eigh")
-    errors = []
-    for theta in samples:
-        centre, upper = _unpack(theta)
-        try:
-            matrix = soft_iron_from_shape(upper.T @ upper, "symmetric" if symmetric else "cholesky")
-        except np.linalg.LinAlgError:
-            continue
-        error = _headings_deg((raw - centre) @ matrix.T) - reference
-        errors.append((error + 180.0) % 360.0 - 180.0)
-    if not errors:
+    draws_theta = rng.multivariate_normal(uncertainty.parameters, uncertainty.covariance, size=int(draws), method="eigh")
+    uppers = np.zeros((len(draws_theta), 3, 3))
+    uppers[:, _UPPER[0], _UPPER[1]] = draws_theta[:, 3:]
+    shapes = np.swapaxes(uppers, 1, 2) @ uppers
+    if symmetric:  # K = A^{1/2}, batched
+        eigenvalues, eigenvectors = np.linalg.eigh(shapes)
+        usable = eigenvalues.min(axis=1) > 0
+        roots = np.sqrt(np.where(usable[:, None], eigenvalues, 1.0))
+        matrices = (eigenvectors * roots[:, None, :]) @ np.swapaxes(eigenvectors, 1, 2)
+    else:  # K = U with a positive diagonal (the Cholesky factor of A)
+        signs = np.sign(np.diagonal(uppers, axis1=1, axis2=2))
+        usable = np.all(signs != 0, axis=1)
+        matrices = uppers * np.where(usable[:, None], signs, 1.0)[:, :, None]
+    if not usable.any():
         return float("inf")
+    offsets = raw[None, :, :] - draws_theta[usable, None, :3]
+    calibrated = np.einsum("dij,dnj->dni", matrices[usable], offsets)
+    error = _headings_deg(calibrated) - reference[None, :]
+    errors = (error + 180.0) % 360.0 - 180.0
     return float(np.sqrt(np.mean(np.square(errors))))

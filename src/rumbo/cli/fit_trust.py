@@ -9,6 +9,8 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+import numpy as np
+
 from ..fit import make_calibrator
 from ..fit.robust import LOSSES
 from ..guidance import MethodChoice, choose_method
@@ -46,7 +48,17 @@ def add_trust_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def fit_and_assess(args: argparse.Namespace, log: SensorLog, settings: dict[str, Any]) -> tuple[Any, Quality]:
-    """Fit ``args.method`` (choosing it for ``auto``) with ``settings`` and assess the result."""
+    """Fit ``args.method`` (choosing it for ``auto``) with ``settings`` and assess the result.
+
+    Floating-point warnings are silenced: on absurd input (values near the float range,
+    identical samples) numpy warns about overflow on the way to the specific error the
+    checks raise, and the user should see only that error's one line.
+    """
+    with np.errstate(all="ignore"):
+        return _fit_and_assess(args, log, settings)
+
+
+def _fit_and_assess(args: argparse.Namespace, log: SensorLog, settings: dict[str, Any]) -> tuple[Any, Quality]:
     if args.robust:
         settings = {**settings, "robust": args.robust}
     choice: MethodChoice | None = None

@@ -13,13 +13,36 @@ from typing import Any
 
 import numpy as np
 
+from .._validate import as_vectors
 from ..errors import InputError, NotFittedError
 from ..model import Calibration
 
-__all__ = ["BaseCalibrator", "MIN_SAMPLES"]
+__all__ = ["BaseCalibrator", "MIN_SAMPLES", "MAX_MAGNITUDE", "MIN_MAGNITUDE", "as_fit_samples"]
 
 #: Fewest samples any fit accepts (the full ellipsoid has 9 free parameters).
 MIN_SAMPLES = 10
+
+#: Largest sample component a fit accepts: the fits square the samples before scaling
+#: them, which overflows float64 beyond about 1e154; no magnetometer in any unit comes near 1e100.
+MAX_MAGNITUDE = 1e100
+#: Smallest largest-component a fit accepts (the same reasoning, for underflow).
+MIN_MAGNITUDE = 1e-100
+
+
+def as_fit_samples(samples: Any) -> np.ndarray:
+    """Validated raw samples for a fit: float64 (N, 3), finite, N >= MIN_SAMPLES, of sane size."""
+    x = as_vectors(samples, "samples", min_samples=MIN_SAMPLES)
+    largest = float(np.abs(x).max())
+    if largest > MAX_MAGNITUDE:
+        raise InputError(
+            f"samples reach {largest:.3g}, far beyond any magnetometer's range; check the log's columns and units"
+        )
+    if largest < MIN_MAGNITUDE:
+        raise InputError(
+            f"samples are all below {MIN_MAGNITUDE:g} (largest {largest:.3g}): no magnetometer reads that little; "
+            "check the log's columns and units"
+        )
+    return x
 
 
 class BaseCalibrator:

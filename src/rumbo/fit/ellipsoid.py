@@ -6,9 +6,8 @@ from typing import Any
 
 import numpy as np
 
-from .._validate import as_vectors
 from ..errors import InputError
-from .base import MIN_SAMPLES, BaseCalibrator
+from .base import MIN_SAMPLES, BaseCalibrator, as_fit_samples
 from .forms import MATRIX_FORMS, calibration_from_ellipsoid, resolve_units
 from .moments import DIAGONAL_TERMS, DesignMoments
 from .quadric import fit_diagonal_moments, fit_full_moments
@@ -138,7 +137,7 @@ class EllipsoidCalibrator(BaseCalibrator):
         """Fit the ellipsoid to raw samples (N×3); returns ``self``."""
         self._forget()
         self._check_settings()
-        x = as_vectors(samples, "samples", min_samples=MIN_SAMPLES)
+        x = as_fit_samples(samples)
         strength, units = resolve_units(self.field_strength, self.units, self.raw_units)
         inliers = np.ones(x.shape[0], dtype=bool)
         if self.outlier_rejection == "magneto":

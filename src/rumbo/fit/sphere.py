@@ -6,8 +6,7 @@ from typing import Any
 
 import numpy as np
 
-from .._validate import as_vectors
-from .base import MIN_SAMPLES, BaseCalibrator
+from .base import MIN_SAMPLES, BaseCalibrator, as_fit_samples
 from .forms import calibration_from_ellipsoid, resolve_units
 from .moments import DesignMoments
 from .quadric import fit_sphere_moments
@@ -78,7 +77,7 @@ class SphereCalibrator(BaseCalibrator):
     def fit(self, samples: Any) -> "SphereCalibrator":
         """Fit the sphere to raw samples (N×3); returns ``self``."""
         self._forget()
-        x = as_vectors(samples, "samples", min_samples=MIN_SAMPLES)
+        x = as_fit_samples(samples)
         strength, units = resolve_units(self.field_strength, self.units, self.raw_units)
         inliers = np.ones(x.shape[0], dtype=bool)
         method = "sphere/least-squares"
