@@ -4,12 +4,19 @@
 accelerometer it speaks of poses ("the nose pointing down", "upside down"); without one
 it speaks of where the Earth's field entered the board ("the field along the nose").
 
-:func:`choose_method` is ``rumbo fit --method auto``: it fits the sphere, the diagonal
-and the full ellipsoid, keeps the models whose hard-iron offset the data determine to
-:data:`OFFSET_LIMIT_PERCENT` of the field (from :func:`rumbo.uncertainty.parameter_covariance`),
-and of those picks the one with the lowest Bayesian information criterion
-``N ln(RSS / N) + p ln N`` on the radial residual — a richer model must earn its extra
-parameters. It says what it chose and why.
+:func:`choose_method` is ``rumbo fit --method auto``. For the sphere, the diagonal and
+the full ellipsoid it measures how well the model *predicts samples it was not fitted
+on*: the log is cut into :data:`FOLDS` consecutive time blocks, each block is predicted
+by a fit to the others, and the score is the median over blocks of the held-out radial
+error's robust spread (``1.4826 · median |r|``). Blocks in time are also blocks of
+orientation, so a model that extrapolates badly into poorly covered directions scores
+badly — which an in-sample criterion (residual, BIC) cannot see: on real logs, with
+correlated residuals and tens of thousands of samples, BIC always favours the full
+ellipsoid, even where its offset is wrong by several µT (BROAD trials 32 and 33).
+Models whose offset is not determined to :data:`OFFSET_LIMIT_PERCENT` of the field
+(:func:`rumbo.uncertainty.parameter_covariance`) or whose fit fails a check are left out;
+of the rest, the simplest one whose score is within :data:`SCORE_TOLERANCE` of the best is
+chosen. The reason says what was compared.
 """
 
 from __future__ import annotations
@@ -26,7 +33,17 @@ from .fit import make_calibrator
 from .fit.base import MIN_SAMPLES
 from .uncertainty import parameter_covariance
 
-__all__ = ["POSES", "FIELD_FACES", "missing_directions", "MethodChoice", "choose_method", "OFFSET_LIMIT_PERCENT"]
+__all__ = [
+    "POSES",
+    "FIELD_FACES",
+    "missing_directions",
+    "MethodChoice",
+    "choose_method",
+    "held_out_spread",
+    "OFFSET_LIMIT_PERCENT",
+    "FOLDS",
+    "SCORE_TOLERANCE",
+]
 
 #: Body-frame down directions (FRD) and the pose they mean.
 POSES = (
@@ -54,9 +71,13 @@ _CONE = math.cos(math.radians(45.0))
 
 #: ``--method auto`` trusts a model only if its offset is known to this share of the field.
 OFFSET_LIMIT_PERCENT = 1.0
+#: Consecutive time blocks of the cross-validation.
+FOLDS = 5
+#: A richer model must predict held-out blocks this much better (relative) to be chosen.
+SCORE_TOLERANCE = 0.05
 
-_PARAMETERS = {"sphere": 4, "diagonal": 6, "ellipsoid": 9}
 _MODEL = {"sphere": "sphere", "diagonal": "diagonal", "ellipsoid": "full"}
+_FIT_ERRORS = (DegenerateDataError, ImplausibleResultError)
 
 
 def _unvisited(directions: np.ndarray, table: tuple) -> tuple[str, ...]:
@@ -98,12 +119,28 @@ class MethodChoice:
         return dataclasses.asdict(self)
 
 
-def choose_method(samples: Any, **settings: Any) -> MethodChoice:
-    """Choose ``"ellipsoid"``, ``"diagonal"`` or ``"sphere"`` for raw ``samples`` (N×3).
+def held_out_spread(samples: np.ndarray, method: str, settings: dict[str, Any], folds: int = FOLDS) -> float:
+    """Median over ``folds`` time blocks of the robust spread of the radial error of each
+    block predicted by a ``method`` fit to the other blocks (relative to the field)."""
+    edges = np.linspace(0, samples.shape[0], folds + 1).astype(int)
+    spreads = []
+    for start, stop in zip(edges[:-1], edges[1:]):
+        held = np.zeros(samples.shape[0], dtype=bool)
+        held[start:stop] = True
+        try:
+            calibration = make_calibrator(method, **settings).fit(samples[~held]).calibration_
+        except _FIT_ERRORS:
+            spreads.append(math.inf)
+            continue
+        radius = np.linalg.norm(calibration.apply(samples[held]), axis=1) / calibration.field_strength
+        spreads.append(1.4826 * float(np.median(np.abs(radius - 1.0))))
+    return float(np.median(spreads))
 
-    ``settings`` go to each candidate calibrator (e.g. ``robust="biweight"``). Candidates are
-    refined geometrically (``refine=True`` unless ``settings`` say otherwise), so that each
-    one's residual is the least its model allows and the criterion compares like with like.
+
+def choose_method(samples: Any, **settings: Any) -> MethodChoice:
+    """Choose ``"ellipsoid"``, ``"diagonal"`` or ``"sphere"`` for raw ``samples`` (N×3, in time order).
+
+    ``settings`` go to each candidate calibrator (e.g. ``robust="biweight"``).
 
     Examples
     --------
@@ -121,21 +158,21 @@ def choose_method(samples: Any, **settings: Any) -> MethodChoice:
     x = as_vectors(samples, "samples", min_samples=MIN_SAMPLES)
     scores: dict[str, tuple[float, float]] = {}
     failures: dict[str, str] = {}
-    for method, parameters in _PARAMETERS.items():
+    for method in _MODEL:
         try:
-            calibrator = make_calibrator(method, **{"refine": True, **settings}).fit(x)
-        except (DegenerateDataError, ImplausibleResultError) as exc:
+            calibrator = make_calibrator(method, **settings).fit(x)
+        except _FIT_ERRORS as exc:
             failures[method] = str(exc)
             continue
         used = x[getattr(calibrator, "inlier_mask_", np.ones(len(x), dtype=bool))]
-        uncertainty = parameter_covariance(used, calibrator.calibration_, model=_MODEL[method])
-        n = used.shape[0]
-        rss = max(uncertainty.residual_std**2 * (n - parameters), 1e-300)
-        scores[method] = (n * math.log(rss / n) + parameters * math.log(n), uncertainty.offset_std_percent)
+        offset = parameter_covariance(used, calibrator.calibration_, model=_MODEL[method]).offset_std_percent
+        scores[method] = (held_out_spread(x, method, settings), offset)
     if not scores:
         raise DegenerateDataError(failures.get("sphere", "no model fits these samples; record a fuller sweep"))
-    determined = {m: s for m, s in scores.items() if s[1] <= OFFSET_LIMIT_PERCENT}
-    described = "; ".join(f"{m}: offset ±{s[1]:.2g}% of the field, BIC {s[0]:.0f}" for m, s in scores.items())
+    described = "; ".join(
+        f"{m}: held-out error {100 * s[0]:.2g}%, offset ±{s[1]:.2g}% of the field" for m, s in scores.items()
+    )
+    determined = {m: s for m, s in scores.items() if s[1] <= OFFSET_LIMIT_PERCENT and math.isfinite(s[0])}
     if not determined:
         best = min(scores, key=lambda m: scores[m][1])
         return MethodChoice(
@@ -143,9 +180,13 @@ def choose_method(samples: Any, **settings: Any) -> MethodChoice:
             f"no model's offset is determined to {OFFSET_LIMIT_PERCENT:g}% of the field, so the best-determined one "
             f"was chosen; record a fuller sweep ({described})",
         )
-    best = min(determined, key=lambda m: determined[m][0])
-    undetermined = [m for m in scores if m not in determined] + list(failures)
-    why = f"lowest BIC among the models whose offset is determined to {OFFSET_LIMIT_PERCENT:g}% of the field"
-    if undetermined:
-        why += f" ({', '.join(undetermined)} left out: too uncertain for this coverage)"
+    lowest = min(score for score, _ in determined.values())
+    best = next(m for m in determined if determined[m][0] <= (1.0 + SCORE_TOLERANCE) * lowest)
+    why = (
+        f"the simplest model that predicts held-out time blocks of the log within {SCORE_TOLERANCE:.0%} "
+        f"of the best (median of {FOLDS} blocks)"
+    )
+    left_out = [m for m in scores if m not in determined] + list(failures)
+    if left_out:
+        why += f"; {', '.join(left_out)} left out: too uncertain or implausible for this coverage"
     return MethodChoice(best, f"{why}; {described}")

@@ -9,7 +9,8 @@ fit; an M-estimator down-weights them. Each iteration
 2. scales it by a robust spread ``s = 1.4826 · median |r|`` (the standard deviation
    for Gaussian noise, unaffected by a minority of outliers),
 3. turns ``z = r / s`` into weights with the chosen loss, and
-4. refits the algebraic ellipsoid from ``DesignMoments.from_samples(x, weights=w)``.
+4. refits the algebraic ellipsoid from the weighted moments ``Σ w v(x) v(x)^T`` (the
+   :class:`~rumbo.fit.moments.DesignMoments` of ``x`` with weights ``w``).
 
 Losses (Holland & Welsch 1977 tuning constants, 95 % efficiency for Gaussian noise):
 
@@ -31,7 +32,7 @@ from typing import Callable
 import numpy as np
 
 from ..errors import DegenerateDataError, InputError
-from .moments import DesignMoments
+from .moments import DesignMoments, design_matrix
 from .quadric import Ellipsoid
 
 __all__ = [
@@ -132,8 +133,24 @@ def check_loss(loss: object) -> str:
     return str(loss)
 
 
+class _WeightedMoments:
+    """Weighted moments of fixed samples: the design matrix is built once, each weighting
+    costs one 10×N by N×10 product."""
+
+    def __init__(self, samples: np.ndarray) -> None:
+        self.shift = samples.mean(axis=0)
+        y = samples - self.shift
+        self.scale = float(np.sqrt(np.mean(np.einsum("ij,ij->i", y, y)))) or 1.0
+        self.rows = np.ascontiguousarray(design_matrix(y / self.scale).T)  # 10×N: the fastest product
+
+    def __call__(self, weights: np.ndarray) -> DesignMoments:
+        scatter = (self.rows * weights) @ self.rows.T
+        return DesignMoments(scatter=scatter, count=float(weights.sum()), shift=self.shift, scale=self.scale)
+
+
 def _iterate(
     samples: np.ndarray,
+    moments: _WeightedMoments,
     fit_moments: Callable[[DesignMoments], Ellipsoid],
     ellipsoid: Ellipsoid,
     loss: str,
@@ -152,7 +169,7 @@ def _iterate(
                 f"the robust fit kept fewer than {min_samples} samples: most of the recording is disturbed; "
                 "record again away from iron, magnets and wires"
             )
-        ellipsoid = fit_moments(DesignMoments.from_samples(samples, weights=new_weights))
+        ellipsoid = fit_moments(moments(new_weights))
         change = float(np.max(np.abs(new_weights - weights)))
         weights = new_weights
         if change < tolerance:
@@ -166,7 +183,7 @@ def robust_fit(
     *,
     loss: str = "biweight",
     max_iterations: int = 50,
-    tolerance: float = 1e-4,
+    tolerance: float = 1e-3,
     min_samples: int = 10,
 ) -> RobustFit:
     """Fit ``fit_moments``'s model to ``samples`` (N×3) by iteratively re-weighted least squares.
@@ -201,14 +218,15 @@ def robust_fit(
     0.1
     """
     loss = check_loss(loss)
-    ellipsoid = fit_moments(DesignMoments.from_samples(samples))
+    moments = _WeightedMoments(samples)
+    ellipsoid = fit_moments(moments(np.ones(samples.shape[0])))
     iterations = 0
     if loss == "biweight":  # redescending: start it from the convex Huber solution
         ellipsoid, _, _, iterations = _iterate(
-            samples, fit_moments, ellipsoid, "huber", max_iterations, tolerance, min_samples
+            samples, moments, fit_moments, ellipsoid, "huber", max_iterations, tolerance, min_samples
         )
     ellipsoid, weights, spread, more = _iterate(
-        samples, fit_moments, ellipsoid, loss, max_iterations, tolerance, min_samples
+        samples, moments, fit_moments, ellipsoid, loss, max_iterations, tolerance, min_samples
     )
     residuals = radial_residuals(samples, ellipsoid)
     spread = robust_spread(residuals)
