@@ -73,7 +73,10 @@ def test_one_axis_rotation_is_refused_naming_the_missing_motion():
     "samples, message",
     [
         (one_axis_rotation(), "turned about one axis only; also tilt it"),
-        (np.random.default_rng(0).normal(size=(5, 3)), "5 samples; at least 10 are needed (record more orientations)"),
+        (
+            np.random.default_rng(0).normal(size=(5, 3)),
+            "5 samples; at least 10 are needed (record more orientations: turn the sensor nose up and down",
+        ),
     ],
     ids=["one-axis", "five-samples"],
 )

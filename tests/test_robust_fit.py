@@ -109,7 +109,8 @@ def test_magneto_rule_is_still_selectable_and_named():
 
 def test_weights_and_residuals_closed_forms():
     z = np.array([0.0, 1.0, 2.0, REJECTION_LIMIT, 10.0])
-    np.testing.assert_allclose(loss_weights(z, "biweight"), [1.0, (1 - (1 / 4.685) ** 2) ** 2, (1 - (2 / 4.685) ** 2) ** 2, 0.0, 0.0])
+    biweight = [1.0, (1 - (1 / 4.685) ** 2) ** 2, (1 - (2 / 4.685) ** 2) ** 2, 0.0, 0.0]
+    np.testing.assert_allclose(loss_weights(z, "biweight"), biweight)
     np.testing.assert_allclose(loss_weights(z, "cauchy"), 1.0 / (1.0 + (z / 2.385) ** 2))
     ellipsoid = Ellipsoid(centre=np.array([1.0, 0.0, 0.0]), shape=np.diag([1.0, 0.25, 1.0]))
     np.testing.assert_allclose(radial_residuals(np.array([[2.0, 0, 0], [1.0, 4.0, 0]]), ellipsoid), [0.0, 1.0])

@@ -55,7 +55,9 @@ def test_disturbed_sweep_reports_rejection_and_segment(disturbed):
 
 
 def test_poor_coverage_names_the_missing_poses():
-    rec = simulate_recording(SEED_MAGNETOMETER, n=2000, attitude="vehicle", max_tilt_deg=45.0, accelerometer=Accelerometer(), seed=6)
+    rec = simulate_recording(
+        SEED_MAGNETOMETER, n=2000, attitude="vehicle", max_tilt_deg=45.0, accelerometer=Accelerometer(), seed=6
+    )
     fit = EllipsoidCalibrator().fit(rec.magnetometer)
     quality = assess_fit(fit, rec.magnetometer, accelerometer=rec.accelerometer)
     assert "the board upside down" in quality.trust.missing_directions

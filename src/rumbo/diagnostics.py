@@ -177,7 +177,8 @@ def magnitude_segments(calibrated: Any, *, time: np.ndarray | None = None) -> li
     def describe(level: float) -> str:
         return (
             f"the field is {abs(level):.0%} {'stronger' if level > 0 else 'weaker'} than in the rest of the recording "
-            "— a magnet, iron or a current was near the sensor; record again away from it or fit with --robust"
+            "— a magnet, iron or a current was near the sensor; record again away from it "
+            "(a robust fit, --robust, sets such samples aside)"
         )
 
     return _segment_findings("magnitude", _segments(deviation, MAGNITUDE_FLOOR), c.shape[0], time, describe)

@@ -214,8 +214,9 @@ def expected_heading_error(
     k = calibration.soft_iron_matrix / calibration.field_strength
     symmetric = np.allclose(k, k.T, rtol=0.0, atol=1e-12 * np.abs(k).max())
     headings = np.radians(np.arange(0.0, 360.0, 10.0))
+    horizontal = np.cos(inclination)
     field = np.column_stack(
-        [np.cos(inclination) * np.cos(headings), -np.cos(inclination) * np.sin(headings), np.full_like(headings, np.sin(inclination))]
+        [horizontal * np.cos(headings), -horizontal * np.sin(headings), np.full_like(headings, np.sin(inclination))]
     )
     raw = field @ np.linalg.inv(k).T + calibration.hard_iron_offset
     reference = _headings_deg(field)

@@ -31,7 +31,13 @@ MIN_MAGNITUDE = 1e-100
 
 def as_fit_samples(samples: Any) -> np.ndarray:
     """Validated raw samples for a fit: float64 (N, 3), finite, N >= MIN_SAMPLES, of sane size."""
-    x = as_vectors(samples, "samples", min_samples=MIN_SAMPLES)
+    x = as_vectors(samples, "samples")
+    if x.shape[0] < MIN_SAMPLES:
+        raise InputError(
+            f"samples has {x.shape[0]} sample{'s' if x.shape[0] != 1 else ''}; at least {MIN_SAMPLES} are needed "
+            "(record more orientations: turn the sensor nose up and down, each side down and upside down "
+            "while logging)"
+        )
     largest = float(np.abs(x).max())
     if largest > MAX_MAGNITUDE:
         raise InputError(
