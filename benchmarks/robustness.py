@@ -10,18 +10,27 @@ The acceptance case of issue 9: the Earth's field is distorted by 30 % (a stray 
 For each case and seed the script fits the clean log, the disturbed log with the plain
 fit, with Magneto's 2σ rejection, and with each robust loss, and prints the RMS over
 seeds of the hard-iron offset error against the simulator's truth, in counts and as a
-ratio to the clean fit's. Run: ``.venv/bin/python benchmarks/robustness.py [--seeds N]``.
+ratio to the clean fit's.
+
+When ``../shared/data/broad`` is present it also fits BROAD's trials 32 and 33 (a real
+magnet on the board for about a third of the recording; the sensor is factory-calibrated,
+so the undisturbed trials' offsets of under 1 µT are the reference) with the plain and
+robust ellipsoid and sphere, and with ``--method auto``.
+
+Run: ``.venv/bin/python benchmarks/robustness.py [--seeds N]``.
 """
 
 from __future__ import annotations
 
 import argparse
 import time
+from pathlib import Path
 
 import numpy as np
 
 from rumbo.faults import near_magnet, segment
-from rumbo.fit import EllipsoidCalibrator
+from rumbo.fit import EllipsoidCalibrator, make_calibrator
+from rumbo.guidance import choose_method
 from rumbo.simulate import SEED_MAGNETOMETER, simulate_recording
 
 SAMPLES = 3000
@@ -83,5 +92,34 @@ def main() -> None:
             print(f"{name:18} {value:14.3f} ct {value / rms['clean']:8.2f} {share:>9} {cost:>9}")
 
 
+BROAD = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "broad"
+TRIALS = ("02_undisturbed_slow_rotation_B", "32_disturbed_attached_magnet_1cm", "33_disturbed_attached_magnet_2cm")
+
+
+def broad() -> None:
+    try:
+        import h5py
+    except ImportError:
+        print("\nBROAD: h5py not installed (pip install h5py); skipped")
+        return
+    if not BROAD.is_dir():
+        print(f"\nBROAD: {BROAD} not found; skipped")
+        return
+    print("\nBROAD (real logs, µT): |offset| of each fit; the undisturbed trial 02 gives the reference")
+    print(f"{'trial':34} {'ellipsoid':>10} {'robust ell.':>12} {'sphere':>8} {'robust sph.':>12} {'auto+robust':>12}")
+    for trial in TRIALS:
+        with h5py.File(BROAD / f"{trial}.hdf5", "r") as f:
+            samples = f["imu_mag"][::4]
+        row = []
+        for method, robust in (("ellipsoid", None), ("ellipsoid", "biweight"), ("sphere", None), ("sphere", "biweight")):
+            fit = make_calibrator(method, robust=robust, raw_units="uT").fit(samples)
+            row.append(f"{np.linalg.norm(fit.calibration_.hard_iron_offset):.2f}")
+        choice = choose_method(samples, robust="biweight")
+        fit = make_calibrator(choice.method, robust="biweight", raw_units="uT").fit(samples)
+        row.append(f"{np.linalg.norm(fit.calibration_.hard_iron_offset):.2f} ({choice.method})")
+        print(f"{trial:34} {row[0]:>10} {row[1]:>12} {row[2]:>8} {row[3]:>12} {row[4]:>12}")
+
+
 if __name__ == "__main__":
     main()
+    broad()
