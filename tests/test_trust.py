@@ -112,3 +112,19 @@ def test_cli_rejects_unknown_loss(logs, capsys):
         main(["fit", str(logs["clean"]), "--robust", "tukey"])
     assert stop.value.code == 2
     assert "invalid choice: 'tukey'" in capsys.readouterr().err
+
+
+def test_poor_coverage_advises_a_safer_model():
+    # A sensor with hard iron only (a sphere is the true model) on a vehicle tilting ±45°:
+    # the full ellipsoid can only extrapolate; rumbo says a simpler fit is safer, and why.
+    from rumbo.simulate import Magnetometer
+
+    sensor = Magnetometer(hard_iron=[30.0, -12.0, 4.0], noise=0.3)
+    rec = simulate_recording(sensor, n=2000, attitude="vehicle", max_tilt_deg=45.0, accelerometer=Accelerometer(), seed=8)
+    quality = assess_fit(EllipsoidCalibrator().fit(rec.magnetometer), rec.magnetometer, accelerometer=rec.accelerometer)
+    safer = quality.trust.safer_method
+    assert safer is not None and safer.method in ("sphere", "diagonal")
+    assert any(f"a {safer.method} fit is safer than the full fit" in warning for warning in quality.warnings)
+    assert quality.to_dict()["safer_method"]["method"] == safer.method
+    quiet = assess_fit(EllipsoidCalibrator().fit(rec.magnetometer), rec.magnetometer, advise=False)
+    assert quiet.trust.safer_method is None

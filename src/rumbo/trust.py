@@ -17,13 +17,13 @@ import numpy as np
 
 from ._validate import as_vectors
 from .diagnostics import Finding, diagnose, dip_angles_deg
-from .errors import InputError
+from .errors import InputError, RumboError
 from .fit.sphere import SphereCalibrator
-from .guidance import MethodChoice, missing_directions
-from .quality import Quality, assess
+from .guidance import MethodChoice, choose_method, missing_directions
+from .quality import THRESHOLDS, Quality, assess
 from .uncertainty import Uncertainty, bootstrap_covariance, expected_heading_error, parameter_covariance
 
-__all__ = ["TrustReport", "assess_fit", "UNCERTAINTY_METHODS", "LIMITS"]
+__all__ = ["TrustReport", "assess_fit", "UNCERTAINTY_METHODS", "LIMITS", "ADVICE_MIN_SAMPLES"]
 
 UNCERTAINTY_METHODS = ("jacobian", "bootstrap")
 
@@ -31,6 +31,11 @@ UNCERTAINTY_METHODS = ("jacobian", "bootstrap")
 LIMITS = {"rejected_fraction": (0.2, 0.5), "heading_error_deg": (1.0, 3.0), "offset_std_percent": (1.0, 3.0)}
 
 _GRADES = ("good", "marginal", "poor")
+_SIMPLICITY = {"sphere": 0, "diagonal": 1, "ellipsoid": 2}
+
+#: Fewest samples for which poor coverage triggers the ``safer_method`` comparison (five
+#: cross-validation blocks of at least 20 samples).
+ADVICE_MIN_SAMPLES = 100
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -55,6 +60,9 @@ class TrustReport:
         Orientations never visited, in the board's terms.
     method_choice : MethodChoice or None
         What ``--method auto`` chose and why.
+    safer_method : MethodChoice or None
+        On poor coverage, the simpler model :func:`~rumbo.guidance.choose_method` finds
+        safer for this data than the one fitted (advice only; nothing is refitted).
     """
 
     rejected_fraction: float
@@ -65,6 +73,7 @@ class TrustReport:
     heading_error_deg: float | None
     missing_directions: tuple[str, ...]
     method_choice: MethodChoice | None = None
+    safer_method: MethodChoice | None = None
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -78,6 +87,7 @@ class TrustReport:
             },
             "missing_directions": list(self.missing_directions),
             "method_choice": self.method_choice.to_dict() if self.method_choice else None,
+            "safer_method": self.safer_method.to_dict() if self.safer_method else None,
         }
 
     def graded_warnings(self, model: str) -> list[tuple[int, str]]:
@@ -99,12 +109,26 @@ class TrustReport:
         if self.missing_directions and model != "sphere":
             out.append((1, f"no samples with {'; '.join(self.missing_directions)}: the {model} fit extrapolates there; "
                         "turn the board that way while recording, or use --method sphere (or --method auto)"))
+        if self.safer_method is not None:
+            out.append((1, f"for this data a {self.safer_method.method} fit is safer than the {model} fit "
+                        f"(refit with --method {self.safer_method.method}): {self.safer_method.reason}"))
         return out
 
 
 def _grade(value: float, limits: tuple[float, float]) -> int:
     marginal, poor = limits
     return 2 if value > poor else 1 if value > marginal else 0
+
+
+def _safer_method(calibrator: Any, samples: np.ndarray, model: str) -> MethodChoice | None:
+    """The simpler model ``choose_method`` prefers for these samples, if any."""
+    settings = {key: value for key, value in calibrator.get_params().items() if key == "robust"}
+    try:
+        choice = choose_method(samples, **settings)
+    except RumboError:
+        return None
+    fitted = {"sphere": 0, "diagonal": 1, "full": 2}[model]
+    return choice if _SIMPLICITY[choice.method] < fitted else None
 
 
 def _model(calibrator: Any) -> str:
@@ -122,6 +146,7 @@ def assess_fit(
     inclination_deg: float | None = None,
     uncertainty: str = "jacobian",
     method_choice: MethodChoice | None = None,
+    advise: bool = True,
 ) -> Quality:
     """The quality of a fitted ``calibrator`` on its raw ``samples`` (N×3), with trust findings.
 
@@ -142,6 +167,10 @@ def assess_fit(
         How the parameter covariance is computed.
     method_choice : MethodChoice, optional
         Recorded in the report when ``--method auto`` chose the model.
+    advise : bool, default True
+        On poor coverage (missing poses, or coverage below the marginal limit) and at least
+        :data:`ADVICE_MIN_SAMPLES` samples, compare the models as ``--method auto`` does and
+        say whether a simpler one is safer for this data.
 
     Examples
     --------
@@ -178,6 +207,11 @@ def assess_fit(
     elif acc is not None:
         inclination_deg, source = float(np.median(dip_angles_deg(calibrated[inliers], acc[inliers]))), "accelerometer"
     heading_error = None if inclination_deg is None else expected_heading_error(calibration, spread, inclination_deg)
+    missing = missing_directions(calibrated[inliers], None if acc is None else acc[inliers])
+    poor_coverage = bool(missing) or base.coverage_fraction < THRESHOLDS["coverage_fraction"][0]
+    safer = None
+    if advise and poor_coverage and method_choice is None and model != "sphere" and x.shape[0] >= ADVICE_MIN_SAMPLES:
+        safer = _safer_method(calibrator, x, model)
     report = TrustReport(
         rejected_fraction=float(1.0 - used.shape[0] / x.shape[0]),
         findings=findings,
@@ -185,8 +219,9 @@ def assess_fit(
         inclination_deg=inclination_deg,
         inclination_source=source,
         heading_error_deg=heading_error,
-        missing_directions=missing_directions(calibrated[inliers], None if acc is None else acc[inliers]),
+        missing_directions=missing,
         method_choice=method_choice,
+        safer_method=safer,
     )
     graded = report.graded_warnings(model)
     worst = max([_GRADES.index(base.verdict)] + [grade for grade, _ in graded])
