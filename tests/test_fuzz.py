@@ -18,6 +18,7 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -27,9 +28,17 @@ from rumbo.errors import FileFormatError
 from rumbo.io import SensorLog
 from rumbo.io.delimited import parse_delimited
 
-# Building the parser is half the cost of a small ``rumbo fit``; a parser can parse many
-# command lines, so the fuzzers build it once (``main`` itself runs unchanged).
-rumbo.cli.build_parser = functools.lru_cache(maxsize=1)(rumbo.cli.build_parser)
+
+
+@pytest.fixture(scope="module", autouse=True)
+def parser_built_once():
+    """Building the parser is half the cost of a small ``rumbo fit``; a parser can parse
+    many command lines, so these fuzzers build it once (``main`` itself runs unchanged)."""
+    original = rumbo.cli.build_parser
+    rumbo.cli.build_parser = functools.lru_cache(maxsize=1)(original)
+    yield
+    rumbo.cli.build_parser = original
+
 
 FAST = dict(derandomize=True, database=None, deadline=None, suppress_health_check=list(HealthCheck))
 

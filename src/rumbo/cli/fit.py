@@ -67,7 +67,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         print(format_calibration(calibration))
         print(format_quality(quality))
-        print(format_trust(quality.trust))
+        print(format_trust(quality.trust, calibration.raw_units))
         if args.output:
             print(f"written           {args.output}")
     return 0

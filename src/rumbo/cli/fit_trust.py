@@ -79,8 +79,8 @@ def _fit_and_assess(args: argparse.Namespace, log: SensorLog, settings: dict[str
     return calibrator, quality
 
 
-def format_trust(report: TrustReport) -> str:
-    """Text lines for the trust findings of ``rumbo fit``."""
+def format_trust(report: TrustReport, raw_units: str = "counts") -> str:
+    """Text lines for the trust findings of ``rumbo fit`` (offsets in ``raw_units``)."""
     uncertainty = report.uncertainty
     lines = []
     if report.method_choice is not None:
@@ -88,7 +88,8 @@ def format_trust(report: TrustReport) -> str:
     lines.append(f"rejected          {report.rejected_fraction:.1%} of the samples (set aside as disturbed)")
     offset = "  ".join(f"{value:.3g}" for value in uncertainty.offset_std)
     lines.append(
-        f"offset std        {offset}   ({uncertainty.offset_std_percent:.2g}% of the field, {uncertainty.method})"
+        f"offset std        {offset}   [{raw_units}] ({uncertainty.offset_std_percent:.2g}% of the field, "
+        f"{uncertainty.method})"
     )
     if report.heading_error_deg is None:
         lines.append("heading error     unknown: give --inclination DEG (or log an accelerometer)")
