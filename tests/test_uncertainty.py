@@ -95,3 +95,31 @@ def test_sphere_model_has_only_offset_and_radius_free():
         parameter_covariance(rec.magnetometer, calibration, model="cube")
     with pytest.raises(InputError, match="inclination_deg"):
         expected_heading_error(calibration, spread, 90.0)
+
+
+class Flaky(SphereCalibrator):
+    """A sphere fit that fails on every ``period``-th refit after the first fit."""
+
+    calls = 0
+    period = 2
+
+    def fit(self, samples):
+        type(self).calls += 1
+        if type(self).calls > 1 and type(self).calls % type(self).period == 0:
+            from rumbo.errors import DegenerateDataError
+
+            raise DegenerateDataError("simulated failure")
+        return super().fit(samples)
+
+
+def test_bootstrap_skips_resamples_that_cannot_be_fitted():
+    rec = simulate_recording(Magnetometer(hard_iron=[5.0, 3.0, -2.0], noise=0.5), n=300, seed=2)
+    Flaky.calls, Flaky.period = 0, 2  # half of the 40 refits fail: enough remain
+    fit = Flaky().fit(rec.magnetometer)
+    spread = bootstrap_covariance(rec.magnetometer, fit, resamples=40, seed=0)
+    assert np.isfinite(spread.offset_std).all()
+    Flaky.calls, Flaky.period = 0, 1  # every refit fails
+    from rumbo.errors import DegenerateDataError
+
+    with pytest.raises(DegenerateDataError, match="only 0 of 40 resampled logs could be fitted"):
+        bootstrap_covariance(rec.magnetometer, Flaky().fit(rec.magnetometer), resamples=40, seed=0)

@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from ._validate import as_vectors
-from .errors import InputError
+from .errors import DegenerateDataError, InputError, RumboError
 from .model import Calibration
 
 __all__ = ["Uncertainty", "MODELS", "parameter_covariance", "bootstrap_covariance", "expected_heading_error"]
@@ -164,7 +164,10 @@ def parameter_covariance(samples: Any, calibration: Calibration, *, model: str =
 
 def bootstrap_covariance(samples: Any, calibrator: Any, *, resamples: int = 100, seed: int = 0) -> Uncertainty:
     """Covariance of the parameters by refitting ``calibrator``'s settings on ``resamples``
-    logs drawn with replacement from ``samples`` (``calibrator`` must be fitted on them)."""
+    logs drawn with replacement from ``samples`` (``calibrator`` must be fitted on them).
+
+    Resamples that cannot be fitted are skipped; if fewer than half (or 10) succeed, the
+    fit is unstable and :class:`~rumbo.errors.DegenerateDataError` says so."""
     x = as_vectors(samples, "samples", min_samples=10)
     reference = calibrator._check_fitted()
     rng = np.random.default_rng(seed)
@@ -172,7 +175,15 @@ def bootstrap_covariance(samples: Any, calibrator: Any, *, resamples: int = 100,
     thetas = []
     for _ in range(int(resamples)):
         pick = rng.integers(0, x.shape[0], x.shape[0])
-        thetas.append(_theta(clone.fit(x[pick]).calibration_))
+        try:
+            thetas.append(_theta(clone.fit(x[pick]).calibration_))
+        except RumboError:  # this resample cannot be fitted: count it, keep going
+            continue
+    if len(thetas) < max(10, int(resamples) // 2):
+        raise DegenerateDataError(
+            f"the fit is unstable: only {len(thetas)} of {int(resamples)} resampled logs could be fitted; "
+            "record a fuller sweep (or use --uncertainty jacobian)"
+        )
     draws = np.array(thetas)
     theta = _theta(reference)
     residuals, _ = _jacobian(x, theta)
