@@ -128,3 +128,16 @@ def test_poor_coverage_advises_a_safer_model():
     assert quality.to_dict()["safer_method"]["method"] == safer.method
     quiet = assess_fit(EllipsoidCalibrator().fit(rec.magnetometer), rec.magnetometer, advise=False)
     assert quiet.trust.safer_method is None
+
+
+def test_accelerometer_gaps_do_not_stop_the_fit(sweep):
+    # A log whose accelerometer column has holes (NaN) still fits; the gravity-based checks skip them.
+    accelerometer = sweep.accelerometer.copy()
+    accelerometer[::7] = np.nan
+    accelerometer[3] = 0.0
+    fit = EllipsoidCalibrator().fit(sweep.magnetometer)
+    quality = assess_fit(fit, sweep.magnetometer, accelerometer=accelerometer, time=sweep.time)
+    complete = assess_fit(fit, sweep.magnetometer, accelerometer=sweep.accelerometer, time=sweep.time)
+    assert quality.trust.findings == ()
+    # The median dip of the remaining 6/7 of the samples: within the dip's scatter of the full median.
+    assert quality.trust.inclination_deg == pytest.approx(complete.trust.inclination_deg, abs=0.5)

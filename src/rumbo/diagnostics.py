@@ -203,12 +203,17 @@ def dip_angles_deg(calibrated: Any, accelerometer: Any) -> np.ndarray:
 
 
 def dip_segments(calibrated: Any, accelerometer: Any, *, time: np.ndarray | None = None) -> list[Finding]:
-    """Segments where the dip angle departs from its median by more than :data:`DIP_FLOOR_DEG`."""
+    """Segments where the dip angle departs from its median by more than :data:`DIP_FLOOR_DEG`.
+
+    Rows whose accelerometer reading is zero or not finite count as undisturbed.
+    """
     a = np.asarray(accelerometer, dtype=float)
-    if not (np.linalg.norm(a, axis=1) > 0).all():
+    usable = np.isfinite(a).all(axis=1) & (np.linalg.norm(np.nan_to_num(a), axis=1) > 0)
+    if np.count_nonzero(usable) < 2 * _SMOOTHING:
         return []
-    dip = dip_angles_deg(calibrated, a)
-    median = float(np.median(dip))
+    dip = np.full(a.shape[0], np.nan)
+    dip[usable] = dip_angles_deg(np.asarray(calibrated, dtype=float)[usable], a[usable])
+    median = float(np.median(dip[usable]))
 
     def describe(level: float) -> str:
         return (
@@ -216,7 +221,8 @@ def dip_segments(calibrated: Any, accelerometer: Any, *, time: np.ndarray | None
             "its direction was disturbed (iron nearby), or the board was accelerating; record again away from it"
         )
 
-    return _segment_findings("dip", _segments(dip - median, DIP_FLOOR_DEG), dip.size, time, describe)
+    deviation = np.where(usable, dip - median, 0.0)
+    return _segment_findings("dip", _segments(deviation, DIP_FLOOR_DEG), dip.size, time, describe)
 
 
 def saturation(raw: Any) -> list[Finding]:

@@ -103,7 +103,7 @@ def missing_directions(calibrated: Any, accelerometer: Any = None) -> tuple[str,
     """
     if accelerometer is not None:
         a = np.asarray(accelerometer, dtype=float)
-        usable = np.linalg.norm(a, axis=1) > 0
+        usable = np.isfinite(a).all(axis=1) & (np.linalg.norm(np.nan_to_num(a), axis=1) > 0)
         return _unvisited(-a[usable], POSES)
     return _unvisited(np.asarray(calibrated, dtype=float), FIELD_FACES)
 

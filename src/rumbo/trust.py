@@ -131,6 +131,19 @@ def _safer_method(calibrator: Any, samples: np.ndarray, model: str) -> MethodCho
     return choice if _SIMPLICITY[choice.method] < fitted else None
 
 
+def _accelerometer(values: Any, n: int) -> np.ndarray:
+    """Accelerometer samples as (n, 3) float64; rows with NaN are kept (the checks skip them)."""
+    try:
+        acc = np.array(values, dtype=np.float64, copy=True)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"accelerometer must be numbers shaped (N, 3); could not convert: {exc}") from None
+    if acc.ndim != 2 or acc.shape[1] != 3:
+        raise InputError(f"accelerometer must have shape (N, 3); got shape {acc.shape}")
+    if acc.shape[0] != n:
+        raise InputError(f"accelerometer has {acc.shape[0]} samples, the magnetometer {n}; they must match")
+    return acc
+
+
 def _model(calibrator: Any) -> str:
     if isinstance(calibrator, SphereCalibrator):
         return "sphere"
@@ -191,9 +204,7 @@ def assess_fit(
     inliers = getattr(calibrator, "inlier_mask_", np.ones(x.shape[0], dtype=bool))
     used = x[inliers]
     base = assess(calibration, used, condition_number=getattr(calibrator, "condition_number_", None))
-    acc = None if accelerometer is None else as_vectors(accelerometer, "accelerometer")
-    if acc is not None and acc.shape[0] != x.shape[0]:
-        raise InputError(f"accelerometer has {acc.shape[0]} samples, the magnetometer {x.shape[0]}; they must match")
+    acc = None if accelerometer is None else _accelerometer(accelerometer, x.shape[0])
     calibrated = calibration.apply(x) / calibration.field_strength
     findings = diagnose(calibrated, x, accelerometer=acc, time=time)
     model = _model(calibrator)
@@ -205,7 +216,10 @@ def assess_fit(
     if inclination_deg is not None:
         source = "given"
     elif acc is not None:
-        inclination_deg, source = float(np.median(dip_angles_deg(calibrated[inliers], acc[inliers]))), "accelerometer"
+        usable = inliers & np.isfinite(acc).all(axis=1) & (np.linalg.norm(np.nan_to_num(acc), axis=1) > 0)
+        if usable.any():
+            inclination_deg = float(np.median(dip_angles_deg(calibrated[usable], acc[usable])))
+            source = "accelerometer"
     heading_error = None if inclination_deg is None else expected_heading_error(calibration, spread, inclination_deg)
     missing = missing_directions(calibrated[inliers], None if acc is None else acc[inliers])
     poor_coverage = bool(missing) or base.coverage_fraction < THRESHOLDS["coverage_fraction"][0]
