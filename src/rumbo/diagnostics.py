@@ -33,6 +33,7 @@ __all__ = [
     "MAGNITUDE_FLOOR",
     "DIP_FLOOR_DEG",
     "magnitude_segments",
+    "usable_accelerometer",
     "dip_angles_deg",
     "dip_segments",
     "saturation",
@@ -184,6 +185,18 @@ def magnitude_segments(calibrated: Any, *, time: np.ndarray | None = None) -> li
     return _segment_findings("magnitude", _segments(deviation, MAGNITUDE_FLOOR), c.shape[0], time, describe)
 
 
+def usable_accelerometer(accelerometer: Any) -> np.ndarray:
+    """Rows of ``accelerometer`` (N×3) that are finite and not zero: those gravity can be read from.
+
+    Examples
+    --------
+    >>> usable_accelerometer([[0.0, 0.0, -1.0], [0.0, 0.0, 0.0], [np.nan, 0.0, 1.0]])
+    array([ True, False, False])
+    """
+    a = np.asarray(accelerometer, dtype=float)
+    return np.isfinite(a).all(axis=1) & (np.linalg.norm(np.nan_to_num(a), axis=1) > 0)
+
+
 def dip_angles_deg(calibrated: Any, accelerometer: Any) -> np.ndarray:
     """Angle of the field below the horizontal (inclination), per sample, in degrees.
 
@@ -208,7 +221,7 @@ def dip_segments(calibrated: Any, accelerometer: Any, *, time: np.ndarray | None
     Rows whose accelerometer reading is zero or not finite count as undisturbed.
     """
     a = np.asarray(accelerometer, dtype=float)
-    usable = np.isfinite(a).all(axis=1) & (np.linalg.norm(np.nan_to_num(a), axis=1) > 0)
+    usable = usable_accelerometer(a)
     if np.count_nonzero(usable) < 2 * _SMOOTHING:
         return []
     dip = np.full(a.shape[0], np.nan)

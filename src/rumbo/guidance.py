@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from ._validate import as_vectors
+from .diagnostics import usable_accelerometer
 from .errors import DegenerateDataError, ImplausibleResultError
 from .fit import make_calibrator
 from .fit.base import MIN_SAMPLES
@@ -103,7 +104,7 @@ def missing_directions(calibrated: Any, accelerometer: Any = None) -> tuple[str,
     """
     if accelerometer is not None:
         a = np.asarray(accelerometer, dtype=float)
-        usable = np.isfinite(a).all(axis=1) & (np.linalg.norm(np.nan_to_num(a), axis=1) > 0)
+        usable = usable_accelerometer(a)
         return _unvisited(-a[usable], POSES)
     return _unvisited(np.asarray(calibrated, dtype=float), FIELD_FACES)
 

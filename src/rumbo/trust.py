@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from ._validate import as_vectors
-from .diagnostics import Finding, diagnose, dip_angles_deg
+from .diagnostics import Finding, diagnose, dip_angles_deg, usable_accelerometer
 from .errors import InputError, RumboError
 from .fit.sphere import SphereCalibrator
 from .guidance import MethodChoice, choose_method, missing_directions
@@ -216,7 +216,7 @@ def assess_fit(
     if inclination_deg is not None:
         source = "given"
     elif acc is not None:
-        usable = inliers & np.isfinite(acc).all(axis=1) & (np.linalg.norm(np.nan_to_num(acc), axis=1) > 0)
+        usable = inliers & usable_accelerometer(acc)
         if usable.any():
             inclination_deg = float(np.median(dip_angles_deg(calibrated[usable], acc[usable])))
             source = "accelerometer"
