@@ -11,8 +11,9 @@ from ..errors import InputError
 from ..fit import METHODS, make_calibrator
 from ..fit.alignment import check_accelerometer
 from ..fit.forms import MATRIX_FORMS
-from ..quality import assess
+from ..quality import Quality, assess
 from .common import add_log_arguments, emit_text, json_text, load_logs, log_options, parse_field_strength
+from .fit_trust import add_trust_arguments, fit_and_assess, format_trust
 from .known import align, fit_orientations, format_alignment, format_orientations
 from .reference import add_reference_arguments, reference_field
 from .summary import format_calibration, format_quality, format_sphere
@@ -33,8 +34,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     add_log_arguments(parser, many=True)
     parser.add_argument(
-        "--method", choices=METHODS + ("orientations",), default="ellipsoid",
-        help="model to fit (default: ellipsoid); orientations needs yaw_deg,pitch_deg,roll_deg columns",
+        "--method", choices=METHODS + ("auto", "orientations"), default="ellipsoid",
+        help="model to fit (default: ellipsoid; auto: the richest model the data determine, and why); "
+        "orientations needs yaw_deg,pitch_deg,roll_deg columns",
     )  # fmt: skip
     parser.add_argument("--matrix", choices=MATRIX_FORMS, default="symmetric", help="form of K (default: symmetric)")
     parser.add_argument(
@@ -70,6 +72,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="with --align gravity and a time column: quasi-static samples turn slower than this (default 10; "
         "0 to keep every sample whose |a| is near 1 g, e.g. for logs of separate static poses)",
     )  # fmt: skip
+    add_trust_arguments(parser)
     parser.add_argument("-o", "--output", metavar="CAL.json", help="write the calibration JSON file here")
     parser.add_argument("--json", action="store_true", help="print the calibration and quality as one JSON object")
     parser.set_defaults(run=run)
@@ -112,15 +115,21 @@ def run(args: argparse.Namespace) -> int:
         settings = dict(matrix=args.matrix, field_strength=strength, units=units, raw_units=raw_units, refine=args.refine)
         if args.reject:
             settings["outlier_rejection"] = args.reject
-        calibrator = make_calibrator(args.method, **settings).fit(samples)
+        magnetic = args.sensor == "magnetometer"
+        inclination = args.inclination if args.inclination is not None else (wmm.inclination_deg if wmm else None)
+        calibrator, quality = fit_and_assess(
+            args, samples, settings,
+            accelerometer=log.accelerometer if magnetic else None, time=log.time, inclination_deg=inclination,
+        )  # fmt: skip
         calibration = calibrator.calibration_
-        if args.sensor == "accelerometer":
+        extra["rejected_fraction"] = quality.trust.rejected_fraction
+        if not magnetic:
             calibration = dataclasses.replace(calibration, sensor="accelerometer")
         if args.align:
             alignment = align(args, log, calibration, field_vector, wmm)
             calibration = alignment.calibration
             extra["alignment"] = alignment.to_dict()
-    quality = assess(calibration, samples, condition_number=getattr(calibrator, "condition_number_", None))
+            quality = with_numbers_of(quality, assess(calibration, samples[calibrator.inlier_mask_]))
     # Known poses fix K whatever the coverage, so the ellipsoid's coverage verdict does not apply.
     judged = {"sphere_fit": quality.sphere.to_dict()} if args.method == "orientations" else {"quality": quality.to_dict()}
     document = {**calibration.to_dict(), **judged, **extra, "source": source}
@@ -136,10 +145,25 @@ def run(args: argparse.Namespace) -> int:
         print(format_orientations(extra["orientations"], calibration.units))
     if "alignment" in extra:
         print(format_alignment(extra["alignment"]))
-    print(format_sphere(quality.sphere) if args.method == "orientations" else format_quality(quality))
+    if args.method == "orientations":
+        print(format_sphere(quality.sphere))
+    else:
+        print(format_quality(quality))
+        print(format_trust(quality.trust, calibration.raw_units))
     if args.output:
         print(f"written           {args.output}")
     return 0
+
+
+def with_numbers_of(quality: Quality, final: Quality) -> Quality:
+    """The trust findings of the fit with the sphere numbers of the final (aligned) calibration."""
+    return dataclasses.replace(
+        quality,
+        sphere=final.sphere,
+        radial_spread_percent=final.radial_spread_percent,
+        radial_rms_error_percent=final.radial_rms_error_percent,
+        rotation_deg=final.rotation_deg,
+    )
 
 
 def _sensor_samples(log, sensor: str):

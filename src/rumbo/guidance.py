@@ -1,0 +1,193 @@
+"""What the recording is missing, in the board's own terms, and which model it supports.
+
+:func:`missing_directions` names the orientations a recording never visited. With an
+accelerometer it speaks of poses ("the nose pointing down", "upside down"); without one
+it speaks of where the Earth's field entered the board ("the field along the nose").
+
+:func:`choose_method` is ``rumbo fit --method auto``. For the sphere, the diagonal and
+the full ellipsoid it measures how well the model *predicts samples it was not fitted
+on*: the log is cut into :data:`FOLDS` consecutive time blocks, each block is predicted
+by a fit to the others, and the score is the median over blocks of the held-out radial
+error's robust spread (``1.4826 · median |r|``). Blocks in time are also blocks of
+orientation, so a model that extrapolates badly into poorly covered directions scores
+badly — which an in-sample criterion (residual, BIC) cannot see: on real logs, with
+correlated residuals and tens of thousands of samples, BIC always favours the full
+ellipsoid, even where its offset is wrong by several µT (BROAD trials 32 and 33).
+Models whose offset is not determined to :data:`OFFSET_LIMIT_PERCENT` of the field
+(:func:`rumbo.uncertainty.parameter_covariance`) or whose fit fails a check are left out;
+of the rest, the simplest one whose score is within :data:`SCORE_TOLERANCE` of the best is
+chosen. The reason says what was compared.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any
+
+import numpy as np
+
+from ._validate import as_vectors
+from .diagnostics import usable_accelerometer
+from .errors import DegenerateDataError, ImplausibleResultError
+from .fit import make_calibrator
+from .fit.base import MIN_SAMPLES
+from .uncertainty import parameter_covariance
+
+__all__ = [
+    "POSES",
+    "FIELD_FACES",
+    "missing_directions",
+    "MethodChoice",
+    "choose_method",
+    "held_out_spread",
+    "OFFSET_LIMIT_PERCENT",
+    "FOLDS",
+    "SCORE_TOLERANCE",
+]
+
+#: Body-frame down directions (FRD) and the pose they mean.
+POSES = (
+    ((0.0, 0.0, 1.0), "the board level, right way up"),
+    ((0.0, 0.0, -1.0), "the board upside down"),
+    ((1.0, 0.0, 0.0), "the nose pointing down"),
+    ((-1.0, 0.0, 0.0), "the nose pointing up"),
+    ((0.0, 1.0, 0.0), "the right side down"),
+    ((0.0, -1.0, 0.0), "the left side down"),
+)
+
+#: Body-frame directions of the field (FRD) and how to say them.
+FIELD_FACES = (
+    ((1.0, 0.0, 0.0), "the field along the nose (nose pointing along the field: north and down in the northern hemisphere)"),
+    ((-1.0, 0.0, 0.0), "the field along the tail (nose pointing away from the field)"),
+    ((0.0, 1.0, 0.0), "the field along the right side"),
+    ((0.0, -1.0, 0.0), "the field along the left side"),
+    ((0.0, 0.0, 1.0), "the field through the bottom (bottom facing along the field)"),
+    ((0.0, 0.0, -1.0), "the field through the top (top facing along the field)"),
+)
+
+#: A direction counts as visited when this many samples lie within 45° of it.
+VISITS = 3
+_CONE = math.cos(math.radians(45.0))
+
+#: ``--method auto`` trusts a model only if its offset is known to this share of the field.
+OFFSET_LIMIT_PERCENT = 1.0
+#: Consecutive time blocks of the cross-validation.
+FOLDS = 5
+#: A richer model must predict held-out blocks this much better (relative) to be chosen.
+SCORE_TOLERANCE = 0.05
+
+_MODEL = {"sphere": "sphere", "diagonal": "diagonal", "ellipsoid": "full"}
+_FIT_ERRORS = (DegenerateDataError, ImplausibleResultError)
+
+
+def _unvisited(directions: np.ndarray, table: tuple) -> tuple[str, ...]:
+    unit = directions / np.linalg.norm(directions, axis=1, keepdims=True)
+    missing = []
+    for axis, words in table:
+        if np.count_nonzero(unit @ np.asarray(axis) > _CONE) < VISITS:
+            missing.append(words)
+    return tuple(missing)
+
+
+def missing_directions(calibrated: Any, accelerometer: Any = None) -> tuple[str, ...]:
+    """The orientations the recording never visited, in words.
+
+    ``calibrated`` are calibrated magnetometer samples (body frame); ``accelerometer``, if
+    given, the simultaneous accelerometer samples (a board at rest reads ``(0, 0, -g)``).
+
+    Examples
+    --------
+    >>> level = np.tile([0.0, 0.0, -1.0], (50, 1))
+    >>> missing_directions(np.tile([1.0, 0.0, 0.5], (50, 1)), level)[:2]
+    ('the board upside down', 'the nose pointing down')
+    """
+    if accelerometer is not None:
+        a = np.asarray(accelerometer, dtype=float)
+        usable = usable_accelerometer(a)
+        return _unvisited(-a[usable], POSES)
+    return _unvisited(np.asarray(calibrated, dtype=float), FIELD_FACES)
+
+
+@dataclasses.dataclass(frozen=True)
+class MethodChoice:
+    """What ``--method auto`` chose, and why (one sentence)."""
+
+    method: str
+    reason: str
+
+    def to_dict(self) -> dict[str, str]:
+        return dataclasses.asdict(self)
+
+
+def held_out_spread(samples: np.ndarray, method: str, settings: dict[str, Any], folds: int = FOLDS) -> float:
+    """Median over ``folds`` time blocks of the robust spread of the radial error of each
+    block predicted by a ``method`` fit to the other blocks (relative to the field)."""
+    edges = np.linspace(0, samples.shape[0], folds + 1).astype(int)
+    spreads = []
+    for start, stop in zip(edges[:-1], edges[1:]):
+        held = np.zeros(samples.shape[0], dtype=bool)
+        held[start:stop] = True
+        try:
+            calibration = make_calibrator(method, **settings).fit(samples[~held]).calibration_
+        except _FIT_ERRORS:
+            spreads.append(math.inf)
+            continue
+        radius = np.linalg.norm(calibration.apply(samples[held]), axis=1) / calibration.field_strength
+        spreads.append(1.4826 * float(np.median(np.abs(radius - 1.0))))
+    return float(np.median(spreads))
+
+
+def choose_method(samples: Any, **settings: Any) -> MethodChoice:
+    """Choose ``"ellipsoid"``, ``"diagonal"`` or ``"sphere"`` for raw ``samples`` (N×3, in time order).
+
+    ``settings`` go to each candidate calibrator (e.g. ``robust="biweight"``).
+
+    Examples
+    --------
+    >>> from rumbo.simulate import Magnetometer, simulate_recording
+    >>> def chosen(**errors):
+    ...     recording = simulate_recording(Magnetometer(noise=0.2, **errors), n=2000, seed=0)
+    ...     return choose_method(recording.magnetometer).method
+    >>> chosen(hard_iron=[30.0, 0.0, 0.0])
+    'sphere'
+    >>> chosen(scale=[1.0, 1.1, 0.9])
+    'diagonal'
+    >>> chosen(soft_iron=[[1.0, 0.1, 0.0], [0.1, 1.0, 0.0], [0.0, 0.0, 0.9]])
+    'ellipsoid'
+    """
+    x = as_vectors(samples, "samples", min_samples=MIN_SAMPLES)
+    scores: dict[str, tuple[float, float]] = {}
+    failures: dict[str, str] = {}
+    for method in _MODEL:
+        try:
+            calibrator = make_calibrator(method, **settings).fit(x)
+        except _FIT_ERRORS as exc:
+            failures[method] = str(exc)
+            continue
+        used = x[getattr(calibrator, "inlier_mask_", np.ones(len(x), dtype=bool))]
+        offset = parameter_covariance(used, calibrator.calibration_, model=_MODEL[method]).offset_std_percent
+        scores[method] = (held_out_spread(x, method, settings), offset)
+    if not scores:
+        raise DegenerateDataError(failures.get("sphere", "no model fits these samples; record a fuller sweep"))
+    described = "; ".join(
+        f"{m}: held-out error {100 * s[0]:.2g}%, offset ±{s[1]:.2g}% of the field" for m, s in scores.items()
+    )
+    determined = {m: s for m, s in scores.items() if s[1] <= OFFSET_LIMIT_PERCENT and math.isfinite(s[0])}
+    if not determined:
+        best = min(scores, key=lambda m: scores[m][1])
+        return MethodChoice(
+            best,
+            f"no model's offset is determined to {OFFSET_LIMIT_PERCENT:g}% of the field, so the best-determined one "
+            f"was chosen; record a fuller sweep ({described})",
+        )
+    lowest = min(score for score, _ in determined.values())
+    best = next(m for m in determined if determined[m][0] <= (1.0 + SCORE_TOLERANCE) * lowest)
+    why = (
+        f"the simplest model that predicts held-out time blocks of the log within {SCORE_TOLERANCE:.0%} "
+        f"of the best (median of {FOLDS} blocks)"
+    )
+    left_out = [m for m in scores if m not in determined] + list(failures)
+    if left_out:
+        why += f"; {', '.join(left_out)} left out: too uncertain or implausible for this coverage"
+    return MethodChoice(best, f"{why}; {described}")
