@@ -19,7 +19,7 @@ SENSOR = Magnetometer(hard_iron=(33.0, -120.0, 5.0), scale=(1.0, 1.04, 0.885), g
 
 @pytest.fixture
 def log_file(tmp_path) -> Path:
-    rec = simulate_recording(SENSOR, n=2000, seed=3)
+    rec = simulate_recording(SENSOR, n=2000, attitude="tumble", seed=3)  # a log in time order
     path = tmp_path / "log.csv"
     write_delimited(path, {"MX": rec.magnetometer[:, 0], "My": rec.magnetometer[:, 1], "mz": rec.magnetometer[:, 2]})
     return path

@@ -102,6 +102,7 @@ def run(args: argparse.Namespace) -> int:
     if args.method == "orientations":
         calibrator, samples, extra["orientations"], source = fit_orientations(args, field_vector)
         calibration = calibrator.calibration_
+        quality = assess(calibration, samples)
     else:
         log = load_logs(args.logs, args.columns, **log_options(args))
         source = log.source
@@ -149,7 +150,7 @@ def run(args: argparse.Namespace) -> int:
         print(format_sphere(quality.sphere))
     else:
         print(format_quality(quality))
-        print(format_trust(quality.trust, calibration.raw_units))
+        print(format_trust(quality.trust, calibration.raw_units, heading=calibration.sensor == "magnetometer"))
     if args.output:
         print(f"written           {args.output}")
     return 0

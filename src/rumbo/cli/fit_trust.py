@@ -94,8 +94,9 @@ def _fit_and_assess(
     return calibrator, quality
 
 
-def format_trust(report: TrustReport, raw_units: str = "counts") -> str:
-    """Text lines for the trust findings of ``rumbo fit`` (offsets in ``raw_units``)."""
+def format_trust(report: TrustReport, raw_units: str = "counts", *, heading: bool = True) -> str:
+    """Text lines for the trust findings of ``rumbo fit`` (offsets in ``raw_units``;
+    ``heading=False`` for an accelerometer, which has no heading error)."""
     uncertainty = report.uncertainty
     lines = []
     if report.method_choice is not None:
@@ -106,7 +107,9 @@ def format_trust(report: TrustReport, raw_units: str = "counts") -> str:
         f"offset std        {offset}   [{raw_units}] ({uncertainty.offset_std_percent:.2g}% of the field, "
         f"{uncertainty.method})"
     )
-    if report.heading_error_deg is None:
+    if not heading:
+        pass
+    elif report.heading_error_deg is None:
         lines.append("heading error     unknown: give --inclination DEG (or log an accelerometer)")
     else:
         lines.append(
