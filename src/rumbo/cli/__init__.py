@@ -12,13 +12,13 @@ import sys
 from typing import Sequence
 
 from ..errors import RumboError
-from . import apply, demo, export, fit, simulate
+from . import apply, demo, export, fit, record, simulate
 from .common import ArgumentParser
 
 __all__ = ["main", "build_parser"]
 
 #: Command modules, in the order ``rumbo --help`` lists them.
-COMMANDS = (fit, apply, export, simulate, demo)
+COMMANDS = (fit, apply, export, record, simulate, demo)
 
 
 def build_parser() -> ArgumentParser:

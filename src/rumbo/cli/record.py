@@ -1,0 +1,63 @@
+"""``rumbo record``: capture a board's serial stream to a CSV log."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ..io.capture import LINE_FORMATS, CaptureStatus, capture
+
+_ENDINGS = {
+    "interrupted": "stopped (Ctrl-C)",
+    "disconnected": "the port disconnected",
+    "samples": "sample count reached",
+    "duration": "duration reached",
+}
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "record",
+        help="record a board's serial output to a CSV log",
+        description=(
+            "Read mongoose, uquad or csv lines from a serial port and write t,mx,my,mz[,ax,ay,az],... rows to "
+            "a new CSV file, flushed line by line. Ctrl-C ends the recording; every complete line is kept."
+        ),
+    )
+    parser.add_argument("--port", required=True, help="serial port, e.g. /dev/ttyUSB0 or COM3")
+    parser.add_argument("--baud", type=int, default=115200, help="baud rate (default 115200)")
+    parser.add_argument("--format", dest="line_format", choices=tuple(LINE_FORMATS), default="mongoose",
+                        help="what the board prints (default mongoose)")
+    parser.add_argument("-o", "--output", required=True, metavar="SESSION.csv", help="new CSV file (never overwritten)")
+    parser.add_argument("--samples", type=int, help="stop after this many samples")
+    parser.add_argument("--duration", type=float, metavar="SECONDS", help="stop after this long")
+    parser.add_argument("--quiet", action="store_true", help="no progress line")
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..errors import InputError
+
+    if args.samples is not None and args.samples < 1:
+        raise InputError(f"--samples must be a positive integer; got {args.samples}")
+    interactive = sys.stderr.isatty()
+
+    def show(status: CaptureStatus) -> None:
+        if not args.quiet:
+            end = "\r" if interactive else "\n"
+            print(f"recording: {status.line()}", end=end, file=sys.stderr, flush=True)
+
+    status = capture(
+        args.port,
+        args.output,
+        line_format=args.line_format,
+        baud=args.baud,
+        max_samples=args.samples,
+        duration_s=args.duration,
+        progress=show,
+    )
+    if interactive and not args.quiet:
+        print(file=sys.stderr)
+    print(f"recorded {status.samples} samples to {args.output} ({_ENDINGS.get(status.ended_by, status.ended_by)}); "
+          f"{status.parse_errors} lines skipped, coverage {status.coverage:.0%}")
+    return 0

@@ -1,0 +1,198 @@
+"""Live capture from a board's serial port (``pip install 'rumbo[serial]'``).
+
+:func:`capture` reads a line format (``mongoose``, ``uquad`` or ``csv``) from a serial
+port and writes each complete, well-formed line as a CSV row ``t, mx, my, mz[, ax, ay,
+az], ...`` (``t`` in seconds on the host clock), flushed as it goes, so an unplugged
+board or a killed process loses nothing already received. Garbage bytes, partial lines
+and lines that do not parse are counted, not written. It ends on Ctrl-C, after
+``max_samples`` or ``duration_s``, or when the port disconnects. A stream with no valid
+line in its first ``give_up_lines`` lines (or ``give_up_s`` seconds) is an error and
+leaves no output file behind.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import time
+from pathlib import Path
+from typing import IO, Callable
+
+import numpy as np
+
+from .._optional import require
+from ..coverage import coverage_fraction
+from ..errors import FileFormatError, InputError, OutputError
+from .lines import LineParser, Sample, parse_csv_line
+from .mongoose import parse_mongoose_line
+from .uquad import parse_uquad_line
+
+__all__ = ["LINE_FORMATS", "CaptureStatus", "capture"]
+
+#: Line formats a board can stream.
+LINE_FORMATS: dict[str, LineParser] = {"mongoose": parse_mongoose_line, "uquad": parse_uquad_line, "csv": parse_csv_line}
+
+
+@dataclasses.dataclass
+class CaptureStatus:
+    """What a capture has done so far (passed to the progress callback, and returned)."""
+
+    samples: int = 0
+    parse_errors: int = 0
+    lines: int = 0
+    elapsed_s: float = 0.0
+    coverage: float = 0.0
+    ended_by: str = ""
+
+    @property
+    def rate_hz(self) -> float:
+        """Samples per second so far."""
+        return self.samples / self.elapsed_s if self.elapsed_s > 0 else 0.0
+
+    def line(self) -> str:
+        """The one-line progress report."""
+        return (
+            f"samples {self.samples}  rate {self.rate_hz:.1f} Hz  parse errors {self.parse_errors}  "
+            f"coverage {self.coverage:.0%}"
+        )
+
+
+class _Rows:
+    """The output CSV, created on the first sample, one flushed row per sample."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self.stream: IO[str] | None = None
+        self.columns: tuple[bool, tuple[str, ...]] | None = None
+        self.magnetometer: list[tuple[float, float, float]] = []
+
+    def write(self, t: float, sample: Sample) -> bool:
+        names = tuple(name for name, _ in sample.extra)
+        shape = (sample.accelerometer is not None, names)
+        if self.stream is None:
+            try:
+                self.stream = open(self.path, "x", encoding="utf-8", newline="")
+            except FileExistsError:
+                raise OutputError(f"{self.path} already exists; choose a new file name (a recording is never overwritten)") from None
+            except OSError as exc:
+                raise OutputError(f"cannot create {self.path}: {exc.strerror}") from None
+            header = ["t", "mx", "my", "mz"] + (["ax", "ay", "az"] if shape[0] else []) + list(names)
+            self.stream.write(",".join(header) + "\n")
+            self.columns = shape
+        elif shape != self.columns:
+            return False  # a line of another layout (e.g. 3 numbers after 6): not this stream's sample
+        values = [t, *sample.magnetometer, *(sample.accelerometer or ()), *(value for _, value in sample.extra)]
+        self.stream.write(",".join(f"{value:.10g}" for value in values) + "\n")
+        self.stream.flush()
+        self.magnetometer.append(sample.magnetometer)
+        return True
+
+    def coverage(self) -> float:
+        if len(self.magnetometer) < 2:
+            return 0.0
+        samples = np.array(self.magnetometer)
+        centre = (samples.max(axis=0) + samples.min(axis=0)) / 2.0  # a rough hard-iron estimate
+        directions = samples - centre
+        directions = directions[np.linalg.norm(directions, axis=1) > 0]
+        return coverage_fraction(directions) if len(directions) else 0.0
+
+    def close(self) -> None:
+        if self.stream is not None:
+            self.stream.flush()
+            os.fsync(self.stream.fileno())
+            self.stream.close()
+
+
+def _check_output(path: Path) -> None:
+    if path.exists():
+        raise OutputError(f"{path} already exists; choose a new file name (a recording is never overwritten)")
+    folder = path.parent if str(path.parent) else Path(".")
+    if not folder.is_dir():
+        raise OutputError(f"cannot write {path}: folder {folder} does not exist; create it first")
+
+
+def capture(
+    port: str,
+    output: str | os.PathLike[str],
+    *,
+    line_format: str = "mongoose",
+    baud: int = 115200,
+    max_samples: int | None = None,
+    duration_s: float | None = None,
+    give_up_lines: int = 200,
+    give_up_s: float = 10.0,
+    progress: Callable[[CaptureStatus], None] | None = None,
+    progress_every_s: float = 0.5,
+) -> CaptureStatus:
+    """Record a board's serial stream to ``output`` (see the module notes)."""
+    serial = require("serial", "serial", "live capture (rumbo record)")
+    if line_format not in LINE_FORMATS:
+        raise InputError(f"unknown line format {line_format!r}; use one of {', '.join(LINE_FORMATS)}")
+    if baud <= 0:
+        raise InputError(f"baud rate must be positive; got {baud}")
+    parse = LINE_FORMATS[line_format]
+    path = Path(output)
+    _check_output(path)
+    try:
+        connection = serial.Serial(port, baud, timeout=0.1)
+    except (serial.SerialException, OSError, ValueError) as exc:
+        raise InputError(f"cannot open serial port {port}: {exc}; check the port name and that nothing else uses it") from None
+    rows = _Rows(path)
+    status = CaptureStatus()
+    start = last_report = time.monotonic()
+    pending = b""
+    reported = False  # the first report comes with the first sample, then every progress_every_s
+    try:
+        while True:
+            try:
+                chunk = connection.read(max(1, connection.in_waiting))
+            except (serial.SerialException, OSError):
+                status.ended_by = "disconnected"
+                break
+            now = time.monotonic()
+            status.elapsed_s = now - start
+            *complete, pending = (pending + chunk).split(b"\n")
+            for raw_line in complete:
+                if not raw_line.strip():
+                    continue
+                status.lines += 1
+                try:
+                    sample = parse(raw_line.decode("ascii").strip())
+                except (UnicodeDecodeError, ValueError):
+                    status.parse_errors += 1
+                    continue
+                if rows.write(now - start, sample):
+                    status.samples += 1
+                else:
+                    status.parse_errors += 1
+                if max_samples is not None and status.samples >= max_samples:
+                    break
+            if len(pending) > 4096:  # no newline in a long run of bytes: noise, not a line
+                status.parse_errors += 1
+                pending = b""
+            if status.samples == 0 and (status.lines >= give_up_lines or status.elapsed_s >= give_up_s):
+                raise FileFormatError(
+                    f"no {line_format} line in what {port} sent ({status.lines} lines in {status.elapsed_s:.1f} s); "
+                    "check --format and --baud"
+                )
+            if max_samples is not None and status.samples >= max_samples:
+                status.ended_by = "samples"
+                break
+            if duration_s is not None and status.elapsed_s >= duration_s:
+                status.ended_by = "duration"
+                break
+            due = now - last_report >= progress_every_s or (status.samples and not reported)
+            if progress is not None and due:
+                reported = True
+                status.coverage = rows.coverage()
+                progress(status)
+                last_report = now
+    except KeyboardInterrupt:
+        status.ended_by = "interrupted"
+    finally:
+        connection.close()
+        rows.close()
+    if status.samples == 0:
+        raise FileFormatError(f"{port} {status.ended_by or 'ended'} before sending any {line_format} sample; nothing was written")
+    status.coverage = rows.coverage()
+    return status
