@@ -119,3 +119,18 @@ def test_columns_only_for_csv(tmp_path):
     path.write_text(_mongoose_line(np.arange(9.0)) + "\n")
     with pytest.raises(FileFormatError, match="--columns applies to CSV logs only"):
         read_log(path, {"mx": "1"})
+
+
+def test_every_log_command_honours_the_log_options(tmp_path, rng):
+    """fit and apply read the LOG options from their command line (load_logs defaults to them)."""
+    rows = np.hstack([np.zeros((60, 6)), rng.integers(-300, 300, size=(60, 3))])
+    path = tmp_path / "board.dat"
+    path.write_text("\n".join(_mongoose_line(row) for row in rows) + "\n")
+    cal = tmp_path / "cal.json"
+    assert main(["fit", str(path), "--format", "mongoose", "--units", "uT", "-o", str(cal)]) == 0
+    out = tmp_path / "calibrated.csv"
+    assert main(["apply", str(cal), str(path), "--format", "mongoose", "--units", "uT", "-o", str(out)]) == 0
+    from rumbo.model import Calibration
+
+    np.testing.assert_allclose(read_log(out).magnetometer, Calibration.load(cal).apply(rows[:, 6:9]), rtol=1e-9)
+    assert main(["apply", str(cal), str(path), "--format", "csv", "-o", str(tmp_path / "x.csv")]) == 2  # not CSV

@@ -13,7 +13,7 @@ from typing import Sequence
 
 from ..errors import RumboError
 from . import apply, demo, export, fit, record, simulate
-from .common import ArgumentParser
+from .common import ArgumentParser, reading_options
 
 __all__ = ["main", "build_parser"]
 
@@ -42,7 +42,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
-        status = args.run(args)
+        with reading_options(args):
+            status = args.run(args)
         return int(status or 0)
     except RumboError as exc:
         print(f"rumbo: error: {exc}", file=sys.stderr)

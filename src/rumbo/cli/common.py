@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
+import contextvars
 import json
 import re
 import sys
@@ -23,6 +25,7 @@ __all__ = [
     "add_log_arguments",
     "load_logs",
     "log_options",
+    "reading_options",
     "emit_text",
 ]
 
@@ -131,8 +134,24 @@ def log_options(args: argparse.Namespace) -> dict[str, Any]:
     return options
 
 
+_COMMAND_OPTIONS: contextvars.ContextVar[dict[str, Any]] = contextvars.ContextVar("log_options", default={})
+
+
+@contextlib.contextmanager
+def reading_options(args: argparse.Namespace):
+    """While a command runs, :func:`load_logs` defaults to the LOG options of its command line
+    (so every command taking a LOG honours --format/--units without passing them itself)."""
+    token = _COMMAND_OPTIONS.set(log_options(args))
+    try:
+        yield
+    finally:
+        _COMMAND_OPTIONS.reset(token)
+
+
 def load_logs(paths: Sequence[str], columns_text: str | None, **options: Any) -> SensorLog:
-    """Read one or more logs (``options`` as in :func:`rumbo.io.read_log`) and join them into one :class:`SensorLog`."""
+    """Read one or more logs (``options`` as in :func:`rumbo.io.read_log`, by default those of
+    the running command's line) and join them into one :class:`SensorLog`."""
+    options = options or _COMMAND_OPTIONS.get()
     columns = parse_columns(columns_text)
     logs = [read_log(path, columns, **options) for path in paths]
     for log in logs:

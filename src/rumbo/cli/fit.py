@@ -7,7 +7,7 @@ import argparse
 from ..fit import METHODS, make_calibrator
 from ..fit.forms import MATRIX_FORMS
 from ..quality import assess
-from .common import add_log_arguments, emit_text, log_options, json_text, load_logs, parse_field_strength
+from .common import add_log_arguments, emit_text, json_text, load_logs, parse_field_strength
 from .summary import format_calibration, format_quality
 
 
@@ -35,7 +35,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    log = load_logs(args.logs, args.columns, **log_options(args))
+    log = load_logs(args.logs, args.columns)
     strength, units = parse_field_strength(args.field_strength, log.magnetometer_units)
     settings = dict(
         matrix=args.matrix,
