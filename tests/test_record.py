@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -18,21 +19,15 @@ from rumbo.io import read_log
 
 pytest.importorskip("serial")
 
-# The replay waits on events, not on the clock: the port being open (its file descriptor in
-# /proc) and the rows the recorder has flushed. This bound only stops a broken test from
-# hanging forever.
+# The replay waits on events, not on the clock: the rows the recorder has flushed. This
+# bound only stops a broken test from hanging; the recorder also gets --duration as a net.
 HANG_GUARD_S = 20.0
+SAFETY_NET = ["--duration", "60"]
 
-
-def _opened(pid: int, port: str) -> int:
-    folder = f"/proc/{pid}/fd"
-    count = 0
-    for name in os.listdir(folder):
-        try:
-            count += os.readlink(os.path.join(folder, name)) == port
-        except OSError:
-            pass
-    return count
+# pyserial empties the port's input queue while it opens it, so nothing sent before the
+# open has finished is guaranteed to arrive. The replay first sends this marker line until
+# one row of it is on disk; the replayed stream follows it.
+WARM_UP = b"!ANG:0,0,0,RAW:,7,7,7,7,7,7,7,7,7\r\n"
 
 
 def _rows(path) -> int:
@@ -55,13 +50,13 @@ class Board:
         tty.setraw(self.slave)
         self.port = os.ttyname(self.slave)
 
-    def wait_opened(self, pid: int | None = None) -> None:
-        # pyserial flushes the input queue when it opens the port, so write only once the
-        # recorder holds the port open (in this process the test's own slave fd counts once).
-        if pid is None:
-            _wait(lambda: _opened(os.getpid(), self.port) >= 2)
-        else:
-            _wait(lambda: _opened(pid, self.port) >= 1)
+    def warm_up(self, out) -> None:
+        deadline = time.monotonic() + HANG_GUARD_S
+        while _rows(out) < 1:
+            if time.monotonic() > deadline:
+                raise TimeoutError("the recorder never opened the port")
+            os.write(self.master, WARM_UP)
+            time.sleep(0.01)
 
     def send(self, data: bytes, chunk: int = 37) -> None:
         for start in range(0, len(data), chunk):  # odd chunks split lines, as a UART does
@@ -84,6 +79,22 @@ def _stream(rng, n):
     return rows, lines
 
 
+def _last_row_is(out, row) -> bool:
+    text = out.read_text() if out.exists() else ""
+    last = text.rstrip("\n").rsplit("\n", 1)[-1].split(",")
+    return len(last) > 4 and [float(v) for v in last[1:4]] == [float(v) for v in row[6:9]]
+
+
+def _replayed(out, n):
+    """The rows after the warm-up lines, which must all be the marker."""
+    log = read_log(out)
+    marker = (log.magnetometer == 7).all(axis=1)
+    warm = int(np.argmin(marker)) if not marker.all() else len(marker)
+    assert warm >= 1 and marker[:warm].all() and not marker[warm:].any()
+    assert len(log) - warm == n
+    return log, warm
+
+
 def test_replay_with_garbage_partial_lines_and_disconnect(tmp_path, rng, capsys):
     rows, lines = _stream(rng, 120)
     noise = [b"\x00\xff\xfe garbage \x81\r\n", b"!ANG:1,2,3,RAW:,4,5\r\n", b"\xaa" * 10 + b"\r\n"]
@@ -92,25 +103,28 @@ def test_replay_with_garbage_partial_lines_and_disconnect(tmp_path, rng, capsys)
     out = tmp_path / "session.csv"
 
     def replay():
-        board.wait_opened()
-        board.send(data)
-        _wait(lambda: _rows(out) == 120)  # everything complete is on disk: now pull the plug
-        board.unplug()
+        try:
+            board.warm_up(out)
+            board.send(data)
+            _wait(lambda: _last_row_is(out, rows[-1]))  # everything complete is on disk
+        finally:
+            board.unplug()  # pull the plug
 
     feeder = threading.Thread(target=replay)
     feeder.start()
     try:
-        status = main(["record", "--port", board.port, "--format", "mongoose", "-o", str(out)])
+        status = main(["record", "--port", board.port, "--format", "mongoose", "-o", str(out), *SAFETY_NET])
     finally:
         feeder.join()
         board.close()
     assert status == 0
     captured = capsys.readouterr()
-    assert "recorded 120 samples" in captured.out and "the port disconnected" in captured.out
-    assert "3 lines skipped" in captured.out
-    log = read_log(out)  # the capture is a CSV rumbo reads back
-    np.testing.assert_array_equal(log.magnetometer, rows[:, 6:9])
-    np.testing.assert_array_equal(log.accelerometer, rows[:, 0:3])
+    log, warm = _replayed(out, 120)
+    assert f"recorded {warm + 120} samples" in captured.out and "the port disconnected" in captured.out
+    # the three bad lines, plus at most one warm-up line cut by the flush at open
+    assert int(re.search(r"(\d+) lines skipped", captured.out).group(1)) in (3, 4)
+    np.testing.assert_array_equal(log.magnetometer[warm:], rows[:, 6:9])
+    np.testing.assert_array_equal(log.accelerometer[warm:], rows[:, 0:3])
     assert np.all(np.diff(log.time) >= 0)
 
 
@@ -122,7 +136,6 @@ def test_noise_is_one_error_and_no_file(tmp_path, capsys):
     stop = threading.Event()
 
     def replay():
-        board.wait_opened()
         os.set_blocking(board.master, False)  # once rumbo gives up nobody reads: never block
         while not stop.is_set():  # a board that never stops talking nonsense
             try:
@@ -164,20 +177,23 @@ def test_ctrl_c_keeps_every_complete_line(tmp_path, rng):
     out = tmp_path / "session.csv"
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
     process = subprocess.Popen(
-        [sys.executable, "-m", "rumbo.cli", "record", "--port", board.port, "--format", "mongoose", "-o", str(out)],
+        [sys.executable, "-m", "rumbo.cli", "record", "--port", board.port, "--format", "mongoose", "-o", str(out),
+         *SAFETY_NET],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env,
     )
     try:
-        board.wait_opened(process.pid)
+        board.warm_up(out)
         board.send(b"".join(lines) + b"!ANG:0,0,0,RAW:,1,2")  # a partial line when Ctrl-C comes
-        _wait(lambda: _rows(out) == 50)  # every complete line is flushed before Ctrl-C
+        _wait(lambda: _last_row_is(out, rows[-1]))  # every complete line is flushed before Ctrl-C
         process.send_signal(signal.SIGINT)
         stdout, stderr = process.communicate(timeout=HANG_GUARD_S)
     finally:
         if process.poll() is None:
             process.kill()
+            process.communicate()
         board.close()
     assert process.returncode == 0, stderr
-    assert b"stopped (Ctrl-C)" in stdout and b"recorded 50 samples" in stdout
+    log, warm = _replayed(out, 50)
+    assert b"stopped (Ctrl-C)" in stdout and f"recorded {warm + 50} samples".encode() in stdout
     assert b"recording: samples" in stderr  # the progress line
-    np.testing.assert_array_equal(read_log(out).magnetometer, rows[:, 6:9])
+    np.testing.assert_array_equal(log.magnetometer[warm:], rows[:, 6:9])

@@ -87,7 +87,7 @@ def read_dataflash(path: str | os.PathLike[str], *, instance: int = 0) -> Sensor
     parameters: dict[str, float] = {}
     seen_matrix = False
     stamps, fields, offsets, motor, matrices = [], [], [], [], []
-    acc_stamps, acc_values = [], []
+    accelerometer: dict[str, tuple[list, list]] = {"IMU": ([], []), "ACC": ([], [])}
     kinds = ["PARM", "MAG", "MAG2", "MAG3", "IMU", "IMU2", "ACC"]
     try:
         with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
@@ -107,8 +107,9 @@ def read_dataflash(path: str | os.PathLike[str], *, instance: int = 0) -> Sensor
                     motor.append([getattr(message, f"MO{a}", 0.0) for a in "XYZ"])
                     matrices.append(_matrix(parameters, suffix))
                 elif kind in ("IMU", "IMU2", "ACC") and _instance(message) == 0:
-                    acc_stamps.append(float(message.TimeUS) * 1e-6)
-                    acc_values.append([message.AccX, message.AccY, message.AccZ])
+                    source = "ACC" if kind == "ACC" else "IMU"
+                    accelerometer[source][0].append(float(message.TimeUS) * 1e-6)
+                    accelerometer[source][1].append([message.AccX, message.AccY, message.AccZ])
     except Exception as exc:
         raise FileFormatError(f"{path}: the DataFlash log is damaged ({exc}); nothing usable was read") from None
     if not stamps:
@@ -126,5 +127,6 @@ def read_dataflash(path: str | os.PathLike[str], *, instance: int = 0) -> Sensor
             f"the log holds no COMPASS_DIA{suffix}/ODI{suffix} parameters: only the offsets and motor "
             "compensation were undone; if a soft-iron matrix was set, the data is still corrected by it"
         ]
+    acc_stamps, acc_values = accelerometer["IMU"] if accelerometer["IMU"][0] else accelerometer["ACC"]
     return timed_log(raw, np.array(stamps), "mgauss", accelerometer_stamps=np.array(acc_stamps),
                      accelerometer_mps2=np.array(acc_values, dtype=float).reshape(-1, 3), source=str(path), notes=notes)

@@ -42,6 +42,8 @@ def _choose(connections, msgtype: str, topic: str | None, source: str, required:
             raise FileFormatError(f"{source}: topic {topic} holds {chosen[0].msgtype}, not {msgtype}")
         return chosen
     topics = sorted({c.topic for c in matching})
+    if len(topics) > 1 and not required:
+        return []  # several accelerometers and none chosen: leave it out rather than guess
     if len(topics) > 1:
         raise FileFormatError(f"{source}: several {msgtype} topics ({', '.join(topics)}); choose one with --topic")
     if not matching and required:
@@ -91,6 +93,8 @@ def read_ros2(path: str | os.PathLike[str], *, topic: str | None = None, imu_top
     if not np.isfinite(field).all():
         raise FileFormatError(f"{source}: some MagneticField messages are NaN or infinite; remove them")
     notes = ["ROS body frame (x forward, y left, z up) converted to FRD (y and z negated)"]
+    if not imu_connections and any(c.msgtype == IMU for c in reader.connections):
+        notes.append("several Imu topics and none chosen (imu_topic=): the accelerometer was left out")
     return timed_log(
         flu_to_frd(field[order]) * unit_scale("T", "uT"),
         stamps[order],
