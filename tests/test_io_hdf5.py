@@ -91,3 +91,18 @@ def test_broad_reference_agrees_with_sensors(shared_data):
     # calibration and the indoor lab's local disturbance.
     inclination = np.degrees(np.arctan2(field[2], np.hypot(field[0], field[1])))
     assert abs(inclination - 68.3) < 2.0
+
+
+def test_reference_columns_reach_rumbo_apply(tmp_path, rng):
+    path = tmp_path / "trial.hdf5"
+    _write_broad(path, rng)
+    cal = tmp_path / "cal.json"
+    from rumbo.model import Calibration
+
+    Calibration([0.0, 0.0, 0.0], np.eye(3), units="uT", raw_units="uT").save(cal)
+    out = tmp_path / "out.csv"
+    assert main(["apply", str(cal), str(path), "-o", str(out)]) == 0
+    header = out.read_text().splitlines()[0].split(",")
+    assert set(REFERENCE_COLUMNS) <= set(header) and "movement" in header
+    applied = read_log(out)
+    np.testing.assert_allclose(applied.extra["reference_qw"], read_log(path).extra["reference_qw"], rtol=1e-9)
