@@ -34,9 +34,3 @@ def shared_data():
         return path
 
     return locate
-
-
-# tests/ holds small file writers (e.g. ulog_writer.py) that tests import by name.
-import sys as _sys
-
-_sys.path.insert(0, str(Path(__file__).resolve().parent))
