@@ -12,13 +12,13 @@ import sys
 from typing import Sequence
 
 from ..errors import RumboError
-from . import apply, bearing, compare, demo, evaluate, export, field, fit, heading, report, simulate
-from .common import ArgumentParser
+from . import apply, bearing, compare, demo, evaluate, export, field, fit, heading, record, report, simulate
+from .common import ArgumentParser, reading_options
 
 __all__ = ["main", "build_parser"]
 
 #: Command modules, in the order ``rumbo --help`` lists them.
-COMMANDS = (fit, apply, compare, report, export, heading, evaluate, bearing, field, simulate, demo)
+COMMANDS = (fit, apply, compare, report, export, record, heading, evaluate, bearing, field, simulate, demo)
 
 
 def build_parser() -> ArgumentParser:
@@ -43,7 +43,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         args = parser.parse_args(argv)
         args.command_line = ["rumbo", *(sys.argv[1:] if argv is None else argv)]  # shown in reports
-        status = args.run(args)
+        with reading_options(args):
+            status = args.run(args)
         return int(status or 0)
     except RumboError as exc:
         print(f"rumbo: error: {exc}", file=sys.stderr)
