@@ -123,13 +123,14 @@ def test_columns_only_for_csv(tmp_path):
 
 def test_every_log_command_honours_the_log_options(tmp_path, rng):
     """fit and apply read the LOG options from their command line (load_logs defaults to them)."""
+    # random counts in a ±300 cube: read as mGauss (30 µT), a field strength the result checks accept
     rows = np.hstack([np.zeros((60, 6)), rng.integers(-300, 300, size=(60, 3))])
     path = tmp_path / "board.dat"
     path.write_text("\n".join(_mongoose_line(row) for row in rows) + "\n")
     cal = tmp_path / "cal.json"
-    assert main(["fit", str(path), "--format", "mongoose", "--units", "uT", "-o", str(cal)]) == 0
+    assert main(["fit", str(path), "--format", "mongoose", "--units", "mgauss", "-o", str(cal)]) == 0
     out = tmp_path / "calibrated.csv"
-    assert main(["apply", str(cal), str(path), "--format", "mongoose", "--units", "uT", "-o", str(out)]) == 0
+    assert main(["apply", str(cal), str(path), "--format", "mongoose", "--units", "mgauss", "-o", str(out)]) == 0
     from rumbo.model import Calibration
 
     np.testing.assert_allclose(read_log(out).magnetometer, Calibration.load(cal).apply(rows[:, 6:9]), rtol=1e-9)
