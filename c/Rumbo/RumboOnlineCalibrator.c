@@ -20,6 +20,22 @@
 #define MOMENTS (RUMBO_ONLINE_CALIBRATOR_NUMBER_OF_MOMENTS)
 
 /**
+ * @brief Buffered samples, block sums length (shorter names for this file), and the
+ * lanes of the partial sums of a buffer (4: one SSE or NEON register of floats).
+ */
+#define BUFFER (RUMBO_ONLINE_CALIBRATOR_BUFFER_SIZE)
+#define BLOCK_LENGTH (RUMBO_ONLINE_CALIBRATOR_BLOCK_LENGTH)
+#define LANES (4)
+
+/**
+ * @brief Compile-time checks: the buffer is whole groups of lanes and divides the block,
+ * and the block sums hold the moments in whole groups of lanes.
+ */
+typedef char BufferIsWholeLanes[((BUFFER % LANES) == 0) ? 1 : -1];
+typedef char BufferDividesBlock[((RUMBO_ONLINE_CALIBRATOR_BLOCK_SIZE % BUFFER) == 0) ? 1 : -1];
+typedef char BlockLengthIsWholeLanes[((BLOCK_LENGTH % LANES) == 0) && (BLOCK_LENGTH >= MOMENTS) ? 1 : -1];
+
+/**
  * @brief The frame moves when the mean is more than 1/8 of the spread from the shift
  * (squared: 1/64) or the spread leaves [1/2, 2] of the scale (squared: [1/4, 4]).
  */
@@ -72,6 +88,9 @@ static const float designCoefficients[DESIGN_TERMS] = {1.0f, 1.0f, 1.0f, 2.0f, 2
 static int MonomialIndex(const int i, const int j, const int k);
 static void ChangeFrame(const float *const source, const float gain, const float offset[3], float *const destination);
 static void FoldBlock(RumboOnlineCalibrator *const calibrator);
+static inline void FoldLanes(float partial[LANES], const float a[BUFFER]);
+static inline void FoldLanesProduct(float partial[LANES], const float a[BUFFER], const float b[BUFFER]);
+static void AddBuffer(float block[BLOCK_LENGTH], const float raw1[BUFFER], const float raw2[BUFFER], const float raw3[BUFFER], const float shift[3], const float inverseScale);
 static RumboResult FitCentred(const float *const centred, float centre[3], float shape[3][3]);
 
 //------------------------------------------------------------------------------
@@ -86,9 +105,14 @@ static RumboResult FitCentred(const float *const centred, float centre[3], float
 void RumboOnlineCalibratorInitialise(RumboOnlineCalibrator *const calibrator, const RumboVector coverageCentre) {
     for (int index = 0; index < MOMENTS; index++) {
         calibrator->total[index] = 0.0f;
+    }
+    for (int index = 0; index < BLOCK_LENGTH; index++) {
         calibrator->block[index] = 0.0f;
     }
     for (int axis = 0; axis < 3; axis++) {
+        for (int sample = 0; sample < BUFFER; sample++) {
+            calibrator->buffer[axis][sample] = 0.0f;
+        }
         calibrator->shift[axis] = 0.0f;
         calibrator->coverageCentre[axis] = coverageCentre.array[axis];
     }
@@ -177,6 +201,100 @@ static void FoldBlock(RumboOnlineCalibrator *const calibrator) {
 }
 
 /**
+ * @brief partial[lane] = Σ_j a[lane + 4j]: the buffer's values folded onto 4 lanes.
+ */
+static inline void FoldLanes(float partial[LANES], const float a[BUFFER]) {
+    for (int lane = 0; lane < LANES; lane++) {
+        float sum = a[lane];
+        for (int sample = lane + LANES; sample < BUFFER; sample += LANES) {
+            sum += a[sample];
+        }
+        partial[lane] = sum;
+    }
+}
+
+/**
+ * @brief partial[lane] = Σ_j a[lane + 4j] · b[lane + 4j].
+ */
+static inline void FoldLanesProduct(float partial[LANES], const float a[BUFFER], const float b[BUFFER]) {
+    for (int lane = 0; lane < LANES; lane++) {
+        float sum = a[lane] * b[lane];
+        for (int sample = lane + LANES; sample < BUFFER; sample += LANES) {
+            sum += a[sample] * b[sample];
+        }
+        partial[lane] = sum;
+    }
+}
+
+/**
+ * @brief Adds the 34 monomials of the buffered raw samples, normalised in the frame
+ * (shift, inverseScale), to the block sums (block[0], the count, is left alone). Every
+ * step is a loop over the buffered samples (or over 4 lanes of partial sums), which
+ * compilers vectorise; each buffer's sums are pairwise.
+ */
+static void AddBuffer(float block[BLOCK_LENGTH], const float raw1[BUFFER], const float raw2[BUFFER], const float raw3[BUFFER], const float shift[3], const float inverseScale) {
+    float x1[BUFFER], x2[BUFFER], x3[BUFFER];
+    for (int sample = 0; sample < BUFFER; sample++) {
+        x1[sample] = (raw1[sample] - shift[0]) * inverseScale;
+        x2[sample] = (raw2[sample] - shift[1]) * inverseScale;
+        x3[sample] = (raw3[sample] - shift[2]) * inverseScale;
+    }
+    float xx[BUFFER], xy[BUFFER], xz[BUFFER], yy[BUFFER], yz[BUFFER], zz[BUFFER];
+    for (int sample = 0; sample < BUFFER; sample++) {
+        xx[sample] = x1[sample] * x1[sample];
+        xy[sample] = x1[sample] * x2[sample];
+        xz[sample] = x1[sample] * x3[sample];
+        yy[sample] = x2[sample] * x2[sample];
+        yz[sample] = x2[sample] * x3[sample];
+        zz[sample] = x3[sample] * x3[sample];
+    }
+    float partial[BLOCK_LENGTH][LANES]; // partial[k]: moment k (the exponents table) on 4 lanes
+    for (int lane = 0; lane < LANES; lane++) {
+        partial[0][lane] = 0.0f;
+        for (int index = MOMENTS; index < BLOCK_LENGTH; index++) {
+            partial[index][lane] = 0.0f;
+        }
+    }
+    FoldLanes(partial[1], x1);
+    FoldLanes(partial[2], x2);
+    FoldLanes(partial[3], x3);
+    FoldLanes(partial[4], xx);
+    FoldLanes(partial[5], xy);
+    FoldLanes(partial[6], xz);
+    FoldLanes(partial[7], yy);
+    FoldLanes(partial[8], yz);
+    FoldLanes(partial[9], zz);
+    FoldLanesProduct(partial[10], xx, x1);
+    FoldLanesProduct(partial[11], xx, x2);
+    FoldLanesProduct(partial[12], xx, x3);
+    FoldLanesProduct(partial[13], xy, x2);
+    FoldLanesProduct(partial[14], xy, x3);
+    FoldLanesProduct(partial[15], xz, x3);
+    FoldLanesProduct(partial[16], yy, x2);
+    FoldLanesProduct(partial[17], yy, x3);
+    FoldLanesProduct(partial[18], yz, x3);
+    FoldLanesProduct(partial[19], zz, x3);
+    FoldLanesProduct(partial[20], xx, xx);
+    FoldLanesProduct(partial[21], xx, xy);
+    FoldLanesProduct(partial[22], xx, xz);
+    FoldLanesProduct(partial[23], xx, yy);
+    FoldLanesProduct(partial[24], xx, yz);
+    FoldLanesProduct(partial[25], xx, zz);
+    FoldLanesProduct(partial[26], xy, yy);
+    FoldLanesProduct(partial[27], xy, yz);
+    FoldLanesProduct(partial[28], xy, zz);
+    FoldLanesProduct(partial[29], xz, zz);
+    FoldLanesProduct(partial[30], yy, yy);
+    FoldLanesProduct(partial[31], yy, yz);
+    FoldLanesProduct(partial[32], yy, zz);
+    FoldLanesProduct(partial[33], yz, zz);
+    FoldLanesProduct(partial[34], zz, zz);
+    for (int index = 0; index < BLOCK_LENGTH; index++) {
+        block[index] += (partial[index][0] + partial[index][2]) + (partial[index][1] + partial[index][3]);
+    }
+}
+
+/**
  * @brief Adds one raw magnetometer sample to the moments and the coverage.
  * @param calibrator Calibrator.
  * @param magnetometer Raw sample (any unit).
@@ -198,19 +316,10 @@ RumboResult RumboOnlineCalibratorAddSample(RumboOnlineCalibrator *const calibrat
         }
         calibrator->inverseScale = (length > 0.0f) ? 1.0f / length : 1.0f;
     }
-    const float s = calibrator->inverseScale;
-    const float x = (magnetometer.axis.x - calibrator->shift[0]) * s;
-    const float y = (magnetometer.axis.y - calibrator->shift[1]) * s;
-    const float z = (magnetometer.axis.z - calibrator->shift[2]) * s;
-    const float xx = x * x, xy = x * y, xz = x * z, yy = y * y, yz = y * z, zz = z * z;
-    float *const b = calibrator->block; // b[0], the count, is blockCount until the fold
-    b[1] += x; b[2] += y; b[3] += z;
-    b[4] += xx; b[5] += xy; b[6] += xz; b[7] += yy; b[8] += yz; b[9] += zz;
-    b[10] += xx * x; b[11] += xx * y; b[12] += xx * z; b[13] += xy * y; b[14] += xy * z;
-    b[15] += xz * z; b[16] += yy * y; b[17] += yy * z; b[18] += yz * z; b[19] += zz * z;
-    b[20] += xx * xx; b[21] += xx * xy; b[22] += xx * xz; b[23] += xx * yy; b[24] += xx * yz;
-    b[25] += xx * zz; b[26] += xy * yy; b[27] += xy * yz; b[28] += xy * zz; b[29] += xz * zz;
-    b[30] += yy * yy; b[31] += yy * yz; b[32] += yy * zz; b[33] += yz * zz; b[34] += zz * zz;
+    const uint32_t slot = calibrator->sampleCount % BUFFER;
+    for (int axis = 0; axis < 3; axis++) {
+        calibrator->buffer[axis][slot] = magnetometer.array[axis];
+    }
     const RumboVector direction = {.axis = {
         .x = magnetometer.axis.x - calibrator->coverageCentre[0],
         .y = magnetometer.axis.y - calibrator->coverageCentre[1],
@@ -218,8 +327,12 @@ RumboResult RumboOnlineCalibratorAddSample(RumboOnlineCalibrator *const calibrat
     }};
     RumboCoverageAdd(&calibrator->coverage, direction);
     calibrator->sampleCount++;
-    if (++calibrator->blockCount == RUMBO_ONLINE_CALIBRATOR_BLOCK_SIZE) {
-        FoldBlock(calibrator);
+    if (slot == (BUFFER - 1)) {
+        AddBuffer(calibrator->block, calibrator->buffer[0], calibrator->buffer[1], calibrator->buffer[2], calibrator->shift, calibrator->inverseScale);
+        calibrator->blockCount += BUFFER;
+        if (calibrator->blockCount == RUMBO_ONLINE_CALIBRATOR_BLOCK_SIZE) {
+            FoldBlock(calibrator);
+        }
     }
     return RumboResultOk;
 }
@@ -384,10 +497,24 @@ RumboResult RumboOnlineCalibratorSolve(const RumboOnlineCalibrator *const calibr
     if (calibrator->sampleCount < RUMBO_ONLINE_CALIBRATOR_MINIMUM_SAMPLES) {
         return RumboResultNotEnoughSamples;
     }
-    const float count = calibrator->total[0] + (float) calibrator->blockCount;
+    // The samples still in the buffer join a copy of the block; the free slots hold the
+    // shift, which is 0 in the frame and adds nothing.
+    const uint32_t buffered = calibrator->sampleCount % BUFFER;
+    float block[BLOCK_LENGTH];
+    for (int index = 0; index < BLOCK_LENGTH; index++) {
+        block[index] = calibrator->block[index];
+    }
+    float buffer[3][BUFFER];
+    for (int axis = 0; axis < 3; axis++) {
+        for (uint32_t sample = 0; sample < BUFFER; sample++) {
+            buffer[axis][sample] = (sample < buffered) ? calibrator->buffer[axis][sample] : calibrator->shift[axis];
+        }
+    }
+    AddBuffer(block, buffer[0], buffer[1], buffer[2], calibrator->shift, calibrator->inverseScale);
+    const float count = calibrator->total[0] + (float) (calibrator->blockCount + buffered);
     float moments[MOMENTS];
     for (int index = 0; index < MOMENTS; index++) {
-        moments[index] = (calibrator->total[index] + calibrator->block[index]) / count;
+        moments[index] = (calibrator->total[index] + block[index]) / count;
     }
     moments[0] = 1.0f;
     // Centre on the mean, scale to unit RMS distance from it (DesignMoments.centred).

@@ -31,6 +31,20 @@
 #define RUMBO_ONLINE_CALIBRATOR_BLOCK_SIZE (64)
 
 /**
+ * @brief Samples held in the calibrator before their monomials join the block sums, all
+ * at once: the block update is then loops over the buffered samples that the compiler
+ * keeps in registers or vectorises, and the sums of each buffer are pairwise. A multiple
+ * of 4 that divides RUMBO_ONLINE_CALIBRATOR_BLOCK_SIZE.
+ */
+#define RUMBO_ONLINE_CALIBRATOR_BUFFER_SIZE (8)
+
+/**
+ * @brief Length of the block sums: the 35 moments and one unused slot, so that they are
+ * a whole number of groups of 4.
+ */
+#define RUMBO_ONLINE_CALIBRATOR_BLOCK_LENGTH (36)
+
+/**
  * @brief Fewest samples Solve accepts (Python's MIN_SAMPLES).
  */
 #define RUMBO_ONLINE_CALIBRATOR_MINIMUM_SAMPLES (10)
@@ -39,14 +53,16 @@
  * @brief Calibrator state. Treat as opaque; sizeof is under 512 bytes.
  *
  * The moments are of y = (raw - shift) · inverseScale, summed in blocks of 64 (block),
- * then in the totals. The frame (shift, inverseScale)
+ * then in the totals. The last sampleCount % 8 raw samples wait in buffer (by axis)
+ * until there are 8. The frame (shift, inverseScale)
  * starts at the first sample and moves to the running mean and spread whenever the
  * data drift from it, by an exact change of variables of the moments, so the sums stay
  * centred and of order one in float.
  */
 typedef struct {
     float total[RUMBO_ONLINE_CALIBRATOR_NUMBER_OF_MOMENTS];
-    float block[RUMBO_ONLINE_CALIBRATOR_NUMBER_OF_MOMENTS];
+    float block[RUMBO_ONLINE_CALIBRATOR_BLOCK_LENGTH];
+    float buffer[3][RUMBO_ONLINE_CALIBRATOR_BUFFER_SIZE];
     float shift[3];
     float inverseScale;
     uint32_t sampleCount;
