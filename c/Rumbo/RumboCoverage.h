@@ -26,6 +26,11 @@
 #define RUMBO_COVERAGE_NUMBER_OF_WORDS ((RUMBO_COVERAGE_NUMBER_OF_CELLS + 31) / 32)
 
 /**
+ * @brief Directions handled together by RumboCoverageAddBatch.
+ */
+#define RUMBO_COVERAGE_BATCH_SIZE (12)
+
+/**
  * @brief Occupancy of the cells (bit i of word i / 32 set: cell i holds a sample).
  */
 typedef struct {
@@ -40,6 +45,9 @@ void RumboCoverageInitialise(RumboCoverage *const coverage);
 int RumboCoverageCell(const RumboVector direction);
 
 void RumboCoverageAdd(RumboCoverage *const coverage, const RumboVector direction);
+
+void RumboCoverageAddBatch(RumboCoverage *const coverage, const float x[RUMBO_COVERAGE_BATCH_SIZE], const float y[RUMBO_COVERAGE_BATCH_SIZE],
+                           const float z[RUMBO_COVERAGE_BATCH_SIZE], const float centre[3], const int count);
 
 int RumboCoverageOccupiedCells(const RumboCoverage *const coverage);
 

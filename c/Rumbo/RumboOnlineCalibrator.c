@@ -28,6 +28,17 @@
 #define LANES (4)
 
 /**
+ * @brief Keeps the once-per-buffer work out of AddSample's every-sample path (an inlined
+ * copy would make every call save registers for it). Only a hint: empty for compilers
+ * other than GCC and Clang.
+ */
+#if defined(__GNUC__)
+#define NOT_INLINED __attribute__((noinline))
+#else
+#define NOT_INLINED
+#endif
+
+/**
  * @brief Compile-time checks: the buffer is whole groups of lanes and divides the block,
  * and the block sums hold the moments in whole groups of lanes.
  */
@@ -91,6 +102,8 @@ static void FoldBlock(RumboOnlineCalibrator *const calibrator);
 static inline void FoldLanes(float partial[LANES], const float a[BUFFER]);
 static inline void FoldLanesProduct(float partial[LANES], const float a[BUFFER], const float b[BUFFER]);
 static void AddBuffer(float block[BLOCK_LENGTH], const float raw1[BUFFER], const float raw2[BUFFER], const float raw3[BUFFER], const float shift[3], const float inverseScale);
+static void StartFrame(RumboOnlineCalibrator *const calibrator, const RumboVector first);
+NOT_INLINED static RumboResult EmptyBuffer(RumboOnlineCalibrator *const calibrator);
 static RumboResult FitCentred(const float *const centred, float centre[3], float shape[3][3]);
 
 //------------------------------------------------------------------------------
@@ -119,6 +132,7 @@ void RumboOnlineCalibratorInitialise(RumboOnlineCalibrator *const calibrator, co
     calibrator->inverseScale = 1.0f;
     calibrator->sampleCount = 0;
     calibrator->blockCount = 0;
+    calibrator->bufferCount = 0;
     RumboCoverageInitialise(&calibrator->coverage);
 }
 
@@ -205,11 +219,12 @@ static void FoldBlock(RumboOnlineCalibrator *const calibrator) {
  */
 static inline void FoldLanes(float partial[LANES], const float a[BUFFER]) {
     for (int lane = 0; lane < LANES; lane++) {
-        float sum = a[lane];
-        for (int sample = lane + LANES; sample < BUFFER; sample += LANES) {
-            sum += a[sample];
+        partial[lane] = a[lane];
+    }
+    for (int group = LANES; group < BUFFER; group += LANES) {
+        for (int lane = 0; lane < LANES; lane++) {
+            partial[lane] += a[group + lane];
         }
-        partial[lane] = sum;
     }
 }
 
@@ -218,11 +233,12 @@ static inline void FoldLanes(float partial[LANES], const float a[BUFFER]) {
  */
 static inline void FoldLanesProduct(float partial[LANES], const float a[BUFFER], const float b[BUFFER]) {
     for (int lane = 0; lane < LANES; lane++) {
-        float sum = a[lane] * b[lane];
-        for (int sample = lane + LANES; sample < BUFFER; sample += LANES) {
-            sum += a[sample] * b[sample];
+        partial[lane] = a[lane] * b[lane];
+    }
+    for (int group = LANES; group < BUFFER; group += LANES) {
+        for (int lane = 0; lane < LANES; lane++) {
+            partial[lane] += a[group + lane] * b[group + lane];
         }
-        partial[lane] = sum;
     }
 }
 
@@ -295,44 +311,64 @@ static void AddBuffer(float block[BLOCK_LENGTH], const float raw1[BUFFER], const
 }
 
 /**
+ * @brief Puts the frame at the first sample, scaled by its distance from the coverage
+ * centre (or from zero), so that the sums start centred and of order one.
+ */
+static void StartFrame(RumboOnlineCalibrator *const calibrator, const RumboVector first) {
+    RumboVector fromCentre;
+    for (int axis = 0; axis < 3; axis++) {
+        calibrator->shift[axis] = first.array[axis];
+        fromCentre.array[axis] = first.array[axis] - calibrator->coverageCentre[axis];
+    }
+    float length = sqrtf(RumboVectorDot(fromCentre, fromCentre));
+    if ((length > 0.0f) == 0) {
+        length = sqrtf(RumboVectorDot(first, first));
+    }
+    calibrator->inverseScale = (length > 0.0f) ? 1.0f / length : 1.0f;
+}
+
+/**
+ * @brief Adds the full buffer to the block sums and the coverage (the first time, after
+ * putting the frame at the first sample), and the block to the totals when it is full.
+ * @return RumboResultOk.
+ */
+static RumboResult EmptyBuffer(RumboOnlineCalibrator *const calibrator) {
+    if ((calibrator->blockCount == 0) && (calibrator->total[0] == 0.0f)) {
+        const RumboVector first = {.axis = {.x = calibrator->buffer[0][0], .y = calibrator->buffer[1][0], .z = calibrator->buffer[2][0]}};
+        StartFrame(calibrator, first);
+    }
+    AddBuffer(calibrator->block, calibrator->buffer[0], calibrator->buffer[1], calibrator->buffer[2], calibrator->shift, calibrator->inverseScale);
+    RumboCoverageAddBatch(&calibrator->coverage, calibrator->buffer[0], calibrator->buffer[1], calibrator->buffer[2], calibrator->coverageCentre, BUFFER);
+    calibrator->bufferCount = 0;
+    calibrator->blockCount += BUFFER;
+    if (calibrator->blockCount == RUMBO_ONLINE_CALIBRATOR_BLOCK_SIZE) {
+        FoldBlock(calibrator);
+    }
+    return RumboResultOk;
+}
+
+/**
  * @brief Adds one raw magnetometer sample to the moments and the coverage.
  * @param calibrator Calibrator.
  * @param magnetometer Raw sample (any unit).
  * @return RumboResultOk, or RumboResultNonFiniteInput (the sample is ignored).
  */
 RumboResult RumboOnlineCalibratorAddSample(RumboOnlineCalibrator *const calibrator, const RumboVector magnetometer) {
-    if (RumboVectorIsFinite(magnetometer) == 0) {
+    const float x = magnetometer.axis.x;
+    const float y = magnetometer.axis.y;
+    const float z = magnetometer.axis.z;
+    // Written before the check: a refused sample's slot is not counted and is overwritten.
+    const uint32_t slot = calibrator->bufferCount;
+    calibrator->buffer[0][slot] = x;
+    calibrator->buffer[1][slot] = y;
+    calibrator->buffer[2][slot] = z;
+    if (((x - x) + (y - y) + (z - z)) != 0.0f) { // NaN unless all three are finite
         return RumboResultNonFiniteInput;
     }
-    if (calibrator->sampleCount == 0) {
-        RumboVector fromCentre;
-        for (int axis = 0; axis < 3; axis++) {
-            calibrator->shift[axis] = magnetometer.array[axis];
-            fromCentre.array[axis] = magnetometer.array[axis] - calibrator->coverageCentre[axis];
-        }
-        float length = sqrtf(RumboVectorDot(fromCentre, fromCentre));
-        if ((length > 0.0f) == 0) {
-            length = sqrtf(RumboVectorDot(magnetometer, magnetometer));
-        }
-        calibrator->inverseScale = (length > 0.0f) ? 1.0f / length : 1.0f;
-    }
-    const uint32_t slot = calibrator->sampleCount % BUFFER;
-    for (int axis = 0; axis < 3; axis++) {
-        calibrator->buffer[axis][slot] = magnetometer.array[axis];
-    }
-    const RumboVector direction = {.axis = {
-        .x = magnetometer.axis.x - calibrator->coverageCentre[0],
-        .y = magnetometer.axis.y - calibrator->coverageCentre[1],
-        .z = magnetometer.axis.z - calibrator->coverageCentre[2],
-    }};
-    RumboCoverageAdd(&calibrator->coverage, direction);
     calibrator->sampleCount++;
+    calibrator->bufferCount = slot + 1;
     if (slot == (BUFFER - 1)) {
-        AddBuffer(calibrator->block, calibrator->buffer[0], calibrator->buffer[1], calibrator->buffer[2], calibrator->shift, calibrator->inverseScale);
-        calibrator->blockCount += BUFFER;
-        if (calibrator->blockCount == RUMBO_ONLINE_CALIBRATOR_BLOCK_SIZE) {
-            FoldBlock(calibrator);
-        }
+        return EmptyBuffer(calibrator);
     }
     return RumboResultOk;
 }
@@ -499,7 +535,7 @@ RumboResult RumboOnlineCalibratorSolve(const RumboOnlineCalibrator *const calibr
     }
     // The samples still in the buffer join a copy of the block; the free slots hold the
     // shift, which is 0 in the frame and adds nothing.
-    const uint32_t buffered = calibrator->sampleCount % BUFFER;
+    const uint32_t buffered = calibrator->bufferCount;
     float block[BLOCK_LENGTH];
     for (int index = 0; index < BLOCK_LENGTH; index++) {
         block[index] = calibrator->block[index];
@@ -620,7 +656,10 @@ uint32_t RumboOnlineCalibratorSampleCount(const RumboOnlineCalibrator *const cal
  * coverage centre) that hold a sample; Python's quality thresholds: above 0.65 good.
  */
 float RumboOnlineCalibratorCoverageFraction(const RumboOnlineCalibrator *const calibrator) {
-    return RumboCoverageFraction(&calibrator->coverage);
+    RumboCoverage coverage = calibrator->coverage; // with the samples still in the buffer
+    RumboCoverageAddBatch(&coverage, calibrator->buffer[0], calibrator->buffer[1], calibrator->buffer[2], calibrator->coverageCentre,
+                          (int) calibrator->bufferCount);
+    return RumboCoverageFraction(&coverage);
 }
 
 //------------------------------------------------------------------------------

@@ -28,15 +28,15 @@
  * @brief Samples summed in the block accumulator before it is added to the totals:
  * two-level summation keeps float rounding at about √(N / block) ulp instead of N ulp.
  */
-#define RUMBO_ONLINE_CALIBRATOR_BLOCK_SIZE (64)
+#define RUMBO_ONLINE_CALIBRATOR_BLOCK_SIZE (96)
 
 /**
- * @brief Samples held in the calibrator before their monomials join the block sums, all
- * at once: the block update is then loops over the buffered samples that the compiler
- * keeps in registers or vectorises, and the sums of each buffer are pairwise. A multiple
- * of 4 that divides RUMBO_ONLINE_CALIBRATOR_BLOCK_SIZE.
+ * @brief Samples held in the calibrator before their monomials join the block sums and
+ * their directions the coverage, all at once: the update is then loops over the buffered
+ * samples that the compiler keeps in registers or vectorises, and the sums of each buffer
+ * are pairwise. A multiple of 4 that divides RUMBO_ONLINE_CALIBRATOR_BLOCK_SIZE.
  */
-#define RUMBO_ONLINE_CALIBRATOR_BUFFER_SIZE (8)
+#define RUMBO_ONLINE_CALIBRATOR_BUFFER_SIZE (RUMBO_COVERAGE_BATCH_SIZE)
 
 /**
  * @brief Length of the block sums: the 35 moments and one unused slot, so that they are
@@ -53,8 +53,8 @@
  * @brief Calibrator state. Treat as opaque; sizeof is under 512 bytes.
  *
  * The moments are of y = (raw - shift) · inverseScale, summed in blocks of 64 (block),
- * then in the totals. The last sampleCount % 8 raw samples wait in buffer (by axis)
- * until there are 8. The frame (shift, inverseScale)
+ * then in the totals. The last bufferCount raw samples wait in buffer (by axis) until
+ * there are 12. The frame (shift, inverseScale)
  * starts at the first sample and moves to the running mean and spread whenever the
  * data drift from it, by an exact change of variables of the moments, so the sums stay
  * centred and of order one in float.
@@ -67,6 +67,7 @@ typedef struct {
     float inverseScale;
     uint32_t sampleCount;
     uint32_t blockCount;
+    uint32_t bufferCount;
     float coverageCentre[3];
     RumboCoverage coverage;
 } RumboOnlineCalibrator;

@@ -213,7 +213,7 @@ static void TestOnline(Tally *const tally) {
                 Check(tally, matrixError <= 1.0f, "soft iron", vector->name);
             }
         }
-        const int cells = RumboCoverageOccupiedCells(&calibrator.coverage);
+        const int cells = (int) lroundf(RumboOnlineCalibratorCoverageFraction(&calibrator) * (float) RUMBO_COVERAGE_NUMBER_OF_CELLS);
         Check(tally, abs(cells - vector->coverageCells) <= ONLINE_COVERAGE_CELLS_TOLERANCE, "coverage cells", vector->name);
         RumboCalibration again;
         Check(tally, RumboOnlineCalibratorSolve(&calibrator, vector->fieldStrength, &again) == RumboResultOk &&
