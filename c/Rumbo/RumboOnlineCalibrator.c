@@ -219,12 +219,11 @@ static void FoldBlock(RumboOnlineCalibrator *const calibrator) {
  */
 static inline void FoldLanes(float partial[LANES], const float a[BUFFER]) {
     for (int lane = 0; lane < LANES; lane++) {
-        partial[lane] = a[lane];
-    }
-    for (int group = LANES; group < BUFFER; group += LANES) {
-        for (int lane = 0; lane < LANES; lane++) {
-            partial[lane] += a[group + lane];
+        float sum = a[lane];
+        for (int group = 1; group < (BUFFER / LANES); group++) {
+            sum += a[group * LANES + lane];
         }
+        partial[lane] = sum;
     }
 }
 
@@ -233,12 +232,11 @@ static inline void FoldLanes(float partial[LANES], const float a[BUFFER]) {
  */
 static inline void FoldLanesProduct(float partial[LANES], const float a[BUFFER], const float b[BUFFER]) {
     for (int lane = 0; lane < LANES; lane++) {
-        partial[lane] = a[lane] * b[lane];
-    }
-    for (int group = LANES; group < BUFFER; group += LANES) {
-        for (int lane = 0; lane < LANES; lane++) {
-            partial[lane] += a[group + lane] * b[group + lane];
+        float sum = a[lane] * b[lane];
+        for (int group = 1; group < (BUFFER / LANES); group++) {
+            sum += a[group * LANES + lane] * b[group * LANES + lane];
         }
+        partial[lane] = sum;
     }
 }
 

@@ -173,6 +173,62 @@ static void TestCoverage(Tally *const tally) {
         occupied[coverageVectors[index].cell] = 1;
     }
     Check(tally, RumboCoverageOccupiedCells(&coverage) == expected, "occupied cells", "coverage");
+    // The batch marks exactly the cells of RumboCoverageAdd, ignores zero and NaN
+    // directions and the entries past count (here: poison).
+    RumboCoverage batched;
+    RumboCoverageInitialise(&batched);
+    const float centre[3] = {0.0f, 0.0f, 0.0f};
+    for (int first = 0; first < COUNT(coverageVectors); first += RUMBO_COVERAGE_BATCH_SIZE) {
+        float x[RUMBO_COVERAGE_BATCH_SIZE], y[RUMBO_COVERAGE_BATCH_SIZE], z[RUMBO_COVERAGE_BATCH_SIZE];
+        const int count = (COUNT(coverageVectors) - first < RUMBO_COVERAGE_BATCH_SIZE) ? COUNT(coverageVectors) - first : RUMBO_COVERAGE_BATCH_SIZE;
+        for (int index = 0; index < RUMBO_COVERAGE_BATCH_SIZE; index++) {
+            const float *const direction = (index < count) ? coverageVectors[first + index].direction : nan;
+            x[index] = direction[0];
+            y[index] = direction[1];
+            z[index] = direction[2];
+        }
+        RumboCoverageAddBatch(&batched, x, y, z, centre, count);
+    }
+    Check(tally, memcmp(&batched, &coverage, sizeof(coverage)) == 0, "batch marks the same cells", "coverage");
+    const float mixed[3][RUMBO_COVERAGE_BATCH_SIZE] = {{0.0f, NAN, 1.0f}, {0.0f, 0.0f, 0.0f}, {0.0f, 1.0f, 0.0f}};
+    RumboCoverageInitialise(&batched);
+    RumboCoverageAddBatch(&batched, mixed[0], mixed[1], mixed[2], centre, 3);
+    Check(tally, RumboCoverageOccupiedCells(&batched) == 1, "batch ignores zero and NaN directions", "coverage");
+}
+
+/**
+ * @brief Solve and the coverage include the samples still in the calibrator's buffer: the
+ * fit does not depend on the order of the samples, so a rotated order (other samples in
+ * the buffer) must give the same calibration up to rounding, and the same cells as
+ * RumboCoverageAdd. With 20 … 31 samples, leaving out the buffered ones (up to 11) would
+ * move the offset by far more than the 1e-3 of the field allowed here for float rounding.
+ */
+static void TestOnlineBuffer(Tally *const tally) {
+    const OnlineVector *const vector = &onlineVectors[0];
+    for (int samples = 20; samples < 32; samples++) {
+        const int stride = vector->numberOfSamples / samples;
+        RumboOnlineCalibrator inOrder, rotated;
+        RumboOnlineCalibratorInitialise(&inOrder, Vector(vector->coverageCentre));
+        RumboOnlineCalibratorInitialise(&rotated, Vector(vector->coverageCentre));
+        RumboCoverage coverage;
+        RumboCoverageInitialise(&coverage);
+        for (int index = 0; index < samples; index++) {
+            const RumboVector raw = Vector(vector->samples[index * stride]);
+            (void) RumboOnlineCalibratorAddSample(&inOrder, raw);
+            (void) RumboOnlineCalibratorAddSample(&rotated, Vector(vector->samples[((index + 5) % samples) * stride]));
+            const RumboVector direction = {.axis = {.x = raw.axis.x - vector->coverageCentre[0], .y = raw.axis.y - vector->coverageCentre[1], .z = raw.axis.z - vector->coverageCentre[2]}};
+            RumboCoverageAdd(&coverage, direction);
+        }
+        RumboCalibration first, second;
+        Check(tally, RumboOnlineCalibratorSolve(&inOrder, vector->fieldStrength, &first) == RumboResultOk, "Solve", "buffered samples");
+        Check(tally, RumboOnlineCalibratorSolve(&rotated, vector->fieldStrength, &second) == RumboResultOk, "Solve (rotated order)", "buffered samples");
+        for (int axis = 0; axis < 3; axis++) {
+            Check(tally, fabsf(first.hardIronOffset[axis] - second.hardIronOffset[axis]) <= 1e-3f * vector->fieldMagnitude, "order-independent offset", "buffered samples");
+        }
+        const float expected = RumboCoverageFraction(&coverage);
+        Check(tally, RumboOnlineCalibratorCoverageFraction(&inOrder) == expected, "coverage with the buffer", "buffered samples");
+        Check(tally, RumboOnlineCalibratorCoverageFraction(&rotated) == expected, "coverage with the buffer (rotated order)", "buffered samples");
+    }
 }
 
 static void TestOnline(Tally *const tally) {
@@ -237,6 +293,7 @@ int main(void) {
     TestTriad(&tally);
     TestCoverage(&tally);
     TestOnline(&tally);
+    TestOnlineBuffer(&tally);
     TestResultStrings(&tally);
     printf("RumboTests: %d checks, %d failures (%d apply, %d heading, %d TRIAD, %d coverage, %d online vectors)\n", tally.checks, tally.failures,
            COUNT(applyVectors), COUNT(headingVectors), COUNT(triadVectors), COUNT(coverageVectors), COUNT(onlineVectors));
