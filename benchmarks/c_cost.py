@@ -28,7 +28,7 @@ MEASURED = [
     ("BenchApplyHeading", SAMPLES, "apply + heading, with the caller's loop"),
     ("RumboAttitudeTriad", SAMPLES, "RumboAttitudeTriad"),
     ("RumboOnlineCalibratorAddSample", SAMPLES, "RumboOnlineCalibratorAddSample (moments + coverage)"),
-    ("RumboCoverageAdd", SAMPLES, "  of which RumboCoverageAdd"),
+    ("RumboCoverageAddBatch", SAMPLES, "  of which the coverage cells (RumboCoverageAddBatch, once per 12 samples)"),
     ("BenchAddSample", SAMPLES, "AddSample, with the caller's loop"),
     ("RumboOnlineCalibratorSolve", 1, "RumboOnlineCalibratorSolve (once, 10^5 samples)"),
 ]
