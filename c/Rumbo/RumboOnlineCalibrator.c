@@ -102,7 +102,8 @@ static void FoldBlock(RumboOnlineCalibrator *const calibrator);
 static inline void FoldLanes(float partial[LANES], const float a[BUFFER]);
 static inline void FoldLanesProduct(float partial[LANES], const float a[BUFFER], const float b[BUFFER]);
 static void AddBuffer(float block[BLOCK_LENGTH], const float raw1[BUFFER], const float raw2[BUFFER], const float raw3[BUFFER], const float shift[3], const float inverseScale);
-static void StartFrame(RumboOnlineCalibrator *const calibrator, const RumboVector first);
+static void StartFrame(RumboOnlineCalibrator *const calibrator);
+static int SumsAreEmpty(const RumboOnlineCalibrator *const calibrator);
 NOT_INLINED static RumboResult EmptyBuffer(RumboOnlineCalibrator *const calibrator);
 static RumboResult FitCentred(const float *const centred, float centre[3], float shape[3][3]);
 
@@ -309,12 +310,14 @@ static void AddBuffer(float block[BLOCK_LENGTH], const float raw1[BUFFER], const
 }
 
 /**
- * @brief Puts the frame at the first sample, scaled by its distance from the coverage
- * centre (or from zero), so that the sums start centred and of order one.
+ * @brief Puts the frame at the first sample (the first in the buffer while the sums are
+ * still empty), scaled by its distance from the coverage centre (or from zero), so that
+ * the sums start centred and of order one.
  */
-static void StartFrame(RumboOnlineCalibrator *const calibrator, const RumboVector first) {
-    RumboVector fromCentre;
+static void StartFrame(RumboOnlineCalibrator *const calibrator) {
+    RumboVector first, fromCentre;
     for (int axis = 0; axis < 3; axis++) {
+        first.array[axis] = calibrator->buffer[axis][0];
         calibrator->shift[axis] = first.array[axis];
         fromCentre.array[axis] = first.array[axis] - calibrator->coverageCentre[axis];
     }
@@ -326,14 +329,20 @@ static void StartFrame(RumboOnlineCalibrator *const calibrator, const RumboVecto
 }
 
 /**
+ * @brief Returns true before the first buffer joins the sums (the frame is not set yet).
+ */
+static int SumsAreEmpty(const RumboOnlineCalibrator *const calibrator) {
+    return (calibrator->blockCount == 0) && (calibrator->total[0] == 0.0f);
+}
+
+/**
  * @brief Adds the full buffer to the block sums and the coverage (the first time, after
  * putting the frame at the first sample), and the block to the totals when it is full.
  * @return RumboResultOk.
  */
 static RumboResult EmptyBuffer(RumboOnlineCalibrator *const calibrator) {
-    if ((calibrator->blockCount == 0) && (calibrator->total[0] == 0.0f)) {
-        const RumboVector first = {.axis = {.x = calibrator->buffer[0][0], .y = calibrator->buffer[1][0], .z = calibrator->buffer[2][0]}};
-        StartFrame(calibrator, first);
+    if (SumsAreEmpty(calibrator)) {
+        StartFrame(calibrator);
     }
     AddBuffer(calibrator->block, calibrator->buffer[0], calibrator->buffer[1], calibrator->buffer[2], calibrator->shift, calibrator->inverseScale);
     RumboCoverageAddBatch(&calibrator->coverage, calibrator->buffer[0], calibrator->buffer[1], calibrator->buffer[2], calibrator->coverageCentre, BUFFER);
@@ -531,24 +540,33 @@ RumboResult RumboOnlineCalibratorSolve(const RumboOnlineCalibrator *const calibr
     if (calibrator->sampleCount < RUMBO_ONLINE_CALIBRATOR_MINIMUM_SAMPLES) {
         return RumboResultNotEnoughSamples;
     }
+    // Fewer than 12 samples: the frame is set when the first buffer joins the sums; set it
+    // on a copy here.
+    RumboOnlineCalibrator started;
+    const RumboOnlineCalibrator *state = calibrator;
+    if (SumsAreEmpty(calibrator)) {
+        started = *calibrator;
+        StartFrame(&started);
+        state = &started;
+    }
     // The samples still in the buffer join a copy of the block; the free slots hold the
     // shift, which is 0 in the frame and adds nothing.
-    const uint32_t buffered = calibrator->bufferCount;
+    const uint32_t buffered = state->bufferCount;
     float block[BLOCK_LENGTH];
     for (int index = 0; index < BLOCK_LENGTH; index++) {
-        block[index] = calibrator->block[index];
+        block[index] = state->block[index];
     }
     float buffer[3][BUFFER];
     for (int axis = 0; axis < 3; axis++) {
         for (uint32_t sample = 0; sample < BUFFER; sample++) {
-            buffer[axis][sample] = (sample < buffered) ? calibrator->buffer[axis][sample] : calibrator->shift[axis];
+            buffer[axis][sample] = (sample < buffered) ? state->buffer[axis][sample] : state->shift[axis];
         }
     }
-    AddBuffer(block, buffer[0], buffer[1], buffer[2], calibrator->shift, calibrator->inverseScale);
-    const float count = calibrator->total[0] + (float) (calibrator->blockCount + buffered);
+    AddBuffer(block, buffer[0], buffer[1], buffer[2], state->shift, state->inverseScale);
+    const float count = state->total[0] + (float) (state->blockCount + buffered);
     float moments[MOMENTS];
     for (int index = 0; index < MOMENTS; index++) {
-        moments[index] = (calibrator->total[index] + block[index]) / count;
+        moments[index] = (state->total[index] + block[index]) / count;
     }
     moments[0] = 1.0f;
     // Centre on the mean, scale to unit RMS distance from it (DesignMoments.centred).
@@ -616,10 +634,10 @@ RumboResult RumboOnlineCalibratorSolve(const RumboOnlineCalibrator *const calibr
         }
         eigenvalues[i] = sqrtf(eigenvalues[i]);
     }
-    const float rawSpread = spread / calibrator->inverseScale;
+    const float rawSpread = spread / state->inverseScale;
     RumboCalibration fitted;
     for (int i = 0; i < 3; i++) {
-        fitted.hardIronOffset[i] = calibrator->shift[i] + (mean[i] + spread * centre[i]) / calibrator->inverseScale;
+        fitted.hardIronOffset[i] = state->shift[i] + (mean[i] + spread * centre[i]) / state->inverseScale;
         for (int j = 0; j < 3; j++) {
             float value = 0.0f;
             for (int k = 0; k < 3; k++) {

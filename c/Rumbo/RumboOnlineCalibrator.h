@@ -52,10 +52,10 @@
 /**
  * @brief Calibrator state. Treat as opaque; sizeof is under 512 bytes.
  *
- * The moments are of y = (raw - shift) · inverseScale, summed in blocks of 64 (block),
+ * The moments are of y = (raw - shift) · inverseScale, summed in blocks of 96 (block),
  * then in the totals. The last bufferCount raw samples wait in buffer (by axis) until
- * there are 12. The frame (shift, inverseScale)
- * starts at the first sample and moves to the running mean and spread whenever the
+ * there are 12. The frame (shift, inverseScale) starts at the first sample (set when the
+ * first buffer is added) and moves to the running mean and spread whenever the
  * data drift from it, by an exact change of variables of the moments, so the sums stay
  * centred and of order one in float.
  */

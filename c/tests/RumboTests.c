@@ -204,6 +204,30 @@ static void TestCoverage(Tally *const tally) {
  * move the offset by far more than the 1e-3 of the field allowed here for float rounding.
  */
 static void TestOnlineBuffer(Tally *const tally) {
+    // 10 and 11 samples (all still in the buffer) on the unit sphere about a centre 100
+    // away: the exact fit is that centre and K = I; float rounding in a frame at the data
+    // is ~1e-6, far below the 1e-3 allowed; moments about zero would lose it all (100⁴).
+    for (int samples = RUMBO_ONLINE_CALIBRATOR_MINIMUM_SAMPLES; samples < RUMBO_ONLINE_CALIBRATOR_BUFFER_SIZE; samples++) {
+        const float centre[3] = {100.0f, -60.0f, 30.0f};
+        const RumboVector zero = {.axis = {.x = 0.0f, .y = 0.0f, .z = 0.0f}};
+        RumboOnlineCalibrator calibrator;
+        RumboOnlineCalibratorInitialise(&calibrator, zero);
+        for (int index = 0; index < samples; index++) { // golden-spiral directions
+            const float z = 1.0f - (2.0f * (float) index + 1.0f) / (float) samples;
+            const float ring = sqrtf(1.0f - z * z);
+            const float longitude = 2.39996323f * (float) index;
+            const RumboVector raw = {.axis = {.x = centre[0] + ring * cosf(longitude), .y = centre[1] + ring * sinf(longitude), .z = centre[2] + z}};
+            (void) RumboOnlineCalibratorAddSample(&calibrator, raw);
+        }
+        RumboCalibration calibration;
+        Check(tally, RumboOnlineCalibratorSolve(&calibrator, 1.0f, &calibration) == RumboResultOk, "Solve", "10 or 11 samples");
+        for (int i = 0; i < 3; i++) {
+            Check(tally, fabsf(calibration.hardIronOffset[i] - centre[i]) <= 1e-3f, "offset", "10 or 11 samples");
+            for (int j = 0; j < 3; j++) {
+                Check(tally, fabsf(calibration.softIronMatrix[i][j] - ((i == j) ? 1.0f : 0.0f)) <= 1e-3f, "soft iron", "10 or 11 samples");
+            }
+        }
+    }
     const OnlineVector *const vector = &onlineVectors[0];
     for (int samples = 20; samples < 32; samples++) {
         const int stride = vector->numberOfSamples / samples;
