@@ -21,8 +21,9 @@ demo: $(STAMP)
 test: $(STAMP) c-test
 	$(BIN)/python -m pytest -q
 
-# The C library: strict warnings (-Werror), then AddressSanitizer + UndefinedBehaviorSanitizer;
-# each build runs the shared test vectors and the examples.
+# The C library: strict warnings (-Werror), then AddressSanitizer + UndefinedBehaviorSanitizer,
+# then the same for the online calibrator's straight-line path (cores without SIMD, -Os);
+# each build runs the shared test vectors (and the examples).
 C_BUILD := build/c
 c-test:
 	cmake -S c -B $(C_BUILD)/strict -G Ninja -DCMAKE_BUILD_TYPE=Release > /dev/null
@@ -31,6 +32,9 @@ c-test:
 	cmake -S c -B $(C_BUILD)/sanitize -G Ninja -DCMAKE_BUILD_TYPE=Debug -DRUMBO_SANITIZE=ON > /dev/null
 	cmake --build $(C_BUILD)/sanitize > /dev/null
 	cd $(C_BUILD)/sanitize && ./RumboTests && ./Heading > /dev/null
+	cmake -S c -B $(C_BUILD)/scalar -G Ninja -DCMAKE_BUILD_TYPE=Debug -DRUMBO_SANITIZE=ON -DCMAKE_C_FLAGS=-DRUMBO_ONLINE_CALIBRATOR_VECTORISED=0 > /dev/null
+	cmake --build $(C_BUILD)/scalar > /dev/null
+	cd $(C_BUILD)/scalar && ./RumboTests
 
 # Instructions per sample (valgrind callgrind) and code size of the C library.
 c-bench: $(STAMP)

@@ -28,6 +28,21 @@
 #define LANES (4)
 
 /**
+ * @brief 1: AddSample stores the sample in the 12-sample buffer, and every 12th call adds
+ * the buffer to the sums in loops that compilers vectorise (SIMD targets at -O2 or -O3).
+ * 0: AddSample adds each sample to the sums at once, in straight-line code: cores without
+ * SIMD and -Os, where compilers do not vectorise and the buffered loops would cost more.
+ * Define it (-DRUMBO_ONLINE_CALIBRATOR_VECTORISED=0 or 1) to choose; same results either way.
+ */
+#ifndef RUMBO_ONLINE_CALIBRATOR_VECTORISED
+#if (defined(__SSE2__) || defined(__ARM_NEON) || defined(__ARM_NEON__)) && !defined(__OPTIMIZE_SIZE__)
+#define RUMBO_ONLINE_CALIBRATOR_VECTORISED (1)
+#else
+#define RUMBO_ONLINE_CALIBRATOR_VECTORISED (0)
+#endif
+#endif
+
+/**
  * @brief Keeps the once-per-buffer work out of AddSample's every-sample path (an inlined
  * copy would make every call save registers for it). Only a hint: empty for compilers
  * other than GCC and Clang.
@@ -104,7 +119,9 @@ static inline void FoldLanesProduct(float partial[LANES], const float a[BUFFER],
 static void AddBuffer(float block[BLOCK_LENGTH], const float raw1[BUFFER], const float raw2[BUFFER], const float raw3[BUFFER], const float shift[3], const float inverseScale);
 static void StartFrame(RumboOnlineCalibrator *const calibrator);
 static int SumsAreEmpty(const RumboOnlineCalibrator *const calibrator);
+#if RUMBO_ONLINE_CALIBRATOR_VECTORISED
 NOT_INLINED static RumboResult EmptyBuffer(RumboOnlineCalibrator *const calibrator);
+#endif
 static RumboResult FitCentred(const float *const centred, float centre[3], float shape[3][3]);
 
 //------------------------------------------------------------------------------
@@ -335,6 +352,7 @@ static int SumsAreEmpty(const RumboOnlineCalibrator *const calibrator) {
     return (calibrator->blockCount == 0) && (calibrator->total[0] == 0.0f);
 }
 
+#if RUMBO_ONLINE_CALIBRATOR_VECTORISED
 /**
  * @brief Adds the full buffer to the block sums and the coverage (the first time, after
  * putting the frame at the first sample), and the block to the totals when it is full.
@@ -353,6 +371,7 @@ static RumboResult EmptyBuffer(RumboOnlineCalibrator *const calibrator) {
     }
     return RumboResultOk;
 }
+#endif
 
 /**
  * @brief Adds one raw magnetometer sample to the moments and the coverage.
@@ -364,6 +383,7 @@ RumboResult RumboOnlineCalibratorAddSample(RumboOnlineCalibrator *const calibrat
     const float x = magnetometer.axis.x;
     const float y = magnetometer.axis.y;
     const float z = magnetometer.axis.z;
+#if RUMBO_ONLINE_CALIBRATOR_VECTORISED
     // Written before the check: a refused sample's slot is not counted and is overwritten.
     const uint32_t slot = calibrator->bufferCount;
     calibrator->buffer[0][slot] = x;
@@ -378,6 +398,37 @@ RumboResult RumboOnlineCalibratorAddSample(RumboOnlineCalibrator *const calibrat
         return EmptyBuffer(calibrator);
     }
     return RumboResultOk;
+#else
+    if (((x - x) + (y - y) + (z - z)) != 0.0f) { // NaN unless all three are finite
+        return RumboResultNonFiniteInput;
+    }
+    if (SumsAreEmpty(calibrator) && (calibrator->sampleCount == 0)) {
+        calibrator->buffer[0][0] = x;
+        calibrator->buffer[1][0] = y;
+        calibrator->buffer[2][0] = z;
+        StartFrame(calibrator);
+    }
+    const float s = calibrator->inverseScale;
+    const float x1 = (x - calibrator->shift[0]) * s;
+    const float x2 = (y - calibrator->shift[1]) * s;
+    const float x3 = (z - calibrator->shift[2]) * s;
+    const float xx = x1 * x1, xy = x1 * x2, xz = x1 * x3, yy = x2 * x2, yz = x2 * x3, zz = x3 * x3;
+    float *const b = calibrator->block; // the moments in the order of the exponents table
+    b[1] += x1; b[2] += x2; b[3] += x3;
+    b[4] += xx; b[5] += xy; b[6] += xz; b[7] += yy; b[8] += yz; b[9] += zz;
+    b[10] += xx * x1; b[11] += xx * x2; b[12] += xx * x3; b[13] += xy * x2; b[14] += xy * x3;
+    b[15] += xz * x3; b[16] += yy * x2; b[17] += yy * x3; b[18] += yz * x3; b[19] += zz * x3;
+    b[20] += xx * xx; b[21] += xx * xy; b[22] += xx * xz; b[23] += xx * yy; b[24] += xx * yz;
+    b[25] += xx * zz; b[26] += xy * yy; b[27] += xy * yz; b[28] += xy * zz; b[29] += xz * zz;
+    b[30] += yy * yy; b[31] += yy * yz; b[32] += yy * zz; b[33] += yz * zz; b[34] += zz * zz;
+    const RumboVector direction = {.axis = {.x = x - calibrator->coverageCentre[0], .y = y - calibrator->coverageCentre[1], .z = z - calibrator->coverageCentre[2]}};
+    RumboCoverageAdd(&calibrator->coverage, direction);
+    calibrator->sampleCount++;
+    if (++calibrator->blockCount == RUMBO_ONLINE_CALIBRATOR_BLOCK_SIZE) {
+        FoldBlock(calibrator);
+    }
+    return RumboResultOk;
+#endif
 }
 
 /**
