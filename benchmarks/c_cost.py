@@ -28,7 +28,8 @@ MEASURED = [
     ("BenchApplyHeading", SAMPLES, "apply + heading, with the caller's loop"),
     ("RumboAttitudeTriad", SAMPLES, "RumboAttitudeTriad"),
     ("RumboOnlineCalibratorAddSample", SAMPLES, "RumboOnlineCalibratorAddSample (moments + coverage)"),
-    ("RumboCoverageAddBatch", SAMPLES, "  of which the coverage cells (RumboCoverageAddBatch, once per 12 samples)"),
+    ("RumboCoverageAddBatch", SAMPLES, "  of which the coverage cells (buffered path: RumboCoverageAddBatch, once per 12 samples)"),
+    ("RumboCoverageAdd", SAMPLES, "  of which the coverage cells (straight-line path: RumboCoverageAdd)"),
     ("BenchAddSample", SAMPLES, "AddSample, with the caller's loop"),
     ("RumboOnlineCalibratorSolve", 1, "RumboOnlineCalibratorSolve (once, 10^5 samples)"),
 ]
@@ -78,7 +79,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"C library cost, {compiler}, {' '.join(flags)}, x86-64, valgrind callgrind (instructions)\n")
         print("| function | instructions per call |\n| --- | ---: |")
         for function, calls, label in MEASURED:
-            print(f"| {label} | {instructions(program, function, directory) / calls:,.0f} |")
+            count = instructions(program, function, directory)
+            if count > 0:  # one of the two coverage paths is not compiled in
+                print(f"| {label} | {count / calls:,.0f} |")
         print("\n| module | .text bytes (-O2) | .text bytes (-Os) | .rodata bytes |\n| --- | ---: | ---: | ---: |")
         o2, os_ = code_sizes(["-O2"], directory), code_sizes(["-Os"], directory)
         for module in o2:
