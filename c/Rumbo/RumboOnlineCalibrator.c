@@ -262,7 +262,7 @@ static inline void FoldLanesProduct(float partial[LANES], const float a[BUFFER],
  * @brief Adds the 34 monomials of the buffered raw samples, normalised in the frame
  * (shift, inverseScale), to the block sums (block[0], the count, is left alone). Every
  * step is a loop over the buffered samples (or over 4 lanes of partial sums), which
- * compilers vectorise; each buffer's sums are pairwise.
+ * compilers vectorise: each moment is summed on 4 lanes of 3 samples, the lanes pairwise.
  */
 static void AddBuffer(float block[BLOCK_LENGTH], const float raw1[BUFFER], const float raw2[BUFFER], const float raw3[BUFFER], const float shift[3], const float inverseScale) {
     float x1[BUFFER], x2[BUFFER], x3[BUFFER];

@@ -33,8 +33,9 @@
 /**
  * @brief Samples held in the calibrator before their monomials join the block sums and
  * their directions the coverage, all at once: the update is then loops over the buffered
- * samples that the compiler keeps in registers or vectorises, and the sums of each buffer
- * are pairwise. A multiple of 4 that divides RUMBO_ONLINE_CALIBRATOR_BLOCK_SIZE.
+ * samples that the compiler vectorises (see RUMBO_ONLINE_CALIBRATOR_VECTORISED in the .c
+ * file for targets where it does not). A multiple of 4 that divides
+ * RUMBO_ONLINE_CALIBRATOR_BLOCK_SIZE.
  */
 #define RUMBO_ONLINE_CALIBRATOR_BUFFER_SIZE (RUMBO_COVERAGE_BATCH_SIZE)
 
