@@ -36,7 +36,7 @@ def write_demo_report(folder: Path, result: DemoResult, command: str, *, quiet: 
             reference=dataclasses.replace(result.table, source="the bundled table positions (montevideo_table.csv)"),
             declination_deg=result.site.declination_deg,
             command=command,
-            title=f"rumbo demo: the seed's magnetometer study ({fit.label})",
+            title=f"rumbo demo: the seed's magnetometer study — {fit.label}",
             progress=bar,
         )
     figures = folder / "figures"
