@@ -29,9 +29,10 @@ from .io import SensorLog, read_log
 from .model import Calibration
 from .observations import DegenerateSampleWarning
 from .orientation import orientation
-from .quality import Quality, assess
+from .quality import Quality, assess, with_numbers_of
 from .simulate import SEED_MAGNETOMETER
 from .stats import AngleErrorStats, angle_error_stats
+from .trust import assess_fit
 
 __all__ = ["DemoFit", "DemoResult", "run_demo", "rotation_between", "table_heading_errors", "DEMO_SITE"]
 
@@ -73,13 +74,15 @@ class DemoFit:
 
 @dataclasses.dataclass(frozen=True)
 class DemoResult:
-    """Everything the demo prints and writes."""
+    """Everything the demo prints and writes; ``trusted`` is the recommended (gravity-aligned)
+    calibration's quality with the trust findings of its ellipsoid fit."""
 
     sweep: SensorLog
     table: SensorLog
     truth: Calibration
     site: GeomagneticField
     fits: tuple[DemoFit, ...]
+    trusted: Quality
 
     def fit(self, name: str) -> DemoFit:
         """The fit called ``name``: cholesky, symmetric, orientations or gravity."""
@@ -119,4 +122,9 @@ def run_demo() -> DemoResult:
         )
         for name, label, calibration, condition in candidates
     )
-    return DemoResult(sweep=sweep, table=table, truth=truth, site=site, fits=fits)
+    trust = assess_fit(
+        symmetric, sweep.magnetometer, accelerometer=sweep.accelerometer, time=sweep.time,
+        inclination_deg=site.inclination_deg,
+    )  # fmt: skip
+    trusted = with_numbers_of(trust, assess(aligned.calibration, sweep.magnetometer))
+    return DemoResult(sweep=sweep, table=table, truth=truth, site=site, fits=fits, trusted=trusted)

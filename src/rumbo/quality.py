@@ -23,7 +23,7 @@ from .fit.moments import DesignMoments
 from .fit.quadric import fit_sphere_moments
 from .model import Calibration
 
-__all__ = ["SphereFit", "Quality", "fit_sphere", "assess", "THRESHOLDS"]
+__all__ = ["SphereFit", "Quality", "fit_sphere", "assess", "with_numbers_of", "THRESHOLDS"]
 
 #: Verdict limits: (marginal below/above, poor below/above).
 THRESHOLDS = {
@@ -169,4 +169,17 @@ def assess(calibration: Calibration, raw: Any, *, condition_number: float | None
         condition_number=condition_number,
         verdict=("good", "marginal", "poor")[worst],
         warnings=tuple(warnings),
+    )
+
+
+def with_numbers_of(quality: Quality, final: Quality) -> Quality:
+    """``quality`` (with its verdict, warnings and trust findings) carrying the sphere-fit
+    numbers of ``final``: for a calibration that was rotated after its fit (an alignment),
+    whose samples, coverage and disturbances are those of the fit."""
+    return dataclasses.replace(
+        quality,
+        sphere=final.sphere,
+        radial_spread_percent=final.radial_spread_percent,
+        radial_rms_error_percent=final.radial_rms_error_percent,
+        rotation_deg=final.rotation_deg,
     )

@@ -15,6 +15,7 @@ from .demo_report import write_demo_report
 from .progress import add_quiet_argument
 import numpy as np
 
+from .fit_trust import format_trust
 from .summary import format_calibration, format_quality
 
 INTRO = """\
@@ -88,7 +89,8 @@ def run(args: argparse.Namespace) -> int:
         "",
         f"== the recommended calibration: {best.label} " + "=" * 20,
         format_calibration(best.calibration),
-        format_quality(best.quality_sweep),
+        format_quality(result.trusted),
+        format_trust(result.trusted.trust, best.calibration.raw_units),
         "",
         MEANING.format(**{fit.name: fit.rotation_from_truth_deg for fit in result.fits}),
         "",

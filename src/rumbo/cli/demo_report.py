@@ -32,7 +32,7 @@ def write_demo_report(folder: Path, result: DemoResult, command: str, *, quiet: 
         report = build_report(
             dataclasses.replace(result.sweep, source="the bundled demo sweep (montevideo_sweep.csv)"),
             calibration=fit.calibration,
-            condition_number=fit.quality_sweep.condition_number,
+            quality=result.trusted,
             reference=dataclasses.replace(result.table, source="the bundled table positions (montevideo_table.csv)"),
             declination_deg=result.site.declination_deg,
             command=command,

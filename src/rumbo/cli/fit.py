@@ -11,7 +11,7 @@ from ..errors import InputError
 from ..fit import METHODS, make_calibrator
 from ..fit.alignment import check_accelerometer
 from ..fit.forms import MATRIX_FORMS
-from ..quality import Quality, assess
+from ..quality import assess, with_numbers_of
 from .common import add_log_arguments, emit_text, json_text, load_logs, log_options, parse_field_strength
 from .fit_trust import add_trust_arguments, fit_and_assess, format_trust
 from .known import align, fit_orientations, format_alignment, format_orientations
@@ -154,17 +154,6 @@ def run(args: argparse.Namespace) -> int:
     if args.output:
         print(f"written           {args.output}")
     return 0
-
-
-def with_numbers_of(quality: Quality, final: Quality) -> Quality:
-    """The trust findings of the fit with the sphere numbers of the final (aligned) calibration."""
-    return dataclasses.replace(
-        quality,
-        sphere=final.sphere,
-        radial_spread_percent=final.radial_spread_percent,
-        radial_rms_error_percent=final.radial_rms_error_percent,
-        rotation_deg=final.rotation_deg,
-    )
 
 
 def _sensor_samples(log, sensor: str):

@@ -18,6 +18,7 @@ from ..io import SensorLog
 from ..io.atomic import write_text_atomic
 from ..model import Calibration
 from ..quality import Quality, assess
+from ..trust import assess_fit
 from . import html
 from .figures import ReportFigure, figure_plan, render
 from .reference import ReferenceAnalysis, analyse_reference
@@ -64,6 +65,7 @@ def build_report(
     reference: SensorLog | None = None,
     declination_deg: float = 0.0,
     condition_number: float | None = None,
+    quality: Quality | None = None,
     command: str = "",
     title: str = "rumbo calibration report",
     progress: Progress | None = None,
@@ -86,6 +88,9 @@ def build_report(
     condition_number : float, optional
         The fit's condition number, shown when ``calibration`` is given (a fit made here
         reports its own).
+    quality : Quality, optional
+        Quality numbers already computed for ``calibration`` on ``log`` (e.g. with the trust
+        findings of :func:`rumbo.trust.assess_fit`); a fit made here gets them itself.
     command : str
         The command line that produced the report, shown in it.
     progress : callable, optional
@@ -93,11 +98,9 @@ def build_report(
 
     Examples
     --------
-    >>> import numpy as np
-    >>> u = np.random.default_rng(0).normal(size=(500, 3))
-    >>> noise = np.random.default_rng(1).normal(0.0, 0.5, size=(500, 3))
-    >>> raw = 100.0 * u / np.linalg.norm(u, axis=1, keepdims=True) + [20.0, -5.0, 3.0] + noise
-    >>> report = build_report(SensorLog(raw, source="example"), command="python example.py")
+    >>> from rumbo.simulate import Magnetometer, simulate_recording
+    >>> rec = simulate_recording(Magnetometer(hard_iron=[20.0, -5.0, 3.0], gain=4.0, noise=0.5), n=1000, attitude="tumble")
+    >>> report = build_report(SensorLog(rec.magnetometer, time=rec.time, source="example"), command="python example.py")
     >>> report.quality.verdict, report.html.startswith("<!DOCTYPE html>")
     ('good', True)
     """
@@ -108,8 +111,9 @@ def build_report(
     if calibration is None:
         calibrator = make_calibrator(method, matrix=matrix, raw_units=log.magnetometer_units).fit(log.magnetometer)
         calibration = calibrator.calibration_
-        condition_number = getattr(calibrator, "condition_number_", None)
-    quality = assess(calibration, log.magnetometer, condition_number=condition_number)
+        quality = assess_fit(calibrator, log.magnetometer, accelerometer=log.accelerometer, time=log.time)
+    elif quality is None:
+        quality = assess(calibration, log.magnetometer, condition_number=condition_number)
     analysis = None
     if reference is not None:
         analysis = analyse_reference(reference, calibration, declination_deg=declination_deg)
@@ -130,7 +134,7 @@ def build_report(
         "<main>",
         verdict_section(quality, calibrated, log.source),
         parameters_section(calibration),
-        quality_section(quality),
+        quality_section(quality, calibration.raw_units),
         plots_section(main),
         reference_section(analysis, beside_reference),
         exports_section(calibration),

@@ -95,13 +95,47 @@ def _quality_table(quality: Quality) -> str:
     return html.table(("number", "value", "verdict", "what it means"), rows, numeric=(1,), raw=(2,))
 
 
-def quality_section(quality: Quality) -> str:
+def _trust_table(quality: Quality, raw_units: str) -> list[str]:
+    """The trust findings (rumbo.trust) when they were computed: rejected share, uncertainty,
+    heading error, disturbances and missing directions."""
+    trust = quality.trust
+    if trust is None:
+        return []
+    offset = ", ".join(f"{value:.3g}" for value in trust.uncertainty.offset_std)
+    heading = (
+        "unknown (no inclination: log an accelerometer or give the site)"
+        if trust.heading_error_deg is None
+        else f"{trust.heading_error_deg:.2f}° at inclination {trust.inclination_deg:.1f}° ({trust.inclination_source})"
+    )
+    rows = [
+        ("rejected", f"{trust.rejected_fraction:.1%}", "Share of the samples the fit set aside as disturbed."),
+        (
+            "offset std",
+            f"{offset} [{raw_units}] ({trust.uncertainty.offset_std_percent:.2g}% of the field)",
+            "Standard error of the hard-iron offset from the fit's residuals: how well these samples pin it.",
+        ),
+        ("heading error", heading, "RMS heading error the calibration's own uncertainty causes on a level board."),
+        (
+            "missing directions",
+            "; ".join(trust.missing_directions) or "none",
+            "Orientations the recording never visited, in the board's terms; the fit extrapolates there.",
+        ),
+    ]
+    rows += [(f"finding: {finding.kind}", finding.severity, finding.message) for finding in trust.findings]
+    return [
+        html.paragraph("What a bad log can hide (rumbo.trust): disturbances, defects and uncertainty."),
+        html.table(("check", "value", "what it means"), rows),
+    ]
+
+
+def quality_section(quality: Quality, raw_units: str = "counts") -> str:
     body = [
         html.paragraph(
             "Every number rumbo computes about this calibration on these samples. Graded numbers use the "
             f"thresholds of rumbo.quality; the overall verdict is the worst of them: {quality.verdict}."
         ),
         _quality_table(quality),
+        *_trust_table(quality, raw_units),
     ]
     return html.section("quality", _HEADINGS["quality"], body)
 
