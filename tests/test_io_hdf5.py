@@ -106,3 +106,21 @@ def test_reference_columns_reach_rumbo_apply(tmp_path, rng):
     assert set(REFERENCE_COLUMNS) <= set(header) and "movement" in header
     applied = read_log(out)
     np.testing.assert_allclose(applied.extra["reference_qw"], read_log(path).extra["reference_qw"], rtol=1e-9)
+
+
+def test_evaluate_compares_with_the_reference_orientation(tmp_path, rng, capsys):
+    """A BROAD-layout recording with exact sensors: rumbo evaluate reads the reference
+    quaternion columns and finds zero error (the identity calibration is the truth here)."""
+    path = tmp_path / "trial.hdf5"
+    _write_broad(path, rng, n=60)
+    cal = tmp_path / "identity.json"
+    from rumbo.model import Calibration
+
+    Calibration(np.zeros(3), np.eye(3), 48.5, "uT", "uT", "identity").save(cal)
+    assert main(["evaluate", str(path), "--calibration", str(cal), "--json"]) == 0
+    import json
+
+    angles = json.loads(capsys.readouterr().out)["angles"]
+    assert set(angles) == {"yaw", "pitch", "roll"}
+    for stats in angles.values():
+        assert stats["n"] >= 50 and stats["max_abs_deg"] < 1e-6  # the dropped-out row is skipped

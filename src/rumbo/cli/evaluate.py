@@ -7,6 +7,8 @@ import argparse
 import numpy as np
 
 from ..errors import InputError
+from ..io.hdf5 import REFERENCE_COLUMNS
+from ..quaternion import euler_zyx
 from ..stats import angle_error_stats
 from .common import emit_text, json_text
 from .orient import add_orientation_arguments, log_orientation
@@ -23,7 +25,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "columns of LOG (by default yaw_deg, pitch_deg, roll_deg, as 'rumbo simulate' writes them): "
             "errors measured - reference wrapped to (-180, 180], with mean, sample std, RMS, max |error| and n. "
             "Yaw is the forward heading, or the on-end heading where |pitch| > 85 deg; it is compared as true "
-            "heading when the declination is known, as magnetic heading otherwise."
+            "heading when the declination is known, as magnetic heading otherwise. A log with a reference "
+            "orientation as quaternion columns (reference_qw..qz, e.g. a BROAD HDF5 recording) is compared "
+            "with that orientation's ZYX angles."
         ),
     )
     add_orientation_arguments(parser)
@@ -50,10 +54,31 @@ def _reference_columns(text: str) -> dict[str, str]:
     return mapping
 
 
+def _reference_from_quaternions(extra: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """ZYX yaw, pitch, roll of a reference orientation given as body→NED quaternion columns
+    (``reference_qw..qz``, as the HDF5 reader writes BROAD's optical reference); NaN where
+    the reference is missing."""
+    quaternion = np.column_stack([extra[name] for name in REFERENCE_COLUMNS])
+    angles = {f"reference_{angle}_deg": np.full(len(quaternion), np.nan) for angle in ("yaw", "pitch", "roll")}
+    known = np.isfinite(quaternion).all(axis=1) & (np.linalg.norm(quaternion, axis=1) > 0)
+    if known.any():
+        euler = euler_zyx(quaternion[known] / np.linalg.norm(quaternion[known], axis=1, keepdims=True))
+        for angle in ("yaw", "pitch", "roll"):
+            angles[f"reference_{angle}_deg"][known] = getattr(euler, f"{angle}_deg")
+    return angles
+
+
 def run(args: argparse.Namespace) -> int:
     wanted = _reference_columns(args.reference)
     result, log, note, inputs = log_orientation(args)
     extra = {name.lower(): values for name, values in log.extra.items()}
+    if (
+        args.reference == DEFAULT_REFERENCE
+        and not any(column in extra for column in wanted.values())
+        and all(column in extra for column in REFERENCE_COLUMNS)
+    ):
+        extra.update(_reference_from_quaternions(extra))
+        wanted = {angle: f"reference_{angle}_deg" for angle in ("yaw", "pitch", "roll")}
     measured = {"yaw": result.yaw_deg(), "pitch": result.pitch_deg, "roll": result.roll_deg}
     table = {}
     for angle, column in wanted.items():
