@@ -99,8 +99,10 @@ def test_heading_offset_noise_free_is_exact():
         # the stated yaws are 7.3 deg short of the true ones
         stated = (Rotation.from_euler("z", -7.3, degrees=True) * recording.attitude).as_euler("ZYX", degrees=True)
     fit = OrientationCalibrator(field_ned=FIELD, estimate_heading_offset=True).fit(recording.magnetometer, stated)
-    assert fit.heading_offset_deg_ == pytest.approx(7.3, abs=1e-7)
-    assert np.allclose(fit.calibration_.soft_iron_matrix, truth(magnetometer).soft_iron_matrix, rtol=1e-7, atol=1e-10)
+    # The poses on end pass through ZYX angles at pitch +-90 deg, where pitch = asin(~1) keeps only
+    # sqrt(eps) ~ 1.5e-8 rad (~1e-6 deg) of precision: the offset is exact to that, not to eps.
+    assert fit.heading_offset_deg_ == pytest.approx(7.3, abs=1e-5)
+    assert np.allclose(fit.calibration_.soft_iron_matrix, truth(magnetometer).soft_iron_matrix, rtol=1e-6, atol=1e-10)
 
 
 def test_heading_offset_with_noise_is_within_its_reported_uncertainty():
