@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 import pytest
 
 from rumbo.cli import main
@@ -59,6 +60,25 @@ def test_heading_writes_the_columns_and_matches_the_truth(files):
     assert np.abs(angle_difference(out.extra["true_heading_deg"][~on_end], truth["yaw_deg"][~on_end])).max() < 1e-6
     assert np.abs(angle_difference(out.extra["true_on_end_heading_deg"][on_end], truth["yaw_deg"][on_end])).max() < 1e-6
     assert np.allclose(out.extra["pitch_deg"], truth["pitch_deg"], atol=1e-6)
+
+
+def test_true_quaternion_is_the_attitude_relative_to_true_north(files):
+    assert main(["heading", str(files / "table.csv"), "--calibration", str(files / "cal.json"),
+                 "--declination", str(DECLINATION), "-o", str(files / "out.csv")]) == 0
+    log = read_delimited(files / "out.csv", {"mx": "quaternion_x", "my": "quaternion_y", "mz": "quaternion_z"})
+    out = dict(log.extra, quaternion_x=log.magnetometer[:, 0], quaternion_y=log.magnetometer[:, 1],
+               quaternion_z=log.magnetometer[:, 2])
+    truth = read_delimited(files / "table.csv").extra
+    angles = np.column_stack([truth[k] for k in ("yaw_deg", "pitch_deg", "roll_deg")])
+    expected = Rotation.from_euler("ZYX", angles, degrees=True)
+    measured = Rotation.from_quat(np.column_stack([out[f"true_quaternion_{k}"] for k in "xyzw"]))
+    # noise-free with the true calibration, on end included (the quaternion has no gimbal lock):
+    # float rounding, amplified to ~sqrt(eps) rad where the stated angles pass through pitch +-90 deg
+    assert np.degrees((expected.inv() * measured).magnitude()).max() < 1e-5
+    magnetic = Rotation.from_quat(np.column_stack([out[f"quaternion_{k}"] for k in "xyzw"]))
+    turn = Rotation.from_euler("z", DECLINATION, degrees=True) * magnetic
+    # both read back from a CSV of 10 significant digits: 1e-10 relative per component
+    assert np.degrees((turn.inv() * measured).magnitude()).max() < 1e-7
 
 
 def test_heading_without_declination_is_magnetic_and_has_no_true_column(files, capsys):

@@ -63,6 +63,27 @@ class Orientation:
             return None
         return true_heading(self.on_end_heading_deg, self.declination_deg)
 
+    @property
+    def true_quaternion(self) -> np.ndarray | None:
+        """Body→NED attitude relative to true north, ``Rz(declination) · R(quaternion)``
+        (None without a declination): the magnetic frame turned by the declination about down.
+
+        Examples
+        --------
+        A level board facing magnetic north where the declination is 90° east faces true east:
+
+        >>> o = Orientation(*(np.zeros(1),) * 4, np.array([[1.0, 0, 0, 0]]), declination_deg=90.0)
+        >>> o.true_quaternion.round(6)
+        array([[0.707107, 0.      , 0.      , 0.707107]])
+        """
+        if self.declination_deg is None:
+            return None
+        half = np.radians(self.declination_deg) / 2
+        c, s = np.cos(half), np.sin(half)
+        w, x, y, z = self.quaternion.T
+        q = np.column_stack([c * w - s * z, c * x - s * y, c * y + s * x, c * z + s * w])
+        return np.where(q[:, :1] < 0, -q, q)
+
     def yaw_deg(self, *, true_north: bool = True) -> np.ndarray:
         """The best defined heading per sample: forward heading, or the on-end heading where the
         board stands on end; relative to true north when the declination is known and ``true_north``."""
@@ -86,6 +107,8 @@ class Orientation:
         if self.declination_deg is not None:
             columns["true_heading_deg"] = self.true_heading_deg
             columns["true_on_end_heading_deg"] = self.true_on_end_heading_deg
+            for name, values in zip("wxyz", self.true_quaternion.T):
+                columns[f"true_quaternion_{name}"] = values
         return columns
 
 

@@ -17,8 +17,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "Calibrate LOG's magnetometer with CAL.json and write, per sample: heading_deg (magnetic, "
             "clockwise from north, [0, 360)), pitch_deg, roll_deg (ZYX), quaternion_w,x,y,z (body FRD to NED, "
             "magnetic north), on_end_heading_deg (only where |pitch| > 85 deg, where heading and roll are "
-            "undefined and written as nan), and true_heading_deg, true_on_end_heading_deg when the declination "
-            "is known. See docs/conventions.md."
+            "undefined and written as nan), and true_heading_deg, true_on_end_heading_deg and "
+            "true_quaternion_w,x,y,z (relative to true north) when the declination is known. See docs/conventions.md."
         ),
     )
     add_orientation_arguments(parser)
