@@ -24,7 +24,7 @@ def _header(ns):
                                     frame_id="imu_link")
 
 
-def _write_bag(path, rng, storage=StoragePlugin.MCAP, n=60, extra_topic=False):
+def _write_bag(path, rng, storage=StoragePlugin.MCAP, n=60, extra_topic=False, extra_imu=False):
     field = rng.normal(0.0, 3e-5, size=(n, 3))  # tesla
     acc = np.column_stack([rng.normal(0, 0.1, n), rng.normal(0, 0.1, n), np.full(n, 9.80665)])  # z up at rest
     vector = T["geometry_msgs/msg/Vector3"]
@@ -32,6 +32,7 @@ def _write_bag(path, rng, storage=StoragePlugin.MCAP, n=60, extra_topic=False):
         mag = writer.add_connection("/imu/mag", "sensor_msgs/msg/MagneticField", typestore=STORE)
         imu = writer.add_connection("/imu/data", "sensor_msgs/msg/Imu", typestore=STORE)
         other = writer.add_connection("/other/mag", "sensor_msgs/msg/MagneticField", typestore=STORE) if extra_topic else None
+        other_imu = writer.add_connection("/other/imu", "sensor_msgs/msg/Imu", typestore=STORE) if extra_imu else None
         for i in range(n):
             ns = 1_700_000_000 * 10**9 + i * 10_000_000  # 100 Hz
             message = T["sensor_msgs/msg/MagneticField"](
@@ -47,6 +48,9 @@ def _write_bag(path, rng, storage=StoragePlugin.MCAP, n=60, extra_topic=False):
                 linear_acceleration=vector(x=acc[i, 0], y=acc[i, 1], z=acc[i, 2]),
                 linear_acceleration_covariance=np.zeros(9))
             writer.write(imu, ns, STORE.serialize_cdr(imu_message, imu_message.__msgtype__))
+            if other_imu is not None:  # the same vehicle's second IMU, upside down
+                imu_message.linear_acceleration.z = -acc[i, 2]
+                writer.write(other_imu, ns, STORE.serialize_cdr(imu_message, imu_message.__msgtype__))
     return field, acc
 
 
@@ -81,3 +85,21 @@ def test_topics_and_damage(tmp_path, rng, capsys):
     assert main(["fit", str(cut)]) == 2
     captured = capsys.readouterr()
     assert captured.err.count("\n") == 1 and "not a readable ROS 2 bag" in captured.err
+
+
+def test_several_imu_topics_need_a_choice(tmp_path, rng):
+    _, acc = _write_bag(tmp_path / "bag", rng, extra_imu=True)
+    log = read_log(tmp_path / "bag")
+    assert log.accelerometer is None and any("--imu-topic" in note for note in log.notes)
+    chosen = read_log(tmp_path / "bag", imu_topic="/other/imu")
+    np.testing.assert_allclose(chosen.accelerometer[:, 2], acc[:, 2] / 9.80665, rtol=1e-12)  # FLU z up -> FRD
+    with pytest.raises(FileFormatError, match="no topic /nope"):
+        read_log(tmp_path / "bag", imu_topic="/nope")
+
+
+def test_imu_topic_option_reaches_the_reader():
+    from rumbo.cli import build_parser
+    from rumbo.cli.common import log_options
+
+    args = build_parser().parse_args(["fit", "bag", "--imu-topic", "/other/imu"])
+    assert log_options(args)["imu_topic"] == "/other/imu"

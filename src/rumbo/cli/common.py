@@ -115,6 +115,7 @@ def add_log_arguments(parser: argparse.ArgumentParser, *, many: bool = False) ->
         help="accelerometer unit of a text log (converted to g)",
     )
     parser.add_argument("--topic", dest="log_topic", help="ROS 2: the MagneticField topic; ULog: sensor_mag or vehicle_magnetometer")
+    parser.add_argument("--imu-topic", dest="log_imu_topic", help="ROS 2: the Imu topic of the accelerometer, when the bag has several")
     parser.add_argument(
         "--instance", dest="log_instance", type=int, help="ULog multi_id or DataFlash compass (0 = first; default 0)"
     )
@@ -127,7 +128,7 @@ def log_options(args: argparse.Namespace) -> dict[str, Any]:
         "units": getattr(args, "log_units", None),
         "accelerometer_units": getattr(args, "log_accelerometer_units", None),
     }
-    for name in ("topic", "instance"):  # reader options: passed only when given
+    for name in ("topic", "imu_topic", "instance"):  # reader options: passed only when given
         value = getattr(args, f"log_{name}", None)
         if value is not None:
             options[name] = value

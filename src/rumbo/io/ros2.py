@@ -81,6 +81,7 @@ def read_ros2(path: str | os.PathLike[str], *, topic: str | None = None, imu_top
         with AnyReader([Path(path)], default_typestore=get_typestore(Stores.ROS2_HUMBLE)) as reader:
             magnetometer_connections = _choose(reader.connections, MAGNETIC_FIELD, topic, source, True)
             imu_connections = _choose(reader.connections, IMU, imu_topic, source, False)
+            imu_left_out = not imu_connections and any(c.msgtype == IMU for c in reader.connections)
             stamps, field = _vectors(reader, magnetometer_connections, "magnetic_field")
             acc_stamps, acc = _vectors(reader, imu_connections, "linear_acceleration") if imu_connections else (None, None)
     except FileFormatError:
@@ -93,8 +94,8 @@ def read_ros2(path: str | os.PathLike[str], *, topic: str | None = None, imu_top
     if not np.isfinite(field).all():
         raise FileFormatError(f"{source}: some MagneticField messages are NaN or infinite; remove them")
     notes = ["ROS body frame (x forward, y left, z up) converted to FRD (y and z negated)"]
-    if not imu_connections and any(c.msgtype == IMU for c in reader.connections):
-        notes.append("several Imu topics and none chosen (imu_topic=): the accelerometer was left out")
+    if imu_left_out:  # (the reader's connections are gone once it is closed)
+        notes.append("several Imu topics and none chosen (--imu-topic): the accelerometer was left out")
     return timed_log(
         flu_to_frd(field[order]) * unit_scale("T", "uT"),
         stamps[order],
