@@ -204,3 +204,15 @@ def test_bearing_errors(capsys, argv, message):
     assert main(["bearing", *argv]) == 2
     err = capsys.readouterr().err
     assert err.startswith("rumbo: error:") and message in err and err.count("\n") == 1
+
+
+def test_bearing_on_another_grid_and_bad_combinations(capsys):
+    assert main(["bearing", "--crs", "EPSG:5382", "--from", "576039,6135625", "--to", "572118,6136415", "--json"]) == 0
+    document = json.loads(capsys.readouterr().out)
+    assert document["grid_bearing_deg"] == pytest.approx(360 - 78.6, abs=0.05)
+    assert "SIRGAS-ROU98" in document["zone"]
+    for argv in (["--crs", "EPSG:5382", "--utm-zone", "21S", "--from", "1,2", "--to", "3,4"],
+                 ["--crs", "EPSG:5382", "--from-latlon", "-34.9,-56.1", "--to-latlon", "-34.8,-56.1"],
+                 ["--crs", "EPSG:4326", "--from", "1,2", "--to", "3,4"]):
+        assert main(["bearing", *argv]) == 2
+        assert capsys.readouterr().err.count("\n") == 1

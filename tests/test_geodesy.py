@@ -8,7 +8,7 @@ import pytest
 pytest.importorskip("pyproj", reason="pyproj is installed by the test extra (pip install 'rumbo[geodesy]')")
 
 from rumbo.errors import InputError
-from rumbo.geodesy import bearing_from_latlon, bearing_from_utm, grid_bearing, parse_utm_zone, utm_zone_for
+from rumbo.geodesy import bearing_from_grid, bearing_from_latlon, bearing_from_utm, grid_bearing, parse_utm_zone, utm_zone_for
 
 SEED_FROM, SEED_TO = (576039.0, 6135625.0), (572118.0, 6136415.0)
 
@@ -76,3 +76,49 @@ def test_bad_points():
         bearing_from_utm((6135625, 576039), (6136415, 572118), "21S")  # northing first
     with pytest.raises(InputError, match="latitude"):
         bearing_from_latlon((95.0, 0.0), (0.0, 0.0))
+
+
+def _lambert_cone_constant(phi1_deg: float, phi2_deg: float, e2: float) -> float:
+    """Snyder (1987), eqs. 14-15, 15-9: the cone constant n of a two-parallel Lambert conformal conic."""
+    e = np.sqrt(e2)
+
+    def m(phi):
+        return np.cos(phi) / np.sqrt(1 - e2 * np.sin(phi) ** 2)
+
+    def t(phi):
+        return np.tan(np.pi / 4 - phi / 2) / ((1 - e * np.sin(phi)) / (1 + e * np.sin(phi))) ** (e / 2)
+
+    p1, p2 = np.radians(phi1_deg), np.radians(phi2_deg)
+    return float((np.log(m(p1)) - np.log(m(p2))) / (np.log(t(p1)) - np.log(t(p2))))
+
+
+def test_any_projected_grid_lambert_93_convergence_in_closed_form():
+    # RGF93 / Lambert-93 (EPSG:2154): parallels 44 and 49 deg N, central meridian 3 deg E, GRS 80.
+    # On a Lambert conic the convergence is exactly n (lon - lon0); its sign is PROJ's (true = grid + gamma).
+    n = _lambert_cone_constant(44.0, 49.0, 0.00669438002290)
+    to_grid = __import__("pyproj").Transformer.from_crs("EPSG:4326", "EPSG:2154", always_xy=True)
+    start, end = to_grid.transform(7.75, 48.58), to_grid.transform(7.80, 48.60)  # Strasbourg, 4.3 km
+    bearing = bearing_from_grid(start, end, "EPSG:2154")
+    assert bearing.zone.startswith("EPSG:2154")
+    lat, lon = bearing.from_latlon
+    assert (lat, lon) == pytest.approx((48.58, 7.75), abs=1e-6)  # RGF93 and WGS 84 agree to centimetres
+    assert abs(bearing.convergence_deg) == pytest.approx(n * (7.75 - 3.0), abs=1e-6)
+    # true = grid + convergence up to the arc-to-chord correction, < 1e-3 deg over 4 km
+    assert bearing.true_bearing_deg == pytest.approx(bearing.grid_bearing_deg + bearing.convergence_deg, abs=1e-3)
+
+
+def test_grid_on_another_datum_reports_that_datums_coordinates():
+    # British National Grid (OSGB 1936, Airy ellipsoid): a line due north along its true-origin
+    # meridian (2 deg W) has grid bearing 0, no convergence and true bearing 0.
+    bearing = bearing_from_grid((400000, 100000), (400000, 200000), "EPSG:27700")
+    assert bearing.grid_bearing_deg == pytest.approx(0.0, abs=1e-12)
+    assert bearing.convergence_deg == pytest.approx(0.0, abs=1e-9)
+    assert bearing.true_bearing_deg == pytest.approx(0.0, abs=1e-9)
+    assert bearing.from_latlon[1] == pytest.approx(-2.0, abs=1e-9)
+
+
+def test_bad_grids():
+    with pytest.raises(InputError, match="unknown coordinate reference system"):
+        bearing_from_grid((1, 2), (3, 4), "EPSG:99999")
+    with pytest.raises(InputError, match="not a projected map grid"):
+        bearing_from_grid((1, 2), (3, 4), "EPSG:4326")

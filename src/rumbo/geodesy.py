@@ -1,11 +1,12 @@
-"""Reference bearings from map coordinates (UTM or latitude/longitude), through pyproj.
+"""Reference bearings from map coordinates (UTM, any projected CRS, or latitude/longitude), through pyproj.
 
 A map gives *grid* bearings: the angle of the straight line between two points measured
 from the grid's north (its y axis). True north differs from grid north by the
 *meridian convergence* γ, so ``true ≈ grid + γ`` (γ as PROJ reports it; about −0.48° at
 Montevideo in UTM zone 21 south, which the seed ignored). The true bearing reported
-here is the geodesic forward azimuth on the WGS 84 ellipsoid, computed by PROJ's
-geodesic solver, not from γ. Bearings are degrees clockwise from north in ``[0, 360)``
+here is the geodesic forward azimuth on the grid's ellipsoid (WGS 84 for UTM), computed
+by PROJ's geodesic solver, not from γ. A map in another projected system (a national
+grid, SIRGAS, ETRS89 / UTM, a state plane) is given by its CRS, e.g. ``EPSG:5382``. Bearings are degrees clockwise from north in ``[0, 360)``
 (``docs/conventions.md``).
 
 Zones are written ``21S`` / ``21N``: the letter is the hemisphere. (MGRS latitude-band
@@ -23,7 +24,15 @@ import numpy as np
 from .errors import InputError
 from .heading import wrap_heading
 
-__all__ = ["Bearing", "parse_utm_zone", "utm_zone_for", "grid_bearing", "bearing_from_utm", "bearing_from_latlon"]
+__all__ = [
+    "Bearing",
+    "parse_utm_zone",
+    "utm_zone_for",
+    "grid_bearing",
+    "bearing_from_utm",
+    "bearing_from_grid",
+    "bearing_from_latlon",
+]
 
 _ZONE = re.compile(r"^\s*(\d{1,2})\s*([NnSs])\s*$")
 
@@ -69,6 +78,18 @@ def _crs(zone: str):
     return _pyproj().CRS.from_epsg((32700 if south else 32600) + number)  # WGS 84 / UTM
 
 
+def _projected_crs(text: str):
+    """A projected CRS from ``EPSG:NNNN``, a PROJ string or WKT; InputError otherwise."""
+    pyproj = _pyproj()
+    try:
+        crs = pyproj.CRS.from_user_input(text)
+    except pyproj.exceptions.CRSError:
+        raise InputError(f"unknown coordinate reference system {text!r}; give one like EPSG:32721 or EPSG:5382") from None
+    if not crs.is_projected:
+        raise InputError(f"{text} ({crs.name}) is not a projected map grid; give latitude/longitude with --from-latlon/--to-latlon")
+    return crs
+
+
 def _point(values: Sequence[float], name: str) -> tuple[float, float]:
     try:
         a, b = (float(v) for v in values)
@@ -112,9 +133,9 @@ class Bearing:
     distance_m : float
         Geodesic distance.
     zone : str
-        The UTM zone of the grid, like ``"21S"``.
+        The UTM zone of the grid, like ``"21S"``, or the name of another projected CRS.
     from_latlon, to_latlon : tuple of float
-        The points as (latitude, longitude) in degrees.
+        The points as (latitude, longitude) in degrees, on the grid's own geographic datum.
     """
 
     grid_bearing_deg: float
@@ -133,18 +154,18 @@ class Bearing:
         return document
 
 
-def _bearing(zone: str, from_en: tuple[float, float], to_en: tuple[float, float], from_ll, to_ll) -> Bearing:
+def _bearing(crs, name: str, from_en: tuple[float, float], to_en: tuple[float, float], from_ll, to_ll) -> Bearing:
     pyproj = _pyproj()
     lat1, lon1 = from_ll
     lat2, lon2 = to_ll
-    factors = pyproj.Proj(_crs(zone)).get_factors(lon1, lat1)
-    azimuth, _, distance = pyproj.Geod(ellps="WGS84").inv(lon1, lat1, lon2, lat2)
+    factors = pyproj.Proj(crs).get_factors(lon1, lat1)
+    azimuth, _, distance = crs.get_geod().inv(lon1, lat1, lon2, lat2)
     return Bearing(
         grid_bearing_deg=grid_bearing(from_en, to_en),
         convergence_deg=float(factors.meridian_convergence),
         true_bearing_deg=float(wrap_heading(azimuth)),
         distance_m=float(distance),
-        zone=zone.strip().upper(),
+        zone=name,
         from_latlon=(float(lat1), float(lon1)),
         to_latlon=(float(lat2), float(lon2)),
     )
@@ -167,12 +188,38 @@ def bearing_from_utm(from_easting_northing: Sequence[float], to_easting_northing
                 f"the {name} point ({easting:g}, {northing:g}) is not a UTM coordinate: easting must be "
                 "0-1,000,000 m and northing 0-10,000,000 m (give metres, easting first)"
             )
-    to_geographic = _pyproj().Transformer.from_crs(_crs(zone), "EPSG:4326", always_xy=True)
+    return _grid_bearing(_crs(zone), zone.strip().upper(), from_en, to_en, f"UTM zone {zone}")
+
+
+def bearing_from_grid(from_easting_northing: Sequence[float], to_easting_northing: Sequence[float], crs: str) -> Bearing:
+    """The same for two points of any projected map grid, named by its CRS (``EPSG:5382``, a PROJ string, WKT).
+
+    The true bearing is the geodesic azimuth on that CRS's ellipsoid; the convergence is the
+    grid's own (zero on a grid whose north is true north along its central meridian).
+
+    Examples
+    --------
+    The seed's points read on SIRGAS-ROU98 / UTM 21S, Uruguay's national grid (the same
+    projection on a datum that differs from WGS 84 by centimetres):
+
+    >>> b = bearing_from_grid((576039, 6135625), (572118, 6136415), "EPSG:5382")
+    >>> round(b.grid_bearing_deg, 2), round(b.convergence_deg, 2), round(b.true_bearing_deg, 2)
+    (281.39, -0.48, 280.91)
+    """
+    from_en = _point(from_easting_northing, "from point (easting, northing)")
+    to_en = _point(to_easting_northing, "to point (easting, northing)")
+    projected = _projected_crs(crs)
+    name = projected.name if projected.to_epsg() is None else f"EPSG:{projected.to_epsg()} ({projected.name})"
+    return _grid_bearing(projected, name, from_en, to_en, projected.name)
+
+
+def _grid_bearing(crs, name: str, from_en, to_en, where: str) -> Bearing:
+    to_geographic = _pyproj().Transformer.from_crs(crs, crs.geodetic_crs, always_xy=True)
     lon1, lat1 = to_geographic.transform(*from_en)
     lon2, lat2 = to_geographic.transform(*to_en)
-    if not np.all(np.isfinite([lon1, lat1, lon2, lat2])):
-        raise InputError(f"the points are not valid coordinates in UTM zone {zone}; check easting, northing and zone")
-    return _bearing(zone, from_en, to_en, (lat1, lon1), (lat2, lon2))
+    if not np.all(np.isfinite([lon1, lat1, lon2, lat2])) or max(abs(lat1), abs(lat2)) > 90.0:
+        raise InputError(f"the points are not valid coordinates in {where}; check easting, northing and the grid")
+    return _bearing(crs, name, from_en, to_en, (lat1, lon1), (lat2, lon2))
 
 
 def bearing_from_latlon(
@@ -195,4 +242,4 @@ def bearing_from_latlon(
     to_grid = _pyproj().Transformer.from_crs("EPSG:4326", _crs(zone), always_xy=True)
     from_en = to_grid.transform(lon1, lat1)
     to_en = to_grid.transform(lon2, lat2)
-    return _bearing(zone, from_en, to_en, (lat1, lon1), (lat2, lon2))
+    return _bearing(_crs(zone), zone.strip().upper(), from_en, to_en, (lat1, lon1), (lat2, lon2))
