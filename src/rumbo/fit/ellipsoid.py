@@ -7,6 +7,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
+from .accumulate import sample_moments
 from .base import MIN_SAMPLES, BaseCalibrator, as_fit_samples
 from .forms import MATRIX_FORMS, calibration_from_ellipsoid, resolve_units
 from .moments import DIAGONAL_TERMS, DesignMoments
@@ -137,12 +138,14 @@ class EllipsoidCalibrator(BaseCalibrator):
         """Fit the ellipsoid to raw samples (N×3); returns ``self``."""
         self._forget()
         self._check_settings()
-        x = as_fit_samples(samples)
+        plain = self.outlier_rejection is None and self.robust is None
+        # The plain fit reads the samples once (the moment kernel); the others need them all.
+        x, moments = sample_moments(samples) if plain else (as_fit_samples(samples), None)
         strength, units = resolve_units(self.field_strength, self.units, self.raw_units)
         inliers = np.ones(x.shape[0], dtype=bool)
         if self.outlier_rejection == "magneto":
             inliers = magneto_inliers(x, float(self.rejection_sigma))
-        used = x[inliers]
+        used = x if plain else x[inliers]
         if used.shape[0] < MIN_SAMPLES:
             raise InputError(
                 f"only {used.shape[0]} samples remain after outlier rejection; at least {MIN_SAMPLES} are needed"
@@ -156,7 +159,7 @@ class EllipsoidCalibrator(BaseCalibrator):
             moments = DesignMoments.from_samples(used)
             ellipsoid = robust.ellipsoid
         else:
-            moments = DesignMoments.from_samples(used)
+            moments = moments if plain else DesignMoments.from_samples(used)
             ellipsoid = fit_moments(moments)
         method = f"ellipsoid-{self.shape}/li-griffiths"
         if self.robust is not None:

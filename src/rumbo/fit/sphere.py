@@ -6,9 +6,9 @@ from typing import Any
 
 import numpy as np
 
+from .accumulate import sample_moments
 from .base import MIN_SAMPLES, BaseCalibrator, as_fit_samples
 from .forms import calibration_from_ellipsoid, resolve_units
-from .moments import DesignMoments
 from .quadric import fit_sphere_moments
 from .refine import refine_ellipsoid
 from .robust import check_loss, robust_fit
@@ -77,7 +77,8 @@ class SphereCalibrator(BaseCalibrator):
     def fit(self, samples: Any) -> "SphereCalibrator":
         """Fit the sphere to raw samples (N×3); returns ``self``."""
         self._forget()
-        x = as_fit_samples(samples)
+        # The plain fit reads the samples once (the moment kernel); the robust one needs them all.
+        x, moments = sample_moments(samples) if self.robust is None else (as_fit_samples(samples), None)
         strength, units = resolve_units(self.field_strength, self.units, self.raw_units)
         inliers = np.ones(x.shape[0], dtype=bool)
         method = "sphere/least-squares"
@@ -86,7 +87,7 @@ class SphereCalibrator(BaseCalibrator):
             ellipsoid, inliers = robust.ellipsoid, robust.inliers
             method += f"/robust-{self.robust}"
         else:
-            ellipsoid = fit_sphere_moments(DesignMoments.from_samples(x))
+            ellipsoid = fit_sphere_moments(moments)
         if self.refine:
             ellipsoid = refine_ellipsoid(x[inliers], ellipsoid, sphere=True)
             method += "+geometric"
