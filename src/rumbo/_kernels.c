@@ -13,9 +13,10 @@
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
 #include <math.h>
+#include <string.h>
 
 #define TERMS 34 /* monomials of degree 1..4; degree 0 is the count */
-#define BLOCK 1024
+#define BLOCK 256
 
 #if defined(__GNUC__) && defined(__x86_64__) && defined(__linux__) && !defined(__clang__) && __GNUC__ >= 12
 #define RUMBO_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
@@ -40,66 +41,78 @@ typedef double lanes;
 static inline lanes lanes_max_abs(lanes top, lanes v) { return fabs(v) > top ? fabs(v) : top; }
 #endif
 
-static inline void add_terms(lanes *acc, lanes a, lanes b, lanes c) {
-    const lanes aa = a * a, bb = b * b, cc = c * c, ab = a * b, ac = a * c, bc = b * c;
-    acc[0] += a; acc[1] += b; acc[2] += c;
-    acc[3] += aa; acc[4] += bb; acc[5] += cc; acc[6] += ab; acc[7] += ac; acc[8] += bc;
-    acc[9] += aa * a; acc[10] += bb * b; acc[11] += cc * c; acc[12] += aa * b; acc[13] += aa * c;
-    acc[14] += a * bb; acc[15] += bb * c; acc[16] += a * cc; acc[17] += b * cc; acc[18] += ab * c;
-    acc[19] += aa * aa; acc[20] += bb * bb; acc[21] += cc * cc; acc[22] += aa * ab; acc[23] += aa * ac;
-    acc[24] += ab * bb; acc[25] += bb * bc; acc[26] += ac * cc; acc[27] += bc * cc; acc[28] += aa * bb;
-    acc[29] += aa * cc; acc[30] += bb * cc; acc[31] += aa * bc; acc[32] += ab * bc; acc[33] += ac * bc;
+#if LANE_COUNT == 4
+static inline double lane_sum(lanes v) { return (v[0] + v[1]) + (v[2] + v[3]); }
+static inline double lane_max(lanes m) {
+    const double low = m[0] > m[1] ? m[0] : m[1], high = m[2] > m[3] ? m[2] : m[3];
+    return low > high ? low : high;
+}
+#else
+static inline double lane_sum(lanes v) { return v; }
+static inline double lane_max(lanes m) { return m; }
+#endif
+
+/* Sums over one block (already shifted and scaled, zero-padded) in four passes, each with
+ * few enough accumulators to stay in registers (one pass over all 34 would spill them). */
+#define PASS(first, count, ...)                                                    \
+    do {                                                                           \
+        lanes acc[count];                                                          \
+        for (int k = 0; k < count; k++) acc[k] = (lanes){0};                       \
+        for (int j = 0; j < steps; j++) {                                          \
+            const lanes a = ya[j], b = yb[j], c = yc[j];                           \
+            const lanes terms[count] = {__VA_ARGS__};                              \
+            for (int k = 0; k < count; k++) acc[k] += terms[k];                    \
+        }                                                                          \
+        for (int k = 0; k < count; k++) total[first + k] += lane_sum(acc[k]);      \
+    } while (0)
+
+static inline void block_sums(const lanes *ya, const lanes *yb, const lanes *yc, int steps, double total[TERMS]) {
+    PASS(0, 9, a, b, c, a * a, b * b, c * c, a * b, a * c, b * c);
+    PASS(9, 10, a * a * a, b * b * b, c * c * c, a * a * b, a * a * c, a * b * b, b * b * c, a * c * c, b * c * c,
+         a * b * c);
+    PASS(19, 8, (a * a) * (a * a), (b * b) * (b * b), (c * c) * (c * c), (a * a) * (a * b), (a * a) * (a * c),
+         (a * b) * (b * b), (b * b) * (b * c), (a * c) * (c * c));
+    PASS(27, 7, (b * c) * (c * c), (a * a) * (b * b), (a * a) * (c * c), (b * b) * (c * c), (a * a) * (b * c),
+         (a * b) * (b * c), (a * c) * (b * c));
 }
 
-static inline double lane_max(lanes m) {
-#if LANE_COUNT == 4
-    double best = m[0];
-    for (int k = 1; k < 4; k++) best = m[k] > best ? m[k] : best;
-    return best;
-#else
-    return m;
-#endif
-}
+#define STEPS (BLOCK / LANE_COUNT)
 
 RUMBO_CLONES
 static void accumulate(const double *x, Py_ssize_t n, const double shift[3], double s, double total[TERMS], double *largest) {
-    const lanes sx = (lanes){0} + shift[0], sy = (lanes){0} + shift[1], sz = (lanes){0} + shift[2];
-    const lanes scale = (lanes){0} + s;
+    lanes ya[STEPS], yb[STEPS], yc[STEPS];
     lanes top = (lanes){0};
-    Py_ssize_t i = 0;
-    const Py_ssize_t whole = n - n % LANE_COUNT;
-    while (i < whole) {
-        lanes acc[TERMS];
-        for (int k = 0; k < TERMS; k++) acc[k] = (lanes){0};
-        const Py_ssize_t end = (whole - i > BLOCK) ? i + BLOCK : whole;
-        for (; i < end; i += LANE_COUNT) {
-            const lanes a = LOAD_LANES(x, i, 0), b = LOAD_LANES(x, i, 1), c = LOAD_LANES(x, i, 2);
+    for (Py_ssize_t start = 0; start < n; start += BLOCK) {
+        const Py_ssize_t count = (n - start < BLOCK) ? n - start : BLOCK;
+        const Py_ssize_t whole = count - count % LANE_COUNT;
+        const double *block = x + 3 * start;
+        int j = 0;
+        for (Py_ssize_t i = 0; i < whole; i += LANE_COUNT, j++) {
+            const lanes a = LOAD_LANES(block, i, 0), b = LOAD_LANES(block, i, 1), c = LOAD_LANES(block, i, 2);
             top = lanes_max_abs(lanes_max_abs(lanes_max_abs(top, a), b), c);
-            add_terms(acc, (a - sx) * scale, (b - sy) * scale, (c - sz) * scale);
+            ya[j] = (a - shift[0]) * s;
+            yb[j] = (b - shift[1]) * s;
+            yc[j] = (c - shift[2]) * s;
         }
-        for (int k = 0; k < TERMS; k++) {
-#if LANE_COUNT == 4
-            total[k] += (acc[k][0] + acc[k][1]) + (acc[k][2] + acc[k][3]);
-#else
-            total[k] += acc[k];
-#endif
+        if (whole < count) { /* the last samples, zero-padded: zeros add nothing to any sum */
+            double pad[3][LANE_COUNT] = {{0.0}};
+            for (Py_ssize_t i = whole; i < count; i++) {
+                for (int axis = 0; axis < 3; axis++) {
+                    const double value = block[3 * i + axis];
+                    pad[axis][i - whole] = (value - shift[axis]) * s;
+                    top = lanes_max_abs(top, (lanes){0} + value);
+                }
+            }
+            lanes padded[3];
+            memcpy(padded, pad, sizeof padded);
+            ya[j] = padded[0];
+            yb[j] = padded[1];
+            yc[j] = padded[2];
+            j++;
         }
+        block_sums(ya, yb, yc, j, total);
     }
-    double best = lane_max(top);
-    for (; i < n; i++) { /* the last n % 4 samples, one by one */
-        const double a = (x[3 * i] - shift[0]) * s, b = (x[3 * i + 1] - shift[1]) * s, c = (x[3 * i + 2] - shift[2]) * s;
-        for (int axis = 0; axis < 3; axis++) {
-            const double m = fabs(x[3 * i + axis]);
-            best = m > best ? m : best;
-        }
-        const double aa = a * a, bb = b * b, cc = c * c, ab = a * b, ac = a * c, bc = b * c;
-        const double one[TERMS] = {a, b, c, aa, bb, cc, ab, ac, bc,
-                                   aa * a, bb * b, cc * c, aa * b, aa * c, a * bb, bb * c, a * cc, b * cc, ab * c,
-                                   aa * aa, bb * bb, cc * cc, aa * ab, aa * ac, ab * bb, bb * bc, ac * cc, bc * cc,
-                                   aa * bb, aa * cc, bb * cc, aa * bc, ab * bc, ac * bc};
-        for (int k = 0; k < TERMS; k++) total[k] += one[k];
-    }
-    *largest = best;
+    *largest = lane_max(top);
 }
 
 static PyObject *moments(PyObject *self, PyObject *args) {
