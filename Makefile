@@ -7,7 +7,7 @@ STAMP := $(VENV)/.installed
 
 .PHONY: demo test bench venv clean data images vectors c-test c-bench
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml setup.py src/rumbo/_kernels.c
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[test]'

@@ -13,6 +13,7 @@ from ..fit.alignment import check_accelerometer
 from ..fit.forms import MATRIX_FORMS
 from ..quality import Quality, assess
 from .common import add_log_arguments, emit_text, json_text, load_logs, log_options, parse_field_strength
+from .fit_stream import stream_logs, streamable
 from .fit_trust import add_trust_arguments, fit_and_assess, format_trust
 from .known import align, fit_orientations, format_alignment, format_orientations
 from .reference import add_reference_arguments, reference_field
@@ -104,7 +105,8 @@ def run(args: argparse.Namespace) -> int:
         calibration = calibrator.calibration_
         quality = assess(calibration, samples)
     else:
-        log = load_logs(args.logs, args.columns, **log_options(args))
+        streamed = stream_logs(args) if streamable(args) else None
+        log = streamed.thinned if streamed else load_logs(args.logs, args.columns, **log_options(args))
         source = log.source
         samples = _sensor_samples(log, args.sensor)
         raw_units = log.magnetometer_units if args.sensor == "magnetometer" else log.accelerometer_units
@@ -121,9 +123,12 @@ def run(args: argparse.Namespace) -> int:
         calibrator, quality = fit_and_assess(
             args, samples, settings,
             accelerometer=log.accelerometer if magnetic else None, time=log.time, inclination_deg=inclination,
+            moments=streamed.moments.moments if streamed else None,
         )  # fmt: skip
         calibration = calibrator.calibration_
         extra["rejected_fraction"] = quality.trust.rejected_fraction
+        if streamed:
+            extra["streamed"] = {"rows": streamed.rows, "assessed_every": streamed.stride, "reader": streamed.backend}
         if not magnetic:
             calibration = dataclasses.replace(calibration, sensor="accelerometer")
         if args.align:

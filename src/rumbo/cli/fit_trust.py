@@ -54,16 +54,18 @@ def fit_and_assess(
     accelerometer: np.ndarray | None = None,
     time: np.ndarray | None = None,
     inclination_deg: float | None = None,
+    moments: Any = None,
 ) -> tuple[Any, Quality]:
     """Fit ``args.method`` (choosing it for ``auto``) with ``settings`` to raw ``samples``
     and assess the result (``inclination_deg`` for the expected heading error).
+    ``moments``: those of the whole log when ``samples`` is its thinned copy (a streamed log).
 
     Floating-point warnings are silenced: on absurd input (values near the float range,
     identical samples) numpy warns about overflow on the way to the specific error the
     checks raise, and the user should see only that error's one line.
     """
     with np.errstate(all="ignore"):
-        return _fit_and_assess(args, samples, settings, accelerometer, time, inclination_deg)
+        return _fit_and_assess(args, samples, settings, accelerometer, time, inclination_deg, moments)
 
 
 def _fit_and_assess(
@@ -73,6 +75,7 @@ def _fit_and_assess(
     accelerometer: np.ndarray | None,
     time: np.ndarray | None,
     inclination_deg: float | None,
+    moments: Any = None,
 ) -> tuple[Any, Quality]:
     if args.robust:
         settings = {**settings, "robust": args.robust}
@@ -81,7 +84,8 @@ def _fit_and_assess(
     if method == "auto":
         choice = choose_method(samples, **{k: v for k, v in settings.items() if k == "robust"})
         method = choice.method
-    calibrator = make_calibrator(method, **settings).fit(samples)
+    calibrator = make_calibrator(method, **settings)
+    calibrator = calibrator.fit(samples) if moments is None else calibrator.fit(samples, moments=moments)
     quality = assess_fit(
         calibrator,
         samples,

@@ -134,13 +134,23 @@ class EllipsoidCalibrator(BaseCalibrator):
         if self.robust is not None:
             check_loss(self.robust)
 
-    def fit(self, samples: Any) -> "EllipsoidCalibrator":
-        """Fit the ellipsoid to raw samples (N×3); returns ``self``."""
+    def fit(self, samples: Any, *, moments: DesignMoments | None = None) -> "EllipsoidCalibrator":
+        """Fit the ellipsoid to raw samples (N×3); returns ``self``.
+
+        ``moments``: the moments of a whole log of which ``samples`` is a thinned copy (see
+        :mod:`rumbo.io.stream`); the algebraic fit then uses them, and the refinement and
+        the reported inliers use ``samples``.
+        """
         self._forget()
         self._check_settings()
         plain = self.outlier_rejection is None and self.robust is None
+        if moments is not None and not plain:
+            raise InputError("outlier_rejection and robust need every sample; fit the samples, not their moments")
         # The plain fit reads the samples once (the moment kernel); the others need them all.
-        x, moments = sample_moments(samples) if plain else (as_fit_samples(samples), None)
+        if moments is None:
+            x, moments = sample_moments(samples) if plain else (as_fit_samples(samples), None)
+        else:
+            x = as_fit_samples(samples)
         strength, units = resolve_units(self.field_strength, self.units, self.raw_units)
         inliers = np.ones(x.shape[0], dtype=bool)
         if self.outlier_rejection == "magneto":
@@ -178,7 +188,7 @@ class EllipsoidCalibrator(BaseCalibrator):
         self.centre_ = ellipsoid.centre
         self.shape_matrix_ = ellipsoid.shape
         self.inlier_mask_ = inliers
-        self.n_samples_ = int(used.shape[0])
+        self.n_samples_ = int(moments.count) if plain else int(used.shape[0])
         self.rejected_fraction_ = float(1.0 - used.shape[0] / x.shape[0])
         self.condition_number_ = float(np.linalg.cond(centred[np.ix_(terms, terms)]))
         self.rotation_deg_ = self.calibration_.rotation_deg

@@ -6,9 +6,11 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import InputError
 from .accumulate import sample_moments
 from .base import MIN_SAMPLES, BaseCalibrator, as_fit_samples
 from .forms import calibration_from_ellipsoid, resolve_units
+from .moments import DesignMoments
 from .quadric import fit_sphere_moments
 from .refine import refine_ellipsoid
 from .robust import check_loss, robust_fit
@@ -74,11 +76,20 @@ class SphereCalibrator(BaseCalibrator):
         self.refine = refine
         self.robust = robust
 
-    def fit(self, samples: Any) -> "SphereCalibrator":
-        """Fit the sphere to raw samples (N×3); returns ``self``."""
+    def fit(self, samples: Any, *, moments: DesignMoments | None = None) -> "SphereCalibrator":
+        """Fit the sphere to raw samples (N×3); returns ``self``.
+
+        ``moments``: those of a whole log of which ``samples`` is a thinned copy, as in
+        :meth:`EllipsoidCalibrator.fit <rumbo.fit.ellipsoid.EllipsoidCalibrator.fit>`.
+        """
         self._forget()
+        if moments is not None and self.robust is not None:
+            raise InputError("robust needs every sample; fit the samples, not their moments")
         # The plain fit reads the samples once (the moment kernel); the robust one needs them all.
-        x, moments = sample_moments(samples) if self.robust is None else (as_fit_samples(samples), None)
+        if moments is None:
+            x, moments = sample_moments(samples) if self.robust is None else (as_fit_samples(samples), None)
+        else:
+            x = as_fit_samples(samples)
         strength, units = resolve_units(self.field_strength, self.units, self.raw_units)
         inliers = np.ones(x.shape[0], dtype=bool)
         method = "sphere/least-squares"
@@ -95,7 +106,7 @@ class SphereCalibrator(BaseCalibrator):
             ellipsoid, form="symmetric", field_strength=strength, units=units, raw_units=self.raw_units, method=method
         )
         self.radius_ = float(1.0 / np.sqrt(ellipsoid.shape[0, 0]))
-        self.n_samples_ = int(np.count_nonzero(inliers))
+        self.n_samples_ = int(np.count_nonzero(inliers)) if moments is None else int(moments.count)
         self.inlier_mask_ = inliers
-        self.rejected_fraction_ = float(1.0 - self.n_samples_ / x.shape[0])
+        self.rejected_fraction_ = float(1.0 - np.count_nonzero(inliers) / x.shape[0])
         return self
