@@ -18,8 +18,9 @@ venv: $(STAMP)
 demo: $(STAMP)
 	$(BIN)/rumbo demo
 
+# With a C compiler on PATH the compiled kernel (rumbo._kernels) must have been built and be in use.
 test: $(STAMP) c-test
-	$(BIN)/python -m pytest -q
+	RUMBO_REQUIRE_KERNEL=$$(command -v cc > /dev/null && echo 1 || echo 0) $(BIN)/python -m pytest -q
 
 # The C library: strict warnings (-Werror), then AddressSanitizer + UndefinedBehaviorSanitizer;
 # each build runs the shared test vectors and the examples.

@@ -12,6 +12,8 @@ from rumbo.fit.moments import DesignMoments
 from rumbo.fit.quadric import fit_full_moments
 from rumbo.simulate import Magnetometer, simulate_recording
 
+from kernel_support import require_kernel
+
 SENSOR = Magnetometer(hard_iron=(33.0, -120.0, 5.0), scale=(1.0, 1.04, 0.885), gain=9.2, noise=2.0)
 
 # Sums of N terms of size <= ~16 (|y| <= 2 in the chunk's frame) agree to about N·eps of the
@@ -34,8 +36,22 @@ def test_chunk_matches_numpy(n):
 
 
 def test_kernel_is_built():
-    # make test installs with a C compiler; the numpy path is the fallback elsewhere.
+    # make test sets RUMBO_REQUIRE_KERNEL=1 when a C compiler is on PATH: then this fails without the kernel.
+    require_kernel(accumulate._kernels)
     assert accumulate.KERNEL == "compiled"
+
+
+def test_numpy_fallback_fits_the_same(monkeypatch):
+    # The path of an installation without a C compiler, forced here.
+    x = samples(30_000)
+    compiled = EllipsoidCalibrator().fit(x)
+    monkeypatch.setattr(accumulate, "_kernels", None)
+    _, largest = accumulate._chunk(x[:1000], np.array([30.0, -100.0, 1.0]), 150.0)
+    assert largest == np.abs(x[:1000]).max()
+    fallback = EllipsoidCalibrator().fit(x)
+    # Two summation orders of the same moments: the fits agree to rounding (1e-9 of the 200-count field).
+    assert np.allclose(fallback.centre_, compiled.centre_, rtol=0, atol=1e-9 * 200)
+    assert np.allclose(fallback.shape_matrix_, compiled.shape_matrix_, rtol=1e-9)
 
 
 def test_chunks_merge_exactly_and_reframe():

@@ -12,6 +12,11 @@ axis ``x``. When ``u`` is nearly vertical its heading is undefined (at pitch ±9
 forward axis points straight up or down): such samples get NaN with a counted
 :class:`~rumbo.observations.DegenerateSampleWarning`, and :func:`axis_heading` gives the
 heading of another, horizontal, body axis instead.
+
+For float64 ``(N, 3)`` arrays :func:`axis_heading` (and so :func:`tilt_compensated`) runs
+one pass of the compiled kernel ``rumbo._kernels.heading`` when it is built; a call with
+any sample near a degeneracy limit is redone by the numpy path, which is the kernel's test
+oracle and names the reasons.
 """
 
 from __future__ import annotations
@@ -21,6 +26,11 @@ from typing import Any, Callable
 import numpy as np
 
 from .errors import InputError
+
+try:  # the compiled kernel (see rumbo.fit.accumulate); the numpy path is its oracle
+    from . import _kernels
+except ImportError:  # pragma: no cover - depends on the installation
+    _kernels = None
 from .observations import (
     DEFAULT_GRAVITY_TOLERANCE,
     DEFAULT_MIN_FIELD_ANGLE_DEG,
@@ -111,6 +121,11 @@ def axis_heading(
     u = u / np.linalg.norm(u)
     if not (0.0 < max_elevation_deg <= 90.0):
         raise InputError(f"max_elevation_deg must be in (0, 90]; got {max_elevation_deg}")
+    fast = _compiled_heading(
+        accelerometer, magnetometer, u, declination_deg, gravity, gravity_tolerance, min_field_angle_deg, max_elevation_deg
+    )
+    if fast is not None:
+        return fast
     return _heading(
         accelerometer,
         magnetometer,
@@ -125,6 +140,39 @@ def axis_heading(
         lambda frame: (frame.east @ u, frame.north @ u),
         dict(gravity=gravity, gravity_tolerance=gravity_tolerance, min_field_angle_deg=min_field_angle_deg),
     )
+
+
+def _is_vectors(values: Any) -> bool:
+    return isinstance(values, np.ndarray) and values.dtype == np.float64 and values.ndim == 2 and values.shape[1] == 3
+
+
+def _compiled_heading(
+    accelerometer: Any,
+    magnetometer: Any,
+    axis: np.ndarray,
+    declination_deg: Any,
+    gravity: float | None,
+    gravity_tolerance: float,
+    min_field_angle_deg: float,
+    max_elevation_deg: float,
+) -> np.ndarray | None:
+    """One pass of the compiled kernel for float64 (N, 3) inputs with no degenerate sample;
+    None otherwise (the numpy path then checks the inputs and names the reasons)."""
+    if _kernels is None or not (_is_vectors(accelerometer) and _is_vectors(magnetometer)):
+        return None
+    if accelerometer.shape != magnetometer.shape or accelerometer.shape[0] < 2:
+        return None
+    if not (np.ndim(declination_deg) == 0 and np.isfinite(declination_deg)):
+        return None
+    if gravity is not None and not (np.isfinite(gravity) and gravity > 0) or not 0.0 <= min_field_angle_deg < 90.0:
+        return None
+    out = np.empty(accelerometer.shape[0])
+    bad = _kernels.heading(
+        np.ascontiguousarray(accelerometer), np.ascontiguousarray(magnetometer), out, *map(float, axis),
+        float(declination_deg), 0.0 if gravity is None else float(gravity), float(gravity_tolerance),
+        float(np.sin(np.radians(min_field_angle_deg))), float(np.sin(np.radians(max_elevation_deg))),
+    )  # fmt: skip
+    return out if bad == 0 else None
 
 
 def _heading(

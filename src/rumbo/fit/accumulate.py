@@ -68,8 +68,8 @@ def _chunk(samples: np.ndarray, shift: np.ndarray, scale: float) -> tuple[np.nda
     if _kernels is not None:
         sums, largest = _kernels.moments(samples, float(shift[0]), float(shift[1]), float(shift[2]), 1.0 / scale)
         return scatter_from_sums(sums), float(largest)
-    moments = DesignMoments.from_samples(samples, shift=shift, scale=scale)  # pragma: no cover - fallback
-    return moments.scatter, float(np.abs(samples).max(initial=0.0))  # pragma: no cover
+    moments = DesignMoments.from_samples(samples, shift=shift, scale=scale)  # the fallback (no C compiler)
+    return moments.scatter, float(np.abs(samples).max(initial=0.0))
 
 
 class MomentAccumulator:
