@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import io
 import json
+import sys
 import tracemalloc
 
 import numpy as np
@@ -172,3 +174,65 @@ def test_streamed_fit_bad_input_is_one_line(tmp_path, capsys, monkeypatch):
     status = main(["fit", str(path)])
     err = capsys.readouterr().err
     assert status == 2 and err.count("\n") == 1 and err.startswith("rumbo: error: ") and "line 3" in err
+
+
+def test_progress_counts_the_bytes_of_all_logs(tmp_path, backend):
+    a, b = write_log(tmp_path / "a.csv", 3000, seed=1), write_log(tmp_path / "b.csv", 2000, seed=2)
+    calls = []
+    stream_csv([str(a), str(b)], block_bytes=16_000, progress=lambda *call: calls.append(call))
+    total = a.stat().st_size + b.stat().st_size
+    done = [call[1] for call in calls]
+    assert len(calls) > 10 and all(call[2] == total for call in calls)
+    assert done == sorted(done) and done[-1] == total
+    assert [call[0] for call in calls] == sorted(call[0] for call in calls)  # a's chunks, then b's
+    assert (str(a), a.stat().st_size, total) in calls
+
+
+class Terminal(io.StringIO):
+    def isatty(self):
+        return True
+
+
+@pytest.mark.parametrize("quiet", [False, True])
+def test_streamed_fit_draws_progress_on_a_terminal_only(tmp_path, monkeypatch, quiet):
+    path = write_log(tmp_path / "a.csv", 3000)
+    monkeypatch.setattr(fit_stream, "STREAM_BYTES", 0)
+    monkeypatch.setattr(stream, "BLOCK_BYTES", 16_000)
+    terminal = Terminal()
+    monkeypatch.setattr(sys, "stderr", terminal)
+    monkeypatch.setattr(sys, "stdout", io.StringIO())
+    assert main(["fit", str(path), "--json"] + (["--quiet"] if quiet else [])) == 0
+    drawn = terminal.getvalue()
+    assert ("reading" in drawn and "a.csv" in drawn) != quiet
+    # not a terminal (the other tests): nothing but notes on stderr
+    monkeypatch.setattr(sys, "stderr", io.StringIO())
+    assert main(["fit", str(path), "--json"]) == 0 and sys.stderr.getvalue() == ""
+
+
+def test_several_logs_streamed_and_small_fit_as_their_concatenation(tmp_path, capsys, monkeypatch):
+    # A streamed log, a small one, and one the chunk reader refuses (a comment line: read whole
+    # by read_delimited): their merged moments fit as the concatenation read in one piece.
+    big = write_log(tmp_path / "big.csv", 6000, seed=1)
+    small = write_log(tmp_path / "small.csv", 300, seed=2, attitude="sphere")
+    commented = tmp_path / "commented.csv"
+    lines = write_log(tmp_path / "c.csv", 800, seed=3).read_text().splitlines()
+    commented.write_text("\n".join(lines[:2] + ["# operator note: turned the board over"] + lines[2:]) + "\n")
+    logs = [big, small, commented]
+    joined = np.vstack([read_delimited(path).magnetometer for path in logs])
+    whole = tmp_path / "joined.csv"
+    write_delimited(whole, {"mx": joined[:, 0], "my": joined[:, 1], "mz": joined[:, 2]})
+    status, out, _ = fit_json([whole], capsys)
+    expected = json.loads(out)
+    monkeypatch.setattr(stream, "BLOCK_BYTES", 64_000)  # several chunks of the big log
+    monkeypatch.setattr(fit_stream, "STREAM_BYTES", big.stat().st_size)  # streamed for the big log's size
+    status_streamed, out_streamed, err = fit_json(logs, capsys)
+    got = json.loads(out_streamed)
+    assert status == status_streamed == 0 and err == ""
+    assert got["streamed"] == {"rows": len(joined), "assessed_every": 1, "reader": "read_delimited"}
+    # the same moments summed in another order and frame: ~1e-12 of the 200-count field
+    assert np.allclose(got["hard_iron_offset"], expected["hard_iron_offset"], rtol=0, atol=1e-9)
+    assert np.allclose(got["soft_iron_matrix"], expected["soft_iron_matrix"], rtol=1e-9)
+    # and as the ordinary reader fits the three logs together (not streamed)
+    monkeypatch.setattr(fit_stream, "STREAM_BYTES", 1 << 62)
+    _, out_together, _ = fit_json(logs, capsys)
+    assert np.allclose(json.loads(out_together)["hard_iron_offset"], got["hard_iron_offset"], rtol=0, atol=1e-9)

@@ -16,6 +16,7 @@ from .common import add_log_arguments, emit_text, json_text, load_logs, log_opti
 from .fit_stream import stream_logs, streamable
 from .fit_trust import add_trust_arguments, fit_and_assess, format_trust
 from .known import align, fit_orientations, format_alignment, format_orientations
+from .progress import add_quiet_argument
 from .reference import add_reference_arguments, reference_field
 from .summary import format_calibration, format_quality, format_sphere
 
@@ -76,6 +77,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_trust_arguments(parser)
     parser.add_argument("-o", "--output", metavar="CAL.json", help="write the calibration JSON file here")
     parser.add_argument("--json", action="store_true", help="print the calibration and quality as one JSON object")
+    add_quiet_argument(parser)
     parser.set_defaults(run=run)
 
 

@@ -42,15 +42,16 @@ def streamable(args: argparse.Namespace) -> bool:
 
 
 def stream_logs(args: argparse.Namespace) -> StreamedLog:
-    """Stream ``args.logs`` with a progress bar; notes on stderr as ``load_logs`` prints them."""
+    """Stream ``args.logs`` with a progress bar (bytes read, on a terminal, not with ``--quiet``);
+    notes on stderr as ``load_logs`` prints them."""
     options = log_options(args)
-    with ProgressBar("reading") as bar:
+    with ProgressBar("reading", quiet=args.quiet, unit="B") as bar:
         streamed = stream_csv(
             args.logs,
             parse_columns(args.columns),
             units=options["units"],
             accelerometer_units=options["accelerometer_units"],
-            progress=lambda path, rows: bar(rows, 0, f"{path}: {rows:,} rows"),
+            progress=lambda path, done, total: bar(done, total, os.path.basename(path)),
         )
     if streamed.stride > 1:
         print(

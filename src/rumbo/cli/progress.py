@@ -22,6 +22,8 @@ def add_quiet_argument(parser: argparse.ArgumentParser) -> None:
 class ProgressBar:
     """``bar(done, total, what)`` moves a tqdm bar; a no-op when disabled.
 
+    ``unit`` names what ``done`` counts (``"B"``: bytes, shown scaled).
+
     Examples
     --------
     >>> import io
@@ -31,7 +33,7 @@ class ProgressBar:
     False
     """
 
-    def __init__(self, description: str, *, quiet: bool = False, stream: TextIO | None = None) -> None:
+    def __init__(self, description: str, *, quiet: bool = False, stream: TextIO | None = None, unit: str = "step") -> None:
         self.stream = sys.stderr if stream is None else stream
         self.description = description
         self._bar: Any = None
@@ -42,7 +44,11 @@ class ProgressBar:
             except ImportError:
                 self.enabled = False
             else:
-                self._bar = tqdm(total=None, desc=description, file=self.stream, leave=False, unit="step")
+                scaled = unit == "B"  # bytes: shown as kB, MB, ...
+                self._bar = tqdm(
+                    total=None, desc=description, file=self.stream, leave=False, unit=unit, unit_scale=scaled,
+                    unit_divisor=1024 if scaled else 1000,
+                )  # fmt: skip
 
     def __call__(self, done: int, total: int, what: str) -> None:
         if self._bar is None:

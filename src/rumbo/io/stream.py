@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import concurrent.futures
 import dataclasses
+import io
 import os
 import warnings
 from typing import Callable, Iterator, Mapping, Sequence
@@ -128,11 +129,14 @@ def _header(path: str) -> tuple[str, list[str] | None, int]:
     return delimiter, header, len(first)
 
 
-def _pyarrow_chunks(path: str, delimiter: str, header: bool, width: int, used: list[int], block: int) -> Iterator[np.ndarray]:
+def _pyarrow_chunks(
+    path: str, delimiter: str, header: bool, width: int, used: list[int], block: int
+) -> Iterator[tuple[np.ndarray, int]]:
     names = [f"c{i}" for i in range(width)]
     wanted = [names[i] for i in used]
+    source = _pa.OSFile(path)
     reader = _pacsv.open_csv(
-        path,
+        source,
         read_options=_pacsv.ReadOptions(column_names=names, skip_rows=1 if header else 0, block_size=block),
         parse_options=_pacsv.ParseOptions(delimiter=delimiter),
         convert_options=_pacsv.ConvertOptions(
@@ -140,7 +144,7 @@ def _pyarrow_chunks(path: str, delimiter: str, header: bool, width: int, used: l
         ),
     )
 
-    def next_table() -> np.ndarray | None:
+    def next_table() -> tuple[np.ndarray, int] | None:
         try:
             batch = reader.read_next_batch()
         except StopIteration:
@@ -151,24 +155,26 @@ def _pyarrow_chunks(path: str, delimiter: str, header: bool, width: int, used: l
         table = np.empty((batch.num_rows, len(columns)))
         for k, column in enumerate(columns):
             table[:, k] = column.to_numpy(zero_copy_only=False)
-        return table
+        return table, source.tell()  # bytes read so far (up to one block ahead of this chunk)
 
     # Parse the next chunk (pyarrow releases the GIL) while the caller works on this one:
     # at most two chunks are alive at a time.
-    with concurrent.futures.ThreadPoolExecutor(max_workers=1, thread_name_prefix="rumbo-csv") as pool:
+    with source, concurrent.futures.ThreadPoolExecutor(max_workers=1, thread_name_prefix="rumbo-csv") as pool:
         pending = pool.submit(next_table)
         while True:
-            table = pending.result()
-            if table is None:
+            chunk = pending.result()
+            if chunk is None:
                 return
             pending = pool.submit(next_table)
-            if table.shape[0]:
-                yield table
+            if chunk[0].shape[0]:
+                yield chunk
 
 
-def _numpy_chunks(path: str, delimiter: str, header: bool, width: int, used: list[int], block: int) -> Iterator[np.ndarray]:
+def _numpy_chunks(
+    path: str, delimiter: str, header: bool, width: int, used: list[int], block: int
+) -> Iterator[tuple[np.ndarray, int]]:
     rows = max(1, block // (12 * width))
-    with open(path, encoding="utf-8") as stream:
+    with open(path, "rb") as binary, io.TextIOWrapper(binary, encoding="utf-8") as stream:
         if header:
             stream.readline()
         while True:
@@ -177,7 +183,7 @@ def _numpy_chunks(path: str, delimiter: str, header: bool, width: int, used: lis
                 table = np.loadtxt(stream, delimiter=delimiter, usecols=used, max_rows=rows, ndmin=2, comments=None)
             if table.shape[0] == 0:
                 return
-            yield table
+            yield table, binary.tell()
             if table.shape[0] < rows:
                 return
 
@@ -194,13 +200,11 @@ def _file_chunks(
     size = os.path.getsize(path)
 
     def chunks() -> Iterator[np.ndarray]:
-        done = 0
-        for table in make(path, delimiter, header is not None, width, used, block):
+        for table, done in make(path, delimiter, header is not None, width, used, block):
             if not np.isfinite(table).all():
                 raise _NotStreamable  # read_delimited names the first bad line
-            done += table.shape[0]
             if progress is not None:
-                progress(done, size)
+                progress(min(done, size), size)
             yield table
 
     return position, chunks(), "numpy" if _pacsv is None else "pyarrow"
@@ -263,6 +267,13 @@ def _ordered(log: SensorLog) -> np.ndarray:
     return table
 
 
+def _size(path: str) -> int:
+    try:
+        return os.path.getsize(path)
+    except OSError:  # the reader reports it
+        return 0
+
+
 def stream_csv(
     paths: Sequence[str],
     columns: Mapping[str, str] | None = None,
@@ -271,12 +282,12 @@ def stream_csv(
     accelerometer_units: str | None = None,
     keep_rows: int | None = None,
     block_bytes: int = BLOCK_BYTES,
-    progress: Callable[[str, int], None] | None = None,
+    progress: Callable[[str, int, int], None] | None = None,
 ) -> StreamedLog:
     """Stream CSV logs: merged magnetometer moments and a thinned joined copy.
 
-    ``keep_rows`` defaults to :data:`KEEP_ROWS`; ``progress(path, rows_so_far)`` is
-    called after each chunk. The logs are joined as
+    ``keep_rows`` defaults to :data:`KEEP_ROWS`; ``progress(path, done, total)`` is
+    called after each chunk and file, with the bytes of all the logs read so far and in all. The logs are joined as
     :func:`rumbo.cli.common.load_logs` joins them (time only for a single log).
 
     Examples
@@ -295,10 +306,13 @@ def stream_csv(
     total = MomentAccumulator()
     samples: list[SensorLog] = []
     backends: list[str] = []
-    for path in paths:
-        seen = keep.seen
-        report = None if progress is None else (lambda rows, _size, path=path, seen=seen: progress(path, seen + rows))
+    sizes = [_size(path) for path in paths]
+    for index, path in enumerate(paths):
+        before, total_bytes = sum(sizes[:index]), sum(sizes)
+        report = None if progress is None else (lambda done, _size, path=path: progress(str(path), before + done, total_bytes))
         accumulator, sample, backend = _read_file(str(path), columns, units, accelerometer_units, keep, block_bytes, report)
+        if progress is not None:
+            progress(str(path), before + sizes[index], total_bytes)
         total = total.merge(accumulator)
         samples.append(sample)
         backends.append(backend)
