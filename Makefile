@@ -45,8 +45,10 @@ c-bench: $(STAMP)
 vectors: $(STAMP)
 	$(BIN)/python tools/make_vectors.py
 
+# The performance benchmark beside the peers (benchmarks/suite.py; results in BENCHMARKS.md).
 bench: $(STAMP)
-	$(BIN)/python benchmarks/fit_speed.py
+	$(BIN)/python -m pip install --quiet -e '.[bench]'
+	$(BIN)/python benchmarks/suite.py
 
 # Regenerate the bundled demo recording (a test checks the shipped file matches).
 data: $(STAMP)

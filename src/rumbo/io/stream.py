@@ -47,7 +47,7 @@ BACKEND = "numpy" if _pacsv is None else "pyarrow"
 #: Most rows of the thinned copy kept for the assessment.
 KEEP_ROWS = 200_000
 #: Text per chunk.
-BLOCK_BYTES = 16 << 20
+BLOCK_BYTES = 1 << 20
 _ROLE_ORDER = ("mx", "my", "mz", "ax", "ay", "az", "t")
 
 
