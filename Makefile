@@ -7,7 +7,7 @@ STAMP := $(VENV)/.installed
 
 .PHONY: demo test bench venv clean data images vectors c-test c-bench
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml setup.py src/rumbo/_kernels.c
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[test]'
@@ -18,8 +18,9 @@ venv: $(STAMP)
 demo: $(STAMP)
 	$(BIN)/rumbo demo
 
+# With a C compiler on PATH the compiled kernel (rumbo._kernels) must have been built and be in use.
 test: $(STAMP) c-test
-	$(BIN)/python -m pytest -q
+	RUMBO_REQUIRE_KERNEL=$$(command -v cc > /dev/null && echo 1 || echo 0) $(BIN)/python -m pytest -q
 
 # The C library: strict warnings (-Werror), then AddressSanitizer + UndefinedBehaviorSanitizer,
 # then the same for the online calibrator's straight-line path (cores without SIMD, -Os);
@@ -44,8 +45,10 @@ c-bench: $(STAMP)
 vectors: $(STAMP)
 	$(BIN)/python tools/make_vectors.py
 
+# The performance benchmark beside the peers (benchmarks/suite.py; results in BENCHMARKS.md).
 bench: $(STAMP)
-	$(BIN)/python benchmarks/fit_speed.py
+	$(BIN)/python -m pip install --quiet -e '.[bench]'
+	$(BIN)/python benchmarks/suite.py
 
 # Regenerate the bundled demo recording (a test checks the shipped file matches).
 data: $(STAMP)

@@ -7,6 +7,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
+from .accumulate import sample_moments
 from .base import MIN_SAMPLES, BaseCalibrator, as_fit_samples
 from .forms import MATRIX_FORMS, calibration_from_ellipsoid, resolve_units
 from .moments import DIAGONAL_TERMS, DesignMoments
@@ -133,16 +134,28 @@ class EllipsoidCalibrator(BaseCalibrator):
         if self.robust is not None:
             check_loss(self.robust)
 
-    def fit(self, samples: Any) -> "EllipsoidCalibrator":
-        """Fit the ellipsoid to raw samples (N×3); returns ``self``."""
+    def fit(self, samples: Any, *, moments: DesignMoments | None = None) -> "EllipsoidCalibrator":
+        """Fit the ellipsoid to raw samples (N×3); returns ``self``.
+
+        ``moments``: the moments of a whole log of which ``samples`` is a thinned copy (see
+        :mod:`rumbo.io.stream`); the algebraic fit then uses them, and the refinement and
+        the reported inliers use ``samples``.
+        """
         self._forget()
         self._check_settings()
-        x = as_fit_samples(samples)
+        plain = self.outlier_rejection is None and self.robust is None
+        if moments is not None and not plain:
+            raise InputError("outlier_rejection and robust need every sample; fit the samples, not their moments")
+        # The plain fit reads the samples once (the moment kernel); the others need them all.
+        if moments is None:
+            x, moments = sample_moments(samples) if plain else (as_fit_samples(samples), None)
+        else:
+            x = as_fit_samples(samples)
         strength, units = resolve_units(self.field_strength, self.units, self.raw_units)
         inliers = np.ones(x.shape[0], dtype=bool)
         if self.outlier_rejection == "magneto":
             inliers = magneto_inliers(x, float(self.rejection_sigma))
-        used = x[inliers]
+        used = x if plain else x[inliers]
         if used.shape[0] < MIN_SAMPLES:
             raise InputError(
                 f"only {used.shape[0]} samples remain after outlier rejection; at least {MIN_SAMPLES} are needed"
@@ -156,7 +169,7 @@ class EllipsoidCalibrator(BaseCalibrator):
             moments = DesignMoments.from_samples(used)
             ellipsoid = robust.ellipsoid
         else:
-            moments = DesignMoments.from_samples(used)
+            moments = moments if plain else DesignMoments.from_samples(used)
             ellipsoid = fit_moments(moments)
         method = f"ellipsoid-{self.shape}/li-griffiths"
         if self.robust is not None:
@@ -175,7 +188,7 @@ class EllipsoidCalibrator(BaseCalibrator):
         self.centre_ = ellipsoid.centre
         self.shape_matrix_ = ellipsoid.shape
         self.inlier_mask_ = inliers
-        self.n_samples_ = int(used.shape[0])
+        self.n_samples_ = int(moments.count) if plain else int(used.shape[0])
         self.rejected_fraction_ = float(1.0 - used.shape[0] / x.shape[0])
         self.condition_number_ = float(np.linalg.cond(centred[np.ix_(terms, terms)]))
         self.rotation_deg_ = self.calibration_.rotation_deg
