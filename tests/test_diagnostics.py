@@ -122,3 +122,17 @@ def test_broad_repeats_and_attached_magnet(shared_data):
         c = EllipsoidCalibrator(raw_units="uT", robust="biweight").fit(magnet[::4]).transform(magnet)
         found = magnitude_segments(c, time=np.arange(len(c)) / rate)
         assert found and sum(f.stop - f.start for f in found) > 0.1 * len(c)
+
+
+def test_bridged_runs_equal_a_morphological_closing_without_its_border_effect(rng):
+    from scipy import ndimage
+
+    from rumbo.diagnostics import _runs
+
+    for _ in range(2000):
+        flags = rng.random(int(rng.integers(1, 80))) < rng.uniform(0.05, 0.9)
+        gap = int(rng.integers(1, 12))
+        padded = np.concatenate([np.zeros(2 * gap, bool), flags, np.zeros(2 * gap, bool)])  # no border effect
+        closed = ndimage.binary_closing(padded, structure=np.ones(gap, dtype=bool))[2 * gap : 2 * gap + flags.size] | flags
+        edges = np.diff(np.concatenate([[0], closed.astype(np.int8), [0]]))
+        assert _runs(flags, gap) == list(zip(np.flatnonzero(edges == 1).tolist(), np.flatnonzero(edges == -1).tolist()))

@@ -135,3 +135,38 @@ def test_every_log_command_honours_the_log_options(tmp_path, rng):
 
     np.testing.assert_allclose(read_log(out).magnetometer, Calibration.load(cal).apply(rows[:, 6:9]), rtol=1e-9)
     assert main(["apply", str(cal), str(path), "--format", "csv", "-o", str(tmp_path / "x.csv")]) == 2  # not CSV
+
+
+@pytest.mark.parametrize("delimiter", [",", "\t", ";", " "])
+def test_fast_and_careful_csv_paths_agree(monkeypatch, rng, delimiter):
+    from rumbo.io import delimited
+
+    n = 500
+    values = rng.normal(0, 300, size=(n, 7))
+    values[::7, 6] = np.nan  # an extra column may hold NaN
+    cells = [[repr(float(v)) if k % 3 else f"{v:.6e}" for k, v in enumerate(row)] for row in values]
+    cells[3][1] = f'"{cells[3][1]}"'  # quoted numbers
+    header = delimiter.join(["t", "mx", "my", "mz", "u", "v", "extra"])
+    text = "# a comment\n" + header + "\n" + "\n".join(delimiter.join(row) for row in cells) + "\n\n"
+    results = []
+    original = delimited._fast_table
+    monkeypatch.setattr(delimited, "_fast_table", lambda *a: results.append(original(*a)) or results[-1])
+    fast = delimited.parse_delimited(text)
+    assert results[0] is not None  # the fast path took this file
+    monkeypatch.setattr(delimited, "_FAST", False)
+    careful = delimited.parse_delimited(text)
+    for name in ("magnetometer", "time"):
+        np.testing.assert_array_equal(getattr(fast, name), getattr(careful, name))  # both correctly rounded
+    assert fast.extra.keys() == careful.extra.keys() == {"u", "v", "extra"}
+    for name in fast.extra:
+        np.testing.assert_array_equal(fast.extra[name], careful.extra[name])
+
+
+def test_fast_path_falls_back_to_the_careful_messages(tmp_path):
+    path = tmp_path / "log.csv"
+    path.write_text("mx,my,mz,label\n1,2,3,a\n4,5,x,b\n")
+    with pytest.raises(FileFormatError, match="line 3, column 3: 'x' is not a number"):
+        read_log(path)
+    path.write_text("mx,my,mz,label\n1,2,3,a\n4,5,6,b\n")
+    log = read_log(path)
+    assert log.magnetometer.shape == (2, 3) and "label" not in log.extra

@@ -98,10 +98,23 @@ def _robust_sigma(values: np.ndarray) -> float:
 
 
 def _runs(flags: np.ndarray, gap: int) -> list[tuple[int, int]]:
-    """``(start, stop)`` of the runs of True in ``flags``, gaps under ``gap`` samples bridged."""
-    bridged = scipy.ndimage.binary_closing(flags, structure=np.ones(gap, dtype=bool)) | flags
-    edges = np.diff(np.concatenate([[0], bridged.astype(np.int8), [0]]))
-    return list(zip(np.flatnonzero(edges == 1).tolist(), np.flatnonzero(edges == -1).tolist()))
+    """``(start, stop)`` of the runs of True in ``flags``, gaps under ``gap`` samples bridged.
+
+    The same as a morphological closing with ``gap`` samples away from the ends (without its
+    border effect), in O(N) rather than O(N·gap).
+
+    Examples
+    --------
+    >>> _runs(np.array([1, 0, 1, 1, 0, 0, 0, 1, 0, 0], dtype=bool), 3)
+    [(0, 4), (7, 8)]
+    """
+    edges = np.diff(np.concatenate([[0], np.asarray(flags, dtype=np.int8), [0]]))
+    starts, stops = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
+    if starts.size == 0:
+        return []
+    opens = np.concatenate([[True], starts[1:] - stops[:-1] >= gap])  # a run not bridged to the one before
+    closes = np.concatenate([opens[1:], [True]])
+    return list(zip(starts[opens].tolist(), stops[closes].tolist()))
 
 
 def _where(start: int, stop: int, time: np.ndarray | None) -> str:

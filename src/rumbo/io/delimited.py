@@ -12,6 +12,7 @@ from __future__ import annotations
 import io
 import os
 import re
+import warnings
 from typing import Mapping, Sequence
 
 import numpy as np
@@ -33,6 +34,8 @@ ROLES: dict[str, tuple[str, ...]] = {
     "t": ("t", "time", "t_s", "time_s", "timestamp"),
 }
 _VECTOR_ROLES = (("mx", "my", "mz"), ("ax", "ay", "az"))
+#: Parse well-formed files with numpy's C reader first (the tests switch it off to compare).
+_FAST = True
 _NUMBER = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$|^[+-]?(nan|inf|infinity)$", re.IGNORECASE)
 
 
@@ -138,6 +141,19 @@ def _first_bad_line(rows: Sequence[tuple[int, list[str]]], indices: Sequence[int
                 )
 
 
+def _fast_table(lines: Sequence[tuple[int, str]], delimiter: str | None, width: int) -> np.ndarray | None:
+    """Every column of well-formed numeric rows, parsed by numpy's C reader; None when any
+    row is not plain numbers of the right width (the careful path then names the problem)."""
+    body = io.StringIO("\n".join(line for _, line in lines))
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # e.g. an empty body: take the careful path
+            table = np.loadtxt(body, delimiter=delimiter, dtype=np.float64, comments=None, ndmin=2, quotechar='"')
+    except (ValueError, TypeError, UserWarning):
+        return None
+    return table if table.shape == (len(lines), width) else None
+
+
 def parse_delimited(
     text: str,
     *,
@@ -171,16 +187,20 @@ def parse_delimited(
         raise FileFormatError(f"{source} has a header but no data rows; record some samples first")
     width = len(first)
     roles = _resolve_columns(header, width, columns, source)
-    rows = [(number, _split(line, delimiter)) for number, line in data_lines]
-    _first_bad_line(rows, sorted(set(roles.values())), width, source)
-    used_columns = sorted(set(roles.values()))
-    table = np.array([[fields[i] for i in used_columns] for _, fields in rows], dtype=np.float64)
+    fast = _fast_table(data_lines, delimiter, width) if _FAST else None
+    if fast is not None:  # every column a number on every row: the common case, at C speed
+        table, used_columns = fast, list(range(width))
+    else:
+        rows = [(number, _split(line, delimiter)) for number, line in data_lines]
+        _first_bad_line(rows, sorted(set(roles.values())), width, source)
+        used_columns = sorted(set(roles.values()))
+        table = np.array([[fields[i] for i in used_columns] for _, fields in rows], dtype=np.float64)
     position = {index: k for k, index in enumerate(used_columns)}
 
     def take(names: Sequence[str]) -> np.ndarray:
         return np.ascontiguousarray(table[:, [position[roles[name]] for name in names]])
 
-    line_numbers = np.array([number for number, _ in rows])
+    line_numbers = np.array([number for number, _ in data_lines])
     magnetometer = take(("mx", "my", "mz"))
     bad = ~np.isfinite(magnetometer).all(axis=1)
     if bad.any():
@@ -195,6 +215,9 @@ def parse_delimited(
         used = set(roles.values())
         for index, name in enumerate(header):
             if index in used or not name:
+                continue
+            if fast is not None:
+                extra[name] = table[:, index].copy()
                 continue
             values = [fields[index] if index < len(fields) else "" for _, fields in rows]
             if all(_NUMBER.match(value) for value in values):
