@@ -17,6 +17,13 @@ Models whose offset is not determined to :data:`OFFSET_LIMIT_PERCENT` of the fie
 (:func:`rumbo.uncertainty.parameter_covariance`) or whose fit fails a check are left out;
 of the rest, the simplest one whose score is within :data:`SCORE_TOLERANCE` of the best is
 chosen. The reason says what was compared.
+
+When the field's magnitude is known in the raw unit (``known_radius``: a log in µT and
+the World Magnetic Model), each model is also tried with its radius fixed there
+(:mod:`rumbo.fit.known_radius`), and counts as one parameter simpler than its free form:
+on a vehicle that only tilts, the free models' offsets are undetermined and the
+radius-fixed ones are chosen; on a full sweep they predict as well as the free ones only
+if the known magnitude matches the data, so a wrong magnitude (or unit) loses.
 """
 
 from __future__ import annotations
@@ -44,6 +51,7 @@ __all__ = [
     "OFFSET_LIMIT_PERCENT",
     "FOLDS",
     "SCORE_TOLERANCE",
+    "CANDIDATES",
 ]
 
 #: Body-frame down directions (FRD) and the pose they mean.
@@ -78,6 +86,15 @@ FOLDS = 5
 SCORE_TOLERANCE = 0.05
 
 _MODEL = {"sphere": "sphere", "diagonal": "diagonal", "ellipsoid": "full"}
+#: (method, radius fixed) from the simplest (fewest free parameters) to the richest.
+CANDIDATES = (
+    ("sphere", True), ("sphere", False), ("diagonal", True), ("diagonal", False), ("ellipsoid", True), ("ellipsoid", False)
+)  # fmt: skip
+
+
+def describe(method: str, fixed: bool) -> str:
+    """``"ellipsoid"`` or ``"ellipsoid with the radius fixed"``."""
+    return f"{method} with the radius fixed" if fixed else method
 _FIT_ERRORS = (DegenerateDataError, ImplausibleResultError)
 
 
@@ -111,10 +128,17 @@ def missing_directions(calibrated: Any, accelerometer: Any = None) -> tuple[str,
 
 @dataclasses.dataclass(frozen=True)
 class MethodChoice:
-    """What ``--method auto`` chose, and why (one sentence)."""
+    """What ``--method auto`` chose, and why (one sentence); ``known_radius`` (raw units)
+    when the chosen fit holds the radius at the known field magnitude."""
 
     method: str
     reason: str
+    known_radius: float | None = None
+
+    @property
+    def label(self) -> str:
+        """The choice in words, e.g. ``"sphere with the radius fixed"``."""
+        return describe(self.method, self.known_radius is not None)
 
     def to_dict(self) -> dict[str, str]:
         return dataclasses.asdict(self)
@@ -138,10 +162,11 @@ def held_out_spread(samples: np.ndarray, method: str, settings: dict[str, Any], 
     return float(np.median(spreads))
 
 
-def choose_method(samples: Any, **settings: Any) -> MethodChoice:
+def choose_method(samples: Any, *, known_radius: float | None = None, **settings: Any) -> MethodChoice:
     """Choose ``"ellipsoid"``, ``"diagonal"`` or ``"sphere"`` for raw ``samples`` (N×3, in time order).
 
-    ``settings`` go to each candidate calibrator (e.g. ``robust="biweight"``).
+    ``settings`` go to each candidate calibrator (e.g. ``robust="biweight"``);
+    ``known_radius``, the field magnitude in the raw unit, adds the radius-fixed candidates.
 
     Examples
     --------
@@ -155,28 +180,42 @@ def choose_method(samples: Any, **settings: Any) -> MethodChoice:
     'diagonal'
     >>> chosen(soft_iron=[[1.0, 0.1, 0.0], [0.1, 1.0, 0.0], [0.0, 0.0, 0.9]])
     'ellipsoid'
+
+    A vehicle that only tilts ±30°, in µT, with the field's magnitude known:
+
+    >>> sensor = Magnetometer(hard_iron=[12.0, -30.0, 8.0], noise=0.3)
+    >>> vehicle = simulate_recording(sensor, n=2000, attitude="vehicle", seed=0).magnetometer
+    >>> choose_method(vehicle, known_radius=23.06).label
+    'sphere with the radius fixed'
     """
     x = as_vectors(samples, "samples", min_samples=MIN_SAMPLES)
-    scores: dict[str, tuple[float, float]] = {}
-    failures: dict[str, str] = {}
-    for method in _MODEL:
+    scores: dict[tuple[str, bool], tuple[float, float]] = {}
+    failures: dict[tuple[str, bool], str] = {}
+    for method, fixed in CANDIDATES:
+        if fixed and known_radius is None:
+            continue
+        candidate = {**settings, "known_radius": known_radius} if fixed else settings
         try:
-            calibrator = make_calibrator(method, **settings).fit(x)
+            calibrator = make_calibrator(method, **candidate).fit(x)
         except _FIT_ERRORS as exc:
-            failures[method] = str(exc)
+            failures[method, fixed] = str(exc)
             continue
         used = x[getattr(calibrator, "inlier_mask_", np.ones(len(x), dtype=bool))]
-        offset = parameter_covariance(used, calibrator.calibration_, model=_MODEL[method]).offset_std_percent
-        scores[method] = (held_out_spread(x, method, settings), offset)
+        spread = parameter_covariance(used, calibrator.calibration_, model=_MODEL[method], fixed_radius=fixed)
+        scores[method, fixed] = (held_out_spread(x, method, candidate), spread.offset_std_percent)
     if not scores:
-        raise DegenerateDataError(failures.get("sphere", "no model fits these samples; record a fuller sweep"))
+        raise DegenerateDataError(failures.get(("sphere", False), "no model fits these samples; record a fuller sweep"))
     described = "; ".join(
-        f"{m}: held-out error {100 * s[0]:.2g}%, offset ±{s[1]:.2g}% of the field" for m, s in scores.items()
+        f"{describe(*m)}: held-out error {100 * s[0]:.2g}%, offset ±{s[1]:.2g}% of the field" for m, s in scores.items()
     )
     determined = {m: s for m, s in scores.items() if s[1] <= OFFSET_LIMIT_PERCENT and math.isfinite(s[0])}
+
+    def choice(best: tuple[str, bool], reason: str) -> MethodChoice:
+        return MethodChoice(best[0], reason, known_radius if best[1] else None)
+
     if not determined:
         best = min(scores, key=lambda m: scores[m][1])
-        return MethodChoice(
+        return choice(
             best,
             f"no model's offset is determined to {OFFSET_LIMIT_PERCENT:g}% of the field, so the best-determined one "
             f"was chosen; record a fuller sweep ({described})",
@@ -187,7 +226,9 @@ def choose_method(samples: Any, **settings: Any) -> MethodChoice:
         f"the simplest model that predicts held-out time blocks of the log within {SCORE_TOLERANCE:.0%} "
         f"of the best (median of {FOLDS} blocks)"
     )
-    left_out = [m for m in scores if m not in determined] + list(failures)
+    if best[1]:
+        why += " (the radius held at the known field magnitude)"
+    left_out = [describe(*m) for m in scores if m not in determined] + [describe(*m) for m in failures]
     if left_out:
         why += f"; {', '.join(left_out)} left out: too uncertain or implausible for this coverage"
-    return MethodChoice(best, f"{why}; {described}")
+    return choice(best, f"{why}; {described}")

@@ -19,7 +19,7 @@ from ._validate import as_vectors
 from .diagnostics import Finding, diagnose, dip_angles_deg, usable_accelerometer
 from .errors import InputError, RumboError
 from .fit.sphere import SphereCalibrator
-from .guidance import MethodChoice, choose_method, missing_directions
+from .guidance import CANDIDATES, MethodChoice, choose_method, missing_directions
 from .quality import THRESHOLDS, Quality, assess
 from .uncertainty import Uncertainty, bootstrap_covariance, expected_heading_error, parameter_covariance
 
@@ -31,7 +31,7 @@ UNCERTAINTY_METHODS = ("jacobian", "bootstrap")
 LIMITS = {"rejected_fraction": (0.2, 0.5), "heading_error_deg": (1.0, 3.0), "offset_std_percent": (1.0, 3.0)}
 
 _GRADES = ("good", "marginal", "poor")
-_SIMPLICITY = {"sphere": 0, "diagonal": 1, "ellipsoid": 2}
+_SIMPLICITY = {candidate: rank for rank, candidate in enumerate(CANDIDATES)}
 
 #: Fewest samples for which poor coverage triggers the ``safer_method`` comparison (five
 #: cross-validation blocks of at least 20 samples).
@@ -110,8 +110,10 @@ class TrustReport:
             out.append((1, f"no samples with {'; '.join(self.missing_directions)}: the {model} fit extrapolates there; "
                         "turn the board that way while recording, or use --method sphere (or --method auto)"))
         if self.safer_method is not None:
-            out.append((1, f"for this data a {self.safer_method.method} fit is safer than the {model} fit "
-                        f"(refit with --method {self.safer_method.method}): {self.safer_method.reason}"))
+            safer = self.safer_method
+            refit = f"--method {safer.method}" + (" --fix-radius" if safer.known_radius is not None else "")
+            out.append((1, f"for this data a {safer.label} fit is safer than the {model} fit "
+                        f"(refit with {refit}): {safer.reason}"))
         return out
 
 
@@ -120,15 +122,21 @@ def _grade(value: float, limits: tuple[float, float]) -> int:
     return 2 if value > poor else 1 if value > marginal else 0
 
 
-def _safer_method(calibrator: Any, samples: np.ndarray, model: str) -> MethodChoice | None:
-    """The simpler model ``choose_method`` prefers for these samples, if any."""
+def _rank(calibrator: Any) -> int:
+    method = {"full": "ellipsoid"}.get(_model(calibrator), _model(calibrator))
+    return _SIMPLICITY[method, getattr(calibrator, "known_radius", None) is not None]
+
+
+def _safer_method(calibrator: Any, samples: np.ndarray, known_radius: float | None) -> MethodChoice | None:
+    """The simpler model ``choose_method`` prefers for these samples, if any (with the
+    radius-fixed candidates when the field magnitude ``known_radius`` is known)."""
     settings = {key: value for key, value in calibrator.get_params().items() if key == "robust"}
+    known_radius = getattr(calibrator, "known_radius", None) or known_radius
     try:
-        choice = choose_method(samples, **settings)
+        choice = choose_method(samples, known_radius=known_radius, **settings)
     except RumboError:
         return None
-    fitted = {"sphere": 0, "diagonal": 1, "full": 2}[model]
-    return choice if _SIMPLICITY[choice.method] < fitted else None
+    return choice if _SIMPLICITY[choice.method, choice.known_radius is not None] < _rank(calibrator) else None
 
 
 def _accelerometer(values: Any, n: int) -> np.ndarray:
@@ -160,6 +168,7 @@ def assess_fit(
     uncertainty: str = "jacobian",
     method_choice: MethodChoice | None = None,
     advise: bool = True,
+    known_radius: float | None = None,
 ) -> Quality:
     """The quality of a fitted ``calibrator`` on its raw ``samples`` (N×3), with trust findings.
 
@@ -184,6 +193,9 @@ def assess_fit(
         On poor coverage (missing poses, or coverage below the marginal limit) and at least
         :data:`ADVICE_MIN_SAMPLES` samples, compare the models as ``--method auto`` does and
         say whether a simpler one is safer for this data.
+    known_radius : float, optional
+        The field magnitude in the raw unit (a log in µT and the World Magnetic Model):
+        the advice then also weighs the radius-fixed models.
 
     Examples
     --------
@@ -211,7 +223,8 @@ def assess_fit(
     if uncertainty == "bootstrap":
         spread = bootstrap_covariance(x, calibrator)
     else:
-        spread = parameter_covariance(used, calibration, model=model)
+        fixed = getattr(calibrator, "known_radius", None) is not None
+        spread = parameter_covariance(used, calibration, model=model, fixed_radius=fixed)
     source = None
     if inclination_deg is not None:
         source = "given"
@@ -224,8 +237,8 @@ def assess_fit(
     missing = missing_directions(calibrated[inliers], None if acc is None else acc[inliers])
     poor_coverage = bool(missing) or base.coverage_fraction < THRESHOLDS["coverage_fraction"][0]
     safer = None
-    if advise and poor_coverage and method_choice is None and model != "sphere" and x.shape[0] >= ADVICE_MIN_SAMPLES:
-        safer = _safer_method(calibrator, x, model)
+    if advise and poor_coverage and method_choice is None and _rank(calibrator) > 0 and x.shape[0] >= ADVICE_MIN_SAMPLES:
+        safer = _safer_method(calibrator, x, known_radius)
     report = TrustReport(
         rejected_fraction=float(1.0 - used.shape[0] / x.shape[0]),
         findings=findings,

@@ -115,6 +115,14 @@ def _reduction(model: str) -> np.ndarray:
     return np.column_stack(columns)
 
 
+def _volume_preserving(theta: np.ndarray, reduction: np.ndarray) -> np.ndarray:
+    """Basis of the free parameters' directions that keep ``ln det U`` (the radius) fixed."""
+    gradient = np.zeros(9)
+    gradient[_DIAGONAL] = 1.0 / theta[_DIAGONAL]
+    _, _, vt = np.linalg.svd((gradient @ reduction)[None, :])
+    return vt[1:].T
+
+
 def _summary(theta: np.ndarray, covariance: np.ndarray, residual_std: float, n: int, method: str) -> Uncertainty:
     _, upper = _unpack(theta)
     radius = float(abs(np.prod(np.diag(upper))) ** (-1.0 / 3.0))
@@ -129,10 +137,14 @@ def _summary(theta: np.ndarray, covariance: np.ndarray, residual_std: float, n: 
     )
 
 
-def parameter_covariance(samples: Any, calibration: Calibration, *, model: str = "full") -> Uncertainty:
+def parameter_covariance(
+    samples: Any, calibration: Calibration, *, model: str = "full", fixed_radius: bool = False
+) -> Uncertainty:
     """Covariance of the calibration's parameters from the geometric residual's Jacobian.
 
     ``samples`` are the raw samples the fit used (inliers only, for a robust fit).
+    ``fixed_radius``: the fit held the geometric-mean radius at a known value
+    (``known_radius``), so the parameters move only where ``det U`` stays constant.
 
     Examples
     --------
@@ -150,6 +162,8 @@ def parameter_covariance(samples: Any, calibration: Calibration, *, model: str =
     theta = _theta(calibration)
     residuals, jacobian = _jacobian(x, theta)
     reduction = _reduction(model)
+    if fixed_radius:
+        reduction = reduction @ _volume_preserving(theta, reduction)
     reduced = jacobian @ reduction
     dof = x.shape[0] - reduction.shape[1]
     variance = float(residuals @ residuals / max(dof, 1))

@@ -64,7 +64,7 @@ def parse_columns(text: str | None) -> dict[str, str] | None:
 _STRENGTH = re.compile(r"^\s*([0-9.eE+-]+)\s*([A-Za-z]*)\s*$")
 
 
-def parse_field_strength(text: str | None, raw_units: str) -> tuple[float | None, str | None]:
+def parse_field_strength(text: str | None, raw_units: str, option: str = "--field-strength") -> tuple[float | None, str | None]:
     """``"23uT"``, ``"0.23gauss"`` or ``"1000"`` → (value, unit); the unit defaults to the raw unit."""
     if text is None:
         return None, None
@@ -76,10 +76,10 @@ def parse_field_strength(text: str | None, raw_units: str) -> tuple[float | None
         except ValueError:
             value = None
     if value is None or not np.isfinite(value) or value <= 0:
-        raise InputError(f"--field-strength must be a positive number with an optional unit like 23uT; got {text!r}")
+        raise InputError(f"{option} must be a positive number with an optional unit like 23uT; got {text!r}")
     unit = match.group(2) if match else ""
     if unit and unit not in FIELD_UNITS:
-        raise InputError(f"unknown unit {unit!r} in --field-strength; use one of {', '.join(FIELD_UNITS)}")
+        raise InputError(f"unknown unit {unit!r} in {option}; use one of {', '.join(FIELD_UNITS)}")
     return value, unit or raw_units
 
 

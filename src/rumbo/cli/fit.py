@@ -13,7 +13,7 @@ from ..fit.alignment import check_accelerometer
 from ..fit.forms import MATRIX_FORMS
 from ..quality import Quality, assess
 from .common import add_log_arguments, emit_text, json_text, load_logs, log_options, parse_field_strength
-from .fit_trust import add_trust_arguments, fit_and_assess, format_trust
+from .fit_trust import add_trust_arguments, field_magnitude, fit_and_assess, format_trust
 from .known import align, fit_orientations, format_alignment, format_orientations
 from .reference import add_reference_arguments, reference_field
 from .summary import format_calibration, format_quality, format_sphere
@@ -91,6 +91,8 @@ def _check_combinations(args: argparse.Namespace) -> None:
         raise InputError("with --method orientations the field strength comes from --field or --location; drop --field-strength")
     if args.heading_offset and args.method != "orientations":
         raise InputError("--heading-offset applies to --method orientations only")
+    if args.fix_radius and (args.sensor == "accelerometer" or args.method == "orientations"):
+        raise InputError("--fix-radius applies to a magnetometer fit by sphere, diagonal, ellipsoid or auto")
     if args.accelerometer_calibration and not (args.align and args.align[0] == "gravity"):
         raise InputError("--accelerometer-calibration is used by --align gravity only")
 
@@ -114,6 +116,9 @@ def run(args: argparse.Namespace) -> int:
         elif strength is None and field_vector is not None:
             strength, units = float(np.linalg.norm(field_vector)), args.units
         settings = dict(matrix=args.matrix, field_strength=strength, units=units, raw_units=raw_units, refine=args.refine)
+        known_radius = None
+        if args.sensor == "magnetometer":
+            settings["known_radius"], known_radius = field_magnitude(args.fix_radius, field_vector, args.units, raw_units)
         if args.reject:
             settings["outlier_rejection"] = args.reject
         magnetic = args.sensor == "magnetometer"
@@ -121,6 +126,7 @@ def run(args: argparse.Namespace) -> int:
         calibrator, quality = fit_and_assess(
             args, samples, settings,
             accelerometer=log.accelerometer if magnetic else None, time=log.time, inclination_deg=inclination,
+            known_radius=known_radius,
         )  # fmt: skip
         calibration = calibrator.calibration_
         extra["rejected_fraction"] = quality.trust.rejected_fraction

@@ -1,7 +1,8 @@
 """The options of ``rumbo fit`` that make a fit trustworthy on bad data.
 
-``--robust [LOSS]``, ``--method auto``, ``--inclination`` and ``--uncertainty``; kept
-apart from :mod:`rumbo.cli.fit` so that command stays a short list of options.
+``--robust [LOSS]``, ``--method auto``, ``--fix-radius``, ``--inclination`` and
+``--uncertainty``; kept apart from :mod:`rumbo.cli.fit` so that command stays a short list
+of options.
 """
 
 from __future__ import annotations
@@ -11,13 +12,19 @@ from typing import Any
 
 import numpy as np
 
+from ..conventions import FIELD_UNITS, unit_scale
+from ..errors import InputError
 from ..fit import make_calibrator
 from ..fit.robust import LOSSES
 from ..guidance import MethodChoice, choose_method
 from ..quality import Quality
 from ..trust import UNCERTAINTY_METHODS, TrustReport, assess_fit
+from .common import parse_field_strength
 
-__all__ = ["add_trust_arguments", "fit_and_assess", "format_trust"]
+__all__ = ["add_trust_arguments", "field_magnitude", "fit_and_assess", "format_trust"]
+
+#: ``--fix-radius`` given without a value: the magnitude of --field or --location/--date.
+FROM_REFERENCE = "reference"
 
 
 def add_trust_arguments(parser: argparse.ArgumentParser) -> None:
@@ -30,6 +37,15 @@ def add_trust_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="LOSS",
         help="down-weight samples off the ellipsoid (near a magnet, steel, wires) by re-weighted least squares; "
         f"LOSS is one of {', '.join(LOSSES)} (default biweight, which rejects outright)",
+    )
+    parser.add_argument(
+        "--fix-radius",
+        nargs="?",
+        const=FROM_REFERENCE,
+        metavar="X[UNIT]",
+        help="hold the fitted field's radius at the known magnitude (from --field or --location/--date, or a value "
+        "like 23.06uT): resolves offset and scale on partial coverage (a vehicle that only tilts); needs a log in a "
+        "field unit (see --units); --method auto weighs these models by itself when the field is known",
     )
     parser.add_argument(
         "--inclination",
@@ -46,6 +62,38 @@ def add_trust_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def field_magnitude(
+    fix_radius: str | None, field_vector: np.ndarray | None, field_units: str, raw_units: str
+) -> tuple[float | None, float | None]:
+    """(radius to fix or None, known magnitude or None), both in ``raw_units``.
+
+    The magnitude is known when the log is in a field unit and ``--field``/``--location``
+    gave the field (in ``field_units``) or ``--fix-radius`` a value; ``--fix-radius`` on a
+    log in counts (or any unit that is not a field's) is refused.
+    """
+    physical = raw_units in FIELD_UNITS
+    if fix_radius is not None and not physical:
+        raise InputError(
+            f"--fix-radius needs the log in a field unit (uT, gauss, ...), but it is in {raw_units}: the World "
+            "Magnetic Model's magnitude says nothing about counts; declare the log's unit with --units if it is "
+            "one, or fit without --fix-radius"
+        )
+    magnitude = None
+    if physical and field_vector is not None:
+        magnitude = float(np.linalg.norm(field_vector)) * unit_scale(field_units, raw_units)
+    if fix_radius not in (None, FROM_REFERENCE):
+        value, unit = parse_field_strength(fix_radius, raw_units, option="--fix-radius")
+        magnitude = float(value) * unit_scale(unit, raw_units)
+    if fix_radius is not None and magnitude is None:
+        raise InputError(
+            "--fix-radius needs the field's magnitude: give --location LAT,LON --date YYYY-MM-DD, --field N,E,D, "
+            "or a value like --fix-radius 23.06uT"
+        )
+    if magnitude is not None and not (np.isfinite(magnitude) and magnitude > 0):
+        raise InputError(f"the field's magnitude must be positive; got {magnitude:g} {raw_units}")
+    return (magnitude if fix_radius is not None else None), magnitude
+
+
 def fit_and_assess(
     args: argparse.Namespace,
     samples: np.ndarray,
@@ -54,16 +102,19 @@ def fit_and_assess(
     accelerometer: np.ndarray | None = None,
     time: np.ndarray | None = None,
     inclination_deg: float | None = None,
+    known_radius: float | None = None,
 ) -> tuple[Any, Quality]:
     """Fit ``args.method`` (choosing it for ``auto``) with ``settings`` to raw ``samples``
-    and assess the result (``inclination_deg`` for the expected heading error).
+    and assess the result (``inclination_deg`` for the expected heading error;
+    ``known_radius``, the field magnitude in the raw unit, for the radius-fixed candidates
+    of ``auto`` and of the advice).
 
     Floating-point warnings are silenced: on absurd input (values near the float range,
     identical samples) numpy warns about overflow on the way to the specific error the
     checks raise, and the user should see only that error's one line.
     """
     with np.errstate(all="ignore"):
-        return _fit_and_assess(args, samples, settings, accelerometer, time, inclination_deg)
+        return _fit_and_assess(args, samples, settings, accelerometer, time, inclination_deg, known_radius)
 
 
 def _fit_and_assess(
@@ -73,14 +124,19 @@ def _fit_and_assess(
     accelerometer: np.ndarray | None,
     time: np.ndarray | None,
     inclination_deg: float | None,
+    known_radius: float | None,
 ) -> tuple[Any, Quality]:
     if args.robust:
         settings = {**settings, "robust": args.robust}
     choice: MethodChoice | None = None
     method = args.method
     if method == "auto":
-        choice = choose_method(samples, **{k: v for k, v in settings.items() if k == "robust"})
+        if settings.get("known_radius") is not None:
+            raise InputError("--method auto already weighs the radius-fixed models when the field is known; drop --fix-radius")
+        robust = {k: v for k, v in settings.items() if k == "robust"}
+        choice = choose_method(samples, known_radius=known_radius, **robust)
         method = choice.method
+        settings = {**settings, "known_radius": choice.known_radius}
     calibrator = make_calibrator(method, **settings).fit(samples)
     quality = assess_fit(
         calibrator,
@@ -90,6 +146,7 @@ def _fit_and_assess(
         inclination_deg=inclination_deg,
         uncertainty=args.uncertainty,
         method_choice=choice,
+        known_radius=known_radius,
     )
     return calibrator, quality
 
@@ -100,7 +157,7 @@ def format_trust(report: TrustReport, raw_units: str = "counts", *, heading: boo
     uncertainty = report.uncertainty
     lines = []
     if report.method_choice is not None:
-        lines.append(f"method auto       chose {report.method_choice.method}: {report.method_choice.reason}")
+        lines.append(f"method auto       chose {report.method_choice.label}: {report.method_choice.reason}")
     lines.append(f"rejected          {report.rejected_fraction:.1%} of the samples (set aside as disturbed)")
     offset = "  ".join(f"{value:.3g}" for value in uncertainty.offset_std)
     lines.append(

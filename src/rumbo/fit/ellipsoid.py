@@ -6,11 +6,12 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, NotAnEllipsoidError
 from .base import MIN_SAMPLES, BaseCalibrator, as_fit_samples
 from .forms import MATRIX_FORMS, calibration_from_ellipsoid, resolve_units
 from .moments import DIAGONAL_TERMS, DesignMoments
-from .quadric import fit_diagonal_moments, fit_full_moments
+from .known_radius import check_known_radius, fit_known_radius
+from .quadric import fit_diagonal_moments, fit_full_moments, fit_sphere_moments
 from .refine import refine_ellipsoid
 from .robust import check_loss, robust_fit
 
@@ -65,6 +66,11 @@ class EllipsoidCalibrator(BaseCalibrator):
         Fit by iteratively re-weighted least squares with this loss on the radial
         residual (:mod:`rumbo.fit.robust`), down-weighting samples taken near iron,
         magnets or wires; ``rejected_fraction_`` reports the share set aside.
+    known_radius : float, optional
+        The field magnitude in *raw* units (e.g. the World Magnetic Model's 23.06 µT for
+        a log in µT): the geometric fit then holds the ellipsoid's geometric-mean radius
+        ``det(A)^(-1/6)`` at this value (:mod:`rumbo.fit.known_radius`), which resolves
+        the offset/scale confounding of partial coverage. Implies a geometric fit.
 
     Attributes
     ----------
@@ -110,6 +116,7 @@ class EllipsoidCalibrator(BaseCalibrator):
         outlier_rejection: str | None = None,
         rejection_sigma: float = 2.0,
         robust: str | None = None,
+        known_radius: float | None = None,
     ) -> None:
         self.shape = shape
         self.matrix = matrix
@@ -120,6 +127,7 @@ class EllipsoidCalibrator(BaseCalibrator):
         self.outlier_rejection = outlier_rejection
         self.rejection_sigma = rejection_sigma
         self.robust = robust
+        self.known_radius = known_radius
 
     def _check_settings(self) -> None:
         if self.shape not in SHAPES:
@@ -132,6 +140,8 @@ class EllipsoidCalibrator(BaseCalibrator):
             raise InputError(f"rejection_sigma must be a positive number; got {self.rejection_sigma!r}")
         if self.robust is not None:
             check_loss(self.robust)
+        if self.known_radius is not None:
+            check_known_radius(self.known_radius)
 
     def fit(self, samples: Any) -> "EllipsoidCalibrator":
         """Fit the ellipsoid to raw samples (N×3); returns ``self``."""
@@ -157,11 +167,19 @@ class EllipsoidCalibrator(BaseCalibrator):
             ellipsoid = robust.ellipsoid
         else:
             moments = DesignMoments.from_samples(used)
-            ellipsoid = fit_moments(moments)
+            try:
+                ellipsoid = fit_moments(moments)
+            except NotAnEllipsoidError:
+                if self.known_radius is None:
+                    raise
+                ellipsoid = fit_sphere_moments(moments)  # a start only: the radius-fixed fit follows
         method = f"ellipsoid-{self.shape}/li-griffiths"
         if self.robust is not None:
             method += f"/robust-{self.robust}"
-        if self.refine:
+        if self.known_radius is not None:
+            ellipsoid = fit_known_radius(used, ellipsoid, self.known_radius, diagonal=diagonal)
+            method += f"+geometric/known-radius-{self.known_radius:.6g}"
+        elif self.refine:
             ellipsoid = refine_ellipsoid(used, ellipsoid, diagonal=diagonal)
             method += "+geometric"
         if self.outlier_rejection:

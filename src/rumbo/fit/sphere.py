@@ -9,6 +9,7 @@ import numpy as np
 from .base import MIN_SAMPLES, BaseCalibrator, as_fit_samples
 from .forms import calibration_from_ellipsoid, resolve_units
 from .moments import DesignMoments
+from .known_radius import check_known_radius, fit_known_radius
 from .quadric import fit_sphere_moments
 from .refine import refine_ellipsoid
 from .robust import check_loss, robust_fit
@@ -36,6 +37,10 @@ class SphereCalibrator(BaseCalibrator):
     robust : {None, "biweight", "huber", "cauchy"}, default None
         Fit by iteratively re-weighted least squares with this loss on the radial
         residual (:mod:`rumbo.fit.robust`).
+    known_radius : float, optional
+        The field magnitude in *raw* units (from the World Magnetic Model for a log in a
+        physical unit): the radius is held at this value and only the offset is fitted,
+        geometrically (:mod:`rumbo.fit.known_radius`).
 
     Attributes
     ----------
@@ -67,17 +72,21 @@ class SphereCalibrator(BaseCalibrator):
         raw_units: str = "counts",
         refine: bool = False,
         robust: str | None = None,
+        known_radius: float | None = None,
     ) -> None:
         self.field_strength = field_strength
         self.units = units
         self.raw_units = raw_units
         self.refine = refine
         self.robust = robust
+        self.known_radius = known_radius
 
     def fit(self, samples: Any) -> "SphereCalibrator":
         """Fit the sphere to raw samples (N×3); returns ``self``."""
         self._forget()
         x = as_fit_samples(samples)
+        if self.known_radius is not None:
+            check_known_radius(self.known_radius)
         strength, units = resolve_units(self.field_strength, self.units, self.raw_units)
         inliers = np.ones(x.shape[0], dtype=bool)
         method = "sphere/least-squares"
@@ -87,7 +96,10 @@ class SphereCalibrator(BaseCalibrator):
             method += f"/robust-{self.robust}"
         else:
             ellipsoid = fit_sphere_moments(DesignMoments.from_samples(x))
-        if self.refine:
+        if self.known_radius is not None:
+            ellipsoid = fit_known_radius(x[inliers], ellipsoid, self.known_radius, sphere=True)
+            method += f"+geometric/known-radius-{self.known_radius:.6g}"
+        elif self.refine:
             ellipsoid = refine_ellipsoid(x[inliers], ellipsoid, sphere=True)
             method += "+geometric"
         self.calibration_ = calibration_from_ellipsoid(
