@@ -8,6 +8,7 @@ that line and exits with status 2.
 from __future__ import annotations
 
 __all__ = [
+    "one_line",
     "RumboError",
     "InputError",
     "DegenerateDataError",
@@ -61,3 +62,17 @@ class MirrorImageError(ImplausibleResultError):
 
 class FieldStrengthError(ImplausibleResultError):
     """The fitted field strength is far outside the Earth's (wrong unit, or not the Earth's field)."""
+
+
+def one_line(error: BaseException | str, limit: int = 300) -> str:
+    """``error``'s text on one printable line (a third-party parser's message may hold
+    newlines or control bytes from the damaged file), cut to ``limit`` characters.
+
+    Examples
+    --------
+    >>> one_line(ValueError("Unsupported format char: '\\n' in\nmessage FMT\x00"))
+    "Unsupported format char: '\\n' in message FMT\\x00"
+    """
+    text = " ".join(str(error).split())
+    text = "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+    return text if len(text) <= limit else text[: limit - 1] + "…"

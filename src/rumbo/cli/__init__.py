@@ -11,7 +11,7 @@ import os
 import sys
 from typing import Sequence
 
-from ..errors import RumboError
+from ..errors import RumboError, one_line
 from . import apply, bearing, compare, demo, evaluate, export, field, fit, heading, record, report, simulate
 from .common import ArgumentParser, reading_options
 
@@ -47,7 +47,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             status = args.run(args)
         return int(status or 0)
     except RumboError as exc:
-        print(f"rumbo: error: {exc}", file=sys.stderr)
+        print(f"rumbo: error: {one_line(exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("rumbo: interrupted", file=sys.stderr)

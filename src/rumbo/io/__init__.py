@@ -13,6 +13,7 @@ import os
 from typing import Any, Mapping
 
 from ..errors import FileFormatError
+from .bounded import time_limit
 from .delimited import format_delimited, read_delimited, write_delimited
 from .formats import EXTENSIONS, FORMATS, detect_format, reader
 from .log import SensorLog
@@ -81,5 +82,6 @@ def read_log(
             raise FileFormatError(
                 f"{option} applies to {', '.join(takers) or 'no'} logs only; {path} is read as {name}"
             )
-    log = function(path, columns, **options) if name == "csv" else function(path, **options)
+    with time_limit(path, name):
+        log = function(path, columns, **options) if name == "csv" else function(path, **options)
     return with_units(log, units, accelerometer_units)

@@ -20,11 +20,12 @@ from __future__ import annotations
 import contextlib
 import io
 import os
+import sys
 
 import numpy as np
 
 from .._optional import require
-from ..errors import FileFormatError
+from ..errors import FileFormatError, one_line
 from ._align import timed_log
 from .log import SensorLog
 
@@ -59,6 +60,25 @@ def _matrix(parameters: dict[str, float], suffix: str) -> np.ndarray:
     return matrix
 
 
+@contextlib.contextmanager
+def _silent_stderr_fd():
+    """Silence file descriptor 2: pymavlink's compiled indexer (dfindexer) prints "bad header"
+    lines for every damaged byte straight to it, past ``sys.stderr``."""
+    try:
+        saved = os.dup(2)
+    except OSError:  # no descriptor 2 (embedded interpreters): nothing to silence
+        yield
+        return
+    try:
+        with open(os.devnull, "w") as sink:
+            sys.stderr.flush()
+            os.dup2(sink.fileno(), 2)
+            yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+
+
 def _open(path: str | os.PathLike[str]):
     require("pymavlink", "dataflash", "reading ArduPilot DataFlash logs")
     from pymavlink import DFReader
@@ -69,10 +89,10 @@ def _open(path: str | os.PathLike[str]):
         head = stream.read(2)
     kind = DFReader.DFReader_binary if head == b"\xa3\x95" else DFReader.DFReader_text
     try:
-        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()), _silent_stderr_fd():
             return kind(str(path))
     except Exception as exc:  # pymavlink raises several types for a damaged file
-        raise FileFormatError(f"{path} is not a readable DataFlash log ({exc}); check --format") from None
+        raise FileFormatError(f"{path} is not a readable DataFlash log ({one_line(exc)}); check --format") from None
 
 
 def _instance(message) -> int:
@@ -110,14 +130,20 @@ def read_dataflash(path: str | os.PathLike[str], *, instance: int = 0) -> Sensor
                     acc_stamps.append(float(message.TimeUS) * 1e-6)
                     acc_values.append([message.AccX, message.AccY, message.AccZ])
     except Exception as exc:
-        raise FileFormatError(f"{path}: the DataFlash log is damaged ({exc}); nothing usable was read") from None
+        raise FileFormatError(f"{path}: the DataFlash log is damaged ({one_line(exc)}); nothing usable was read") from None
     if not stamps:
         raise FileFormatError(
             f"{path}: no MAG messages for compass instance {instance}; check the instance, or whether this "
             "is an ArduPilot log with the compass logged (LOG_BITMASK)"
         )
     field = np.array(fields, dtype=float)
-    raw = undo_correction(field, np.array(offsets, dtype=float), np.array(motor, dtype=float), np.array(matrices))
+    try:
+        raw = undo_correction(field, np.array(offsets, dtype=float), np.array(motor, dtype=float), np.array(matrices))
+    except np.linalg.LinAlgError:
+        raise FileFormatError(
+            f"{path}: the COMPASS_DIA{suffix}/ODI{suffix}/SCALE{suffix} parameters give a singular correction matrix, "
+            "which ArduPilot could not have applied; the log is damaged"
+        ) from None
     if not np.isfinite(raw).all():
         raise FileFormatError(f"{path}: MAG or COMPASS_* values are not finite; the log is damaged")
     notes = ["ArduPilot's correction undone: raw = (s·D)⁻¹ (MAG − MOT) − OFS, in the board frame (after COMPASS_ORIENT)"]

@@ -20,7 +20,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from .._optional import require
-from ..errors import FileFormatError
+from ..errors import FileFormatError, one_line
 from .frames import FLU_TO_FRD, flu_to_frd
 from .log import SensorLog
 from .units import accelerometer_to_g
@@ -39,10 +39,30 @@ def _dataset(handle, name: str, source: str, columns: int | None) -> np.ndarray 
     try:
         values = np.array(handle[name][()], dtype=float)
     except (TypeError, ValueError, OSError) as exc:
-        raise FileFormatError(f"{source}: dataset {name} cannot be read as numbers ({exc})") from None
+        raise FileFormatError(f"{source}: dataset {name} cannot be read as numbers ({one_line(exc)})") from None
     if columns is not None and (values.ndim != 2 or values.shape[1] != columns):
         raise FileFormatError(f"{source}: dataset {name} has shape {values.shape}; expected (N, {columns})")
     return values
+
+
+def _contents(handle, source: str) -> tuple:
+    """(imu_mag, imu_acc, opt_quat, movement, sampling rate or None) of an open file."""
+    magnetometer = _dataset(handle, "imu_mag", source, 3)
+    if magnetometer is None:
+        names = ", ".join(sorted(handle.keys())) or "none"
+        raise FileFormatError(f"{source}: no dataset imu_mag (datasets: {names}); expected the BROAD layout")
+    accelerometer = _dataset(handle, "imu_acc", source, 3)
+    quaternion = _dataset(handle, "opt_quat", source, 4)
+    movement = _dataset(handle, "movement", source, None)
+    return magnetometer, accelerometer, quaternion, movement, _rate(handle.attrs.get("sampling_rate"))
+
+
+def _rate(value) -> float | None:
+    """The ``sampling_rate`` attribute as a number, or None when absent or not one number."""
+    try:
+        return float(np.asarray(value, dtype=float).reshape(-1)[0]) if value is not None else None
+    except (TypeError, ValueError, IndexError):
+        return None
 
 
 def reference_to_ned(quaternions_wxyz: np.ndarray) -> np.ndarray:
@@ -80,15 +100,11 @@ def read_hdf5(path: str | os.PathLike[str]) -> SensorLog:
     except OSError:
         raise FileFormatError(f"{source} is not a readable HDF5 file (truncated or another format); check --format") from None
     with handle:
-        magnetometer = _dataset(handle, "imu_mag", source, 3)
-        if magnetometer is None:
-            names = ", ".join(sorted(handle.keys())) or "none"
-            raise FileFormatError(f"{source}: no dataset imu_mag (datasets: {names}); expected the BROAD layout")
-        n = magnetometer.shape[0]
-        accelerometer = _dataset(handle, "imu_acc", source, 3)
-        quaternion = _dataset(handle, "opt_quat", source, 4)
-        movement = _dataset(handle, "movement", source, None)
-        rate = handle.attrs.get("sampling_rate")
+        try:
+            magnetometer, accelerometer, quaternion, movement, rate = _contents(handle, source)
+        except (KeyError, RuntimeError, OSError, ValueError, TypeError) as exc:  # h5py's errors on a damaged file
+            raise FileFormatError(f"{source}: the HDF5 file is damaged ({one_line(exc)}); nothing usable was read") from None
+    n = magnetometer.shape[0]
     for name, values in (("imu_acc", accelerometer), ("opt_quat", quaternion), ("movement", movement)):
         if values is not None and values.shape[0] != n:
             raise FileFormatError(f"{source}: dataset {name} has {values.shape[0]} rows but imu_mag has {n}")
@@ -106,8 +122,8 @@ def read_hdf5(path: str | os.PathLike[str]) -> SensorLog:
     if movement is not None:
         extra["movement"] = movement.reshape(-1).astype(float)
     time = None
-    if rate is not None and np.isfinite(float(rate)) and float(rate) > 0:
-        time = np.arange(n) / float(rate)
+    if rate is not None and np.isfinite(rate) and rate > 0:
+        time = np.arange(n) / rate
     acc_g, acc_units = accelerometer_to_g(flu_to_frd(accelerometer), "m/s2")
     return SensorLog(
         magnetometer=flu_to_frd(magnetometer),

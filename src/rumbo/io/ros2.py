@@ -20,7 +20,7 @@ import numpy as np
 
 from .._optional import require
 from ..conventions import unit_scale
-from ..errors import FileFormatError
+from ..errors import FileFormatError, one_line
 from ._align import timed_log
 from .frames import flu_to_frd
 from .log import SensorLog
@@ -84,7 +84,7 @@ def read_ros2(path: str | os.PathLike[str], *, topic: str | None = None, imu_top
     except FileFormatError:
         raise
     except Exception as exc:  # rosbags raises its own error types for damaged bags
-        raise FileFormatError(f"{source} is not a readable ROS 2 bag ({type(exc).__name__}: {exc}); check the file") from None
+        raise FileFormatError(f"{source} is not a readable ROS 2 bag ({type(exc).__name__}: {one_line(exc)}); check the file") from None
     if field.shape[0] == 0:
         raise FileFormatError(f"{source}: the {MAGNETIC_FIELD} topic has no messages")
     order = np.argsort(stamps, kind="stable")

@@ -21,7 +21,7 @@ import os
 import numpy as np
 
 from .._optional import require
-from ..errors import FileFormatError
+from ..errors import FileFormatError, one_line
 from ._align import timed_log
 from .log import SensorLog
 
@@ -44,7 +44,7 @@ def _parse(path: str | os.PathLike[str]):
         with contextlib.redirect_stdout(chatter):
             ulog = pyulog.ULog(str(path), message_name_filter_list=[*TOPICS, "sensor_accel"])
     except Exception as exc:  # pyulog raises several types for a damaged file
-        raise FileFormatError(f"{path} is not a readable ULog file ({exc}); check --format or the file") from None
+        raise FileFormatError(f"{path} is not a readable ULog file ({one_line(exc)}); check --format or the file") from None
     return ulog, "corrupt" in chatter.getvalue().lower()
 
 
@@ -78,7 +78,8 @@ def read_ulog(path: str | os.PathLike[str], *, instance: int = 0, topic: str = "
     missing = [field for field in (*TOPICS[topic], "timestamp") if field not in data.data]
     if missing:
         raise FileFormatError(f"{path}: {topic} has no field {', '.join(missing)}; is this a PX4 log?")
-    magnetometer = np.column_stack([np.asarray(data.data[field], dtype=float) for field in TOPICS[topic]])
+    with np.errstate(invalid="ignore"):  # a damaged field's values: the non-finite rows are dropped below
+        magnetometer = np.column_stack([np.asarray(data.data[field], dtype=float) for field in TOPICS[topic]])
     stamps = np.asarray(data.data["timestamp"], dtype=float) * 1e-6
     finite = np.isfinite(magnetometer).all(axis=1)
     magnetometer, stamps = magnetometer[finite], stamps[finite]

@@ -1,0 +1,202 @@
+"""Fuzzing of every reader (text/CSV, Mongoose, uQuad, ULog, DataFlash .bin/.log, HDF5,
+ROS 2 MCAP) through ``rumbo.io.read_log`` and ``rumbo fit``.
+
+Inputs are small valid logs of each format (``fuzz_corpus.build_seeds``) damaged by
+``fuzz_corpus.mutate`` — truncated, bit-flipped, spliced, overwritten with special values,
+extended with random bytes, so most still start with their format's magic header — plus
+random bytes after each magic header, wrong topics and compass instances, and the format
+given or left to detection.
+
+Properties: ``read_log`` returns a SensorLog with finite (N, 3) magnetometer samples, or
+raises a RumboError whose message is one line; nothing else escapes, and no read runs
+past the time limit of :mod:`rumbo.io.bounded` (lowered here to keep a looping parser
+from costing CI seconds). ``rumbo fit`` exits 0 with its output written, or 2 with one
+``rumbo: error:`` line and no output file.
+
+Hypothesis settings are deterministic (``derandomize``, no database). Each example checks
+a batch of damaged files drawn from a seeded generator, since the binary parsers cost
+1–3 ms per file. By default each reader gets :data:`DEFAULT_FILE_CASES` files and each
+line parser 10⁴ lines (about 5 s in all); ``RUMBO_FUZZ_CASES=10000`` runs 10⁴ files per
+reader (measured: about 2 minutes on 2 cores).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import os
+import random
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import rumbo.io.bounded
+from fuzz_corpus import SUFFIXES, build_seeds, mutate
+from rumbo.cli import main
+from rumbo.errors import FileFormatError, RumboError
+from rumbo.io import SensorLog, read_log
+from rumbo.io.mongoose import parse_mongoose_line
+from rumbo.io.uquad import parse_uquad_line
+
+FAST = dict(derandomize=True, database=None, deadline=None, suppress_health_check=list(HealthCheck))
+DEFAULT_FILE_CASES = 250
+FILE_CASES = int(os.environ.get("RUMBO_FUZZ_CASES", DEFAULT_FILE_CASES))
+BATCH = 25
+CLI_CASES = 40
+#: The time limit in these tests: a healthy seed is read in under 30 ms here.
+LIMIT_SECONDS = 0.5
+
+SEEDS = build_seeds()
+FORMAT_OF = {"dataflash-text": "dataflash"}
+MAGIC = {
+    "ulog": b"ULog\x01\x12\x35\x01",
+    "dataflash": b"\xa3\x95\x80",
+    "dataflash-text": b"FMT, ",
+    "hdf5": b"\x89HDF\r\n\x1a\n",
+    "ros2": b"\x89MCAP0\r\n",
+    "mongoose": b"!ANG:",
+    "uquad": b"A\t",
+    "csv": b"mx,my,mz\n",
+}
+TOPICS = ["sensor_mag", "vehicle_magnetometer", "/imu/mag", "/nope", ""]
+
+
+@pytest.fixture(autouse=True)
+def short_time_limit(monkeypatch):
+    monkeypatch.setattr(rumbo.io.bounded, "BASE_SECONDS", LIMIT_SECONDS)
+
+
+def damaged(name: str, rng: random.Random) -> bytes:
+    if rng.random() < 0.15:
+        return MAGIC[name] + bytes(rng.randrange(256) for _ in range(rng.randrange(200)))
+    return mutate(SEEDS[name], rng)
+
+
+def reading_options(name: str, rng: random.Random) -> dict:
+    options: dict = {"format": FORMAT_OF.get(name, name) if rng.random() < 0.7 else None}
+    if name in ("ulog", "ros2") and rng.random() < 0.1:
+        options["topic"] = rng.choice(TOPICS)
+    if name.startswith(("ulog", "dataflash")) and rng.random() < 0.1:
+        options["instance"] = rng.choice([0, 1, 2, -1, 99])
+    return options
+
+
+def check_read(path: Path, options: dict) -> None:
+    start = time.monotonic()
+    try:
+        log = read_log(path, **options)
+    except RumboError as exc:
+        assert str(exc) and "\n" not in str(exc), str(exc)
+    else:
+        assert isinstance(log, SensorLog)
+        assert log.magnetometer.ndim == 2 and log.magnetometer.shape[1] == 3
+        assert np.isfinite(log.magnetometer).all()
+    # Bounded: the limit plus the slack of one parser step (not a speed assertion).
+    assert time.monotonic() - start < LIMIT_SECONDS + 5.0
+
+
+@pytest.mark.parametrize("name", sorted(SEEDS))
+def test_every_seed_is_readable(name, tmp_path):
+    """The corpus is valid to begin with, so the damage is what the fuzzers test."""
+    path = tmp_path / f"seed{SUFFIXES[name]}"
+    path.write_bytes(SEEDS[name])
+    assert read_log(path).magnetometer.shape == (12, 3)
+
+
+@pytest.mark.parametrize("name", sorted(SEEDS))
+def test_reader_on_damaged_files(name, tmp_path):
+    path = tmp_path / f"log{SUFFIXES[name]}"
+
+    @settings(max_examples=max(1, FILE_CASES // BATCH), **FAST)
+    @given(st.integers(0, 2**32 - 1))
+    def batch(seed):
+        rng = random.Random(seed)
+        for _ in range(BATCH):
+            path.write_bytes(damaged(name, rng))
+            check_read(path, reading_options(name, rng))
+
+    batch()
+
+
+LINE_PARSERS = {"mongoose": parse_mongoose_line, "uquad": parse_uquad_line}
+
+
+@pytest.mark.parametrize("name", sorted(LINE_PARSERS))
+def test_line_parser_on_damaged_lines(name):
+    """10⁴ damaged lines: a Sample of finite numbers or ValueError (the line is skipped)."""
+    parse = LINE_PARSERS[name]
+    lines = SEEDS[name].decode().splitlines()
+
+    @settings(max_examples=100, **FAST)
+    @given(st.integers(0, 2**32 - 1))
+    def batch(seed):
+        rng = random.Random(seed)
+        for _ in range(100):
+            line = mutate(rng.choice(lines).encode(), rng, keep_header=0).decode("utf-8", "replace")
+            try:
+                sample = parse(line)
+            except ValueError:
+                continue
+            assert len(sample.magnetometer) == 3
+
+    batch()
+
+
+def run_fit(folder: Path, suffix: str, content: bytes, options: list[str]) -> None:
+    log = folder / f"log{suffix}"
+    log.write_bytes(content)
+    output = folder / "cal.json"
+    output.unlink(missing_ok=True)
+    err = io.StringIO()
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(err):
+        try:
+            status = main(["fit", str(log), "-o", str(output), *options])
+        except SystemExit as stop:
+            status = stop.code
+    message = err.getvalue()
+    assert status in (0, 2), message
+    if status == 2:
+        errors = [line for line in message.splitlines() if not line.startswith("rumbo: note: ")]
+        assert len(errors) == 1 and errors[0].startswith("rumbo: error: "), message
+        assert not output.exists() and not list(folder.glob(".cal.json.*"))
+    else:
+        assert output.exists()
+
+
+@pytest.mark.parametrize("name", sorted(SEEDS))
+def test_fit_on_damaged_files(name, tmp_path):
+    @settings(max_examples=CLI_CASES // 10, **FAST)
+    @given(st.integers(0, 2**32 - 1))
+    def batch(seed):
+        rng = random.Random(seed)
+        for _ in range(10):
+            options = rng.choice([[], ["--robust"], ["--method", "sphere"], ["--units", "uT", "--fix-radius", "23uT"]])
+            if name in ("ulog", "ros2") and rng.random() < 0.2:
+                options = [*options, "--topic", rng.choice(TOPICS)]
+            run_fit(tmp_path, SUFFIXES[name], damaged(name, rng), options)
+
+    batch()
+
+
+def test_a_looping_parser_is_stopped(tmp_path):
+    """A DataFlash file fuzzing found (the seed with 47 of its own bytes spliced into the
+    IMU format's length field) on which pymavlink never returns: the read stops at the limit."""
+    seed = SEEDS["dataflash"]
+    path = tmp_path / "loops.bin"
+    path.write_bytes(seed[:271] + seed[491:538] + seed[271:])
+    with pytest.raises(FileFormatError, match="did not finish within"):
+        read_log(path)
+
+
+def test_time_limit_leaves_no_alarm_behind(tmp_path):
+    import signal
+
+    path = tmp_path / "log.csv"
+    path.write_bytes(SEEDS["csv"])
+    read_log(path)
+    assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
+    assert signal.getsignal(signal.SIGALRM) in (signal.SIG_DFL, None, signal.default_int_handler)
