@@ -70,8 +70,8 @@ def one_line(error: BaseException | str, limit: int = 300) -> str:
 
     Examples
     --------
-    >>> one_line(ValueError("Unsupported format char: '\\n' in\nmessage FMT\x00"))
-    "Unsupported format char: '\\n' in message FMT\\x00"
+    >>> print(one_line(ValueError("bad format char in" + chr(10) + "message FMT" + chr(0))))
+    bad format char in message FMT\\x00
     """
     text = " ".join(str(error).split())
     text = "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)

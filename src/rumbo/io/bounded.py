@@ -3,9 +3,11 @@
 The binary formats are parsed by third-party libraries (pyulog, pymavlink, h5py,
 rosbags). Fuzzing found DataFlash files on which pymavlink never returns (a damaged
 ``FMT`` message whose length does not advance its parser), so :func:`time_limit` bounds
-every read: :data:`BASE_SECONDS` plus :data:`SECONDS_PER_MEGABYTE` per MB of the file —
-ten times slower than pymavlink, the slowest of them, reads a healthy log here — after
-which the read stops with :class:`~rumbo.errors.FileFormatError`.
+every read: :data:`BASE_SECONDS` plus :data:`SECONDS_PER_MEGABYTE` per MB of the file,
+after which the read stops with :class:`~rumbo.errors.FileFormatError`. pymavlink, the
+slowest of the parsers, read healthy DataFlash logs at 2.3 s/MB (.bin) and 1.6 s/MB
+(.log) on the development machine (a 3.6 MB log of 80 000 messages), so the limit leaves
+a margin of about 25× for slower computers.
 
 The limit uses ``SIGALRM``, so it applies in the main thread of a POSIX process (the
 ``rumbo`` command); elsewhere the read is not bounded.
@@ -26,7 +28,7 @@ __all__ = ["time_limit", "limit_seconds", "BASE_SECONDS", "SECONDS_PER_MEGABYTE"
 #: Seconds any read may take, whatever the file's size.
 BASE_SECONDS = 10.0
 #: Further seconds per megabyte of the file.
-SECONDS_PER_MEGABYTE = 10.0
+SECONDS_PER_MEGABYTE = 60.0
 
 
 class _Expired(BaseException):

@@ -100,7 +100,8 @@ def read_ulog(path: str | os.PathLike[str], *, instance: int = 0, topic: str = "
     acc_stamps = acc_values = None
     accel = _topic(ulog, "sensor_accel", 0)
     if accel is not None and all(field in accel.data for field in ("timestamp", "x", "y", "z")):
-        acc_values = np.column_stack([np.asarray(accel.data[f], dtype=float) for f in "xyz"])
+        with np.errstate(invalid="ignore"):  # damaged values become NaN rows, which the checks skip
+            acc_values = np.column_stack([np.asarray(accel.data[f], dtype=float) for f in "xyz"])
         acc_stamps = np.asarray(accel.data["timestamp"], dtype=float) * 1e-6
     return timed_log(magnetometer, stamps, "gauss", accelerometer_stamps=acc_stamps, accelerometer_mps2=acc_values,
                      source=str(path), notes=notes)
