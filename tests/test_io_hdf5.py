@@ -91,3 +91,36 @@ def test_broad_reference_agrees_with_sensors(shared_data):
     # calibration and the indoor lab's local disturbance.
     inclination = np.degrees(np.arctan2(field[2], np.hypot(field[0], field[1])))
     assert abs(inclination - 68.3) < 2.0
+
+
+def test_reference_columns_reach_rumbo_apply(tmp_path, rng):
+    path = tmp_path / "trial.hdf5"
+    _write_broad(path, rng)
+    cal = tmp_path / "cal.json"
+    from rumbo.model import Calibration
+
+    Calibration([0.0, 0.0, 0.0], np.eye(3), units="uT", raw_units="uT").save(cal)
+    out = tmp_path / "out.csv"
+    assert main(["apply", str(cal), str(path), "-o", str(out)]) == 0
+    header = out.read_text().splitlines()[0].split(",")
+    assert set(REFERENCE_COLUMNS) <= set(header) and "movement" in header
+    applied = read_log(out)
+    np.testing.assert_allclose(applied.extra["reference_qw"], read_log(path).extra["reference_qw"], rtol=1e-9)
+
+
+def test_evaluate_compares_with_the_reference_orientation(tmp_path, rng, capsys):
+    """A BROAD-layout recording with exact sensors: rumbo evaluate reads the reference
+    quaternion columns and finds zero error (the identity calibration is the truth here)."""
+    path = tmp_path / "trial.hdf5"
+    _write_broad(path, rng, n=60)
+    cal = tmp_path / "identity.json"
+    from rumbo.model import Calibration
+
+    Calibration(np.zeros(3), np.eye(3), 48.5, "uT", "uT", "identity").save(cal)
+    assert main(["evaluate", str(path), "--calibration", str(cal), "--json"]) == 0
+    import json
+
+    angles = json.loads(capsys.readouterr().out)["angles"]
+    assert set(angles) == {"yaw", "pitch", "roll"}
+    for stats in angles.values():
+        assert stats["n"] >= 50 and stats["max_abs_deg"] < 1e-6  # the dropped-out row is skipped

@@ -20,6 +20,48 @@
 #define MOMENTS (RUMBO_ONLINE_CALIBRATOR_NUMBER_OF_MOMENTS)
 
 /**
+ * @brief Buffered samples, block sums length (shorter names for this file), and the
+ * lanes of the partial sums of a buffer (4: one SSE or NEON register of floats).
+ */
+#define BUFFER (RUMBO_ONLINE_CALIBRATOR_BUFFER_SIZE)
+#define BLOCK_LENGTH (RUMBO_ONLINE_CALIBRATOR_BLOCK_LENGTH)
+#define LANES (4)
+
+/**
+ * @brief 1: AddSample stores the sample in the 12-sample buffer, and every 12th call adds
+ * the buffer to the sums in loops that compilers vectorise (SIMD targets at -O2 or -O3).
+ * 0: AddSample adds each sample to the sums at once, in straight-line code: cores without
+ * SIMD and -Os, where compilers do not vectorise and the buffered loops would cost more.
+ * Define it (-DRUMBO_ONLINE_CALIBRATOR_VECTORISED=0 or 1) to choose; same results either way.
+ */
+#ifndef RUMBO_ONLINE_CALIBRATOR_VECTORISED
+#if (defined(__SSE2__) || defined(__ARM_NEON) || defined(__ARM_NEON__)) && !defined(__OPTIMIZE_SIZE__)
+#define RUMBO_ONLINE_CALIBRATOR_VECTORISED (1)
+#else
+#define RUMBO_ONLINE_CALIBRATOR_VECTORISED (0)
+#endif
+#endif
+
+/**
+ * @brief Keeps the once-per-buffer work out of AddSample's every-sample path (an inlined
+ * copy would make every call save registers for it). Only a hint: empty for compilers
+ * other than GCC and Clang.
+ */
+#if defined(__GNUC__)
+#define NOT_INLINED __attribute__((noinline))
+#else
+#define NOT_INLINED
+#endif
+
+/**
+ * @brief Compile-time checks: the buffer is whole groups of lanes and divides the block,
+ * and the block sums hold the moments in whole groups of lanes.
+ */
+typedef char BufferIsWholeLanes[((BUFFER % LANES) == 0) ? 1 : -1];
+typedef char BufferDividesBlock[((RUMBO_ONLINE_CALIBRATOR_BLOCK_SIZE % BUFFER) == 0) ? 1 : -1];
+typedef char BlockLengthIsWholeLanes[((BLOCK_LENGTH % LANES) == 0) && (BLOCK_LENGTH >= MOMENTS) ? 1 : -1];
+
+/**
  * @brief The frame moves when the mean is more than 1/8 of the spread from the shift
  * (squared: 1/64) or the spread leaves [1/2, 2] of the scale (squared: [1/4, 4]).
  */
@@ -72,6 +114,14 @@ static const float designCoefficients[DESIGN_TERMS] = {1.0f, 1.0f, 1.0f, 2.0f, 2
 static int MonomialIndex(const int i, const int j, const int k);
 static void ChangeFrame(const float *const source, const float gain, const float offset[3], float *const destination);
 static void FoldBlock(RumboOnlineCalibrator *const calibrator);
+static inline void FoldLanes(float partial[LANES], const float a[BUFFER]);
+static inline void FoldLanesProduct(float partial[LANES], const float a[BUFFER], const float b[BUFFER]);
+static void AddBuffer(float block[BLOCK_LENGTH], const float raw1[BUFFER], const float raw2[BUFFER], const float raw3[BUFFER], const float shift[3], const float inverseScale);
+static void StartFrame(RumboOnlineCalibrator *const calibrator);
+static int SumsAreEmpty(const RumboOnlineCalibrator *const calibrator);
+#if RUMBO_ONLINE_CALIBRATOR_VECTORISED
+NOT_INLINED static RumboResult EmptyBuffer(RumboOnlineCalibrator *const calibrator);
+#endif
 static RumboResult FitCentred(const float *const centred, float centre[3], float shape[3][3]);
 
 //------------------------------------------------------------------------------
@@ -86,15 +136,21 @@ static RumboResult FitCentred(const float *const centred, float centre[3], float
 void RumboOnlineCalibratorInitialise(RumboOnlineCalibrator *const calibrator, const RumboVector coverageCentre) {
     for (int index = 0; index < MOMENTS; index++) {
         calibrator->total[index] = 0.0f;
+    }
+    for (int index = 0; index < BLOCK_LENGTH; index++) {
         calibrator->block[index] = 0.0f;
     }
     for (int axis = 0; axis < 3; axis++) {
+        for (int sample = 0; sample < BUFFER; sample++) {
+            calibrator->buffer[axis][sample] = 0.0f;
+        }
         calibrator->shift[axis] = 0.0f;
         calibrator->coverageCentre[axis] = coverageCentre.array[axis];
     }
     calibrator->inverseScale = 1.0f;
     calibrator->sampleCount = 0;
     calibrator->blockCount = 0;
+    calibrator->bufferCount = 0;
     RumboCoverageInitialise(&calibrator->coverage);
 }
 
@@ -177,51 +233,202 @@ static void FoldBlock(RumboOnlineCalibrator *const calibrator) {
 }
 
 /**
+ * @brief partial[lane] = Σ_j a[lane + 4j]: the buffer's values folded onto 4 lanes.
+ */
+static inline void FoldLanes(float partial[LANES], const float a[BUFFER]) {
+    for (int lane = 0; lane < LANES; lane++) {
+        float sum = a[lane];
+        for (int group = 1; group < (BUFFER / LANES); group++) {
+            sum += a[group * LANES + lane];
+        }
+        partial[lane] = sum;
+    }
+}
+
+/**
+ * @brief partial[lane] = Σ_j a[lane + 4j] · b[lane + 4j].
+ */
+static inline void FoldLanesProduct(float partial[LANES], const float a[BUFFER], const float b[BUFFER]) {
+    for (int lane = 0; lane < LANES; lane++) {
+        float sum = a[lane] * b[lane];
+        for (int group = 1; group < (BUFFER / LANES); group++) {
+            sum += a[group * LANES + lane] * b[group * LANES + lane];
+        }
+        partial[lane] = sum;
+    }
+}
+
+/**
+ * @brief Adds the 34 monomials of the buffered raw samples, normalised in the frame
+ * (shift, inverseScale), to the block sums (block[0], the count, is left alone). Every
+ * step is a loop over the buffered samples (or over 4 lanes of partial sums), which
+ * compilers vectorise: each moment is summed on 4 lanes of 3 samples, the lanes pairwise.
+ */
+static void AddBuffer(float block[BLOCK_LENGTH], const float raw1[BUFFER], const float raw2[BUFFER], const float raw3[BUFFER], const float shift[3], const float inverseScale) {
+    float x1[BUFFER], x2[BUFFER], x3[BUFFER];
+    for (int sample = 0; sample < BUFFER; sample++) {
+        x1[sample] = (raw1[sample] - shift[0]) * inverseScale;
+        x2[sample] = (raw2[sample] - shift[1]) * inverseScale;
+        x3[sample] = (raw3[sample] - shift[2]) * inverseScale;
+    }
+    float xx[BUFFER], xy[BUFFER], xz[BUFFER], yy[BUFFER], yz[BUFFER], zz[BUFFER];
+    for (int sample = 0; sample < BUFFER; sample++) {
+        xx[sample] = x1[sample] * x1[sample];
+        xy[sample] = x1[sample] * x2[sample];
+        xz[sample] = x1[sample] * x3[sample];
+        yy[sample] = x2[sample] * x2[sample];
+        yz[sample] = x2[sample] * x3[sample];
+        zz[sample] = x3[sample] * x3[sample];
+    }
+    float partial[BLOCK_LENGTH][LANES]; // partial[k]: moment k (the exponents table) on 4 lanes
+    for (int lane = 0; lane < LANES; lane++) {
+        partial[0][lane] = 0.0f;
+        for (int index = MOMENTS; index < BLOCK_LENGTH; index++) {
+            partial[index][lane] = 0.0f;
+        }
+    }
+    FoldLanes(partial[1], x1);
+    FoldLanes(partial[2], x2);
+    FoldLanes(partial[3], x3);
+    FoldLanes(partial[4], xx);
+    FoldLanes(partial[5], xy);
+    FoldLanes(partial[6], xz);
+    FoldLanes(partial[7], yy);
+    FoldLanes(partial[8], yz);
+    FoldLanes(partial[9], zz);
+    FoldLanesProduct(partial[10], xx, x1);
+    FoldLanesProduct(partial[11], xx, x2);
+    FoldLanesProduct(partial[12], xx, x3);
+    FoldLanesProduct(partial[13], xy, x2);
+    FoldLanesProduct(partial[14], xy, x3);
+    FoldLanesProduct(partial[15], xz, x3);
+    FoldLanesProduct(partial[16], yy, x2);
+    FoldLanesProduct(partial[17], yy, x3);
+    FoldLanesProduct(partial[18], yz, x3);
+    FoldLanesProduct(partial[19], zz, x3);
+    FoldLanesProduct(partial[20], xx, xx);
+    FoldLanesProduct(partial[21], xx, xy);
+    FoldLanesProduct(partial[22], xx, xz);
+    FoldLanesProduct(partial[23], xx, yy);
+    FoldLanesProduct(partial[24], xx, yz);
+    FoldLanesProduct(partial[25], xx, zz);
+    FoldLanesProduct(partial[26], xy, yy);
+    FoldLanesProduct(partial[27], xy, yz);
+    FoldLanesProduct(partial[28], xy, zz);
+    FoldLanesProduct(partial[29], xz, zz);
+    FoldLanesProduct(partial[30], yy, yy);
+    FoldLanesProduct(partial[31], yy, yz);
+    FoldLanesProduct(partial[32], yy, zz);
+    FoldLanesProduct(partial[33], yz, zz);
+    FoldLanesProduct(partial[34], zz, zz);
+    for (int index = 0; index < BLOCK_LENGTH; index++) {
+        block[index] += (partial[index][0] + partial[index][2]) + (partial[index][1] + partial[index][3]);
+    }
+}
+
+/**
+ * @brief Puts the frame at the first sample (the first in the buffer while the sums are
+ * still empty), scaled by its distance from the coverage centre (or from zero), so that
+ * the sums start centred and of order one.
+ */
+static void StartFrame(RumboOnlineCalibrator *const calibrator) {
+    RumboVector first, fromCentre;
+    for (int axis = 0; axis < 3; axis++) {
+        first.array[axis] = calibrator->buffer[axis][0];
+        calibrator->shift[axis] = first.array[axis];
+        fromCentre.array[axis] = first.array[axis] - calibrator->coverageCentre[axis];
+    }
+    float length = sqrtf(RumboVectorDot(fromCentre, fromCentre));
+    if ((length > 0.0f) == 0) {
+        length = sqrtf(RumboVectorDot(first, first));
+    }
+    calibrator->inverseScale = (length > 0.0f) ? 1.0f / length : 1.0f;
+}
+
+/**
+ * @brief Returns true before the first buffer joins the sums (the frame is not set yet).
+ */
+static int SumsAreEmpty(const RumboOnlineCalibrator *const calibrator) {
+    return (calibrator->blockCount == 0) && (calibrator->total[0] == 0.0f);
+}
+
+#if RUMBO_ONLINE_CALIBRATOR_VECTORISED
+/**
+ * @brief Adds the full buffer to the block sums and the coverage (the first time, after
+ * putting the frame at the first sample), and the block to the totals when it is full.
+ * @return RumboResultOk.
+ */
+static RumboResult EmptyBuffer(RumboOnlineCalibrator *const calibrator) {
+    if (SumsAreEmpty(calibrator)) {
+        StartFrame(calibrator);
+    }
+    AddBuffer(calibrator->block, calibrator->buffer[0], calibrator->buffer[1], calibrator->buffer[2], calibrator->shift, calibrator->inverseScale);
+    RumboCoverageAddBatch(&calibrator->coverage, calibrator->buffer[0], calibrator->buffer[1], calibrator->buffer[2], calibrator->coverageCentre, BUFFER);
+    calibrator->bufferCount = 0;
+    calibrator->blockCount += BUFFER;
+    if (calibrator->blockCount == RUMBO_ONLINE_CALIBRATOR_BLOCK_SIZE) {
+        FoldBlock(calibrator);
+    }
+    return RumboResultOk;
+}
+#endif
+
+/**
  * @brief Adds one raw magnetometer sample to the moments and the coverage.
  * @param calibrator Calibrator.
  * @param magnetometer Raw sample (any unit).
  * @return RumboResultOk, or RumboResultNonFiniteInput (the sample is ignored).
  */
 RumboResult RumboOnlineCalibratorAddSample(RumboOnlineCalibrator *const calibrator, const RumboVector magnetometer) {
-    if (RumboVectorIsFinite(magnetometer) == 0) {
+    const float x = magnetometer.axis.x;
+    const float y = magnetometer.axis.y;
+    const float z = magnetometer.axis.z;
+#if RUMBO_ONLINE_CALIBRATOR_VECTORISED
+    // Written before the check: a refused sample's slot is not counted and is overwritten.
+    const uint32_t slot = calibrator->bufferCount;
+    calibrator->buffer[0][slot] = x;
+    calibrator->buffer[1][slot] = y;
+    calibrator->buffer[2][slot] = z;
+    if (((x - x) + (y - y) + (z - z)) != 0.0f) { // NaN unless all three are finite
         return RumboResultNonFiniteInput;
     }
-    if (calibrator->sampleCount == 0) {
-        RumboVector fromCentre;
-        for (int axis = 0; axis < 3; axis++) {
-            calibrator->shift[axis] = magnetometer.array[axis];
-            fromCentre.array[axis] = magnetometer.array[axis] - calibrator->coverageCentre[axis];
-        }
-        float length = sqrtf(RumboVectorDot(fromCentre, fromCentre));
-        if ((length > 0.0f) == 0) {
-            length = sqrtf(RumboVectorDot(magnetometer, magnetometer));
-        }
-        calibrator->inverseScale = (length > 0.0f) ? 1.0f / length : 1.0f;
+    calibrator->sampleCount++;
+    calibrator->bufferCount = slot + 1;
+    if (slot == (BUFFER - 1)) {
+        return EmptyBuffer(calibrator);
+    }
+    return RumboResultOk;
+#else
+    if (((x - x) + (y - y) + (z - z)) != 0.0f) { // NaN unless all three are finite
+        return RumboResultNonFiniteInput;
+    }
+    if (SumsAreEmpty(calibrator) && (calibrator->sampleCount == 0)) {
+        calibrator->buffer[0][0] = x;
+        calibrator->buffer[1][0] = y;
+        calibrator->buffer[2][0] = z;
+        StartFrame(calibrator);
     }
     const float s = calibrator->inverseScale;
-    const float x = (magnetometer.axis.x - calibrator->shift[0]) * s;
-    const float y = (magnetometer.axis.y - calibrator->shift[1]) * s;
-    const float z = (magnetometer.axis.z - calibrator->shift[2]) * s;
-    const float xx = x * x, xy = x * y, xz = x * z, yy = y * y, yz = y * z, zz = z * z;
-    float *const b = calibrator->block; // b[0], the count, is blockCount until the fold
-    b[1] += x; b[2] += y; b[3] += z;
+    const float x1 = (x - calibrator->shift[0]) * s;
+    const float x2 = (y - calibrator->shift[1]) * s;
+    const float x3 = (z - calibrator->shift[2]) * s;
+    const float xx = x1 * x1, xy = x1 * x2, xz = x1 * x3, yy = x2 * x2, yz = x2 * x3, zz = x3 * x3;
+    float *const b = calibrator->block; // the moments in the order of the exponents table
+    b[1] += x1; b[2] += x2; b[3] += x3;
     b[4] += xx; b[5] += xy; b[6] += xz; b[7] += yy; b[8] += yz; b[9] += zz;
-    b[10] += xx * x; b[11] += xx * y; b[12] += xx * z; b[13] += xy * y; b[14] += xy * z;
-    b[15] += xz * z; b[16] += yy * y; b[17] += yy * z; b[18] += yz * z; b[19] += zz * z;
+    b[10] += xx * x1; b[11] += xx * x2; b[12] += xx * x3; b[13] += xy * x2; b[14] += xy * x3;
+    b[15] += xz * x3; b[16] += yy * x2; b[17] += yy * x3; b[18] += yz * x3; b[19] += zz * x3;
     b[20] += xx * xx; b[21] += xx * xy; b[22] += xx * xz; b[23] += xx * yy; b[24] += xx * yz;
     b[25] += xx * zz; b[26] += xy * yy; b[27] += xy * yz; b[28] += xy * zz; b[29] += xz * zz;
     b[30] += yy * yy; b[31] += yy * yz; b[32] += yy * zz; b[33] += yz * zz; b[34] += zz * zz;
-    const RumboVector direction = {.axis = {
-        .x = magnetometer.axis.x - calibrator->coverageCentre[0],
-        .y = magnetometer.axis.y - calibrator->coverageCentre[1],
-        .z = magnetometer.axis.z - calibrator->coverageCentre[2],
-    }};
+    const RumboVector direction = {.axis = {.x = x - calibrator->coverageCentre[0], .y = y - calibrator->coverageCentre[1], .z = z - calibrator->coverageCentre[2]}};
     RumboCoverageAdd(&calibrator->coverage, direction);
     calibrator->sampleCount++;
     if (++calibrator->blockCount == RUMBO_ONLINE_CALIBRATOR_BLOCK_SIZE) {
         FoldBlock(calibrator);
     }
     return RumboResultOk;
+#endif
 }
 
 /**
@@ -384,10 +591,33 @@ RumboResult RumboOnlineCalibratorSolve(const RumboOnlineCalibrator *const calibr
     if (calibrator->sampleCount < RUMBO_ONLINE_CALIBRATOR_MINIMUM_SAMPLES) {
         return RumboResultNotEnoughSamples;
     }
-    const float count = calibrator->total[0] + (float) calibrator->blockCount;
+    // Fewer than 12 samples: the frame is set when the first buffer joins the sums; set it
+    // on a copy here.
+    RumboOnlineCalibrator started;
+    const RumboOnlineCalibrator *state = calibrator;
+    if (SumsAreEmpty(calibrator)) {
+        started = *calibrator;
+        StartFrame(&started);
+        state = &started;
+    }
+    // The samples still in the buffer join a copy of the block; the free slots hold the
+    // shift, which is 0 in the frame and adds nothing.
+    const uint32_t buffered = state->bufferCount;
+    float block[BLOCK_LENGTH];
+    for (int index = 0; index < BLOCK_LENGTH; index++) {
+        block[index] = state->block[index];
+    }
+    float buffer[3][BUFFER];
+    for (int axis = 0; axis < 3; axis++) {
+        for (uint32_t sample = 0; sample < BUFFER; sample++) {
+            buffer[axis][sample] = (sample < buffered) ? state->buffer[axis][sample] : state->shift[axis];
+        }
+    }
+    AddBuffer(block, buffer[0], buffer[1], buffer[2], state->shift, state->inverseScale);
+    const float count = state->total[0] + (float) (state->blockCount + buffered);
     float moments[MOMENTS];
     for (int index = 0; index < MOMENTS; index++) {
-        moments[index] = (calibrator->total[index] + calibrator->block[index]) / count;
+        moments[index] = (state->total[index] + block[index]) / count;
     }
     moments[0] = 1.0f;
     // Centre on the mean, scale to unit RMS distance from it (DesignMoments.centred).
@@ -455,10 +685,10 @@ RumboResult RumboOnlineCalibratorSolve(const RumboOnlineCalibrator *const calibr
         }
         eigenvalues[i] = sqrtf(eigenvalues[i]);
     }
-    const float rawSpread = spread / calibrator->inverseScale;
+    const float rawSpread = spread / state->inverseScale;
     RumboCalibration fitted;
     for (int i = 0; i < 3; i++) {
-        fitted.hardIronOffset[i] = calibrator->shift[i] + (mean[i] + spread * centre[i]) / calibrator->inverseScale;
+        fitted.hardIronOffset[i] = state->shift[i] + (mean[i] + spread * centre[i]) / state->inverseScale;
         for (int j = 0; j < 3; j++) {
             float value = 0.0f;
             for (int k = 0; k < 3; k++) {
@@ -493,7 +723,10 @@ uint32_t RumboOnlineCalibratorSampleCount(const RumboOnlineCalibrator *const cal
  * coverage centre) that hold a sample; Python's quality thresholds: above 0.65 good.
  */
 float RumboOnlineCalibratorCoverageFraction(const RumboOnlineCalibrator *const calibrator) {
-    return RumboCoverageFraction(&calibrator->coverage);
+    RumboCoverage coverage = calibrator->coverage; // with the samples still in the buffer
+    RumboCoverageAddBatch(&coverage, calibrator->buffer[0], calibrator->buffer[1], calibrator->buffer[2], calibrator->coverageCentre,
+                          (int) calibrator->bufferCount);
+    return RumboCoverageFraction(&coverage);
 }
 
 //------------------------------------------------------------------------------
