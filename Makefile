@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test bench venv clean data images vectors c-test c-bench
+.PHONY: demo test fuzz bench venv clean data images vectors c-test c-bench
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -20,6 +20,25 @@ demo: $(STAMP)
 
 test: $(STAMP) c-test
 	$(BIN)/python -m pytest -q
+
+# The fuzzers at full strength (docs/robustness.md): 10^4 damaged files per reader and
+# the fuzz tests of rumbo fit (hypothesis), then atheris's coverage-guided runs per reader.
+FUZZ_STAMP := $(VENV)/.fuzz-installed
+FUZZ_CASES ?= 10000
+ATHERIS_RUNS ?= 10000
+ATHERIS_FORMATS := csv mongoose uquad ulog dataflash dataflash-text hdf5 ros2
+$(FUZZ_STAMP): $(STAMP)
+	$(BIN)/python -m pip install --quiet -e '.[fuzz]'
+	touch $(FUZZ_STAMP)
+
+fuzz: $(FUZZ_STAMP)
+	mkdir -p build
+	RUMBO_FUZZ_CASES=$(FUZZ_CASES) $(BIN)/python -m pytest -q -p no:cacheprovider --durations=0 tests/test_fuzz_readers.py tests/test_fuzz.py
+	passed=0; for format in $(ATHERIS_FORMATS); do \
+		$(BIN)/python fuzz/atheris_readers.py $$format -atheris_runs=$(ATHERIS_RUNS) \
+			> build/atheris-$$format.log 2>&1 || { tail -40 build/atheris-$$format.log; echo "atheris: $$passed passed, 1 failed ($$format)"; exit 1; }; \
+		echo "atheris $$format: $$(grep '^Done' build/atheris-$$format.log)"; passed=$$((passed + 1)); \
+	done; echo "atheris: $$passed passed, 0 failed"
 
 # The C library: strict warnings (-Werror), then AddressSanitizer + UndefinedBehaviorSanitizer,
 # then the same for the online calibrator's straight-line path (cores without SIMD, -Os);

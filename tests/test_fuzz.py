@@ -5,27 +5,26 @@ Properties: the reader returns a SensorLog or raises FileFormatError, nothing el
 file — never an internal error (exit 1), never a traceback, never a partial file.
 Settings are deterministic (``derandomize``, no example database) so CI is reproducible;
 the cases add up to 1.2·10⁴ (10 000 + 1000 reader inputs; 500 + 500 ``rumbo fit`` runs,
-each of which reads, fits, checks and assesses: about 5 ms apiece).
+each of which reads, fits, checks and assesses: about 5 ms apiece); ``make fuzz``
+(``RUMBO_FUZZ_CASES=10000``, :mod:`fuzz_support`) raises each of the four to 10⁴.
 """
 
 from __future__ import annotations
 
-import contextlib
 import functools
-import io
 import random
 import tempfile
 from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import rumbo.cli
-from rumbo.cli import main
 from rumbo.errors import FileFormatError
 from rumbo.io import SensorLog
+from fuzz_support import FAST, cases, run_fit
 from rumbo.io.delimited import parse_delimited
 
 
@@ -40,7 +39,6 @@ def parser_built_once():
     rumbo.cli.build_parser = original
 
 
-FAST = dict(derandomize=True, database=None, deadline=None, suppress_health_check=list(HealthCheck))
 
 NUMBERS = ["0", "-0", "1", "-17", "3.25", ".5", "5.", "+3", "1e5", "-2.5E-3", "1e308", "-1e308", "1e-320", "1e400",
            "nan", "NaN", "inf", "-inf", "Infinity", "4096", "-32768", "123456789012345678901234567890"]
@@ -91,38 +89,17 @@ def check_reader(text: str) -> None:
     assert np.isfinite(log.magnetometer).all()
 
 
-@settings(max_examples=1000, **FAST)
+@settings(max_examples=cases(10_000) // 10, **FAST)
 @given(text_batches(size=10))
 def test_reader_on_csv_like_text(texts):
     for text in texts:  # 10 000 cases
         check_reader(text)
 
 
-@settings(max_examples=1000, **FAST)
+@settings(max_examples=cases(1000), **FAST)
 @given(st.text(max_size=60))
 def test_reader_on_arbitrary_text(text):
     check_reader(text)
-
-
-def run_fit(directory: Path, content: bytes, options: list[str]) -> None:
-    log = directory / "log.csv"
-    log.write_bytes(content)
-    output = directory / "cal.json"
-    output.unlink(missing_ok=True)
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        try:
-            status = main(["fit", str(log), "-o", str(output), *options])
-        except SystemExit as stop:  # argparse usage errors
-            status = stop.code
-    message = err.getvalue()
-    assert status in (0, 2), message
-    if status == 2:
-        assert message.count("\n") == 1 and message.startswith("rumbo: error: "), message
-        assert not output.exists()
-        assert not list(directory.glob(".cal.json.*"))  # no temporary left behind
-    else:
-        assert output.exists()
 
 
 OPTIONS = st.sampled_from([[], ["--robust"], ["--method", "sphere"], ["--method", "diagonal", "--refine"],
@@ -153,7 +130,7 @@ def sample_arrays(draw) -> np.ndarray:
         return x * scale
 
 
-@settings(max_examples=500, **FAST)
+@settings(max_examples=cases(500), **FAST)
 @given(sample_arrays(), OPTIONS)
 def test_fit_on_adversarial_samples(samples, options):
     text = "mx,my,mz\n" + "\n".join(",".join(repr(float(v)) for v in row) for row in samples)
@@ -161,7 +138,7 @@ def test_fit_on_adversarial_samples(samples, options):
         run_fit(Path(folder), text.encode(), options)
 
 
-@settings(max_examples=500, **FAST)
+@settings(max_examples=cases(500), **FAST)
 @given(st.one_of(text_batches().map(lambda texts: texts[0].encode()), st.binary(max_size=300)), OPTIONS)
 def test_fit_on_malformed_files(content, options):
     with tempfile.TemporaryDirectory() as folder:

@@ -15,16 +15,13 @@ from costing CI seconds). ``rumbo fit`` exits 0 with its output written, or 2 wi
 
 Hypothesis settings are deterministic (``derandomize``, no database). Each example checks
 a batch of damaged files drawn from a seeded generator, since the binary parsers cost
-1–3 ms per file. By default each reader gets :data:`DEFAULT_FILE_CASES` files and each
-line parser 10⁴ lines (about 5 s in all); ``RUMBO_FUZZ_CASES=10000`` runs 10⁴ files per
-reader (measured: 129 s for the eight readers on this machine, every case passing).
+1–3 ms per file. By default each reader gets 250 files, ``rumbo fit`` 40 per format and
+each line parser 10⁴ lines (about 10 s in all); ``make fuzz`` (``RUMBO_FUZZ_CASES=10000``)
+runs 10⁴ of each (times in docs/robustness.md).
 """
 
 from __future__ import annotations
 
-import contextlib
-import io
-import os
 import random
 import time
 import warnings
@@ -32,22 +29,22 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import rumbo.io.bounded
 from fuzz_corpus import SUFFIXES, build_seeds, mutate
-from rumbo.cli import main
+from fuzz_support import FAST, cases, run_fit
 from rumbo.errors import FileFormatError, RumboError
 from rumbo.io import SensorLog, read_log
 from rumbo.io.mongoose import parse_mongoose_line
 from rumbo.io.uquad import parse_uquad_line
 
-FAST = dict(derandomize=True, database=None, deadline=None, suppress_health_check=list(HealthCheck))
-DEFAULT_FILE_CASES = 250
-FILE_CASES = int(os.environ.get("RUMBO_FUZZ_CASES", DEFAULT_FILE_CASES))
+#: Damaged files per reader, and ``rumbo fit`` runs per format (``make fuzz``: 10⁴ each).
+FILE_CASES = cases(250)
+CLI_CASES = cases(40)
+LINE_CASES = cases(10_000)
 BATCH = 25
-CLI_CASES = 40
 #: The time limit in these tests: a healthy seed is read in under 30 ms here.
 LIMIT_SECONDS = 0.5
 
@@ -130,11 +127,11 @@ LINE_PARSERS = {"mongoose": parse_mongoose_line, "uquad": parse_uquad_line}
 
 @pytest.mark.parametrize("name", sorted(LINE_PARSERS))
 def test_line_parser_on_damaged_lines(name):
-    """10⁴ damaged lines: a Sample of finite numbers or ValueError (the line is skipped)."""
+    """10⁴ damaged lines: a Sample of three numbers or ValueError (the line is skipped)."""
     parse = LINE_PARSERS[name]
     lines = SEEDS[name].decode().splitlines()
 
-    @settings(max_examples=100, **FAST)
+    @settings(max_examples=LINE_CASES // 100, **FAST)
     @given(st.integers(0, 2**32 - 1))
     def batch(seed):
         rng = random.Random(seed)
@@ -149,30 +146,9 @@ def test_line_parser_on_damaged_lines(name):
     batch()
 
 
-def run_fit(folder: Path, suffix: str, content: bytes, options: list[str]) -> None:
-    log = folder / f"log{suffix}"
-    log.write_bytes(content)
-    output = folder / "cal.json"
-    output.unlink(missing_ok=True)
-    err = io.StringIO()
-    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(err):
-        try:
-            status = main(["fit", str(log), "-o", str(output), *options])
-        except SystemExit as stop:
-            status = stop.code
-    message = err.getvalue()
-    assert status in (0, 2), message
-    if status == 2:
-        errors = [line for line in message.splitlines() if not line.startswith("rumbo: note: ")]
-        assert len(errors) == 1 and errors[0].startswith("rumbo: error: "), message
-        assert not output.exists() and not list(folder.glob(".cal.json.*"))
-    else:
-        assert output.exists()
-
-
 @pytest.mark.parametrize("name", sorted(SEEDS))
 def test_fit_on_damaged_files(name, tmp_path):
-    @settings(max_examples=CLI_CASES // 10, **FAST)
+    @settings(max_examples=max(1, CLI_CASES // 10), **FAST)
     @given(st.integers(0, 2**32 - 1))
     def batch(seed):
         rng = random.Random(seed)
@@ -180,7 +156,7 @@ def test_fit_on_damaged_files(name, tmp_path):
             options = rng.choice([[], ["--robust"], ["--method", "sphere"], ["--units", "uT", "--fix-radius", "23uT"]])
             if name in ("ulog", "ros2") and rng.random() < 0.2:
                 options = [*options, "--topic", rng.choice(TOPICS)]
-            run_fit(tmp_path, SUFFIXES[name], damaged(name, rng), options)
+            run_fit(tmp_path, damaged(name, rng), options, SUFFIXES[name])
 
     batch()
 
@@ -203,3 +179,13 @@ def test_time_limit_leaves_no_alarm_behind(tmp_path):
     read_log(path)
     assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
     assert signal.getsignal(signal.SIGALRM) in (signal.SIG_DFL, None, signal.default_int_handler)
+
+
+def test_a_text_field_where_a_number_belongs_is_refused(tmp_path):
+    """Found by ``make fuzz``: one byte of the IMU format turned AccZ's 'f' (float) into 'n'
+    (a 4-character string), which pymavlink reads as text; it raised ValueError in numpy."""
+    seed = SEEDS["dataflash"]
+    path = tmp_path / "text-field.bin"
+    path.write_bytes(seed.replace(b"QBffffffIIfBBHH", b"QBfffffnIIfBBHH"))
+    with pytest.raises(FileFormatError, match="should be numbers are not"):
+        read_log(path)

@@ -124,3 +124,15 @@ def test_evaluate_compares_with_the_reference_orientation(tmp_path, rng, capsys)
     assert set(angles) == {"yaw", "pitch", "roll"}
     for stats in angles.values():
         assert stats["n"] >= 50 and stats["max_abs_deg"] < 1e-6  # the dropped-out row is skipped
+
+
+@pytest.mark.parametrize("rate", [1e-310, -100.0, 0.0])
+def test_an_unusable_sampling_rate_leaves_the_log_without_times(tmp_path, rng, rate):
+    # 1e-310 Hz (found by make fuzz) overflowed the times to inf with a numpy warning.
+    path = tmp_path / "trial.hdf5"
+    _write_broad(path, rng)
+    with h5py.File(path, "r+") as handle:
+        handle.attrs["sampling_rate"] = rate
+    with np.errstate(all="raise"):
+        log = read_log(path)
+    assert log.time is None and any("not a usable rate" in note for note in log.notes)

@@ -81,3 +81,15 @@ def test_topics_and_damage(tmp_path, rng, capsys):
     assert main(["fit", str(cut)]) == 2
     captured = capsys.readouterr()
     assert captured.err.count("\n") == 1 and "not a readable ROS 2 bag" in captured.err
+
+
+def test_a_field_beyond_float_range_in_microtesla_is_refused(tmp_path):
+    # Found by make fuzz: 1e303 T is finite but overflows to inf in µT, with a numpy warning.
+    class Huge:
+        @staticmethod
+        def normal(loc, scale, size):
+            return np.full(size, 1e303)
+
+    _write_bag(tmp_path / "bag", Huge())
+    with np.errstate(all="raise"), pytest.raises(FileFormatError, match="beyond any field"):
+        read_log(tmp_path / "bag")

@@ -209,6 +209,29 @@ def _headings_deg(calibrated: np.ndarray) -> np.ndarray:
     return np.degrees(np.arctan2(-calibrated[..., 1], calibrated[..., 0]))
 
 
+def _positive_semidefinite(covariance: np.ndarray) -> np.ndarray | None:
+    """``covariance`` with its rounding-level negative eigenvalues set to zero, or None when
+    it is not finite or has a negative eigenvalue beyond rounding (the information matrix
+    was numerically singular: some parameter is not determined by the data).
+
+    Examples
+    --------
+    >>> _positive_semidefinite(np.array([[1.0, 0.0], [0.0, -1e-17]]))
+    array([[1., 0.],
+           [0., 0.]])
+    >>> _positive_semidefinite(np.array([[1.0, 0.0], [0.0, -0.5]])) is None
+    True
+    """
+    if not np.isfinite(covariance).all():
+        return None
+    eigenvalues, eigenvectors = np.linalg.eigh((covariance + covariance.T) / 2.0)
+    # Inverting a well-conditioned information matrix leaves eigenvalues that are negative by
+    # at most a few ulps of the largest; 1e-12 of it is far beyond that.
+    if eigenvalues.min() < -1e-12 * max(eigenvalues.max(), 0.0):
+        return None
+    return (eigenvectors * np.maximum(eigenvalues, 0.0)) @ eigenvectors.T
+
+
 def expected_heading_error(
     calibration: Calibration,
     uncertainty: Uncertainty,
@@ -245,8 +268,12 @@ def expected_heading_error(
     )
     raw = field @ np.linalg.inv(k).T + calibration.hard_iron_offset
     reference = _headings_deg(field)
+    covariance = _positive_semidefinite(uncertainty.covariance)
+    if covariance is None:
+        return float("inf")
     rng = np.random.default_rng(seed)
-    draws_theta = rng.multivariate_normal(uncertainty.parameters, uncertainty.covariance, size=int(draws), method="eigh")
+    draws_theta = rng.multivariate_normal(uncertainty.parameters, covariance, size=int(draws), method="eigh",
+                                          check_valid="ignore")
     uppers = np.zeros((len(draws_theta), 3, 3))
     uppers[:, _UPPER[0], _UPPER[1]] = draws_theta[:, 3:]
     shapes = np.swapaxes(uppers, 1, 2) @ uppers

@@ -137,9 +137,15 @@ def read_dataflash(path: str | os.PathLike[str], *, instance: int = 0) -> Sensor
             f"{path}: no MAG messages for compass instance {instance}; check the instance, or whether this "
             "is an ArduPilot log with the compass logged (LOG_BITMASK)"
         )
-    field = np.array(fields, dtype=float)
+    acc_stamps, acc_values = accelerometer["IMU"] if accelerometer["IMU"][0] else accelerometer["ACC"]
+    try:  # a damaged FMT message can declare a field as text ('n', 'Z'): it then reads as a string
+        field, offsets, motor, acc_values = (np.array(rows, dtype=float).reshape(-1, 3) for rows in (fields, offsets, motor, acc_values))
+    except (ValueError, TypeError):
+        raise FileFormatError(
+            f"{path}: MAG or IMU fields that should be numbers are not (the format messages, FMT, are damaged)"
+        ) from None
     try:
-        raw = undo_correction(field, np.array(offsets, dtype=float), np.array(motor, dtype=float), np.array(matrices))
+        raw = undo_correction(field, offsets, motor, np.array(matrices))
     except np.linalg.LinAlgError:
         raise FileFormatError(
             f"{path}: the COMPASS_DIA{suffix}/ODI{suffix}/SCALE{suffix} parameters give a singular correction matrix, "
@@ -153,6 +159,5 @@ def read_dataflash(path: str | os.PathLike[str], *, instance: int = 0) -> Sensor
             f"the log holds no COMPASS_DIA{suffix}/ODI{suffix} parameters: only the offsets and motor "
             "compensation were undone; if a soft-iron matrix was set, the data is still corrected by it"
         ]
-    acc_stamps, acc_values = accelerometer["IMU"] if accelerometer["IMU"][0] else accelerometer["ACC"]
     return timed_log(raw, np.array(stamps), "mgauss", accelerometer_stamps=np.array(acc_stamps),
-                     accelerometer_mps2=np.array(acc_values, dtype=float).reshape(-1, 3), source=str(path), notes=notes)
+                     accelerometer_mps2=acc_values, source=str(path), notes=notes)

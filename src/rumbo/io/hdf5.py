@@ -122,8 +122,12 @@ def read_hdf5(path: str | os.PathLike[str]) -> SensorLog:
     if movement is not None:
         extra["movement"] = movement.reshape(-1).astype(float)
     time = None
-    if rate is not None and np.isfinite(rate) and rate > 0:
-        time = np.arange(n) / rate
+    if rate is not None:
+        with np.errstate(over="ignore", divide="ignore", invalid="ignore"):  # a damaged rate is caught just below
+            time = np.arange(n) / rate
+        if not (rate > 0 and np.isfinite(time).all()):
+            notes.append(f"sampling_rate {rate!r} is not a usable rate: the log is read without times")
+            time = None
     acc_g, acc_units = accelerometer_to_g(flu_to_frd(accelerometer), "m/s2")
     return SensorLog(
         magnetometer=flu_to_frd(magnetometer),

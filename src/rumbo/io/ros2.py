@@ -90,13 +90,15 @@ def read_ros2(path: str | os.PathLike[str], *, topic: str | None = None, imu_top
     if field.shape[0] == 0:
         raise FileFormatError(f"{source}: the {MAGNETIC_FIELD} topic has no messages")
     order = np.argsort(stamps, kind="stable")
-    if not np.isfinite(field).all():
-        raise FileFormatError(f"{source}: some MagneticField messages are NaN or infinite; remove them")
+    with np.errstate(over="ignore"):  # a value beyond float range in µT is caught just below
+        field_ut = flu_to_frd(field[order]) * unit_scale("T", "uT")
+    if not np.isfinite(field_ut).all():
+        raise FileFormatError(f"{source}: some MagneticField messages are NaN, infinite or beyond any field; remove them")
     notes = ["ROS body frame (x forward, y left, z up) converted to FRD (y and z negated)"]
     if not imu_connections and any(c.msgtype == IMU for c in reader.connections):
         notes.append("several Imu topics and none chosen (imu_topic=): the accelerometer was left out")
     return timed_log(
-        flu_to_frd(field[order]) * unit_scale("T", "uT"),
+        field_ut,
         stamps[order],
         "uT",
         accelerometer_stamps=acc_stamps,
