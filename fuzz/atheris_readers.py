@@ -14,7 +14,7 @@ h5py's Python layer, rosbags) are instrumented, so libFuzzer keeps the inputs th
 new branches — the hypothesis fuzzers of ``tests/test_fuzz_readers.py`` mutate the seeds
 blindly. The property is theirs: a SensorLog of finite (N, 3) samples or a RumboError
 with a one-line message, no numpy warning, within the time limit of
-:mod:`rumbo.io.bounded` (lowered to 2 s here). Any other exception is a crash.
+:mod:`rumbo.io.bounded` (lowered to 0.5 s here). Any other exception is a crash.
 """
 
 from __future__ import annotations
@@ -57,7 +57,7 @@ def main() -> None:
     seeds = build_seeds()
     if name not in seeds:
         sys.exit(f"usage: atheris_readers.py FORMAT [libFuzzer options]; FORMAT is one of {', '.join(seeds)}")
-    rumbo.io.bounded.BASE_SECONDS = 2.0
+    rumbo.io.bounded.BASE_SECONDS = 0.5  # as in tests/test_fuzz_readers.py: a healthy seed reads in 30 ms
     folder = ROOT / "build" / "atheris" / name
     corpus = folder / "corpus"
     corpus.mkdir(parents=True, exist_ok=True)
