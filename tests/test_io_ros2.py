@@ -103,3 +103,15 @@ def test_imu_topic_option_reaches_the_reader():
 
     args = build_parser().parse_args(["fit", "bag", "--imu-topic", "/other/imu"])
     assert log_options(args)["imu_topic"] == "/other/imu"
+
+
+def test_a_field_beyond_float_range_in_microtesla_is_refused(tmp_path):
+    # Found by make fuzz: 1e303 T is finite but overflows to inf in µT, with a numpy warning.
+    class Huge:
+        @staticmethod
+        def normal(loc, scale, size):
+            return np.full(size, 1e303)
+
+    _write_bag(tmp_path / "bag", Huge())
+    with np.errstate(all="raise"), pytest.raises(FileFormatError, match="beyond any field"):
+        read_log(tmp_path / "bag")

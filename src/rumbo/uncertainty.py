@@ -115,6 +115,14 @@ def _reduction(model: str) -> np.ndarray:
     return np.column_stack(columns)
 
 
+def _volume_preserving(theta: np.ndarray, reduction: np.ndarray) -> np.ndarray:
+    """Basis of the free parameters' directions that keep ``ln det U`` (the radius) fixed."""
+    gradient = np.zeros(9)
+    gradient[_DIAGONAL] = 1.0 / theta[_DIAGONAL]
+    _, _, vt = np.linalg.svd((gradient @ reduction)[None, :])
+    return vt[1:].T
+
+
 def _summary(theta: np.ndarray, covariance: np.ndarray, residual_std: float, n: int, method: str) -> Uncertainty:
     _, upper = _unpack(theta)
     radius = float(abs(np.prod(np.diag(upper))) ** (-1.0 / 3.0))
@@ -129,10 +137,14 @@ def _summary(theta: np.ndarray, covariance: np.ndarray, residual_std: float, n: 
     )
 
 
-def parameter_covariance(samples: Any, calibration: Calibration, *, model: str = "full") -> Uncertainty:
+def parameter_covariance(
+    samples: Any, calibration: Calibration, *, model: str = "full", fixed_radius: bool = False
+) -> Uncertainty:
     """Covariance of the calibration's parameters from the geometric residual's Jacobian.
 
     ``samples`` are the raw samples the fit used (inliers only, for a robust fit).
+    ``fixed_radius``: the fit held the geometric-mean radius at a known value
+    (``known_radius``), so the parameters move only where ``det U`` stays constant.
 
     Examples
     --------
@@ -150,6 +162,8 @@ def parameter_covariance(samples: Any, calibration: Calibration, *, model: str =
     theta = _theta(calibration)
     residuals, jacobian = _jacobian(x, theta)
     reduction = _reduction(model)
+    if fixed_radius:
+        reduction = reduction @ _volume_preserving(theta, reduction)
     reduced = jacobian @ reduction
     dof = x.shape[0] - reduction.shape[1]
     variance = float(residuals @ residuals / max(dof, 1))
@@ -195,6 +209,29 @@ def _headings_deg(calibrated: np.ndarray) -> np.ndarray:
     return np.degrees(np.arctan2(-calibrated[..., 1], calibrated[..., 0]))
 
 
+def _positive_semidefinite(covariance: np.ndarray) -> np.ndarray | None:
+    """``covariance`` with its rounding-level negative eigenvalues set to zero, or None when
+    it is not finite or has a negative eigenvalue beyond rounding (the information matrix
+    was numerically singular: some parameter is not determined by the data).
+
+    Examples
+    --------
+    >>> _positive_semidefinite(np.array([[1.0, 0.0], [0.0, -1e-17]]))
+    array([[1., 0.],
+           [0., 0.]])
+    >>> _positive_semidefinite(np.array([[1.0, 0.0], [0.0, -0.5]])) is None
+    True
+    """
+    if not np.isfinite(covariance).all():
+        return None
+    eigenvalues, eigenvectors = np.linalg.eigh((covariance + covariance.T) / 2.0)
+    # Inverting a well-conditioned information matrix leaves eigenvalues that are negative by
+    # at most a few ulps of the largest; 1e-12 of it is far beyond that.
+    if eigenvalues.min() < -1e-12 * max(eigenvalues.max(), 0.0):
+        return None
+    return (eigenvectors * np.maximum(eigenvalues, 0.0)) @ eigenvectors.T
+
+
 def expected_heading_error(
     calibration: Calibration,
     uncertainty: Uncertainty,
@@ -231,8 +268,12 @@ def expected_heading_error(
     )
     raw = field @ np.linalg.inv(k).T + calibration.hard_iron_offset
     reference = _headings_deg(field)
+    covariance = _positive_semidefinite(uncertainty.covariance)
+    if covariance is None:
+        return float("inf")
     rng = np.random.default_rng(seed)
-    draws_theta = rng.multivariate_normal(uncertainty.parameters, uncertainty.covariance, size=int(draws), method="eigh")
+    draws_theta = rng.multivariate_normal(uncertainty.parameters, covariance, size=int(draws), method="eigh",
+                                          check_valid="ignore")
     uppers = np.zeros((len(draws_theta), 3, 3))
     uppers[:, _UPPER[0], _UPPER[1]] = draws_theta[:, 3:]
     shapes = np.swapaxes(uppers, 1, 2) @ uppers

@@ -20,7 +20,7 @@ import numpy as np
 
 from .._optional import require
 from ..conventions import unit_scale
-from ..errors import FileFormatError
+from ..errors import FileFormatError, one_line
 from ._align import timed_log
 from .frames import flu_to_frd
 from .log import SensorLog
@@ -87,17 +87,19 @@ def read_ros2(path: str | os.PathLike[str], *, topic: str | None = None, imu_top
     except FileFormatError:
         raise
     except Exception as exc:  # rosbags raises its own error types for damaged bags
-        raise FileFormatError(f"{source} is not a readable ROS 2 bag ({type(exc).__name__}: {exc}); check the file") from None
+        raise FileFormatError(f"{source} is not a readable ROS 2 bag ({type(exc).__name__}: {one_line(exc)}); check the file") from None
     if field.shape[0] == 0:
         raise FileFormatError(f"{source}: the {MAGNETIC_FIELD} topic has no messages")
     order = np.argsort(stamps, kind="stable")
-    if not np.isfinite(field).all():
-        raise FileFormatError(f"{source}: some MagneticField messages are NaN or infinite; remove them")
+    with np.errstate(over="ignore"):  # a value beyond float range in µT is caught just below
+        field_ut = flu_to_frd(field[order]) * unit_scale("T", "uT")
+    if not np.isfinite(field_ut).all():
+        raise FileFormatError(f"{source}: some MagneticField messages are NaN, infinite or beyond any field; remove them")
     notes = ["ROS body frame (x forward, y left, z up) converted to FRD (y and z negated)"]
     if imu_left_out:  # (the reader's connections are gone once it is closed)
         notes.append("several Imu topics and none chosen (--imu-topic): the accelerometer was left out")
     return timed_log(
-        flu_to_frd(field[order]) * unit_scale("T", "uT"),
+        field_ut,
         stamps[order],
         "uT",
         accelerometer_stamps=acc_stamps,
