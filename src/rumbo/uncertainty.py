@@ -209,17 +209,17 @@ def _headings_deg(calibrated: np.ndarray) -> np.ndarray:
     return np.degrees(np.arctan2(-calibrated[..., 1], calibrated[..., 0]))
 
 
-def _positive_semidefinite(covariance: np.ndarray) -> np.ndarray | None:
-    """``covariance`` with its rounding-level negative eigenvalues set to zero, or None when
-    it is not finite or has a negative eigenvalue beyond rounding (the information matrix
-    was numerically singular: some parameter is not determined by the data).
+def _symmetric_root(covariance: np.ndarray) -> np.ndarray | None:
+    """The symmetric square root of ``covariance``, its rounding-level negative eigenvalues
+    taken as zero; None when it is not finite or has a negative eigenvalue beyond rounding
+    (the information matrix was numerically singular: some parameter is not determined).
 
     Examples
     --------
-    >>> _positive_semidefinite(np.array([[1.0, 0.0], [0.0, -1e-17]]))
-    array([[1., 0.],
+    >>> _symmetric_root(np.array([[4.0, 0.0], [0.0, -1e-17]]))
+    array([[2., 0.],
            [0., 0.]])
-    >>> _positive_semidefinite(np.array([[1.0, 0.0], [0.0, -0.5]])) is None
+    >>> _symmetric_root(np.array([[1.0, 0.0], [0.0, -0.5]])) is None
     True
     """
     if not np.isfinite(covariance).all():
@@ -229,7 +229,7 @@ def _positive_semidefinite(covariance: np.ndarray) -> np.ndarray | None:
     # at most a few ulps of the largest; 1e-12 of it is far beyond that.
     if eigenvalues.min() < -1e-12 * max(eigenvalues.max(), 0.0):
         return None
-    return (eigenvectors * np.maximum(eigenvalues, 0.0)) @ eigenvectors.T
+    return (eigenvectors * np.sqrt(np.maximum(eigenvalues, 0.0))) @ eigenvectors.T
 
 
 def expected_heading_error(
@@ -268,12 +268,14 @@ def expected_heading_error(
     )
     raw = field @ np.linalg.inv(k).T + calibration.hard_iron_offset
     reference = _headings_deg(field)
-    covariance = _positive_semidefinite(uncertainty.covariance)
-    if covariance is None:
+    root = _symmetric_root(uncertainty.covariance)
+    if root is None:
         return float("inf")
-    rng = np.random.default_rng(seed)
-    draws_theta = rng.multivariate_normal(uncertainty.parameters, covariance, size=int(draws), method="eigh",
-                                          check_valid="ignore")
+    # Draws through the symmetric square root, unique and continuous in the covariance (an
+    # eigenvector basis is not, where eigenvalues repeat or vanish: the diagonal model's
+    # zeros), so the same fit summed in another order gives the same estimate.
+    normal = np.random.default_rng(seed).standard_normal((int(draws), root.shape[0]))
+    draws_theta = uncertainty.parameters + normal @ root
     uppers = np.zeros((len(draws_theta), 3, 3))
     uppers[:, _UPPER[0], _UPPER[1]] = draws_theta[:, 3:]
     shapes = np.swapaxes(uppers, 1, 2) @ uppers
