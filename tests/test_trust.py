@@ -13,7 +13,7 @@ from rumbo.faults import near_magnet
 from rumbo.fit import EllipsoidCalibrator, SphereCalibrator
 from rumbo.io import write_delimited
 from rumbo.simulate import SEED_MAGNETOMETER, Accelerometer, recording_columns, simulate_recording
-from rumbo.trust import assess_fit
+from rumbo.trust import assess_calibration, assess_fit
 
 
 @pytest.fixture(scope="module")
@@ -141,3 +141,20 @@ def test_accelerometer_gaps_do_not_stop_the_fit(sweep):
     assert quality.trust.findings == ()
     # The median dip of the remaining 6/7 of the samples: within the dip's scatter of the full median.
     assert quality.trust.inclination_deg == pytest.approx(complete.trust.inclination_deg, abs=0.5)
+
+
+def test_a_stored_calibration_judged_on_a_new_flight(sweep, disturbed):
+    stored = EllipsoidCalibrator().fit(sweep.magnetometer).calibration_
+    flight = simulate_recording(SEED_MAGNETOMETER, n=2000, attitude="tumble", accelerometer=Accelerometer(noise=0.004), seed=6)
+    clean = assess_calibration(stored, flight.magnetometer, accelerometer=flight.accelerometer, time=flight.time)
+    assert clean.verdict == "good" and clean.trust.findings == () and clean.trust.uncertainty is None
+    north, east, down = sweep.field_ned
+    assert clean.trust.inclination_deg == pytest.approx(np.degrees(np.arctan2(down, np.hypot(north, east))), abs=1.0)
+    # the magnet segment of another recording, never fitted: found where it is, and it grades the log
+    quality = assess_calibration(stored, disturbed.magnetometer, time=disturbed.time)
+    (finding,) = quality.trust.findings
+    assert finding.kind == "magnitude" and abs(finding.start - 800) <= 2
+    assert quality.verdict != "good" and any("30% stronger" in warning for warning in quality.warnings)
+    document = quality.to_dict()
+    assert "offset_std" not in document["uncertainty"] and document["uncertainty"]["heading_error_deg"] is None
+    json.dumps(document)

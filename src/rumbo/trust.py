@@ -5,7 +5,9 @@ numbers (:func:`rumbo.quality.assess`), then the share of samples the robust fit
 aside, disturbances and defects (:mod:`rumbo.diagnostics`), the parameters' uncertainty
 and the heading error it implies (:mod:`rumbo.uncertainty`), and the orientations the
 recording never visited (:mod:`rumbo.guidance`). Each problem becomes a warning that
-says what to do, and the verdict is the worst grade of all.
+says what to do, and the verdict is the worst grade of all. :func:`assess_calibration`
+does the same for a calibration made elsewhere, judged on a new log: everything but the
+fit's own uncertainty, which only the fit's samples have.
 """
 
 from __future__ import annotations
@@ -19,11 +21,12 @@ from ._validate import as_vectors
 from .diagnostics import Finding, diagnose, dip_angles_deg, usable_accelerometer
 from .errors import InputError, RumboError
 from .fit.sphere import SphereCalibrator
+from .model import Calibration
 from .guidance import CANDIDATES, MethodChoice, choose_method, missing_directions
 from .quality import THRESHOLDS, Quality, assess
 from .uncertainty import Uncertainty, bootstrap_covariance, expected_heading_error, parameter_covariance
 
-__all__ = ["TrustReport", "assess_fit", "UNCERTAINTY_METHODS", "LIMITS", "ADVICE_MIN_SAMPLES"]
+__all__ = ["TrustReport", "assess_fit", "assess_calibration", "UNCERTAINTY_METHODS", "LIMITS", "ADVICE_MIN_SAMPLES"]
 
 UNCERTAINTY_METHODS = ("jacobian", "bootstrap")
 
@@ -48,8 +51,8 @@ class TrustReport:
         Share of the samples the fit set aside (robust fit or Magneto's rule).
     findings : tuple of Finding
         Disturbances and defects, from :func:`rumbo.diagnostics.diagnose`.
-    uncertainty : Uncertainty
-        Covariance of the parameters.
+    uncertainty : Uncertainty or None
+        Covariance of the parameters (None for a calibration judged on a log it was not fitted to).
     inclination_deg : float or None
         Inclination used for the heading error: given, or the median dip measured with the accelerometer.
     inclination_source : str or None
@@ -67,7 +70,7 @@ class TrustReport:
 
     rejected_fraction: float
     findings: tuple[Finding, ...]
-    uncertainty: Uncertainty
+    uncertainty: Uncertainty | None
     inclination_deg: float | None
     inclination_source: str | None
     heading_error_deg: float | None
@@ -80,7 +83,7 @@ class TrustReport:
             "rejected_fraction": self.rejected_fraction,
             "diagnostics": [finding.to_dict() for finding in self.findings],
             "uncertainty": {
-                **self.uncertainty.to_dict(),
+                **(self.uncertainty.to_dict() if self.uncertainty is not None else {}),
                 "inclination_deg": self.inclination_deg,
                 "inclination_source": self.inclination_source,
                 "heading_error_deg": self.heading_error_deg,
@@ -97,7 +100,7 @@ class TrustReport:
         if grade:
             out.append((grade, f"the fit set aside {self.rejected_fraction:.0%} of the samples as disturbed: "
                         "much of the recording was near iron, magnets or wires; record again away from them"))
-        grade = _grade(self.uncertainty.offset_std_percent, LIMITS["offset_std_percent"])
+        grade = 0 if self.uncertainty is None else _grade(self.uncertainty.offset_std_percent, LIMITS["offset_std_percent"])
         if grade:
             out.append((grade, f"the hard-iron offset is determined only to ±{self.uncertainty.offset_std_percent:.1f}% "
                         "of the field: record more samples over more orientations"))
@@ -255,6 +258,63 @@ def assess_fit(
     return dataclasses.replace(
         base,
         n_samples=int(x.shape[0]),
+        verdict=_GRADES[worst],
+        warnings=base.warnings + tuple(message for _, message in graded),
+        trust=report,
+    )
+
+
+def assess_calibration(
+    calibration: Calibration,
+    samples: Any,
+    *,
+    accelerometer: Any = None,
+    time: Any = None,
+    condition_number: float | None = None,
+) -> Quality:
+    """The quality of a given ``calibration`` on raw ``samples`` it was not fitted to, with
+    the trust findings a log can carry on its own: disturbances and defects
+    (:func:`rumbo.diagnostics.diagnose`) and the directions it never visited.
+
+    Use it to check a stored calibration on a new flight: a motor's current or a new
+    payload shows as a segment whose field magnitude or dip departs from the rest.
+
+    Examples
+    --------
+    >>> from rumbo.simulate import Magnetometer, simulate_recording
+    >>> from rumbo.fit import EllipsoidCalibrator
+    >>> sensor = Magnetometer(hard_iron=[30.0, 0.0, 0.0], noise=0.1)
+    >>> cal = EllipsoidCalibrator().fit(simulate_recording(sensor, n=2000, attitude="tumble", seed=0).magnetometer).calibration_
+    >>> flight = simulate_recording(sensor, n=2000, attitude="tumble", seed=1)
+    >>> raw = flight.magnetometer.copy()
+    >>> raw[800:1000] += 0.3 * np.abs(raw).max()  # a stray field for a tenth of the flight
+    >>> quality = assess_calibration(cal, raw, time=flight.time)
+    >>> [finding.kind for finding in quality.trust.findings], quality.verdict
+    (['magnitude'], 'poor')
+    """
+    x = as_vectors(samples, "samples")
+    base = assess(calibration, x, condition_number=condition_number)
+    acc = None if accelerometer is None else _accelerometer(accelerometer, x.shape[0])
+    calibrated = calibration.apply(x) / calibration.field_strength
+    source, inclination = None, None
+    if acc is not None:
+        usable = usable_accelerometer(acc)
+        if usable.any():
+            inclination, source = float(np.median(dip_angles_deg(calibrated[usable], acc[usable]))), "accelerometer"
+    report = TrustReport(
+        rejected_fraction=0.0,
+        findings=diagnose(calibrated, x, accelerometer=acc, time=time),
+        uncertainty=None,
+        inclination_deg=inclination,
+        inclination_source=source,
+        heading_error_deg=None,
+        missing_directions=missing_directions(calibrated, acc),
+    )
+    model = "full" if calibration.method.startswith("ellipsoid") else "sphere"
+    graded = report.graded_warnings(model)
+    worst = max([_GRADES.index(base.verdict)] + [grade for grade, _ in graded])
+    return dataclasses.replace(
+        base,
         verdict=_GRADES[worst],
         warnings=base.warnings + tuple(message for _, message in graded),
         trust=report,

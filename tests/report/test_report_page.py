@@ -119,6 +119,13 @@ def test_a_given_calibration_is_judged_not_refitted(plain):
     assert np.linalg.norm(report.quality.sphere.centre) < 0.01
 
 
+def test_a_given_calibration_gets_the_trust_findings_a_log_can_carry(plain):
+    _, report, _ = plain
+    quality = section_text(report.html, "quality")
+    assert "missing directions" in quality and "offset std" not in quality  # no fit here: no fit covariance
+    assert report.quality.trust is not None and report.quality.trust.uncertainty is None
+
+
 def test_progress_is_reported_up_to_the_total(plain):
     _, _, calls = plain
     done = [call[0] for call in calls]

@@ -17,8 +17,8 @@ from ..fit import make_calibrator
 from ..io import SensorLog
 from ..io.atomic import write_text_atomic
 from ..model import Calibration
-from ..quality import Quality, assess
-from ..trust import assess_fit
+from ..quality import Quality
+from ..trust import assess_calibration, assess_fit
 from . import html
 from .figures import ReportFigure, figure_plan, render
 from .reference import ReferenceAnalysis, analyse_reference
@@ -113,7 +113,9 @@ def build_report(
         calibration = calibrator.calibration_
         quality = assess_fit(calibrator, log.magnetometer, accelerometer=log.accelerometer, time=log.time)
     elif quality is None:
-        quality = assess(calibration, log.magnetometer, condition_number=condition_number)
+        quality = assess_calibration(
+            calibration, log.magnetometer, accelerometer=log.accelerometer, time=log.time, condition_number=condition_number
+        )
     analysis = None
     if reference is not None:
         analysis = analyse_reference(reference, calibration, declination_deg=declination_deg)

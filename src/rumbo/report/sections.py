@@ -101,20 +101,24 @@ def _trust_table(quality: Quality, raw_units: str) -> list[str]:
     trust = quality.trust
     if trust is None:
         return []
-    offset = ", ".join(f"{value:.3g}" for value in trust.uncertainty.offset_std)
-    heading = (
-        "unknown (no inclination: log an accelerometer or give the site)"
-        if trust.heading_error_deg is None
-        else f"{trust.heading_error_deg:.2f}° at inclination {trust.inclination_deg:.1f}° ({trust.inclination_source})"
-    )
-    rows = [
-        ("rejected", f"{trust.rejected_fraction:.1%}", "Share of the samples the fit set aside as disturbed."),
-        (
-            "offset std",
-            f"{offset} [{raw_units}] ({trust.uncertainty.offset_std_percent:.2g}% of the field)",
-            "Standard error of the hard-iron offset from the fit's residuals: how well these samples pin it.",
-        ),
-        ("heading error", heading, "RMS heading error the calibration's own uncertainty causes on a level board."),
+    rows = []
+    if trust.uncertainty is not None:  # a fit made on these samples (not a calibration judged on a new log)
+        offset = ", ".join(f"{value:.3g}" for value in trust.uncertainty.offset_std)
+        heading = (
+            "unknown (no inclination: log an accelerometer or give the site)"
+            if trust.heading_error_deg is None
+            else f"{trust.heading_error_deg:.2f}° at inclination {trust.inclination_deg:.1f}° ({trust.inclination_source})"
+        )
+        rows += [
+            ("rejected", f"{trust.rejected_fraction:.1%}", "Share of the samples the fit set aside as disturbed."),
+            (
+                "offset std",
+                f"{offset} [{raw_units}] ({trust.uncertainty.offset_std_percent:.2g}% of the field)",
+                "Standard error of the hard-iron offset from the fit's residuals: how well these samples pin it.",
+            ),
+            ("heading error", heading, "RMS heading error the calibration's own uncertainty causes on a level board."),
+        ]
+    rows += [
         (
             "missing directions",
             "; ".join(trust.missing_directions) or "none",
