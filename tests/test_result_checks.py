@@ -90,3 +90,16 @@ def test_cli_refuses_with_one_line(tmp_path, capsys, samples, message):
     assert err.count("\n") == 1 and err.startswith("rumbo: error: ")
     assert message in err
     assert not output.exists()
+
+
+@pytest.mark.parametrize("value", [5.0, 1e99, -3e-90, 123456.789])
+@pytest.mark.parametrize("calibrator", [EllipsoidCalibrator, SphereCalibrator])
+def test_identical_samples_at_any_magnitude_are_one_point(value, calibrator):
+    # Found by make fuzz: 35 samples of 1e99 left rounding-level covariance that a unit
+    # re-scaling blew up (LAPACK then failed to converge) instead of "one point".
+    with pytest.raises(DegenerateDataError, match="all samples are the same vector"):
+        calibrator().fit(np.full((35, 3), value))
+    x = np.full((35, 3), value)
+    x[:, 0] += np.arange(35) * abs(value) * 1e-13  # a spread below rounding of the samples' size
+    with pytest.raises(DegenerateDataError, match="same vector|along a line"):
+        calibrator().fit(x)

@@ -152,6 +152,9 @@ class DesignMoments:
 
     def centred(self) -> "DesignMoments":
         """Re-expressed about the samples' own mean, scaled to unit RMS distance from it."""
-        covariance = self.covariance
-        scale = float(np.sqrt(max(np.trace(covariance), 0.0))) or 1.0
+        with np.errstate(all="ignore"):  # samples at one point: no spread to scale by
+            spread = float(np.sqrt(max(np.trace(self.covariance), 0.0)))
+        # Without a spread (all samples at one point, up to rounding) the frame keeps its
+        # scale: a unit scale would multiply the fourth moments by the shift's size^4.
+        scale = spread if np.isfinite(spread) and spread > 1e-12 * self.scale else self.scale
         return self.in_frame(self.mean, scale)

@@ -34,10 +34,14 @@ class Ellipsoid:
 
 def check_spread(moments: DesignMoments) -> None:
     """Refuse samples that lie (nearly) on a point, a line or a plane."""
-    eigenvalues = np.linalg.eigvalsh(moments.covariance)
-    largest = eigenvalues[-1]
-    if not largest > 0:
+    covariance = moments.covariance
+    # A spread below 1e-9 of the samples' distance from zero is rounding, not motion (a 16-bit
+    # sensor's one count is 3e-5 of its range); NaN/inf covariances come from such samples too.
+    size = 1e-9 * max(float(np.linalg.norm(moments.mean)), float(np.finfo(float).tiny))
+    if not np.all(np.isfinite(covariance)) or not np.trace(covariance) > size * size:
         raise DegenerateDataError("all samples are the same vector; rotate the sensor while recording")
+    eigenvalues = np.linalg.eigvalsh(covariance)
+    largest = eigenvalues[-1]
     if eigenvalues[1] < _FLATNESS_LIMIT * largest:
         raise DegenerateDataError(
             "the samples lie along a line: the sensor barely moved; rotate it through many orientations"
