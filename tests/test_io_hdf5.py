@@ -71,7 +71,12 @@ def test_truncated_and_wrong_layout(tmp_path, rng, capsys):
     other = tmp_path / "other.h5"
     with h5py.File(other, "w") as handle:
         handle["accel"] = np.zeros((3, 3))
-    with pytest.raises(FileFormatError, match="no dataset imu_mag"):
+    with pytest.raises(FileFormatError, match="no dataset imu_mag") as refused:
+        read_log(other)
+    assert "damaged" not in str(refused.value)  # another layout, not a damaged file
+    with h5py.File(other, "w") as handle:
+        handle["imu_mag"] = np.zeros((3, 2))
+    with pytest.raises(FileFormatError, match=r"has shape \(3, 2\); expected \(N, 3\)$"):
         read_log(other)
 
 

@@ -102,6 +102,8 @@ def read_hdf5(path: str | os.PathLike[str]) -> SensorLog:
     with handle:
         try:
             magnetometer, accelerometer, quaternion, movement, rate = _contents(handle, source)
+        except FileFormatError:  # a readable file in another layout: its own message, not "damaged"
+            raise
         except (KeyError, RuntimeError, OSError, ValueError, TypeError) as exc:  # h5py's errors on a damaged file
             raise FileFormatError(f"{source}: the HDF5 file is damaged ({one_line(exc)}); nothing usable was read") from None
     n = magnetometer.shape[0]
