@@ -161,6 +161,28 @@ def _model(calibrator: Any) -> str:
     return "diagonal" if getattr(calibrator, "shape", "full") == "diagonal" else "full"
 
 
+def _measured_inclination(calibrated: np.ndarray, acc: np.ndarray | None, keep: np.ndarray) -> tuple[float | None, str | None]:
+    """The median dip of the ``keep`` samples with a usable accelerometer, and its source."""
+    if acc is None:
+        return None, None
+    usable = keep & usable_accelerometer(acc)
+    if not usable.any():
+        return None, None
+    return float(np.median(dip_angles_deg(calibrated[usable], acc[usable]))), "accelerometer"
+
+
+def _graded(base: Quality, report: TrustReport, model: str) -> Quality:
+    """``base`` with the trust report, its warnings and the worst grade of all as the verdict."""
+    graded = report.graded_warnings(model)
+    worst = max([_GRADES.index(base.verdict)] + [grade for grade, _ in graded])
+    return dataclasses.replace(
+        base,
+        verdict=_GRADES[worst],
+        warnings=base.warnings + tuple(message for _, message in graded),
+        trust=report,
+    )
+
+
 def assess_fit(
     calibrator: Any,
     samples: Any,
@@ -228,14 +250,10 @@ def assess_fit(
     else:
         fixed = getattr(calibrator, "known_radius", None) is not None
         spread = parameter_covariance(used, calibration, model=model, fixed_radius=fixed)
-    source = None
     if inclination_deg is not None:
         source = "given"
-    elif acc is not None:
-        usable = inliers & usable_accelerometer(acc)
-        if usable.any():
-            inclination_deg = float(np.median(dip_angles_deg(calibrated[usable], acc[usable])))
-            source = "accelerometer"
+    else:
+        inclination_deg, source = _measured_inclination(calibrated, acc, inliers)
     heading_error = None if inclination_deg is None else expected_heading_error(calibration, spread, inclination_deg)
     missing = missing_directions(calibrated[inliers], None if acc is None else acc[inliers])
     poor_coverage = bool(missing) or base.coverage_fraction < THRESHOLDS["coverage_fraction"][0]
@@ -253,15 +271,7 @@ def assess_fit(
         method_choice=method_choice,
         safer_method=safer,
     )
-    graded = report.graded_warnings(model)
-    worst = max([_GRADES.index(base.verdict)] + [grade for grade, _ in graded])
-    return dataclasses.replace(
-        base,
-        n_samples=int(x.shape[0]),
-        verdict=_GRADES[worst],
-        warnings=base.warnings + tuple(message for _, message in graded),
-        trust=report,
-    )
+    return dataclasses.replace(_graded(base, report, model), n_samples=int(x.shape[0]))
 
 
 def assess_calibration(
@@ -296,11 +306,7 @@ def assess_calibration(
     base = assess(calibration, x, condition_number=condition_number)
     acc = None if accelerometer is None else _accelerometer(accelerometer, x.shape[0])
     calibrated = calibration.apply(x) / calibration.field_strength
-    source, inclination = None, None
-    if acc is not None:
-        usable = usable_accelerometer(acc)
-        if usable.any():
-            inclination, source = float(np.median(dip_angles_deg(calibrated[usable], acc[usable]))), "accelerometer"
+    inclination, source = _measured_inclination(calibrated, acc, np.ones(x.shape[0], dtype=bool))
     report = TrustReport(
         rejected_fraction=0.0,
         findings=diagnose(calibrated, x, accelerometer=acc, time=time),
@@ -310,12 +316,6 @@ def assess_calibration(
         heading_error_deg=None,
         missing_directions=missing_directions(calibrated, acc),
     )
-    model = "full" if calibration.method.startswith("ellipsoid") else "sphere"
-    graded = report.graded_warnings(model)
-    worst = max([_GRADES.index(base.verdict)] + [grade for grade, _ in graded])
-    return dataclasses.replace(
-        base,
-        verdict=_GRADES[worst],
-        warnings=base.warnings + tuple(message for _, message in graded),
-        trust=report,
-    )
+    method = calibration.method
+    model = "sphere" if method.startswith("sphere") else "diagonal" if "diagonal" in method else "full"
+    return _graded(base, report, model)

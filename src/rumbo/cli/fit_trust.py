@@ -163,12 +163,13 @@ def format_trust(report: TrustReport, raw_units: str = "counts", *, heading: boo
     if report.method_choice is not None:
         lines.append(f"method auto       chose {report.method_choice.label}: {report.method_choice.reason}")
     lines.append(f"rejected          {report.rejected_fraction:.1%} of the samples (set aside as disturbed)")
-    offset = "  ".join(f"{value:.3g}" for value in uncertainty.offset_std)
-    lines.append(
-        f"offset std        {offset}   [{raw_units}] ({uncertainty.offset_std_percent:.2g}% of the field, "
-        f"{uncertainty.method})"
-    )
-    if not heading:
+    if uncertainty is not None:  # a calibration judged on a log it was not fitted to has none
+        offset = "  ".join(f"{value:.3g}" for value in uncertainty.offset_std)
+        lines.append(
+            f"offset std        {offset}   [{raw_units}] ({uncertainty.offset_std_percent:.2g}% of the field, "
+            f"{uncertainty.method})"
+        )
+    if not heading or uncertainty is None:
         pass
     elif report.heading_error_deg is None:
         lines.append("heading error     unknown: give --inclination DEG (or log an accelerometer)")
