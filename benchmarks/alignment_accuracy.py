@@ -11,7 +11,7 @@ Montevideo in 2012 (WMM2010), with an accelerometer (1 % noise):
 
 Every calibration is scored on the same noise-free held-out static poses at three
 tilts (0°, 15°, 30°; 36 headings, 4 tilt directions), with
-:func:`rumbo.heading.tilt_compensated`. Run: ``.venv/bin/python benchmarks/alignment_accuracy.py``.
+:func:`rumbo.orientation.heading.tilt_compensated`. Run: ``.venv/bin/python benchmarks/alignment_accuracy.py``.
 """
 
 from __future__ import annotations
@@ -24,11 +24,11 @@ from scipy.spatial.transform import Rotation
 
 from rumbo.fit import EllipsoidCalibrator
 from rumbo.fit.alignment import align_to_gravity
-from rumbo.fit.orientations import OrientationCalibrator
-from rumbo.geomag import field
-from rumbo.heading import tilt_compensated
-from rumbo.simulate import Accelerometer, Magnetometer, simulate_recording
-from rumbo.stats import angle_errors
+from rumbo.fit.known_poses import OrientationCalibrator
+from rumbo.earth.geomag import field
+from rumbo.orientation.heading import tilt_compensated
+from rumbo.sim import Accelerometer, Magnetometer, simulate_recording
+from rumbo.assess.angle_errors import angle_errors
 
 SITE = field(-34.90, -56.16, 0.0, "2012-07-01")
 FIELD_UT = SITE.vector("uT")

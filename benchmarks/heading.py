@@ -4,7 +4,7 @@
    ``tilt_compensated`` and ``triad`` against a per-sample Python loop of the same
    formula and against scipy's ``Rotation.align_vectors`` (a TRIAD-equivalent attitude
    with gravity as the primary vector), per sample.
-2. The seed's experiment (``rumbo.simulate.seed_experiment``: a 60 s tumbled sweep and the
+2. The seed's experiment (``rumbo.sim.simulator.seed_experiment``: a 60 s tumbled sweep and the
    18 table positions, HMC5883-like sensor, accelerometer noise 0.004 g): fit the
    ellipsoid on the sweep, then report yaw errors on the table as the seed's tables do,
    for the magnetometer alone (its tables 1.1/1.2) and with the accelerometer (1.3/1.4).
@@ -20,12 +20,12 @@ import warnings
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from rumbo.attitude import euler_zyx, magnetometer_only, triad
+from rumbo.orientation.attitude import euler_zyx, magnetometer_only, triad
 from rumbo.fit import EllipsoidCalibrator
-from rumbo.heading import tilt_compensated
-from rumbo.orientation import orientation
-from rumbo.simulate import seed_experiment, tilt_limited
-from rumbo.stats import angle_error_stats
+from rumbo.orientation.heading import tilt_compensated
+from rumbo.orientation.per_sample import orientation
+from rumbo.sim import seed_experiment, tilt_limited
+from rumbo.assess.angle_errors import angle_error_stats
 
 
 def best_of(function, repeats=5):

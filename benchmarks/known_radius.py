@@ -28,8 +28,8 @@ import numpy as np
 
 from rumbo.errors import RumboError
 from rumbo.fit import make_calibrator
-from rumbo.guidance import choose_method
-from rumbo.simulate import MONTEVIDEO_2012_FIELD_NED_UT, Magnetometer, simulate_recording
+from rumbo.fit.select import choose_method
+from rumbo.sim import MONTEVIDEO_2012_FIELD_NED_UT, Magnetometer, simulate_recording
 
 SAMPLES = 3000
 FIELD_UT = float(np.linalg.norm(MONTEVIDEO_2012_FIELD_NED_UT))

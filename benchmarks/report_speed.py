@@ -4,7 +4,7 @@ On the bundled demo sweep (3000 samples) and table run (450 samples), best of 3:
 
 1. fit + assess only (what ``rumbo fit`` does);
 2. the report without a reference (4 figures);
-3. the report with the table run as reference (8 figures with rumbo.heading);
+3. the report with the table run as reference (8 figures with rumbo.orientation.heading);
 4. one 3-D figure at MAX_POINTS samples against the same figure with every sample of a
    30 000-sample log (thinning is for legibility; this shows what it saves in time).
 
@@ -21,22 +21,24 @@ from heading import best_of  # benchmarks/heading.py: the same best-of-N timer
 from rumbo import plot
 from rumbo.demo import run_demo
 from rumbo.fit import EllipsoidCalibrator
-from rumbo.quality import assess
+from rumbo.assess.quality import assess
+from rumbo.pipeline import calibrate
 from rumbo.report import build_report
 
 
 def main() -> None:
     demo = run_demo()
     sweep, table = demo.sweep, demo.table
-    build_report(sweep)  # warm up: imports matplotlib, fonts
+    fitted = calibrate(sweep)
+    build_report(sweep, fitted)  # warm up: imports matplotlib, fonts
 
     def fit_only():
         calibration = EllipsoidCalibrator().fit(sweep.magnetometer).calibration_
         assess(calibration, sweep.magnetometer)
 
     fit_time = best_of(fit_only, 3)
-    plain = best_of(lambda: build_report(sweep), 3)
-    with_reference = best_of(lambda: build_report(sweep, reference=table), 3)
+    plain = best_of(lambda: build_report(sweep, fitted), 3)
+    with_reference = best_of(lambda: build_report(sweep, fitted, reference=table), 3)
     print(f"fit + assess                  {1e3 * fit_time:8.1f} ms   1.0x")
     print(f"report, no reference          {1e3 * plain:8.1f} ms   {plain / fit_time:6.0f}x")
     print(f"report with reference         {1e3 * with_reference:8.1f} ms   {with_reference / fit_time:6.0f}x")

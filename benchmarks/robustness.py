@@ -28,10 +28,10 @@ from pathlib import Path
 
 import numpy as np
 
-from rumbo.faults import near_magnet, segment
+from rumbo.sim.faults import near_magnet, segment
 from rumbo.fit import EllipsoidCalibrator, make_calibrator
-from rumbo.guidance import choose_method
-from rumbo.simulate import SEED_MAGNETOMETER, simulate_recording
+from rumbo.fit.select import choose_method
+from rumbo.sim import SEED_MAGNETOMETER, simulate_recording
 
 SAMPLES = 3000
 FRACTION = 0.10

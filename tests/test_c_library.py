@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 from c_support import C_DIR, build
 
-from rumbo.attitude import triad
+from rumbo.orientation.attitude import triad
 from rumbo.fit import EllipsoidCalibrator
-from rumbo.heading import tilt_compensated, true_heading
+from rumbo.orientation.heading import tilt_compensated, true_heading
 from rumbo.model import Calibration
-from rumbo.simulate import Magnetometer, simulate_recording
+from rumbo.sim import Magnetometer, simulate_recording
 
 
 @pytest.fixture(scope="module")

@@ -19,8 +19,8 @@ def test_doc_page_examples_run(page):
 
 
 def test_conventions_page_states_the_numbers_the_code_uses():
-    from rumbo.heading import MAX_ELEVATION_DEG
-    from rumbo.observations import DEFAULT_GRAVITY_TOLERANCE, DEFAULT_MIN_FIELD_ANGLE_DEG
+    from rumbo.orientation.heading import MAX_ELEVATION_DEG
+    from rumbo.orientation.level_frame import DEFAULT_GRAVITY_TOLERANCE, DEFAULT_MIN_FIELD_ANGLE_DEG
 
     text = (DOCS / "conventions.md").read_text()
     assert f"|pitch| > {MAX_ELEVATION_DEG:g}°" in text

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from rumbo.cli.fit_stream import STREAM_BYTES
+from rumbo.pipeline import STREAM_BYTES
 from rumbo.io.stream import BLOCK_BYTES, KEEP_ROWS
 
 PAGE = Path(__file__).resolve().parents[1] / "docs" / "performance.md"

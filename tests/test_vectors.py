@@ -11,11 +11,11 @@ import pathlib
 import numpy as np
 import pytest
 
-from rumbo.attitude import triad
-from rumbo.coverage import SphereCells
+from rumbo.orientation.attitude import triad
+from rumbo.assess.coverage import SphereCells
 from rumbo.errors import DegenerateDataError, InputError
 from rumbo.fit import EllipsoidCalibrator
-from rumbo.heading import tilt_compensated
+from rumbo.orientation.heading import tilt_compensated
 from rumbo.model import Calibration
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]

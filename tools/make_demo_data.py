@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from rumbo.data import demo_path
 from rumbo.io import write_delimited
-from rumbo.simulate import recording_columns, seed_experiment
+from rumbo.sim import recording_columns, seed_experiment
 
 
 def main() -> None:

@@ -22,14 +22,14 @@ from typing import Any
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from rumbo.attitude import triad
-from rumbo.coverage import SphereCells
+from rumbo.orientation.attitude import triad
+from rumbo.assess.coverage import SphereCells
 from rumbo.data import __file__ as _data_init
 from rumbo.errors import DegenerateDataError, InputError, NotAnEllipsoidError
 from rumbo.fit import EllipsoidCalibrator
-from rumbo.heading import tilt_compensated
+from rumbo.orientation.heading import tilt_compensated
 from rumbo.model import Calibration
-from rumbo.simulate import Magnetometer, simulate_recording
+from rumbo.sim import Magnetometer, simulate_recording
 
 __all__ = ["build_vectors", "write_vectors", "main", "VECTOR_FILES", "HEADER_PATH", "SCHEMA_VERSION"]
 
@@ -173,7 +173,7 @@ def _heading_vectors(rng: np.random.Generator) -> dict:
                       "declination_deg": declination, "result": result,
                       "heading_deg": _output(heading) if result == "Ok" else None})
     return {
-        "description": "rumbo.heading.tilt_compensated(accelerometer, magnetometer, declination_deg) for one "
+        "description": "rumbo.orientation.heading.tilt_compensated(accelerometer, magnetometer, declination_deg) for one "
         "sample; C: RumboHeadingTiltCompensated (frame NED) then RumboHeadingTrue",
         "tolerance": {
             "degrees": 1e-3,
@@ -195,7 +195,7 @@ def _triad_vectors(rng: np.random.Generator) -> dict:
         cases.append({"name": name, "accelerometer": _input(a), "magnetometer": _input(m), "result": result,
                       "quaternion": _output(quaternion) if result == "Ok" else None})
     return {
-        "description": "rumbo.attitude.triad(accelerometer, magnetometer): body→NED quaternion (w, x, y, z), w >= 0",
+        "description": "rumbo.orientation.attitude.triad(accelerometer, magnetometer): body→NED quaternion (w, x, y, z), w >= 0",
         "tolerance": {
             "absolute": 2e-5,
             "why": "per component, q and -q equal; float32 rounding of the unit vectors and of Shepperd's "
@@ -222,7 +222,7 @@ def _coverage_vectors(rng: np.random.Generator) -> dict:
     poles = _f32([[0.0, 0.0, 3.0], [0.0, 0.0, -0.2], [1.0, 0.0, 0.0], [0.0, -2.0, 0.0]])
     chosen = np.vstack([poles, directions[keep]])
     return {
-        "description": "rumbo.coverage.SphereCells(100).index(direction): the equal-area cell of a direction",
+        "description": "rumbo.assess.coverage.SphereCells(100).index(direction): the equal-area cell of a direction",
         "tolerance": {"cells": 0, "why": "exact: the directions are more than 1e-4 from every cell edge"},
         "cases": [{"direction": _input(d), "cell": int(c)} for d, c in zip(chosen, cells.index(chosen))],
     }

@@ -20,7 +20,7 @@ import enum
 
 import numpy as np
 
-__all__ = ["Frame", "STANDARD_GRAVITY", "FIELD_UNITS", "unit_scale", "to_ned"]
+__all__ = ["Frame", "STANDARD_GRAVITY", "FIELD_UNITS", "unit_scale", "to_ned", "FLU_TO_FRD", "flu_to_frd"]
 
 #: Standard gravity in m/s² (the accelerometer's "1 g").
 STANDARD_GRAVITY = 9.80665
@@ -51,6 +51,23 @@ def to_ned(vectors: np.ndarray, frame: Frame | str) -> np.ndarray:
     array([ 2.,  1., -3.])
     """
     return np.asarray(vectors, dtype=float) @ _TO_NED[Frame(frame)].T
+
+
+#: A z-up body frame (x forward, y left, z up: ROS REP 103, BROAD's IMU) expressed in FRD:
+#: a 180° turn about x, so x (and the heading it defines) is unchanged. Readers of logs in
+#: such a frame convert at their boundary; everything after them is FRD.
+FLU_TO_FRD = np.diag([1.0, -1.0, -1.0])
+
+
+def flu_to_frd(vectors: np.ndarray | None) -> np.ndarray | None:
+    """Vectors (N×3) in a z-up FLU body frame, expressed in FRD (None stays None).
+
+    Examples
+    --------
+    >>> flu_to_frd(np.array([[1.0, 2.0, 9.81]]))
+    array([[ 1.  , -2.  , -9.81]])
+    """
+    return None if vectors is None else np.asarray(vectors, dtype=float) @ FLU_TO_FRD.T
 
 
 #: Magnetic-field units rumbo understands, with their size in nanotesla.

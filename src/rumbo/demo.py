@@ -21,18 +21,16 @@ import warnings
 
 import numpy as np
 
+from .assess.angle_errors import AngleErrorStats, angle_error_stats
+from .assess.quality import Quality, assess
 from .data import demo_path
-from .fit import EllipsoidCalibrator, OrientationCalibrator
-from .fit.alignment import align_to_gravity
-from .geomag import GeomagneticField, field
+from .earth.geomag import GeomagneticField, field
 from .io import SensorLog, read_log
 from .model import Calibration
-from .observations import DegenerateSampleWarning
-from .orientation import orientation
-from .quality import Quality, assess, with_numbers_of
-from .simulate import SEED_MAGNETOMETER
-from .stats import AngleErrorStats, angle_error_stats
-from .trust import assess_fit
+from .orientation.level_frame import DegenerateSampleWarning
+from .orientation.per_sample import orientation
+from .pipeline import EarthField, Settings, calibrate
+from .sim import SEED_MAGNETOMETER
 
 __all__ = ["DemoFit", "DemoResult", "run_demo", "rotation_between", "table_heading_errors", "DEMO_SITE"]
 
@@ -94,37 +92,28 @@ def run_demo() -> DemoResult:
     sweep = read_log(demo_path("sweep"))
     table = read_log(demo_path("table"))
     site = field(**DEMO_SITE)
-    field_ned_ut = np.array([site.north_nT, site.east_nT, site.down_nT]) / 1000.0
-    truth = SEED_MAGNETOMETER.true_calibration(earth_field=float(np.linalg.norm(field_ned_ut)))
-    symmetric = EllipsoidCalibrator(matrix="symmetric").fit(sweep.magnetometer)
-    cholesky = EllipsoidCalibrator(matrix="cholesky").fit(sweep.magnetometer)
-    poses = np.column_stack([table.extra[name] for name in ("yaw_deg", "pitch_deg", "roll_deg")])
-    known = OrientationCalibrator(field_ned=field_ned_ut, units="uT").fit(table.magnetometer, poses)
+    truth = SEED_MAGNETOMETER.true_calibration(earth_field=site.total_nT / 1000.0)
+    symmetric = calibrate(sweep, Settings(inclination_deg=site.inclination_deg))
+    cholesky = calibrate(sweep, Settings(matrix="cholesky"))
+    known = calibrate(table, Settings(method="orientations", earth_field=EarthField.from_model(site, "uT")))
     # the simulated hand never pauses, so every sample with |a| near 1 g counts as static
-    aligned = align_to_gravity(
-        symmetric.calibration_, sweep.magnetometer, sweep.accelerometer,
-        inclination_deg=site.inclination_deg, max_rate_dps=None,
-    )  # fmt: skip
+    aligned = calibrate(sweep, Settings(align="gravity", inclination_deg=site.inclination_deg, max_rate_dps=None))
+    condition = symmetric.calibrator.condition_number_
     candidates = (
-        ("cholesky", "seed method 2: ellipsoid, Cholesky K", cholesky.calibration_, cholesky.condition_number_),
-        ("symmetric", "ellipsoid, symmetric K (rumbo's default)", symmetric.calibration_, symmetric.condition_number_),
-        ("orientations", "seed method 1: known table poses", known.calibration_, None),
-        ("gravity", "ellipsoid aligned with gravity (rumbo)", aligned.calibration, symmetric.condition_number_),
+        ("cholesky", "seed method 2: ellipsoid, Cholesky K", cholesky.calibration, cholesky.calibrator.condition_number_),
+        ("symmetric", "ellipsoid, symmetric K (rumbo's default)", symmetric.calibration, condition),
+        ("orientations", "seed method 1: known table poses", known.calibration, None),
+        ("gravity", "ellipsoid aligned with gravity (rumbo)", aligned.calibration, condition),
     )
     fits = tuple(
         DemoFit(
             name=name,
             label=label,
             calibration=calibration,
-            quality_sweep=assess(calibration, sweep.magnetometer, condition_number=condition),
+            quality_sweep=assess(calibration, sweep.magnetometer, condition_number=number),
             rotation_from_truth_deg=rotation_between(calibration, truth),
             heading=table_heading_errors(calibration, table, site.declination_deg),
         )
-        for name, label, calibration, condition in candidates
+        for name, label, calibration, number in candidates
     )
-    trust = assess_fit(
-        symmetric, sweep.magnetometer, accelerometer=sweep.accelerometer, time=sweep.time,
-        inclination_deg=site.inclination_deg,
-    )  # fmt: skip
-    trusted = with_numbers_of(trust, assess(aligned.calibration, sweep.magnetometer))
-    return DemoResult(sweep=sweep, table=table, truth=truth, site=site, fits=fits, trusted=trusted)
+    return DemoResult(sweep=sweep, table=table, truth=truth, site=site, fits=fits, trusted=aligned.quality)

@@ -13,7 +13,7 @@ from rumbo.cli import main  # noqa: E402
 from rumbo.cli.progress import ProgressBar  # noqa: E402
 from rumbo.io import write_delimited  # noqa: E402
 from rumbo.report import SECTIONS  # noqa: E402
-from rumbo.simulate import SEED_MAGNETOMETER, Accelerometer, recording_columns, simulate_recording  # noqa: E402
+from rumbo.sim import SEED_MAGNETOMETER, Accelerometer, recording_columns, simulate_recording  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -48,7 +48,7 @@ def test_report_judges_a_given_calibration(logs, tmp_path):
     assert main(["fit", str(logs / "sweep.csv"), "-o", str(calibration)]) == 0
     out = tmp_path / "judged.html"
     assert main(["report", str(logs / "table.csv"), "--calibration", str(calibration), "-o", str(out), "--quiet"]) == 0
-    assert "ellipsoid-full/li-griffiths/symmetric" in out.read_text(encoding="utf-8")
+    assert "ellipsoid/li-griffiths/symmetric" in out.read_text(encoding="utf-8")
 
 
 def test_output_that_is_an_input_is_refused(logs, capsys):

@@ -11,7 +11,7 @@ import pytest
 pytest.importorskip("matplotlib")
 
 from rumbo import Calibration, plot  # noqa: E402
-from rumbo.coverage import SphereCells, coverage_fraction  # noqa: E402
+from rumbo.assess.coverage import SphereCells, coverage_fraction  # noqa: E402
 from rumbo.errors import InputError, OutputError, RumboError  # noqa: E402
 from rumbo.plot.distributions import cell_rectangles  # noqa: E402
 

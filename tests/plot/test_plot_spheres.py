@@ -10,7 +10,7 @@ pytest.importorskip("matplotlib")
 
 from rumbo import Calibration, plot  # noqa: E402
 from rumbo.errors import InputError  # noqa: E402
-from rumbo.simulate import Magnetometer, simulate_recording  # noqa: E402
+from rumbo.sim import Magnetometer, simulate_recording  # noqa: E402
 
 
 def by_gid(ax, gid):

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import base64
 import io
-import sys
-import types
 
 import numpy as np
 import pytest
@@ -16,10 +14,13 @@ pytest.importorskip("html5lib")
 from report_helpers import as_log, outline, reference_report, section_text, seed_runs, strict_parse  # noqa: E402
 
 from rumbo.errors import RumboError  # noqa: E402
+from rumbo.pipeline import judge  # noqa: E402
 from rumbo.report import SECTIONS, build_report  # noqa: E402
 from rumbo.report.html import CONTENT_SECURITY_POLICY, page  # noqa: E402
+from rumbo.export import EXPORTERS  # noqa: E402
+from rumbo.report import sections  # noqa: E402
 from rumbo.report.sections import exports_section  # noqa: E402
-from rumbo.report.meanings import QUALITY_ITEMS  # noqa: E402
+from rumbo.assess.numbers import NUMBERS  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -41,10 +42,12 @@ def test_every_section_is_present_in_order(report):
 
 def test_every_quality_number_has_its_meaning(report):
     quality = section_text(report.html, "quality")
-    for item in QUALITY_ITEMS:
+    shown = [item for item in NUMBERS if item.applies(report.quality)]
+    for item in shown:
         assert f"<td>{item.label}</td>" in quality
-        assert item.value(report.quality).replace("'", "&#x27;") in quality
-    assert quality.count('class="verdict ') == sum(item.threshold is not None for item in QUALITY_ITEMS)
+        assert item.text(report.quality, report.calibration.raw_units).replace("'", "&#x27;") in quality
+    graded = [item for item in shown if item.verdict(report.quality)]
+    assert quality.count('class="verdict ') == len(graded) > 0
 
 
 def test_parameters_show_the_calibration(report):
@@ -96,9 +99,10 @@ def plain():
     """A report on a sweep with its true calibration given, no reference; progress recorded."""
     sweep, _ = seed_runs(sweep_samples=600)
     calls = []
+    log = as_log(sweep, "sweep.csv")
     report = build_report(
-        as_log(sweep, "sweep.csv"),
-        calibration=sweep.truth,
+        log,
+        judge(log, sweep.truth),
         progress=lambda done, total, what: calls.append((done, total, what)),
     )
     return sweep, report, calls
@@ -135,14 +139,12 @@ def test_progress_is_reported_up_to_the_total(plain):
 
 
 def test_exports_section_lists_every_exporter(monkeypatch, plain):
-    # rumbo.export belongs to another branch; its registry contract is a dict of
-    # name -> function(calibration) -> str. This module plays it, one exporter refusing.
+    # One exporter that works and one that refuses: the refusal is shown, in name order.
     def refuse(calibration):
         raise RumboError("this target needs the field in gauss; refit with --field-strength")
 
-    module = types.ModuleType("rumbo.export")
-    module.EXPORTERS = {"plain": lambda calibration: f"b = {calibration.hard_iron_offset[0]:.3f} <ok>", "picky": refuse}
-    monkeypatch.setitem(sys.modules, "rumbo.export", module)
+    exporters = {"plain": lambda calibration: f"b = {calibration.hard_iron_offset[0]:.3f} <ok>", "picky": refuse}
+    monkeypatch.setattr(sections, "EXPORTERS", exporters)
     calibration = plain[1].calibration
     exports = exports_section(calibration)
     assert f"b = {calibration.hard_iron_offset[0]:.3f} &lt;ok&gt;" in exports
@@ -151,14 +153,8 @@ def test_exports_section_lists_every_exporter(monkeypatch, plain):
     strict_parse(page("exports", [exports]))
 
 
-def test_exports_section_without_the_export_module(monkeypatch, plain):
-    monkeypatch.setitem(sys.modules, "rumbo.export", None)  # importing it raises ImportError
-    assert "no exporters" in exports_section(plain[1].calibration)
-
-
 def test_exports_section_with_the_real_registry(plain):
-    export = pytest.importorskip("rumbo.export", reason="rumbo.export comes with branch issue5")
     exports = exports_section(plain[1].calibration)
-    for name in export.EXPORTERS:
+    for name in EXPORTERS:
         assert f'id="export-{name}"' in exports
-    assert exports.count("<h3 ") == len(export.EXPORTERS)
+    assert exports.count("<h3 ") == len(EXPORTERS) > 5

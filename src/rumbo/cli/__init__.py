@@ -13,7 +13,7 @@ from typing import Sequence
 
 from ..errors import RumboError, one_line
 from . import apply, bearing, compare, demo, evaluate, export, field, fit, heading, record, report, simulate
-from .common import ArgumentParser, reading_options
+from .common import ArgumentParser
 
 __all__ = ["main", "build_parser"]
 
@@ -43,8 +43,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         args = parser.parse_args(argv)
         args.command_line = ["rumbo", *(sys.argv[1:] if argv is None else argv)]  # shown in reports
-        with reading_options(args):
-            status = args.run(args)
+        status = args.run(args)
         return int(status or 0)
     except RumboError as exc:
         print(f"rumbo: error: {one_line(exc)}", file=sys.stderr)

@@ -6,7 +6,7 @@ import argparse
 
 from ..io import format_delimited
 from ..model import Calibration
-from .common import add_log_arguments, emit_text, load_logs
+from .common import add_log_arguments, emit_text, read_log_of
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -23,7 +23,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     calibration = Calibration.load(args.calibration)
-    log = load_logs([args.log], args.columns)
+    log = read_log_of(args, args.log)
     calibrated = calibration.apply(log.magnetometer)
     columns = {}
     if log.time is not None:

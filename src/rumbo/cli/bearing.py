@@ -6,7 +6,7 @@ import argparse
 import re
 
 from ..errors import InputError
-from ..geodesy import bearing_from_grid, bearing_from_latlon, bearing_from_utm
+from ..earth.geodesy import bearing_from_grid, bearing_from_latlon, bearing_from_utm
 from .common import json_text, parse_vector
 
 # "-34.9,-56.16" starts with "-": let argparse take it as a value, not an option.

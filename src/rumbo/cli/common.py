@@ -3,19 +3,18 @@
 from __future__ import annotations
 
 import argparse
-import contextlib
-import contextvars
 import json
 import re
 import sys
-from typing import Any, NoReturn, Sequence
+from typing import Any, Callable, NoReturn, Sequence
 
 import numpy as np
 
 from ..conventions import FIELD_UNITS
 from ..errors import InputError
-from ..io import FORMATS, MAGNETOMETER_UNITS, SensorLog, read_log
+from ..io import FORMATS, MAGNETOMETER_UNITS, SensorLog
 from ..io.atomic import check_not_input, write_text_atomic
+from ..pipeline import Loaded, Settings, load_logs
 
 __all__ = [
     "ArgumentParser",
@@ -23,10 +22,11 @@ __all__ = [
     "parse_columns",
     "parse_field_strength",
     "add_log_arguments",
-    "load_logs",
-    "log_options",
-    "reading_options",
+    "reading_of",
+    "read_logs",
+    "read_log_of",
     "emit_text",
+    "json_text",
 ]
 
 
@@ -64,8 +64,8 @@ def parse_columns(text: str | None) -> dict[str, str] | None:
 _STRENGTH = re.compile(r"^\s*([0-9.eE+-]+)\s*([A-Za-z]*)\s*$")
 
 
-def parse_field_strength(text: str | None, raw_units: str, option: str = "--field-strength") -> tuple[float | None, str | None]:
-    """``"23uT"``, ``"0.23gauss"`` or ``"1000"`` → (value, unit); the unit defaults to the raw unit."""
+def parse_field_strength(text: str | None, option: str = "--field-strength") -> tuple[float | None, str | None]:
+    """``"23uT"``, ``"0.23gauss"`` or ``"1000"`` → (value, unit or None: the log's own unit)."""
     if text is None:
         return None, None
     match = _STRENGTH.match(text)
@@ -80,7 +80,7 @@ def parse_field_strength(text: str | None, raw_units: str, option: str = "--fiel
     unit = match.group(2) if match else ""
     if unit and unit not in FIELD_UNITS:
         raise InputError(f"unknown unit {unit!r} in {option}; use one of {', '.join(FIELD_UNITS)}")
-    return value, unit or raw_units
+    return value, unit or None
 
 
 def add_log_arguments(parser: argparse.ArgumentParser, *, many: bool = False) -> None:
@@ -121,13 +121,17 @@ def add_log_arguments(parser: argparse.ArgumentParser, *, many: bool = False) ->
     )
 
 
-def log_options(args: argparse.Namespace) -> dict[str, Any]:
-    """The reader options ``add_log_arguments`` put in ``args``, for :func:`load_logs`."""
-    options = {
+def reading_of(args: argparse.Namespace, columns_text: str | None = None) -> dict[str, Any]:
+    """The reader options ``add_log_arguments`` put in ``args`` (for :func:`rumbo.io.read_log`
+    and :func:`rumbo.pipeline.load_logs`); ``columns_text`` instead of ``args.columns``."""
+    options: dict[str, Any] = {
         "format": getattr(args, "log_format", None),
         "units": getattr(args, "log_units", None),
         "accelerometer_units": getattr(args, "log_accelerometer_units", None),
     }
+    columns = parse_columns(columns_text if columns_text is not None else getattr(args, "columns", None))
+    if columns:
+        options["columns"] = columns
     for name in ("topic", "imu_topic", "instance"):  # reader options: passed only when given
         value = getattr(args, f"log_{name}", None)
         if value is not None:
@@ -135,42 +139,25 @@ def log_options(args: argparse.Namespace) -> dict[str, Any]:
     return options
 
 
-_COMMAND_OPTIONS: contextvars.ContextVar[dict[str, Any]] = contextvars.ContextVar("log_options", default={})
+def read_logs(
+    args: argparse.Namespace,
+    paths: Sequence[str],
+    *,
+    columns_text: str | None = None,
+    settings: Settings | None = None,
+    progress: Callable[[str, int, int], None] | None = None,
+) -> Loaded:
+    """Read ``paths`` with the command line's LOG options (streamed when ``settings`` allow),
+    printing the readers' notes on stderr."""
+    loaded = load_logs(paths, reading_of(args, columns_text), settings=settings, progress=progress)
+    for note in loaded.notes:
+        print(f"rumbo: note: {note}", file=sys.stderr)
+    return loaded
 
 
-@contextlib.contextmanager
-def reading_options(args: argparse.Namespace):
-    """While a command runs, :func:`load_logs` defaults to the LOG options of its command line
-    (so every command taking a LOG honours --format/--units without passing them itself)."""
-    token = _COMMAND_OPTIONS.set(log_options(args))
-    try:
-        yield
-    finally:
-        _COMMAND_OPTIONS.reset(token)
-
-
-def load_logs(paths: Sequence[str], columns_text: str | None, **options: Any) -> SensorLog:
-    """Read one or more logs (``options`` as in :func:`rumbo.io.read_log`, by default those of
-    the running command's line) and join them into one :class:`SensorLog`."""
-    options = options or _COMMAND_OPTIONS.get()
-    columns = parse_columns(columns_text)
-    logs = [read_log(path, columns, **options) for path in paths]
-    for log in logs:
-        for note in log.notes:
-            print(f"rumbo: note: {log.source}: {note}", file=sys.stderr)
-    if len(logs) == 1:
-        return logs[0]
-    units = sorted({log.magnetometer_units for log in logs})
-    if len(units) > 1:
-        raise InputError(f"the logs hold the magnetometer in different units ({', '.join(units)}); give --units")
-    with_accelerometer = all(log.accelerometer is not None for log in logs)
-    return SensorLog(
-        magnetometer=np.vstack([log.magnetometer for log in logs]),
-        accelerometer=np.vstack([log.accelerometer for log in logs]) if with_accelerometer else None,
-        magnetometer_units=logs[0].magnetometer_units,
-        accelerometer_units=logs[0].accelerometer_units,
-        source=", ".join(log.source for log in logs),
-    )
+def read_log_of(args: argparse.Namespace, path: str, *, columns_text: str | None = None) -> SensorLog:
+    """One log read with the command line's LOG options (notes printed)."""
+    return read_logs(args, [path], columns_text=columns_text).log
 
 
 def emit_text(text: str, output: str | None, inputs: Sequence[str] = ()) -> None:

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import argparse
 
-from ..comparison import compare
+from ..assess.comparison import compare
 from ..model import Calibration
-from .common import add_log_arguments, json_text, load_logs, log_options
+from .common import add_log_arguments, json_text, read_log_of
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -28,7 +28,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     calibrations = [Calibration.load(args.calibration_a), Calibration.load(args.calibration_b)]
-    log = load_logs([args.log], args.columns, **log_options(args))
+    log = read_log_of(args, args.log)
     result = compare(*calibrations, log.magnetometer, log.accelerometer)
     if args.json:
         document = {"a": args.calibration_a, "b": args.calibration_b, "log": log.source, **result.to_dict()}

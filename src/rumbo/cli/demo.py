@@ -3,20 +3,21 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import shlex
 from pathlib import Path
 
-from ..demo import DEMO_SITE, run_demo
-from ..errors import OutputError
-from ..io import write_delimited
-from ..io.atomic import write_text_atomic
-from .common import json_text
-from .demo_report import write_demo_report
-from .progress import add_quiet_argument
 import numpy as np
 
-from .fit_trust import format_trust
-from .summary import format_calibration, format_quality
+from .._optional import MissingExtraError, require
+from ..demo import DEMO_SITE, DemoResult, run_demo
+from ..errors import OutputError
+from ..io import write_delimited
+from ..io.atomic import open_atomic, write_text_atomic
+from ..pipeline import Result
+from .common import json_text
+from .progress import ProgressBar, add_quiet_argument
+from .text import format_calibration, format_quality
 
 INTRO = """\
 rumbo demo: the seed's magnetometer study, on a simulated copy of its experiment
@@ -89,8 +90,7 @@ def run(args: argparse.Namespace) -> int:
         "",
         f"== the recommended calibration: {best.label} " + "=" * 20,
         format_calibration(best.calibration),
-        format_quality(result.trusted),
-        format_trust(result.trusted.trust, best.calibration.raw_units),
+        format_quality(result.trusted, best.calibration.raw_units),
         "",
         MEANING.format(**{fit.name: fit.rotation_from_truth_deg for fit in result.fits}),
         "",
@@ -103,3 +103,39 @@ def run(args: argparse.Namespace) -> int:
     write_text_atomic(folder / "summary.txt", text)
     print(text, end="")
     return 0
+
+
+def write_demo_report(folder: Path, result: DemoResult, command: str, *, quiet: bool = False) -> list[str]:
+    """Write ``folder/report.html`` and ``folder/figures/*.png``; returns summary lines.
+
+    The report judges the recommended (gravity-aligned) fit on the sweep, with the table
+    positions as the known-orientation reference and the site's WMM declination.
+    """
+    try:
+        require("matplotlib", "plot", "the demo's report.html")
+    except MissingExtraError as exc:
+        return [f"report            not written: {exc}"]
+    from ..report import build_report
+
+    fit = result.fit("gravity")
+    sweep = dataclasses.replace(result.sweep, source="the bundled demo sweep (montevideo_sweep.csv)")
+    with ProgressBar("rumbo demo report", quiet=quiet) as bar:
+        report = build_report(
+            sweep,
+            Result(calibration=fit.calibration, quality=result.trusted, source=sweep.source),
+            reference=dataclasses.replace(result.table, source="the bundled table positions (montevideo_table.csv)"),
+            declination_deg=result.site.declination_deg,
+            command=command,
+            title=f"rumbo demo: the seed's magnetometer study — {fit.label}",
+            progress=bar,
+        )
+    figures = folder / "figures"
+    try:
+        figures.mkdir(exist_ok=True)
+    except OSError as exc:
+        raise OutputError(f"cannot create folder {figures}: {exc.strerror}") from None
+    for item in report.figures:
+        with open_atomic(figures / f"{item.name}.png", "wb") as stream:
+            stream.write(item.png)
+    report.save(folder / "report.html")
+    return [f"report            {folder / 'report.html'} (figures in {figures}/)"]

@@ -8,10 +8,10 @@ import numpy as np
 
 from ..errors import InputError
 from ..io.hdf5 import REFERENCE_COLUMNS
-from ..quaternion import euler_zyx
-from ..stats import angle_error_stats
+from ..orientation.quaternion import euler_zyx
+from ..assess.angle_errors import angle_error_stats
 from .common import emit_text, json_text
-from .orient import add_orientation_arguments, log_orientation
+from .orientation_options import add_orientation_arguments, log_orientation
 
 DEFAULT_REFERENCE = "yaw=yaw_deg,pitch=pitch_deg,roll=roll_deg"
 

@@ -6,7 +6,7 @@ import argparse
 
 from ..conventions import FIELD_UNITS, unit_scale
 from .common import json_text
-from .reference import add_reference_arguments, location_field
+from .earth_field import add_earth_field_arguments, location_field
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -19,7 +19,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "(WMM2010 to WMM2025)."
         ),
     )
-    add_reference_arguments(parser, field_option=False, required=True)
+    add_earth_field_arguments(parser, field_option=False, required=True)
     parser.add_argument(
         "--units", default="nT", metavar="UNIT", help=f"unit of the field values: {', '.join(FIELD_UNITS)} (default nT)"
     )

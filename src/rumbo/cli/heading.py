@@ -6,7 +6,7 @@ import argparse
 
 from ..io import format_delimited
 from .common import emit_text
-from .orient import add_orientation_arguments, log_orientation
+from .orientation_options import add_orientation_arguments, log_orientation
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

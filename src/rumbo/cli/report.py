@@ -5,12 +5,12 @@ from __future__ import annotations
 import argparse
 import shlex
 
-from ..fit import METHODS
-from ..fit.forms import MATRIX_FORMS
-from ..model import Calibration
-from ..report import build_report
 from ..io.atomic import check_not_input
-from .common import add_log_arguments, load_logs, log_options
+from ..model import Calibration
+from ..pipeline import calibrate, judge
+from ..report import build_report
+from .common import add_log_arguments, read_log_of, read_logs
+from .fit import add_fit_options, settings_of
 from .progress import ProgressBar, add_quiet_argument
 
 
@@ -20,13 +20,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="write an HTML report: parameters, quality numbers with verdicts, plots, exports",
         description=(
             "Judge a calibration on LOG and write one self-contained HTML file (images embedded, "
-            "nothing fetched from the network). Without --calibration, LOG is fitted first."
+            "nothing fetched from the network). Without --calibration, LOG is fitted first, with the options "
+            "of 'rumbo fit'."
         ),
     )
     add_log_arguments(parser, many=True)
     parser.add_argument("--calibration", metavar="CAL.json", help="calibration to judge (default: fit LOG)")
-    parser.add_argument("--method", choices=METHODS, default="ellipsoid", help="model fitted without --calibration")
-    parser.add_argument("--matrix", choices=MATRIX_FORMS, default="symmetric", help="form of K fitted without --calibration")
+    add_fit_options(parser)
     parser.add_argument(
         "--reference",
         metavar="REF.csv",
@@ -53,14 +53,17 @@ def run(args: argparse.Namespace) -> int:
     check_not_input(args.output, inputs)
     with ProgressBar("rumbo report", quiet=args.quiet) as bar:
         bar(0, 0, "reading")
-        log = load_logs(args.logs, args.columns, **log_options(args))
-        calibration = Calibration.load(args.calibration) if args.calibration else None
-        reference = load_logs([args.reference], args.reference_columns) if args.reference else None
+        settings = None if args.calibration else settings_of(args)
+        log = read_logs(args, args.logs).log
+        reference = read_log_of(args, args.reference, columns_text=args.reference_columns) if args.reference else None
+        bar(0, 0, "fitting" if args.calibration is None else "assessing")
+        if args.calibration:
+            result = judge(log, Calibration.load(args.calibration))
+        else:
+            result = calibrate(log, settings)
         report = build_report(
             log,
-            calibration=calibration,
-            method=args.method,
-            matrix=args.matrix,
+            result,
             reference=reference,
             declination_deg=args.declination_deg,
             command=shlex.join(getattr(args, "command_line", ["rumbo", "report", *args.logs])),

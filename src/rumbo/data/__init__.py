@@ -1,5 +1,5 @@
 """The bundled demo recording: the seed's experiment, simulated (see
-:func:`rumbo.simulate.seed_experiment` and ``tools/make_demo_data.py``)."""
+:func:`rumbo.sim.simulator.seed_experiment` and ``tools/make_demo_data.py``)."""
 
 from __future__ import annotations
 

@@ -10,9 +10,10 @@ from __future__ import annotations
 
 from typing import Callable
 
-from ..errors import RumboError
+from ..errors import InputError
 from ..model import Calibration
 from .ardupilot import format_ardupilot
+from .c_header import format_c_header
 from .matlab import format_matlab
 from .nxp import format_nxp
 from .px4 import format_px4
@@ -26,39 +27,22 @@ def format_json(calibration: Calibration) -> str:
     return calibration.to_json()
 
 
-def _c_header_missing(calibration: Calibration) -> str:
-    raise RumboError(
-        "the c-header export is not in this rumbo build (it ships with rumbo's C library); "
-        "use --format json, or a rumbo release that includes the C library"
-    )
-
-
 #: Format name → exporter.
 EXPORTERS: dict[str, Callable[[Calibration], str]] = {
     "json": format_json,
-    # --- "c-header": provided by branch issue8 in src/rumbo/export/c_header.py (format_c_header) ---
-    "c-header": _c_header_missing,
+    "c-header": format_c_header,
     "ardupilot": format_ardupilot,
     "px4": format_px4,
     "matlab": format_matlab,
     "nxp": format_nxp,
     "uquad": format_uquad,
 }
-try:  # the C library branch provides this module
-    from .c_header import format_c_header
-except ImportError:  # pragma: no cover - depends on the installed branch
-    pass
-else:
-    EXPORTERS["c-header"] = format_c_header
-
 #: Formats whose target stores a symmetric matrix only (the rotation in K is discarded).
 SYMMETRIC_ONLY = frozenset({"ardupilot", "px4", "nxp"})
 
 
 def export(calibration: Calibration, format: str, **options) -> str:
     """The text of ``calibration`` in ``format`` (``options`` such as ``instance=`` go to the exporter)."""
-    from ..errors import InputError
-
     if format not in EXPORTERS:
         raise InputError(f"unknown export format {format!r}; use one of {', '.join(EXPORTERS)}")
     return EXPORTERS[format](calibration, **options)

@@ -77,7 +77,7 @@ class MomentAccumulator:
 
     Examples
     --------
-    >>> from rumbo.simulate import Magnetometer, simulate_recording
+    >>> from rumbo.sim import Magnetometer, simulate_recording
     >>> x = simulate_recording(Magnetometer(hard_iron=[30.0, -120.0, 5.0], noise=0.5), n=3000, seed=1).magnetometer
     >>> acc = MomentAccumulator()
     >>> for start in range(0, 3000, 1000):

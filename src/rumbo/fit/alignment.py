@@ -33,7 +33,7 @@ from ..errors import DegenerateDataError, InputError
 from ..model import Calibration
 from ._geometry import angle_between, axis_angle, covariance, unit, uncertainty_deg
 from .joint import refine_jointly
-from .orientations import attitudes_from_euler
+from .known_poses import attitudes_from_euler
 from .static import check_accelerometer, static_mask
 
 __all__ = ["Alignment", "align_to_gravity", "align_to_poses", "static_mask", "check_accelerometer", "MIN_STATIC"]
@@ -146,7 +146,7 @@ def align_to_gravity(
     magnetometer, accelerometer : array_like, shape (N, 3)
         Simultaneous raw magnetometer and accelerometer samples.
     inclination_deg : float, optional
-        The dip at the site (e.g. ``rumbo.geomag.field(...).inclination_deg``). When
+        The dip at the site (e.g. ``rumbo.earth.geomag.field(...).inclination_deg``). When
         given, the angle between down and the field is held at ``90° - I``; otherwise
         it is fitted.
     accelerometer_calibration : Calibration, optional
@@ -188,7 +188,7 @@ def align_to_gravity(
     Examples
     --------
     >>> from rumbo.fit import EllipsoidCalibrator
-    >>> from rumbo.simulate import Accelerometer, Magnetometer, simulate_recording
+    >>> from rumbo.sim import Accelerometer, Magnetometer, simulate_recording
     >>> sensor = Magnetometer(hard_iron=[30, -12, 5], misalignment_deg=[1, -2, 4], noise=0.005)
     >>> rec = simulate_recording(sensor, n=1000, accelerometer=Accelerometer(noise=0.003), seed=2)
     >>> fitted = EllipsoidCalibrator().fit(rec.magnetometer).calibration_
@@ -321,7 +321,7 @@ def align_to_poses(
     Examples
     --------
     >>> from rumbo.fit import EllipsoidCalibrator
-    >>> from rumbo.simulate import Magnetometer, simulate_recording
+    >>> from rumbo.sim import Magnetometer, simulate_recording
     >>> sensor = Magnetometer(hard_iron=[30, -12, 5], misalignment_deg=[0, 0, 5], noise=0.05)
     >>> sweep = simulate_recording(sensor, n=1000, seed=1)
     >>> poses = simulate_recording(sensor, n=18 * 5, attitude="table", seed=2)

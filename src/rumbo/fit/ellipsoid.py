@@ -94,7 +94,7 @@ class EllipsoidCalibrator(BaseCalibrator):
 
     Examples
     --------
-    >>> from rumbo.simulate import Magnetometer, simulate_recording
+    >>> from rumbo.sim import Magnetometer, simulate_recording
     >>> sensor = Magnetometer(hard_iron=[33.0, -120.0, 5.0], scale=[1.0, 1.05, 0.9], noise=0.5)
     >>> rec = simulate_recording(sensor, n=2000, seed=3)
     >>> fit = EllipsoidCalibrator().fit(rec.magnetometer)
@@ -186,7 +186,7 @@ class EllipsoidCalibrator(BaseCalibrator):
                 if self.known_radius is None:
                     raise
                 ellipsoid = fit_sphere_moments(moments)  # a start only: the radius-fixed fit follows
-        method = f"ellipsoid-{self.shape}/li-griffiths"
+        method = f"{'diagonal' if diagonal else 'ellipsoid'}/li-griffiths"
         if self.robust is not None:
             method += f"/robust-{self.robust}"
         if self.known_radius is not None:

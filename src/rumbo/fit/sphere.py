@@ -59,7 +59,7 @@ class SphereCalibrator(BaseCalibrator):
 
     Examples
     --------
-    >>> from rumbo.simulate import simulate_recording, Magnetometer
+    >>> from rumbo.sim import simulate_recording, Magnetometer
     >>> rec = simulate_recording(Magnetometer(hard_iron=[30.0, -120.0, 5.0], noise=0.5), n=500, seed=1)
     >>> cal = SphereCalibrator().fit(rec.magnetometer).calibration_
     >>> np.round(cal.hard_iron_offset)

@@ -16,11 +16,12 @@ from ..errors import FileFormatError
 from .bounded import time_limit
 from .delimited import format_delimited, read_delimited, write_delimited
 from .formats import EXTENSIONS, FORMATS, detect_format, reader
-from .log import SensorLog
+from .log import SensorLog, join_logs
 from .units import ACCELEROMETER_UNITS, MAGNETOMETER_UNITS, with_units
 
 __all__ = [
     "SensorLog",
+    "join_logs",
     "read_delimited",
     "format_delimited",
     "write_delimited",

@@ -21,7 +21,7 @@ from typing import IO, Callable
 import numpy as np
 
 from .._optional import require
-from ..coverage import coverage_fraction
+from ..assess.coverage import coverage_fraction
 from ..errors import FileFormatError, InputError, OutputError
 from .lines import LineParser, Sample, parse_csv_line
 from .mongoose import parse_mongoose_line

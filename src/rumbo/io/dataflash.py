@@ -26,7 +26,7 @@ import numpy as np
 
 from .._optional import require
 from ..errors import FileFormatError, one_line
-from ._align import timed_log
+from .resample import timed_log
 from .log import SensorLog
 
 __all__ = ["read_dataflash", "undo_correction"]

@@ -36,7 +36,7 @@ ROLES: dict[str, tuple[str, ...]] = {
 _VECTOR_ROLES = (("mx", "my", "mz"), ("ax", "ay", "az"))
 #: Parse well-formed files with numpy's C reader first (the tests switch it off to compare).
 _FAST = True
-_NUMBER = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$|^[+-]?(nan|inf|infinity)$", re.IGNORECASE)
+NUMBER = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$|^[+-]?(nan|inf|infinity)$", re.IGNORECASE)
 
 
 def read_delimited(
@@ -61,19 +61,19 @@ def read_delimited(
     )
 
 
-def _split(line: str, delimiter: str | None) -> list[str]:
+def split_fields(line: str, delimiter: str | None) -> list[str]:
     parts = line.split(delimiter) if delimiter else line.split()
     return [part.strip().strip('"').strip("'").strip() for part in parts]
 
 
-def _sniff_delimiter(line: str) -> str | None:
+def sniff_delimiter(line: str) -> str | None:
     for candidate in (",", "\t", ";"):
         if candidate in line:
             return candidate
     return None
 
 
-def _resolve_columns(
+def resolve_columns(
     header: list[str] | None, width: int, columns: Mapping[str, str] | None, source: str
 ) -> dict[str, int]:
     """Map roles to 0-based column indices."""
@@ -135,7 +135,7 @@ def _first_bad_line(rows: Sequence[tuple[int, list[str]]], indices: Sequence[int
         if len(fields) != width:
             raise FileFormatError(f"{source}: line {number} has {len(fields)} fields, the header has {width}")
         for index in indices:
-            if not _NUMBER.match(fields[index]):
+            if not NUMBER.match(fields[index]):
                 raise FileFormatError(
                     f"{source}: line {number}, column {index + 1}: {fields[index][:40]!r} is not a number"
                 )
@@ -178,20 +178,20 @@ def parse_delimited(
     ]
     if not numbered:
         raise FileFormatError(f"{source} has no data lines; record some samples first")
-    delimiter = _sniff_delimiter(numbered[0][1])
-    first = _split(numbered[0][1], delimiter)
-    has_header = not all(_NUMBER.match(field) for field in first)
+    delimiter = sniff_delimiter(numbered[0][1])
+    first = split_fields(numbered[0][1], delimiter)
+    has_header = not all(NUMBER.match(field) for field in first)
     header = first if has_header else None
     data_lines = numbered[1:] if has_header else numbered
     if not data_lines:
         raise FileFormatError(f"{source} has a header but no data rows; record some samples first")
     width = len(first)
-    roles = _resolve_columns(header, width, columns, source)
+    roles = resolve_columns(header, width, columns, source)
     fast = _fast_table(data_lines, delimiter, width) if _FAST else None
     if fast is not None:  # every column a number on every row: the common case, at C speed
         table, used_columns = fast, list(range(width))
     else:
-        rows = [(number, _split(line, delimiter)) for number, line in data_lines]
+        rows = [(number, split_fields(line, delimiter)) for number, line in data_lines]
         _first_bad_line(rows, sorted(set(roles.values())), width, source)
         used_columns = sorted(set(roles.values()))
         table = np.array([[fields[i] for i in used_columns] for _, fields in rows], dtype=np.float64)
@@ -220,7 +220,7 @@ def parse_delimited(
                 extra[name] = table[:, index].copy()
                 continue
             values = [fields[index] if index < len(fields) else "" for _, fields in rows]
-            if all(_NUMBER.match(value) for value in values):
+            if all(NUMBER.match(value) for value in values):
                 extra[name] = np.array([float(value) for value in values])
     return SensorLog(
         magnetometer=magnetometer,

@@ -21,7 +21,7 @@ from scipy.spatial.transform import Rotation
 
 from .._optional import require
 from ..errors import FileFormatError, one_line
-from .frames import FLU_TO_FRD, flu_to_frd
+from ..conventions import FLU_TO_FRD, flu_to_frd
 from .log import SensorLog
 from .units import accelerometer_to_g
 

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import dataclasses
-from typing import Mapping
+from typing import Mapping, Sequence
 
 import numpy as np
 
-__all__ = ["SensorLog"]
+from ..errors import InputError
+
+__all__ = ["SensorLog", "join_logs"]
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -43,3 +45,36 @@ class SensorLog:
 
     def __len__(self) -> int:
         return int(self.magnetometer.shape[0])
+
+
+def join_logs(logs: Sequence[SensorLog]) -> SensorLog:
+    """Several logs as one, in the order given: the magnetometer always, the accelerometer
+    and each extra column when every log has it; times only for a single log (clocks of
+    separate recordings do not continue each other).
+
+    Examples
+    --------
+    >>> a = SensorLog(np.zeros((2, 3)), extra={"yaw_deg": np.zeros(2)}, source="a.csv")
+    >>> b = SensorLog(np.ones((1, 3)), extra={"yaw_deg": np.ones(1)}, source="b.csv")
+    >>> joined = join_logs([a, b])
+    >>> len(joined), joined.source, joined.extra["yaw_deg"].tolist()
+    (3, 'a.csv, b.csv', [0.0, 0.0, 1.0])
+    """
+    if len(logs) == 1:
+        return logs[0]
+    if not logs:
+        raise InputError("no logs to join")
+    units = sorted({log.magnetometer_units for log in logs})
+    if len(units) > 1:
+        raise InputError(f"the logs hold the magnetometer in different units ({', '.join(units)}); give --units")
+    with_accelerometer = all(log.accelerometer is not None for log in logs)
+    common = [name for name in logs[0].extra if all(name in log.extra for log in logs[1:])]
+    return SensorLog(
+        magnetometer=np.vstack([log.magnetometer for log in logs]),
+        accelerometer=np.vstack([log.accelerometer for log in logs]) if with_accelerometer else None,
+        extra={name: np.concatenate([log.extra[name] for log in logs]) for name in common},
+        magnetometer_units=logs[0].magnetometer_units,
+        accelerometer_units=logs[0].accelerometer_units,
+        source=", ".join(log.source for log in logs),
+        notes=tuple(f"{log.source}: {note}" for log in logs for note in log.notes),
+    )

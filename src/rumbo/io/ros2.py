@@ -21,8 +21,8 @@ import numpy as np
 from .._optional import require
 from ..conventions import unit_scale
 from ..errors import FileFormatError, one_line
-from ._align import timed_log
-from .frames import flu_to_frd
+from .resample import timed_log
+from ..conventions import flu_to_frd
 from .log import SensorLog
 
 __all__ = ["read_ros2", "MAGNETIC_FIELD", "IMU"]

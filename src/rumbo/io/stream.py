@@ -1,9 +1,10 @@
-"""CSV logs of any length in bounded memory: chunks, moments, and a thinned copy.
+"""CSV logs of any length in bounded memory: chunks, a running summary, and a thinned copy.
 
 :func:`stream_csv` reads one or more CSV/TSV logs chunk by chunk (pyarrow's CSV reader
 when ``pip install 'rumbo[stream]'`` is there, numpy's ``loadtxt`` otherwise), adds each
-chunk's magnetometer moments to a
-:class:`~rumbo.fit.accumulate.MomentAccumulator` per file, merges the files' moments,
+chunk's magnetometer samples to a summary per file (any :class:`Summary`: the pipeline
+passes :class:`~rumbo.fit.accumulate.MomentAccumulator`, so io knows nothing of fits),
+merges the files' summaries,
 and keeps every ``stride``-th row (time order kept, ``stride`` doubling whenever the copy
 would pass ``keep_rows``) for the checks that need samples: the quality and trust
 assessment and the geometric refinement.
@@ -24,17 +25,16 @@ import dataclasses
 import io
 import os
 import warnings
-from typing import Callable, Iterator, Mapping, Sequence
+from typing import Callable, Iterator, Mapping, Protocol, Sequence
 
 import numpy as np
 
 from ..errors import FileFormatError, InputError
-from ..fit.accumulate import MomentAccumulator
-from .delimited import _NUMBER, _resolve_columns, _sniff_delimiter, _split, read_delimited
+from .delimited import NUMBER, resolve_columns, sniff_delimiter, split_fields, read_delimited
 from .log import SensorLog
 from .units import with_units
 
-__all__ = ["StreamedLog", "stream_csv", "BACKEND", "KEEP_ROWS"]
+__all__ = ["Summary", "StreamedLog", "stream_csv", "BACKEND", "KEEP_ROWS"]
 
 try:
     import pyarrow as _pa
@@ -51,6 +51,15 @@ BLOCK_BYTES = 1 << 20
 _ROLE_ORDER = ("mx", "my", "mz", "ax", "ay", "az", "t")
 
 
+class Summary(Protocol):
+    """What :func:`stream_csv` feeds the magnetometer samples to: chunks are added, and the
+    summaries of two files merge into one."""
+
+    def add(self, samples: np.ndarray) -> "Summary": ...
+
+    def merge(self, other: "Summary") -> "Summary": ...
+
+
 class _NotStreamable(Exception):
     """The fast path cannot read this file as it is; read_delimited will."""
 
@@ -61,8 +70,8 @@ class StreamedLog:
 
     Attributes
     ----------
-    moments : MomentAccumulator
-        Moments of every row of the fitted sensor, all files merged.
+    summary : Summary
+        The summary of every row's magnetometer sample, all files merged.
     thinned : SensorLog
         Every ``stride``-th row of the logs, joined in order.
     stride : int
@@ -74,7 +83,7 @@ class StreamedLog:
         when a file needed the whole-file reader).
     """
 
-    moments: MomentAccumulator
+    summary: Summary
     thinned: SensorLog
     stride: int
     rows: int
@@ -121,11 +130,11 @@ def _header(path: str) -> tuple[str, list[str] | None, int]:
         raise _NotStreamable from None
     if not text.strip() or text.lstrip().startswith("#") or "\x00" in text:
         raise _NotStreamable
-    delimiter = _sniff_delimiter(text)
+    delimiter = sniff_delimiter(text)
     if delimiter is None:  # whitespace-separated: read_delimited splits runs of blanks
         raise _NotStreamable
-    first = _split(text.rstrip("\r\n"), delimiter)
-    header = None if all(_NUMBER.match(field) for field in first) else first
+    first = split_fields(text.rstrip("\r\n"), delimiter)
+    header = None if all(NUMBER.match(field) for field in first) else first
     return delimiter, header, len(first)
 
 
@@ -193,7 +202,7 @@ def _file_chunks(
 ) -> tuple[dict[str, int], Iterator[np.ndarray], str]:
     """The column roles (as positions in each chunk's table) and the chunk iterator."""
     delimiter, header, width = _header(path)
-    roles = _resolve_columns(header, width, columns, path)
+    roles = resolve_columns(header, width, columns, path)
     used = sorted(set(roles.values()))
     position = {role: used.index(index) for role, index in roles.items()}
     make = _pyarrow_chunks if _pacsv is not None else _numpy_chunks
@@ -224,12 +233,14 @@ def _as_log(table: np.ndarray, position: Mapping[str, int], source: str, units: 
     return with_units(log, units, acc_units)
 
 
-def _read_file(path: str, columns, units, acc_units, keep: _Thinned, block: int, progress) -> tuple[MomentAccumulator, SensorLog, str]:
-    """Magnetometer moments of one file, its kept rows added to ``keep``; also its first kept
-    rows as a log (for its units) and the reader that read it."""
+def _read_file(
+    path: str, columns, units, acc_units, keep: _Thinned, block: int, progress, summary: Callable[[], Summary]
+) -> tuple[Summary, SensorLog, str]:
+    """The magnetometer summary of one file, its kept rows added to ``keep``; also its first
+    kept rows as a log (for its units) and the reader that read it."""
     snapshot = (list(keep.parts), keep.kept, keep.seen, keep.stride)
     try:
-        accumulator = MomentAccumulator()
+        accumulator = summary()
         position, chunks, backend = _file_chunks(path, columns, block, progress)
         sample = None
         for table in chunks:
@@ -246,7 +257,7 @@ def _read_file(path: str, columns, units, acc_units, keep: _Thinned, block: int,
         # for what it refuses.
         keep.parts, keep.kept, keep.seen, keep.stride = snapshot
         log = with_units(read_delimited(path, columns), units, acc_units)
-        accumulator = MomentAccumulator().add(log.magnetometer)
+        accumulator = summary().add(log.magnetometer)
         keep.append(_ordered(_log_rows(log, keep.select(np.arange(len(log))))))
         return accumulator, log, "read_delimited"
 
@@ -278,42 +289,47 @@ def stream_csv(
     paths: Sequence[str],
     columns: Mapping[str, str] | None = None,
     *,
+    summary: Callable[[], Summary],
     units: str | None = None,
     accelerometer_units: str | None = None,
     keep_rows: int | None = None,
     block_bytes: int = BLOCK_BYTES,
     progress: Callable[[str, int, int], None] | None = None,
 ) -> StreamedLog:
-    """Stream CSV logs: merged magnetometer moments and a thinned joined copy.
+    """Stream CSV logs: the merged ``summary()`` of every magnetometer sample and a thinned
+    joined copy.
 
     ``keep_rows`` defaults to :data:`KEEP_ROWS`; ``progress(path, done, total)`` is
     called after each chunk and file, with the bytes of all the logs read so far and in all. The logs are joined as
-    :func:`rumbo.cli.common.load_logs` joins them (time only for a single log).
+    :func:`rumbo.io.join_logs` joins them (time only for a single log).
 
     Examples
     --------
     >>> import tempfile, pathlib
-    >>> from rumbo.simulate import Magnetometer, simulate_recording
+    >>> from rumbo.sim import Magnetometer, simulate_recording
     >>> from rumbo.io import write_delimited
+    >>> from rumbo.fit.accumulate import MomentAccumulator
     >>> x = simulate_recording(Magnetometer(hard_iron=[30.0, 0.0, 0.0], noise=0.5), n=5000, seed=2).magnetometer
     >>> path = pathlib.Path(tempfile.mkdtemp()) / "log.csv"
     >>> write_delimited(path, {"mx": x[:, 0], "my": x[:, 1], "mz": x[:, 2]})
-    >>> streamed = stream_csv([str(path)], keep_rows=1000, block_bytes=20_000)
+    >>> streamed = stream_csv([str(path)], summary=MomentAccumulator, keep_rows=1000, block_bytes=20_000)
     >>> streamed.rows, streamed.stride, len(streamed.thinned)
     (5000, 8, 625)
     """
     keep = _Thinned(KEEP_ROWS if keep_rows is None else keep_rows)
-    total = MomentAccumulator()
+    total: Summary | None = None
     samples: list[SensorLog] = []
     backends: list[str] = []
     sizes = [_size(path) for path in paths]
     for index, path in enumerate(paths):
         before, total_bytes = sum(sizes[:index]), sum(sizes)
         report = None if progress is None else (lambda done, _size, path=path: progress(str(path), before + done, total_bytes))
-        accumulator, sample, backend = _read_file(str(path), columns, units, accelerometer_units, keep, block_bytes, report)
+        accumulator, sample, backend = _read_file(
+            str(path), columns, units, accelerometer_units, keep, block_bytes, report, summary
+        )
         if progress is not None:
             progress(str(path), before + sizes[index], total_bytes)
-        total = total.merge(accumulator)
+        total = accumulator if total is None else total.merge(accumulator)
         samples.append(sample)
         backends.append(backend)
     if len(samples) > 1:
@@ -332,4 +348,4 @@ def stream_csv(
         source=", ".join(str(path) for path in paths),
     )
     backend = "read_delimited" if "read_delimited" in backends else backends[0]
-    return StreamedLog(moments=total, thinned=thinned, stride=keep.stride, rows=keep.seen, backend=backend)
+    return StreamedLog(summary=total if total is not None else summary(), thinned=thinned, stride=keep.stride, rows=keep.seen, backend=backend)

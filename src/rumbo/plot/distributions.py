@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 
 from .._validate import as_vectors
-from ..coverage import DEFAULT_CELLS, SphereCells
+from ..assess.coverage import DEFAULT_CELLS, SphereCells
 from ..model import Calibration
 from ._figure import MAX_POINTS, new_axes, subsample
 
@@ -47,7 +47,7 @@ def cell_rectangles(cells: SphereCells) -> list[tuple[float, float, float, float
 
     In (azimuth, z) coordinates — Lambert's cylindrical equal-area map — the zonal
     partition's cells are rectangles of equal area, in the order of
-    :meth:`~rumbo.coverage.SphereCells.index`.
+    :meth:`~rumbo.assess.coverage.SphereCells.index`.
 
     Examples
     --------
@@ -70,7 +70,7 @@ def coverage_map(
 
     ``directions`` are calibrated samples (any length) in sensor axes. The map is
     Lambert's cylindrical equal-area projection: azimuth ``atan2(y, x)`` across, the
-    direction's ``z`` component up, so every cell of the :class:`~rumbo.coverage.SphereCells`
+    direction's ``z`` component up, so every cell of the :class:`~rumbo.assess.coverage.SphereCells`
     partition is a rectangle of the same area. Cells holding samples are shaded by their
     count; empty cells are hatched red. The title gives the coverage percentage.
 

@@ -1,6 +1,6 @@
 """Plots against a reference orientation: heading errors and per-pose field errors.
 
-They take plain arrays, so any heading source can be checked (``rumbo.heading``, an
+They take plain arrays, so any heading source can be checked (``rumbo.orientation.heading``, an
 autopilot's log, another tool).
 """
 

@@ -9,7 +9,7 @@ import numpy as np
 
 from .._validate import as_vectors
 from ..model import Calibration
-from ..quality import fit_sphere
+from ..assess.quality import fit_sphere
 from ._figure import MAX_POINTS, new_axes, subsample
 
 __all__ = ["raw_ellipsoid", "calibrated_sphere", "cross_application", "unit_sphere_grid"]

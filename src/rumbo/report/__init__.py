@@ -13,15 +13,14 @@ import dataclasses
 import os
 from typing import Callable
 
-from ..fit import make_calibrator
+from ..assess.quality import Quality
+from ..assess.reference import ReferenceAnalysis, analyse_reference
 from ..io import SensorLog
 from ..io.atomic import write_text_atomic
 from ..model import Calibration
-from ..quality import Quality
-from ..trust import assess_calibration, assess_fit
+from ..pipeline import Result
 from . import html
 from .figures import ReportFigure, figure_plan, render
-from .reference import ReferenceAnalysis, analyse_reference
 from .sections import (
     SECTIONS,
     command_section,
@@ -58,39 +57,29 @@ class Report:
 
 def build_report(
     log: SensorLog,
+    result: Result,
     *,
-    calibration: Calibration | None = None,
-    method: str = "ellipsoid",
-    matrix: str = "symmetric",
     reference: SensorLog | None = None,
     declination_deg: float = 0.0,
-    condition_number: float | None = None,
-    quality: Quality | None = None,
     command: str = "",
     title: str = "rumbo calibration report",
     progress: Progress | None = None,
 ) -> Report:
-    """Evaluate a calibration on a log and build the HTML report.
+    """The HTML report of a pipeline result on the log it judged.
 
     Parameters
     ----------
     log : SensorLog
-        The recording to judge the calibration on (and to fit it, when none is given).
-    calibration : Calibration, optional
-        The calibration to judge; by default one is fitted to ``log`` with ``method`` and
-        ``matrix`` (see :func:`rumbo.fit.make_calibrator`).
+        The recording the calibration was fitted to or judged on.
+    result : Result
+        From :func:`rumbo.pipeline.calibrate` (a fit of ``log``) or :func:`rumbo.pipeline.judge`
+        (a calibration made earlier, judged on ``log``).
     reference : SensorLog, optional
         A recording with the true attitude (``yaw_deg, pitch_deg, roll_deg`` columns):
         cross-application, heading error and per-pose field error.
     declination_deg : float
         East-positive declination added to the measured magnetic heading before it is
         compared with the reference heading.
-    condition_number : float, optional
-        The fit's condition number, shown when ``calibration`` is given (a fit made here
-        reports its own).
-    quality : Quality, optional
-        Quality numbers already computed for ``calibration`` on ``log`` (e.g. with the trust
-        findings of :func:`rumbo.trust.assess_fit`); a fit made here gets them itself.
     command : str
         The command line that produced the report, shown in it.
     progress : callable, optional
@@ -98,43 +87,35 @@ def build_report(
 
     Examples
     --------
-    >>> from rumbo.simulate import Magnetometer, simulate_recording
+    >>> from rumbo.pipeline import calibrate
+    >>> from rumbo.sim import Magnetometer, simulate_recording
     >>> rec = simulate_recording(Magnetometer(hard_iron=[20.0, -5.0, 3.0], gain=4.0, noise=0.5), n=1000, attitude="tumble")
-    >>> report = build_report(SensorLog(rec.magnetometer, time=rec.time, source="example"), command="python example.py")
+    >>> log = SensorLog(rec.magnetometer, time=rec.time, source="example")
+    >>> report = build_report(log, calibrate(log), command="python example.py")
     >>> report.quality.verdict, report.html.startswith("<!DOCTYPE html>")
     ('good', True)
     """
     from .. import __version__
 
     report_progress = progress or (lambda done, total, what: None)
-    report_progress(0, 0, "fitting" if calibration is None else "assessing")
-    if calibration is None:
-        calibrator = make_calibrator(method, matrix=matrix, raw_units=log.magnetometer_units).fit(log.magnetometer)
-        calibration = calibrator.calibration_
-        quality = assess_fit(calibrator, log.magnetometer, accelerometer=log.accelerometer, time=log.time)
-    elif quality is None:
-        quality = assess_calibration(
-            calibration, log.magnetometer, accelerometer=log.accelerometer, time=log.time, condition_number=condition_number
-        )
+    calibration, quality = result.calibration, result.quality
     analysis = None
     if reference is not None:
+        report_progress(0, 0, "reference")
         analysis = analyse_reference(reference, calibration, declination_deg=declination_deg)
-    plan = figure_plan(
-        log.magnetometer, calibration, None if reference is None else reference.magnetometer, analysis
-    )
+    plan = figure_plan(log.magnetometer, calibration, None if reference is None else reference.magnetometer, analysis)
     total = len(plan) + 2  # the numbers, each figure, the page
     figures = tuple(render(plan, lambda position, name: report_progress(1 + position, total, name)))
     report_progress(total - 1, total, "page")
     main = [item for item in figures if item.name not in _REFERENCE_FIGURES]
     beside_reference = [item for item in figures if item.name in _REFERENCE_FIGURES]
-    calibrated = calibration.apply(log.magnetometer)
     body = [
         f"<header><h1>{html.escape(title)}</h1>",
         html.paragraph(f"Calibration of {log.source or 'the samples'}, {len(log)} samples, by rumbo {__version__}."),
         "<nav>" + "".join(f"<a href=\"#{key}\">{html.escape(heading)}</a>" for key, heading in SECTIONS) + "</nav>",
         "</header>",
         "<main>",
-        verdict_section(quality, calibrated, log.source),
+        verdict_section(quality, log.source),
         parameters_section(calibration),
         quality_section(quality, calibration.raw_units),
         plots_section(main),

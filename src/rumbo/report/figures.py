@@ -9,7 +9,7 @@ import numpy as np
 
 from .. import plot
 from ..model import Calibration
-from .reference import ReferenceAnalysis
+from ..assess.reference import ReferenceAnalysis
 
 __all__ = ["ReportFigure", "figure_plan", "render"]
 

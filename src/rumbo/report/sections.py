@@ -2,20 +2,19 @@
 
 from __future__ import annotations
 
-import importlib
 from typing import Sequence
 
 import numpy as np
 
 from ..errors import RumboError
+from ..export import EXPORTERS
 from ..model import MODEL_EQUATION, Calibration
 from ..plot import wrapped_difference
-from ..quality import Quality
+from ..assess.quality import Quality
 from . import html
-from .advice import coverage_gaps
 from .figures import ReportFigure
-from .meanings import quality_rows
-from .reference import ReferenceAnalysis
+from ..assess.numbers import rows as number_rows
+from ..assess.reference import ReferenceAnalysis
 
 __all__ = [
     "SECTIONS",
@@ -42,22 +41,21 @@ SECTIONS = (
 _HEADINGS = dict(SECTIONS)
 
 
-def what_to_do(quality: Quality, calibrated: np.ndarray) -> list[str]:
-    """The library's warnings plus which way to turn the sensor for the missing directions."""
+def what_to_do(quality: Quality) -> list[str]:
+    """The library's warnings (each says what to do), or that there is nothing to do."""
     advice = [warning[0].upper() + warning[1:] for warning in quality.warnings]
-    advice += coverage_gaps(calibrated)
     if not advice:
         advice.append("Nothing to do: this calibration fits its samples well; use it.")
     return advice
 
 
-def verdict_section(quality: Quality, calibrated: np.ndarray, source: str) -> str:
+def verdict_section(quality: Quality, source: str) -> str:
     body = [
         html.paragraph(
             f"Verdict on {html.escape(source or 'the samples')}: {html.verdict_badge(quality.verdict)}", raw=True
         ),
         html.paragraph("What to do:"),
-        html.items(what_to_do(quality, calibrated)),
+        html.items(what_to_do(quality)),
     ]
     return html.section("verdict", _HEADINGS["verdict"], body)
 
@@ -90,45 +88,22 @@ def parameters_section(calibration: Calibration) -> str:
     return html.section("parameters", _HEADINGS["parameters"], body)
 
 
-def _quality_table(quality: Quality) -> str:
-    rows = [(label, value, html.verdict_badge(verdict), meaning) for label, value, verdict, meaning in quality_rows(quality)]
+def _quality_table(quality: Quality, raw_units: str = "counts") -> str:
+    rows = [
+        (label, value, html.verdict_badge(verdict), meaning)
+        for label, value, verdict, meaning in number_rows(quality, raw_units)
+    ]
     return html.table(("number", "value", "verdict", "what it means"), rows, numeric=(1,), raw=(2,))
 
 
-def _trust_table(quality: Quality, raw_units: str) -> list[str]:
-    """The trust findings (rumbo.trust) when they were computed: rejected share, uncertainty,
-    heading error, disturbances and missing directions."""
-    trust = quality.trust
-    if trust is None:
+def _findings_table(quality: Quality) -> list[str]:
+    """The disturbances and defects the trust checks found."""
+    if quality.trust is None or not quality.trust.findings:
         return []
-    rows = []
-    if trust.uncertainty is not None:  # a fit made on these samples (not a calibration judged on a new log)
-        offset = ", ".join(f"{value:.3g}" for value in trust.uncertainty.offset_std)
-        heading = (
-            "unknown (no inclination: log an accelerometer or give the site)"
-            if trust.heading_error_deg is None
-            else f"{trust.heading_error_deg:.2f}° at inclination {trust.inclination_deg:.1f}° ({trust.inclination_source})"
-        )
-        rows += [
-            ("rejected", f"{trust.rejected_fraction:.1%}", "Share of the samples the fit set aside as disturbed."),
-            (
-                "offset std",
-                f"{offset} [{raw_units}] ({trust.uncertainty.offset_std_percent:.2g}% of the field)",
-                "Standard error of the hard-iron offset from the fit's residuals: how well these samples pin it.",
-            ),
-            ("heading error", heading, "RMS heading error the calibration's own uncertainty causes on a level board."),
-        ]
-    rows += [
-        (
-            "missing directions",
-            "; ".join(trust.missing_directions) or "none",
-            "Orientations the recording never visited, in the board's terms; the fit extrapolates there.",
-        ),
-    ]
-    rows += [(f"finding: {finding.kind}", finding.severity, finding.message) for finding in trust.findings]
+    rows = [(finding.kind, finding.severity, finding.message) for finding in quality.trust.findings]
     return [
-        html.paragraph("What a bad log can hide (rumbo.trust): disturbances, defects and uncertainty."),
-        html.table(("check", "value", "what it means"), rows),
+        html.paragraph("What a bad log can hide (rumbo.assess.diagnostics): disturbances and defects found."),
+        html.table(("finding", "severity", "what it means"), rows),
     ]
 
 
@@ -136,10 +111,11 @@ def quality_section(quality: Quality, raw_units: str = "counts") -> str:
     body = [
         html.paragraph(
             "Every number rumbo computes about this calibration on these samples. Graded numbers use the "
-            f"thresholds of rumbo.quality; the overall verdict is the worst of them: {quality.verdict}."
+            f"limits of rumbo.assess.grading; the overall verdict is the worst of them and of the warnings: "
+            f"{quality.verdict}."
         ),
-        _quality_table(quality),
-        *_trust_table(quality, raw_units),
+        _quality_table(quality, raw_units),
+        *_findings_table(quality),
     ]
     return html.section("quality", _HEADINGS["quality"], body)
 
@@ -197,16 +173,11 @@ def reference_section(reference: ReferenceAnalysis | None, figures: Sequence[Rep
 
 
 def exports_section(calibration: Calibration) -> str:
-    try:
-        exporters = importlib.import_module("rumbo.export").EXPORTERS
-    except (ImportError, AttributeError):
-        body = [html.paragraph("This build of rumbo has no exporters (rumbo.export); the JSON above is the calibration.")]
-        return html.section("exports", _HEADINGS["exports"], body)
     body = [html.paragraph("The calibration in the formats of common autopilots and firmware (rumbo export --format NAME).")]
-    for name in sorted(exporters):
+    for name in sorted(EXPORTERS):
         body.append(f"<h3 id=\"export-{html.escape(name)}\">{html.escape(name)}</h3>")
         try:
-            body.append(html.pre(str(exporters[name](calibration))))
+            body.append(html.pre(str(EXPORTERS[name](calibration))))
         except RumboError as exc:
             body.append(html.paragraph(f"Not exported: {exc}"))
     return html.section("exports", _HEADINGS["exports"], body)

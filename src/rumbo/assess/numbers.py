@@ -1,0 +1,302 @@
+"""Every number rumbo reports about a calibration, once: its key, label, text, meaning and grade.
+
+:data:`NUMBERS` drives the three places a number is shown — ``rumbo fit``'s text
+(:func:`text_lines`), the HTML report (:func:`rows`) and the JSON document
+(:func:`document`, the body of :meth:`rumbo.assess.quality.Quality.to_dict`) — so a number
+is written once. Each :class:`Number` reads its value from a
+:class:`~rumbo.assess.quality.Quality` (and its ``trust`` report, when there is one).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any, Callable
+
+import numpy as np
+
+from .coverage import DEFAULT_CELLS
+from .grading import LIMITS, VERDICTS, grade
+
+__all__ = ["Number", "NUMBERS", "number", "document", "text_lines", "rows", "graded_verdict"]
+
+
+#: What a number needs to exist: the quality alone, a trust report, or a fit's own
+#: uncertainty (a calibration judged on a new log has a trust report but no uncertainty).
+NEEDS = ("quality", "trust", "fit")
+
+
+def _has(quality: Any, needs: str) -> bool:
+    if needs == "quality":
+        return True
+    if quality.trust is None:
+        return False
+    return needs == "trust" or quality.trust.uncertainty is not None
+
+
+@dataclasses.dataclass(frozen=True)
+class Number:
+    """One reported number.
+
+    Attributes
+    ----------
+    key : str
+        Its place in the JSON document, a dotted path (``"sphere_fit.radius"``).
+    label : str
+        Its name in the text and the HTML.
+    value : callable
+        ``value(quality)``: the JSON value.
+    text : callable
+        ``text(quality, raw_units)``: the value as shown.
+    hint : str
+        What it should be, for the terminal (a few words).
+    meaning : str
+        What it means, one sentence, for the HTML.
+    limit : str or None
+        Its key in :data:`rumbo.assess.grading.LIMITS` when it is graded; ``graded(quality)``
+        is then the value graded (default ``value``).
+    needs : {"quality", "trust", "fit"}
+        What it needs to exist (see :data:`NEEDS`).
+    shown : bool or callable
+        Whether the text and the HTML show it (``shown(quality)``); the JSON holds every number.
+    """
+
+    key: str
+    label: str
+    value: Callable[[Any], Any]
+    text: Callable[[Any, str], str]
+    hint: str
+    meaning: str
+    limit: str | None = None
+    graded: Callable[[Any], float] | None = None
+    needs: str = "quality"
+    shown: bool | Callable[[Any], bool] = True
+
+    def exists(self, quality: Any) -> bool:
+        """Whether ``quality`` has this number."""
+        return _has(quality, self.needs)
+
+    def applies(self, quality: Any) -> bool:
+        """Whether the text and the HTML show it for ``quality``."""
+        return self.exists(quality) and (self.shown(quality) if callable(self.shown) else self.shown)
+
+    def verdict(self, quality: Any) -> str:
+        """The grade of this number for ``quality`` (``""`` when it is not graded)."""
+        if self.limit is None:
+            return ""
+        value = (self.graded or self.value)(quality)
+        return "" if value is None else VERDICTS[grade(self.limit, value)]
+
+
+def _vector(values: Any, digits: int = 3) -> str:
+    return "  ".join(f"{value:10.{digits}g}" for value in np.asarray(values, dtype=float))
+
+
+def _samples(quality: Any) -> str:
+    used = quality.sphere.n_samples
+    if used == quality.n_samples:
+        return f"{quality.n_samples}"
+    return f"{quality.n_samples} ({used} used by the fit, {quality.n_samples - used} set aside)"
+
+
+def _heading_error(quality: Any, raw_units: str) -> str:
+    trust = quality.trust
+    if trust.heading_error_deg is None:
+        return "unknown: give --inclination DEG (or log an accelerometer)"
+    return (
+        f"{trust.heading_error_deg:.2f} deg RMS at inclination {trust.inclination_deg:.1f} deg "
+        f"({trust.inclination_source})"
+    )
+
+
+def _offset_std(quality: Any, raw_units: str) -> str:
+    uncertainty = quality.trust.uncertainty
+    return (
+        f"{_vector(uncertainty.offset_std)}   [{raw_units}] ({uncertainty.offset_std_percent:.2g}% of the field, "
+        f"{uncertainty.method})"
+    )
+
+
+#: Every number, in the order it is shown.
+NUMBERS: tuple[Number, ...] = (
+    Number(
+        "n_samples", "samples", lambda q: q.n_samples, lambda q, u: _samples(q), "",
+        "How many raw samples were judged (and how many of them the fit used).",
+    ),
+    Number(
+        "sphere_fit.centre", "sphere centre", lambda q: q.sphere.centre.tolist(), lambda q, u: _vector(q.sphere.centre),
+        "0 0 0 when the offset is removed",
+        "Centre of the sphere fitted to the calibrated samples, in field units: (0, 0, 0) when the "
+        "hard-iron offset is fully removed (the seed's §1.4.3 check).",
+        limit="centre_offset", graded=lambda q: float(np.linalg.norm(q.sphere.centre)),
+    ),
+    Number(
+        "sphere_fit.radius", "sphere radius", lambda q: q.sphere.radius, lambda q, u: f"{q.sphere.radius:.4f}",
+        "1 when the scale is right", "Radius of that sphere in field units: 1 when the scale is right.",
+    ),
+    Number(
+        "sphere_fit.radius_error_mean", "radius error mean", lambda q: q.sphere.radius_error_mean,
+        lambda q, u: f"{q.sphere.radius_error_mean:+.2e}", "the seed's §1.4.3 'error promedio'",
+        "Mean distance of the samples from the fitted sphere's surface (near 0 for any least-squares fit).",
+    ),
+    Number(
+        "sphere_fit.radius_error_std", "radius error std", lambda q: q.sphere.radius_error_std,
+        lambda q, u: f"{q.sphere.radius_error_std:.2e}", "the seed's 'desviación estándar': the noise",
+        "Standard deviation of that distance: how thick the shell of calibrated samples is.",
+    ),
+    Number(
+        "sphere_fit.n_samples", "samples fitted", lambda q: q.sphere.n_samples, lambda q, u: f"{q.sphere.n_samples}", "",
+        "Samples the sphere was fitted through (those the calibration's fit used).",
+        shown=False,  # within "samples"
+    ),
+    Number(
+        "radial_spread_percent", "radial spread", lambda q: q.radial_spread_percent,
+        lambda q, u: f"{q.radial_spread_percent:.2f} % of the field", "noise and what the model could not remove",
+        "Standard deviation of the calibrated field magnitude in percent of its mean: sensor noise plus "
+        "whatever the model could not remove (nearby iron, currents, a wrong model).",
+        limit="radial_spread_percent",
+    ),
+    Number(
+        "radial_rms_error_percent", "radial RMS error", lambda q: q.radial_rms_error_percent,
+        lambda q, u: f"{q.radial_rms_error_percent:.2f} %", "spread and scale error together",
+        "Root-mean-square difference between the calibrated magnitude and 1, in percent: spread and scale "
+        "error together.",
+    ),
+    Number(
+        "coverage_fraction", "coverage", lambda q: q.coverage_fraction,
+        lambda q, u: f"{q.coverage_fraction:.0%} of the sphere of directions ({DEFAULT_CELLS} cells)",
+        f"above ~{LIMITS['coverage_fraction'].marginal:.0%} is good",
+        "Fraction of equal-area cells of the sphere of field directions that hold a sample: how much of "
+        "the ellipsoid the recording actually saw.",
+        limit="coverage_fraction",
+    ),
+    Number(
+        "coverage_cells", "coverage cells", lambda q: DEFAULT_CELLS, lambda q, u: f"{DEFAULT_CELLS}", "",
+        "Number of equal-area cells the coverage counts.", shown=False,
+    ),
+    Number(
+        "rotation_deg", "rotation in K", lambda q: q.rotation_deg, lambda q, u: f"{q.rotation_deg:.2f} deg",
+        "the rotation part R of K = R P",
+        "Angle of the rotation part R of K = R P: 0 for the symmetric form; any other value turns the "
+        "sensor frame and so shifts the heading unless it is a real mounting correction.",
+    ),
+    Number(
+        "condition_number", "condition number", lambda q: q.condition_number,
+        lambda q, u: "not computed" if q.condition_number is None else f"{q.condition_number:.3g}",
+        "of the fit's normal equations",
+        "Condition number of the fit's normal equations: larger means the samples pin the parameters "
+        "down less firmly (shown only when the fit was made on these samples).",
+        shown=lambda q: q.condition_number is not None,
+    ),
+    Number(
+        "rejected_fraction", "rejected", lambda q: q.trust.rejected_fraction,
+        lambda q, u: f"{q.trust.rejected_fraction:.1%} of the samples", "set aside as disturbed",
+        "Share of the samples the fit set aside as disturbed.", limit="rejected_fraction", needs="fit",
+    ),
+    Number(
+        "uncertainty.offset_std", "offset std", lambda q: q.trust.uncertainty.offset_std.tolist(), _offset_std, "",
+        "Standard error of the hard-iron offset from the fit's residuals: how well these samples pin it.",
+        limit="offset_std_percent", graded=lambda q: q.trust.uncertainty.offset_std_percent, needs="fit",
+    ),
+    Number(
+        "uncertainty.offset_std_percent", "offset std %", lambda q: q.trust.uncertainty.offset_std_percent,
+        lambda q, u: f"{q.trust.uncertainty.offset_std_percent:.2g} %", "",
+        "The offset's largest standard error in percent of the field.", needs="fit", shown=False,
+    ),
+    Number(
+        "uncertainty.method", "uncertainty method", lambda q: q.trust.uncertainty.method,
+        lambda q, u: q.trust.uncertainty.method, "", "How the uncertainty was estimated.", needs="fit", shown=False,
+    ),
+    Number(
+        "uncertainty.residual_std", "residual std", lambda q: q.trust.uncertainty.residual_std,
+        lambda q, u: f"{q.trust.uncertainty.residual_std:.3g}", "", "Spread of the radial residual, relative to the field.",
+        needs="fit", shown=False,
+    ),
+    Number(
+        "uncertainty.n_samples", "uncertainty samples", lambda q: q.trust.uncertainty.n_samples,
+        lambda q, u: f"{q.trust.uncertainty.n_samples}", "", "Samples the uncertainty rests on.", needs="fit", shown=False,
+    ),
+    Number(
+        "uncertainty.inclination_deg", "inclination", lambda q: q.trust.inclination_deg,
+        lambda q, u: f"{q.trust.inclination_deg:.1f} deg", "", "The site's inclination used for the heading error.",
+        needs="trust", shown=False,
+    ),
+    Number(
+        "uncertainty.inclination_source", "inclination source", lambda q: q.trust.inclination_source,
+        lambda q, u: f"{q.trust.inclination_source}", "", "Where the inclination came from.", needs="trust", shown=False,
+    ),
+    Number(
+        "uncertainty.heading_error_deg", "heading error", lambda q: q.trust.heading_error_deg, _heading_error,
+        "from the calibration alone",
+        "RMS heading error the calibration's own uncertainty causes on a level board.",
+        limit="heading_error_deg", needs="trust", shown=lambda q: q.trust.uncertainty is not None,
+    ),
+    Number(
+        "missing_directions", "missing directions", lambda q: [m.words for m in q.trust.missing_directions],
+        lambda q, u: "; ".join(m.words for m in q.trust.missing_directions) or "none", "",
+        "Field directions the recording never visited; the fit extrapolates there.", needs="trust",
+    ),
+)
+
+
+def number(key: str) -> Number:
+    """The number with JSON key ``key``."""
+    return next(item for item in NUMBERS if item.key == key)
+
+
+def document(quality: Any) -> dict[str, Any]:
+    """Every number ``quality`` has, as a JSON-ready nested dictionary (keys: the dotted paths).
+
+    Examples
+    --------
+    >>> from rumbo import Calibration
+    >>> from rumbo.assess.quality import assess
+    >>> u = np.random.default_rng(0).normal(size=(500, 3))
+    >>> sorted(document(assess(Calibration(np.zeros(3), np.eye(3)), u))["sphere_fit"])
+    ['centre', 'n_samples', 'radius', 'radius_error_mean', 'radius_error_std']
+    """
+    out: dict[str, Any] = {}
+    for item in NUMBERS:
+        if not item.exists(quality):
+            continue
+        place = out
+        *parents, leaf = item.key.split(".")
+        for parent in parents:
+            place = place.setdefault(parent, {})
+        place[leaf] = item.value(quality)
+    return out
+
+
+def text_lines(quality: Any, raw_units: str = "counts") -> list[str]:
+    """``label  text   (hint)`` for every number that applies, for the terminal."""
+    lines = []
+    for item in NUMBERS:
+        if not item.applies(quality):
+            continue
+        hint = f"   ({item.hint})" if item.hint else ""
+        lines.append(f"{item.label:<17} {item.text(quality, raw_units)}{hint}")
+    return lines
+
+
+def rows(quality: Any, raw_units: str = "counts") -> list[tuple[str, str, str, str]]:
+    """``(label, text, verdict, meaning)`` for every number that applies; verdict ``""`` when ungraded.
+
+    Examples
+    --------
+    >>> from rumbo import Calibration
+    >>> from rumbo.assess.quality import assess
+    >>> u = np.random.default_rng(0).normal(size=(2000, 3))
+    >>> table = rows(assess(Calibration(np.zeros(3), np.eye(3)), u / np.linalg.norm(u, axis=1)[:, None]))
+    >>> [row[:3] for row in table if row[0] == "coverage"]
+    [('coverage', '100% of the sphere of directions (100 cells)', 'good')]
+    """
+    return [
+        (item.label, item.text(quality, raw_units), item.verdict(quality), item.meaning)
+        for item in NUMBERS
+        if item.applies(quality)
+    ]
+
+
+def graded_verdict(quality: Any) -> str:
+    """The worst grade of the graded numbers that apply (the warnings' grades come on top)."""
+    grades = [VERDICTS.index(item.verdict(quality)) for item in NUMBERS if item.limit and item.applies(quality)]
+    return VERDICTS[max(grades, default=0)]

@@ -1,0 +1,296 @@
+"""How well the data determine a calibration, and what that means for heading.
+
+Parameters are ``θ = (b, U)``: the hard-iron offset ``b`` (raw units) and the six upper-
+triangular entries of ``U`` with ``U^T U = A``, the ellipsoid's shape
+(``(x - b)^T A (x - b) = 1``). Their covariance comes from either
+
+- **the Jacobian** of the geometric (radial) residual ``r = |U (x - b)| - 1`` at the
+  fit: ``Σ = s² (J^T J)^{-1}`` with ``s²`` the residual variance (Gauss–Newton; exact to
+  first order for Gaussian noise, and cheap), or
+- **a bootstrap**: refit on resampled logs and take the spread of ``θ`` (slower, makes no
+  linearity assumption and includes the algebraic fit's own behaviour).
+
+:func:`expected_heading_error` turns ``Σ`` into the heading error the calibration alone
+causes on a level board at a site's inclination: it draws calibrations from
+``N(θ, Σ)`` and measures their headings against the fitted one at 36 headings.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import numpy as np
+
+from .._validate import as_vectors
+from ..errors import DegenerateDataError, InputError, RumboError
+from ..fit.models import model as model_named
+from ..model import Calibration
+
+__all__ = ["Uncertainty", "parameter_covariance", "bootstrap_covariance", "expected_heading_error"]
+
+_UPPER = np.triu_indices(3)
+_DIAGONAL = np.array([3, 6, 8])  # positions of U's diagonal within θ
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class Uncertainty:
+    """Covariance of ``θ = (b, U upper)`` (9 values) and what it says about the offset.
+
+    Attributes
+    ----------
+    parameters : ndarray, shape (9,)
+        ``θ`` at the fit.
+    covariance : ndarray, shape (9, 9)
+        Its covariance (singular for the sphere and diagonal models, whose ``U`` is constrained).
+    offset_std : ndarray, shape (3,)
+        Standard error of each offset component, raw units.
+    field_radius : float
+        Radius of the fitted ellipsoid (geometric mean of its semi-axes), raw units.
+    residual_std : float
+        Standard deviation of the radial residual, relative to the field.
+    n_samples : int
+        Samples the estimate rests on.
+    method : str
+        ``"jacobian"`` or ``"bootstrap"``.
+    """
+
+    parameters: np.ndarray
+    covariance: np.ndarray
+    offset_std: np.ndarray
+    field_radius: float
+    residual_std: float
+    n_samples: int
+    method: str
+
+    @property
+    def offset_std_percent(self) -> float:
+        """Largest offset standard error in percent of the field radius."""
+        return float(100.0 * self.offset_std.max() / self.field_radius)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "method": self.method,
+            "offset_std": self.offset_std.tolist(),
+            "offset_std_percent": self.offset_std_percent,
+            "residual_std": self.residual_std,
+            "n_samples": self.n_samples,
+        }
+
+
+def _theta(calibration: Calibration) -> np.ndarray:
+    k = calibration.soft_iron_matrix / calibration.field_strength
+    upper = np.linalg.cholesky(k.T @ k).T
+    return np.concatenate([calibration.hard_iron_offset, upper[_UPPER]])
+
+
+def _unpack(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    upper = np.zeros((3, 3))
+    upper[_UPPER] = theta[3:]
+    return theta[:3], upper
+
+
+def _jacobian(samples: np.ndarray, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Radial residuals and their Jacobian with respect to the 9 values of ``θ``."""
+    centre, upper = _unpack(theta)
+    d = samples - centre
+    e = d @ upper.T
+    norm = np.linalg.norm(e, axis=1)
+    unit = e / np.where(norm > 0, norm, 1.0)[:, None]
+    columns = [-(unit @ upper), np.column_stack([unit[:, j] * d[:, k] for j, k in zip(*_UPPER)])]
+    return norm - 1.0, np.hstack(columns)
+
+
+def _reduction(shape: str) -> np.ndarray:
+    """``M`` (9×p) with ``θ = M φ`` for the free parameters ``φ`` of a model's ``shape``
+    (:attr:`rumbo.fit.models.Model.shape`)."""
+    if shape == "full":
+        return np.eye(9)
+    columns = [np.eye(9)[:, i] for i in range(3)]
+    if shape == "diagonal":
+        columns += [np.eye(9)[:, i] for i in _DIAGONAL]
+    else:
+        columns.append(np.eye(9)[:, _DIAGONAL].sum(axis=1))
+    return np.column_stack(columns)
+
+
+def _volume_preserving(theta: np.ndarray, reduction: np.ndarray) -> np.ndarray:
+    """Basis of the free parameters' directions that keep ``ln det U`` (the radius) fixed."""
+    gradient = np.zeros(9)
+    gradient[_DIAGONAL] = 1.0 / theta[_DIAGONAL]
+    _, _, vt = np.linalg.svd((gradient @ reduction)[None, :])
+    return vt[1:].T
+
+
+def _summary(theta: np.ndarray, covariance: np.ndarray, residual_std: float, n: int, method: str) -> Uncertainty:
+    _, upper = _unpack(theta)
+    radius = float(abs(np.prod(np.diag(upper))) ** (-1.0 / 3.0))
+    return Uncertainty(
+        parameters=theta,
+        covariance=covariance,
+        offset_std=np.sqrt(np.maximum(np.diag(covariance)[:3], 0.0)),
+        field_radius=radius,
+        residual_std=residual_std,
+        n_samples=n,
+        method=method,
+    )
+
+
+def parameter_covariance(
+    samples: Any, calibration: Calibration, *, model: str = "ellipsoid", fixed_radius: bool = False
+) -> Uncertainty:
+    """Covariance of the calibration's parameters from the geometric residual's Jacobian.
+
+    ``samples`` are the raw samples the fit used (inliers only, for a robust fit);
+    ``model`` names the fitted model (:data:`rumbo.fit.models.MODELS`).
+    ``fixed_radius``: the fit held the geometric-mean radius at a known value
+    (``known_radius``), so the parameters move only where ``det U`` stays constant.
+
+    Examples
+    --------
+    >>> from rumbo.sim import Magnetometer, simulate_recording
+    >>> from rumbo.fit import EllipsoidCalibrator
+    >>> rec = simulate_recording(Magnetometer(hard_iron=[30.0, 0.0, 0.0], noise=0.23), n=1000, seed=0)
+    >>> fit = EllipsoidCalibrator().fit(rec.magnetometer)
+    >>> u = parameter_covariance(rec.magnetometer, fit.calibration_)
+    >>> bool(0.005 < u.offset_std[0] < 0.02)   # ≈ σ·sqrt(3/N)·(1+…) for 0.23 noise, N = 1000
+    True
+    """
+    shape = model_named(model).shape
+    x = as_vectors(samples, "samples", min_samples=10)
+    theta = _theta(calibration)
+    residuals, jacobian = _jacobian(x, theta)
+    reduction = _reduction(shape)
+    if fixed_radius:
+        reduction = reduction @ _volume_preserving(theta, reduction)
+    reduced = jacobian @ reduction
+    dof = x.shape[0] - reduction.shape[1]
+    variance = float(residuals @ residuals / max(dof, 1))
+    information = reduced.T @ reduced
+    try:
+        inverse = np.linalg.inv(information)
+    except np.linalg.LinAlgError:
+        inverse = np.full_like(information, np.inf)
+    covariance = variance * reduction @ inverse @ reduction.T
+    return _summary(theta, covariance, float(np.sqrt(variance)), int(x.shape[0]), "jacobian")
+
+
+def bootstrap_covariance(samples: Any, calibrator: Any, *, resamples: int = 100, seed: int = 0) -> Uncertainty:
+    """Covariance of the parameters by refitting ``calibrator``'s settings on ``resamples``
+    logs drawn with replacement from ``samples`` (``calibrator`` must be fitted on them).
+
+    Resamples that cannot be fitted are skipped; if fewer than half (or 10) succeed, the
+    fit is unstable and :class:`~rumbo.errors.DegenerateDataError` says so."""
+    x = as_vectors(samples, "samples", min_samples=10)
+    reference = calibrator._check_fitted()
+    rng = np.random.default_rng(seed)
+    clone = type(calibrator)(**calibrator.get_params())
+    thetas = []
+    for _ in range(int(resamples)):
+        pick = rng.integers(0, x.shape[0], x.shape[0])
+        try:
+            thetas.append(_theta(clone.fit(x[pick]).calibration_))
+        except RumboError:  # this resample cannot be fitted: count it, keep going
+            continue
+    if len(thetas) < max(10, int(resamples) // 2):
+        raise DegenerateDataError(
+            f"the fit is unstable: only {len(thetas)} of {int(resamples)} resampled logs could be fitted; "
+            "record a fuller sweep (or use --uncertainty jacobian)"
+        )
+    draws = np.array(thetas)
+    theta = _theta(reference)
+    residuals, _ = _jacobian(x, theta)
+    return _summary(theta, np.cov(draws.T), float(residuals.std()), int(x.shape[0]), "bootstrap")
+
+
+def _headings_deg(calibrated: np.ndarray) -> np.ndarray:
+    """Heading of a level board (FRD body): ``atan2(-m_y, m_x)``."""
+    return np.degrees(np.arctan2(-calibrated[..., 1], calibrated[..., 0]))
+
+
+def _symmetric_root(covariance: np.ndarray) -> np.ndarray | None:
+    """The symmetric square root of ``covariance``, its rounding-level negative eigenvalues
+    taken as zero; None when it is not finite or has a negative eigenvalue beyond rounding
+    (the information matrix was numerically singular: some parameter is not determined).
+
+    Examples
+    --------
+    >>> _symmetric_root(np.array([[4.0, 0.0], [0.0, -1e-17]]))
+    array([[2., 0.],
+           [0., 0.]])
+    >>> _symmetric_root(np.array([[1.0, 0.0], [0.0, -0.5]])) is None
+    True
+    """
+    if not np.isfinite(covariance).all():
+        return None
+    eigenvalues, eigenvectors = np.linalg.eigh((covariance + covariance.T) / 2.0)
+    # Inverting a well-conditioned information matrix leaves eigenvalues that are negative by
+    # at most a few ulps of the largest; 1e-12 of it is far beyond that.
+    if eigenvalues.min() < -1e-12 * max(eigenvalues.max(), 0.0):
+        return None
+    return (eigenvectors * np.sqrt(np.maximum(eigenvalues, 0.0))) @ eigenvectors.T
+
+
+def expected_heading_error(
+    calibration: Calibration,
+    uncertainty: Uncertainty,
+    inclination_deg: float,
+    *,
+    draws: int = 400,
+    seed: int = 0,
+) -> float:
+    """RMS heading error (degrees) that the calibration's uncertainty alone causes on a
+    level board at a site of the given inclination, over all headings.
+
+    Grows as ``1 / cos(inclination)``: the horizontal field carries the heading.
+
+    Examples
+    --------
+    >>> from rumbo.sim import Magnetometer, simulate_recording
+    >>> from rumbo.fit import EllipsoidCalibrator
+    >>> rec = simulate_recording(Magnetometer(noise=0.23), n=1000, seed=0)
+    >>> cal = EllipsoidCalibrator().fit(rec.magnetometer).calibration_
+    >>> u = parameter_covariance(rec.magnetometer, cal)
+    >>> equator, north = (expected_heading_error(cal, u, i) for i in (0.0, 70.0))
+    >>> bool(equator < north), bool(equator < 0.2)
+    (True, True)
+    """
+    inclination = np.radians(float(inclination_deg))
+    if not abs(inclination_deg) < 90.0:
+        raise InputError(f"inclination_deg must be between -90 and 90 (exclusive); got {inclination_deg!r}")
+    k = calibration.soft_iron_matrix / calibration.field_strength
+    symmetric = np.allclose(k, k.T, rtol=0.0, atol=1e-12 * np.abs(k).max())
+    headings = np.radians(np.arange(0.0, 360.0, 10.0))
+    horizontal = np.cos(inclination)
+    field = np.column_stack(
+        [horizontal * np.cos(headings), -horizontal * np.sin(headings), np.full_like(headings, np.sin(inclination))]
+    )
+    raw = field @ np.linalg.inv(k).T + calibration.hard_iron_offset
+    reference = _headings_deg(field)
+    root = _symmetric_root(uncertainty.covariance)
+    if root is None:
+        return float("inf")
+    # Draws through the symmetric square root, unique and continuous in the covariance (an
+    # eigenvector basis is not, where eigenvalues repeat or vanish: the diagonal model's
+    # zeros), so the same fit summed in another order gives the same estimate.
+    normal = np.random.default_rng(seed).standard_normal((int(draws), root.shape[0]))
+    draws_theta = uncertainty.parameters + normal @ root
+    uppers = np.zeros((len(draws_theta), 3, 3))
+    uppers[:, _UPPER[0], _UPPER[1]] = draws_theta[:, 3:]
+    shapes = np.swapaxes(uppers, 1, 2) @ uppers
+    if symmetric:  # K = A^{1/2}, batched
+        eigenvalues, eigenvectors = np.linalg.eigh(shapes)
+        usable = eigenvalues.min(axis=1) > 0
+        roots = np.sqrt(np.where(usable[:, None], eigenvalues, 1.0))
+        matrices = (eigenvectors * roots[:, None, :]) @ np.swapaxes(eigenvectors, 1, 2)
+    else:  # K = U with a positive diagonal (the Cholesky factor of A)
+        signs = np.sign(np.diagonal(uppers, axis1=1, axis2=2))
+        usable = np.all(signs != 0, axis=1)
+        matrices = uppers * np.where(usable[:, None], signs, 1.0)[:, :, None]
+    if not usable.any():
+        return float("inf")
+    offsets = raw[None, :, :] - draws_theta[usable, None, :3]
+    calibrated = np.einsum("dij,dnj->dni", matrices[usable], offsets)
+    error = _headings_deg(calibrated) - reference[None, :]
+    errors = (error + 180.0) % 360.0 - 180.0
+    return float(np.sqrt(np.mean(np.square(errors))))

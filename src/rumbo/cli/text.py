@@ -1,0 +1,91 @@
+"""Human-readable text for calibrations, their quality and the pipeline's other results."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..assess.numbers import text_lines
+from ..assess.quality import Quality
+from ..model import Calibration
+
+__all__ = ["format_calibration", "format_quality", "format_orientations", "format_alignment"]
+
+
+def _row(values: np.ndarray, width: int = 11, digits: int = 5) -> str:
+    return "  ".join(f"{value:{width}.{digits}g}" for value in values)
+
+
+def format_calibration(calibration: Calibration) -> str:
+    """The parameters, with the model equation."""
+    k = calibration.soft_iron_matrix
+    lines = [
+        f"method            {calibration.method}",
+        "model             calibrated = K (raw - b)",
+        f"b (hard iron)     {_row(calibration.hard_iron_offset)}   [{calibration.raw_units}]",
+        f"K (soft iron)     {_row(k[0])}",
+        f"                  {_row(k[1])}",
+        f"                  {_row(k[2])}",
+        f"field strength    {calibration.field_strength:g} {calibration.units}",
+    ]
+    return "\n".join(lines)
+
+
+def format_quality(quality: Quality, raw_units: str = "counts") -> str:
+    """Every number that applies (:data:`rumbo.assess.numbers.NUMBERS`), what ``--method auto``
+    chose, the verdict and the warnings."""
+    lines = []
+    trust = quality.trust
+    if trust is not None and trust.method_choice is not None:
+        lines.append(f"method auto       chose {trust.method_choice.label}: {trust.method_choice.reason}")
+    lines += text_lines(quality, raw_units)
+    lines.append(f"verdict           {quality.verdict}")
+    lines += [f"warning           {warning}" for warning in quality.warnings]
+    return "\n".join(lines)
+
+
+def format_orientations(summary: dict[str, Any], units: str) -> str:
+    """The seed's field-error numbers and the heading offset, for the terminal."""
+    error = summary["field_error"]
+    lines = [
+        f"poses             {summary['n_poses']} distinct"
+        + (f", {summary['downweighted_rows']} rows down-weighted as outliers" if summary["downweighted_rows"] else ""),
+        f"field error       mean {error['mean']:+.2e} {units}, std {error['std']:.3g} {units}   (the seed's numbers)",
+        f"angle error       {error['angle_rms_deg']:.2f} deg RMS, {error['angle_max_deg']:.2f} deg max "
+        "(calibrated vs expected field)",
+    ]
+    if summary["heading_offset_deg"] is not None:
+        lines.append(
+            f"heading offset    {summary['heading_offset_deg']:+.2f} ± {summary['heading_offset_std_deg']:.2f} deg "
+            "(true yaw = stated yaw + offset)"
+        )
+    return "\n".join(lines)
+
+
+def format_alignment(alignment: dict[str, Any]) -> str:
+    """The rotation found, its uncertainty and (for gravity) the dip."""
+    axis = ", ".join(f"{value:+.3f}" for value in alignment["axis"])
+    lines = [
+        f"alignment         {alignment['method']}: rotated {alignment['angle_deg']:.2f} deg about ({axis}), "
+        f"± {alignment['worst_uncertainty_deg']:.2g} deg on its weakest axis",
+    ]
+    if alignment["method"] == "gravity":
+        source = "held at the site's inclination" if alignment["dip_source"] == "given" else "fitted"
+        rate = (
+            f"turning slower than {alignment['rate_limit_dps']:g} deg/s"
+            if alignment["rate_limit_dps"]
+            else "turn rate not checked (no time column, or --max-rate-dps 0)"
+        )
+        lines += [
+            f"dip               {alignment['dip_deg']:+.2f} deg, spread {alignment['dip_std_deg']:.2f} deg over "
+            f"{alignment['n_used']} of {alignment['n_samples']} samples (quasi-static; {source})",
+            f"tilt spread       {alignment['tilt_spread_deg']:.1f} deg RMS of the static down directions",
+            f"quasi-static      |a| within 5% of g, {rate}",
+        ]
+    else:
+        lines.append(
+            f"poses fit         {alignment['n_used']} rows, {alignment['residual_rms_deg']:.2f} deg RMS direction residual, "
+            f"scale {alignment['scale']:.5g}"
+        )
+    return "\n".join(lines)

@@ -1,0 +1,361 @@
+"""The one calibration pipeline: choose → fit → assess → advise → align → re-assess.
+
+:func:`calibrate` is what ``rumbo fit`` runs, and ``rumbo report``, ``rumbo demo`` and the
+library call it too; :func:`judge` assesses a calibration made earlier on a new log.
+Both return a :class:`Result`. The pipeline never prints: what a user should read is in
+``Result.notes`` and in the quality's warnings.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import numpy as np
+
+from ..assess.quality import Quality, assess, with_numbers_of
+from ..assess.trust import assess_calibration, assess_fit, needs_advice, with_safer_method
+from ..conventions import FIELD_UNITS, unit_scale
+from ..errors import InputError, RumboError
+from ..fit.alignment import Alignment, align_to_gravity, align_to_poses
+from ..fit.static import check_accelerometer
+from ..fit.base import BaseCalibrator
+from ..fit.known_poses import OrientationCalibrator
+from ..fit.models import MODELS, model
+from ..fit.moments import DesignMoments
+from ..fit.select import MethodChoice, choose_method, simplicity
+from ..io import SensorLog
+from ..model import Calibration
+from .load import Loaded
+from .settings import EarthField, Settings
+
+__all__ = ["Result", "calibrate", "judge", "poses_of", "POSE_COLUMNS", "ADVICE_MIN_SAMPLES"]
+
+#: Columns that carry the known attitude of each row (ZYX degrees, body FRD relative to NED).
+POSE_COLUMNS = ("yaw_deg", "pitch_deg", "roll_deg")
+
+#: Fewest samples for which poor coverage triggers the comparison with simpler models (five
+#: cross-validation blocks of at least 20 samples).
+ADVICE_MIN_SAMPLES = 100
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class Result:
+    """What a pipeline run produced.
+
+    Attributes
+    ----------
+    calibration : Calibration
+        The recommended calibration.
+    quality : Quality
+        Its quality numbers and, for a fit, the trust findings (``quality.trust``).
+    source : str
+        The log(s) it came from.
+    calibrator : BaseCalibrator or None
+        The fitted calibrator (None for :func:`judge`).
+    alignment : Alignment or None
+        The rotation onto the body, when asked for.
+    orientations : dict or None
+        For known orientations: the seed's field-error numbers and the heading offset.
+    earth_field : EarthField or None
+        The Earth's field the run used.
+    notes : tuple of str
+        What the user should know about how the run went (not warnings about the data:
+        those are in ``quality.warnings``).
+    streamed : dict or None
+        For a log fitted from its moments: rows, the stride of the assessed copy, the reader.
+    """
+
+    calibration: Calibration
+    quality: Quality
+    source: str
+    calibrator: BaseCalibrator | None = None
+    alignment: Alignment | None = None
+    orientations: dict[str, Any] | None = None
+    earth_field: EarthField | None = None
+    notes: tuple[str, ...] = ()
+    streamed: dict[str, Any] | None = None
+
+    @property
+    def verdict(self) -> str:
+        """``"good"``, ``"marginal"`` or ``"poor"``."""
+        return self.quality.verdict
+
+    def to_dict(self) -> dict[str, Any]:
+        """The calibration JSON document ``rumbo fit -o`` writes."""
+        document: dict[str, Any] = self.calibration.to_dict()
+        if self.orientations is not None:
+            # Known poses fix K whatever the coverage, so the ellipsoid's coverage verdict does not apply.
+            document["sphere_fit"] = self.quality.sphere.to_dict()
+            document["orientations"] = self.orientations
+        else:
+            document["quality"] = self.quality.to_dict()
+            if self.quality.trust is not None:
+                document["rejected_fraction"] = self.quality.trust.rejected_fraction
+        if self.streamed is not None:
+            document["streamed"] = self.streamed
+        if self.alignment is not None:
+            document["alignment"] = self.alignment.to_dict()
+        document["source"] = self.source
+        if self.earth_field is not None and self.earth_field.geomagnetic is not None:
+            document["reference_field"] = self.earth_field.geomagnetic.to_dict(self.earth_field.units)
+        return document
+
+
+def calibrate(
+    log: SensorLog | Loaded, settings: Settings | None = None, *, moments: DesignMoments | None = None
+) -> Result:
+    """Fit, assess and (when asked) align a calibration of ``log``.
+
+    Parameters
+    ----------
+    log : SensorLog or Loaded
+        The recording, in time order (several logs joined by :func:`rumbo.io.join_logs`),
+        or what :func:`rumbo.pipeline.load_logs` read (a streamed log brings its moments).
+    settings : Settings, optional
+        What to do (default: the full ellipsoid, symmetric K, normalised output).
+    moments : DesignMoments, optional
+        The moments of every row when ``log`` is a thinned copy of a longer log
+        (:func:`rumbo.pipeline.load_logs` streams large CSV files); plain fits only.
+
+    Examples
+    --------
+    >>> from rumbo.sim import Magnetometer, simulate_recording
+    >>> rec = simulate_recording(Magnetometer(hard_iron=[30.0, -12.0, 4.0], noise=0.2), n=2000, attitude="tumble", seed=0)
+    >>> result = calibrate(SensorLog(rec.magnetometer, time=rec.time, source="example"))
+    >>> result.verdict, np.round(result.calibration.hard_iron_offset)
+    ('good', array([ 30., -12.,   4.]))
+    """
+    settings = Settings() if settings is None else settings
+    settings.check()
+    streamed = None
+    if isinstance(log, Loaded):
+        log, moments, streamed = log.log, log.moments, log.streamed
+    if moments is not None and not settings.plain:
+        raise InputError("only a plain fit (no --align, --robust, --reject or bootstrap) can use a log's moments")
+    # On absurd input (values near the float range, identical samples) numpy warns about
+    # overflow on the way to the specific error the checks raise; the user sees only that.
+    with np.errstate(all="ignore"):
+        if settings.method == "orientations":
+            return _known_orientations(log, settings)
+        result = _fit(log, settings, moments)
+    return result if streamed is None else dataclasses.replace(result, streamed=streamed)
+
+
+def judge(log: SensorLog, calibration: Calibration, *, condition_number: float | None = None) -> Result:
+    """A calibration made earlier, assessed on ``log`` (disturbances, defects, missing
+    directions; no fit uncertainty, which only the fit's own samples have)."""
+    samples = log.magnetometer if calibration.sensor == "magnetometer" else _accelerometer_of(log)
+    accelerometer = log.accelerometer if calibration.sensor == "magnetometer" else None
+    with np.errstate(all="ignore"):
+        quality = assess_calibration(
+            calibration, samples, accelerometer=accelerometer, time=log.time, condition_number=condition_number
+        )
+    return Result(calibration=calibration, quality=quality, source=log.source)
+
+
+def poses_of(log: SensorLog) -> np.ndarray:
+    """The (N, 3) yaw, pitch, roll columns of ``log``, or a clear error."""
+    missing = [name for name in POSE_COLUMNS if name not in log.extra]
+    if missing:
+        raise InputError(
+            f"{log.source} has no numeric {', '.join(missing)} column: known orientations need the attitude of "
+            "every row in yaw_deg,pitch_deg,roll_deg (ZYX degrees, body FRD relative to NED); a column with an "
+            "empty or non-numeric cell is not read as numbers"
+        )
+    return np.column_stack([log.extra[name] for name in POSE_COLUMNS])
+
+
+def _required_field(settings: Settings, what: str) -> EarthField:
+    if settings.earth_field is None:
+        raise InputError(
+            f"{what} needs the Earth's field: give --field N,E,D (in --field-units) or --location LAT,LON --date YYYY-MM-DD"
+        )
+    return settings.earth_field
+
+
+def _known_orientations(log: SensorLog, settings: Settings) -> Result:
+    """The seed's first method: K and b from samples at known orientations."""
+    field = _required_field(settings, "--method orientations")
+    calibrator = OrientationCalibrator(
+        field_ned=field.ned,
+        units=field.units,
+        raw_units=log.magnetometer_units,
+        estimate_heading_offset=settings.heading_offset,
+    ).fit(log.magnetometer, poses_of(log))
+    summary = {
+        "field_ned": np.asarray(field.ned, dtype=float).tolist(),
+        "field_error": calibrator.field_error_.to_dict(),
+        "n_poses": calibrator.n_poses_,
+        "heading_offset_deg": calibrator.heading_offset_deg_ if settings.heading_offset else None,
+        "heading_offset_std_deg": calibrator.heading_offset_std_deg_ if settings.heading_offset else None,
+        "downweighted_rows": int(np.count_nonzero(calibrator.weights_ < 0.5)),
+    }
+    calibration = calibrator.calibration_
+    return Result(
+        calibration=calibration,
+        quality=assess(calibration, log.magnetometer),
+        source=log.source,
+        calibrator=calibrator,
+        orientations=summary,
+        earth_field=field,
+    )
+
+
+def _accelerometer_of(log: SensorLog) -> np.ndarray:
+    if log.accelerometer is None:
+        raise InputError(
+            f"{log.source} has no accelerometer columns; name them ax,ay,az or map them with --columns "
+            "(a file of three bare accelerometer columns: --columns mx=1,my=2,mz=3,ax=1,ay=2,az=3)"
+        )
+    return check_accelerometer(log.accelerometer, min_samples=10)
+
+
+def _output_scale(settings: Settings, raw_units: str) -> tuple[float | None, str | None]:
+    """The calibrated field's radius and unit: given, or the Earth's field's magnitude."""
+    if settings.field_strength is not None:
+        return settings.field_strength, settings.units or raw_units
+    if settings.sensor == "accelerometer":
+        return None, "g"
+    if settings.earth_field is not None:
+        return float(np.linalg.norm(settings.earth_field.ned)), settings.earth_field.units
+    return None, None
+
+
+def _known_magnitude(settings: Settings, raw_units: str) -> tuple[float | None, float | None]:
+    """(radius to hold fixed or None, the field's known magnitude or None), in ``raw_units``.
+
+    The magnitude is known when the log is in a field unit and the Earth's field or
+    ``fix_radius`` gives it; holding the radius on a log in counts is refused.
+    """
+    fix = settings.fix_radius
+    physical = raw_units in FIELD_UNITS
+    if fix and not physical:
+        raise InputError(
+            f"--fix-radius needs the log in a field unit (uT, gauss, ...), but it is in {raw_units}: the World "
+            "Magnetic Model's magnitude says nothing about counts; declare the log's unit with --units if it is "
+            "one, or fit without --fix-radius"
+        )
+    magnitude = None if settings.earth_field is None else settings.earth_field.magnitude_in(raw_units)
+    if isinstance(fix, tuple):
+        value, unit = fix
+        magnitude = float(value) * unit_scale(unit or raw_units, raw_units)
+    if fix and magnitude is None:
+        raise InputError(
+            "--fix-radius needs the field's magnitude: give --location LAT,LON --date YYYY-MM-DD, --field N,E,D, "
+            "or a value like --fix-radius 23.06uT"
+        )
+    if magnitude is not None and not (np.isfinite(magnitude) and magnitude > 0):
+        raise InputError(f"the field's magnitude must be positive; got {magnitude:g} {raw_units}")
+    return (magnitude if fix else None), magnitude
+
+
+def _calibrator_settings(name: str, settings: Settings, base: dict[str, Any]) -> dict[str, Any]:
+    """The calibrator settings of model ``name`` for a run's settings."""
+    chosen = dict(base)
+    if settings.matrix is not None and "matrix" in model(name).settings:
+        chosen["matrix"] = settings.matrix  # a sphere's K is a scale: symmetric and triangular alike
+    if settings.reject is not None:
+        chosen["outlier_rejection"] = settings.reject
+    if settings.robust is not None:
+        chosen["robust"] = settings.robust
+    return chosen
+
+
+def _choose(samples: np.ndarray, settings: Settings, magnitude: float | None) -> MethodChoice:
+    # Models that cannot take a requested setting (the sphere and Magneto's rule) are no candidates.
+    candidates = [m.name for m in MODELS if not (settings.reject and "outlier_rejection" not in m.settings)]
+    robust = {"robust": settings.robust} if settings.robust else {}
+    return choose_method(samples, known_radius=magnitude, models=candidates, **robust)
+
+
+def _fit(log: SensorLog, settings: Settings, moments: DesignMoments | None) -> Result:
+    magnetic = settings.sensor == "magnetometer"
+    samples = log.magnetometer if magnetic else _accelerometer_of(log)
+    raw_units = log.magnetometer_units if magnetic else log.accelerometer_units
+    strength, units = _output_scale(settings, raw_units)
+    base: dict[str, Any] = dict(field_strength=strength, units=units, raw_units=raw_units, refine=settings.refine)
+    fixed_radius, magnitude = _known_magnitude(settings, raw_units) if magnetic else (None, None)
+    choice = None
+    name = settings.method
+    if name == "auto":
+        choice = _choose(samples, settings, magnitude)
+        name, fixed_radius = choice.method, choice.known_radius
+    if fixed_radius is not None:
+        base["known_radius"] = fixed_radius
+    calibrator = model(name).calibrator_for(**_calibrator_settings(name, settings, base))
+    calibrator = calibrator.fit(samples) if moments is None else calibrator.fit(samples, moments=moments)
+    inclination = _site_inclination(settings) if magnetic else None
+    quality = assess_fit(
+        calibrator,
+        samples,
+        accelerometer=log.accelerometer if magnetic else None,
+        time=log.time,
+        inclination_deg=inclination,
+        uncertainty=settings.uncertainty,
+        method_choice=choice,
+    )
+    rank = simplicity(name, fixed_radius is not None)
+    if choice is None and rank > 0 and len(samples) >= ADVICE_MIN_SAMPLES and needs_advice(quality):
+        safer = _safer_model(samples, settings, magnitude, rank)
+        if safer is not None:
+            quality = with_safer_method(quality, safer, name)
+    calibration = calibrator.calibration_
+    if not magnetic:
+        calibration = dataclasses.replace(calibration, sensor="accelerometer")
+    alignment = None
+    if settings.align:
+        alignment = _align(log, calibration, settings)
+        calibration = alignment.calibration
+        inliers = getattr(calibrator, "inlier_mask_", np.ones(len(samples), dtype=bool))
+        quality = with_numbers_of(quality, assess(calibration, samples[inliers]))
+    return Result(
+        calibration=calibration,
+        quality=quality,
+        source=log.source,
+        calibrator=calibrator,
+        alignment=alignment,
+        earth_field=settings.earth_field,
+    )
+
+
+def _site_inclination(settings: Settings) -> float | None:
+    """The site's inclination: given, or the Earth's field's (None: measure it)."""
+    if settings.inclination_deg is not None:
+        return settings.inclination_deg
+    return None if settings.earth_field is None else settings.earth_field.inclination_deg
+
+
+def _safer_model(samples: np.ndarray, settings: Settings, magnitude: float | None, rank: int) -> MethodChoice | None:
+    """The simpler model :func:`choose_method` prefers for these samples, if any."""
+    try:
+        choice = _choose(samples, settings, magnitude)
+    except RumboError:
+        return None
+    return choice if simplicity(choice.method, choice.known_radius is not None) < rank else None
+
+
+def _align(log: SensorLog, calibration: Calibration, settings: Settings) -> Alignment:
+    if settings.align == "gravity":
+        if log.accelerometer is None:
+            raise InputError(
+                f"{log.source} has no accelerometer columns: --align gravity needs ax,ay,az recorded with the "
+                "magnetometer (or map them with --columns)"
+            )
+        accelerometer_calibration = settings.accelerometer_calibration
+        if accelerometer_calibration is not None and accelerometer_calibration.sensor != "accelerometer":
+            raise InputError(
+                f"the accelerometer calibration is a {accelerometer_calibration.sensor} calibration, not an accelerometer's"
+            )
+        return align_to_gravity(
+            calibration,
+            log.magnetometer,
+            log.accelerometer,
+            inclination_deg=_site_inclination(settings),
+            accelerometer_calibration=accelerometer_calibration,
+            time=log.time,
+            max_rate_dps=settings.max_rate_dps,
+        )
+    field = _required_field(settings, "--align poses")
+    poses = settings.poses
+    return align_to_poses(calibration, poses.magnetometer, poses_of(poses), field.ned, units=field.units)

@@ -1,0 +1,104 @@
+"""Reading the logs of a run: whole, or — for CSV logs too long to hold — streamed.
+
+A plain fit (a model of the table, no alignment, re-weighting, rejection or bootstrap)
+of CSV logs totalling at least :data:`STREAM_BYTES` is fitted from the moments of every
+row, read chunk by chunk (:func:`rumbo.io.stream.stream_csv` feeding a
+:class:`~rumbo.fit.accumulate.MomentAccumulator`); the assessment (and the refinement)
+runs on a thinned copy of at most :data:`rumbo.io.stream.KEEP_ROWS` rows, every k-th row
+in time order, and a note says so. Smaller logs are read whole.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+from typing import Any, Callable, Mapping, Sequence
+
+from ..fit.accumulate import MomentAccumulator
+from ..fit.moments import DesignMoments
+from ..io import SensorLog, detect_format, join_logs, read_log
+from ..io.stream import stream_csv
+from .settings import Settings
+
+__all__ = ["Loaded", "load_logs", "streamable", "STREAM_BYTES"]
+
+#: Logs (all CSV, together) at least this large are streamed (~1e6 rows of 3-7 columns).
+STREAM_BYTES = 32 << 20
+
+#: Options of :func:`rumbo.io.read_log` the streamed reader also takes.
+_STREAM_OPTIONS = {"columns", "format", "units", "accelerometer_units"}
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class Loaded:
+    """The logs of a run, read.
+
+    Attributes
+    ----------
+    log : SensorLog
+        The logs joined (:func:`rumbo.io.join_logs`); a thinned copy when streamed.
+    moments : DesignMoments or None
+        When streamed: the magnetometer moments of every row.
+    notes : tuple of str
+        What the readers (and the streaming) want the user to know, each naming its log.
+    streamed : dict or None
+        When streamed: ``rows``, ``assessed_every`` (the stride) and ``reader``.
+    """
+
+    log: SensorLog
+    moments: DesignMoments | None = None
+    notes: tuple[str, ...] = ()
+    streamed: dict[str, Any] | None = None
+
+
+def streamable(paths: Sequence[str], reading: Mapping[str, Any], settings: Settings) -> bool:
+    """Whether these logs, read with these options, are fitted from their moments."""
+    if not settings.plain or set(reading) - _STREAM_OPTIONS:
+        return False
+    try:
+        if any(detect_format(path, reading.get("format")) != "csv" for path in paths):
+            return False
+        return sum(os.path.getsize(path) for path in paths) >= STREAM_BYTES
+    except Exception:  # unreadable or missing: the ordinary reader reports it
+        return False
+
+
+def load_logs(
+    paths: Sequence[str],
+    reading: Mapping[str, Any] | None = None,
+    *,
+    settings: Settings | None = None,
+    progress: Callable[[str, int, int], None] | None = None,
+) -> Loaded:
+    """Read ``paths`` with ``reading`` (the options of :func:`rumbo.io.read_log`: columns,
+    format, units, ...), streamed when :func:`streamable` for ``settings``.
+
+    ``progress(path, bytes_done, bytes_total)`` is called while a streamed log is read.
+    """
+    reading = dict(reading or {})
+    settings = Settings() if settings is None else settings
+    if streamable(paths, reading, settings):
+        streamed = stream_csv(
+            [str(path) for path in paths],
+            reading.get("columns"),
+            summary=MomentAccumulator,
+            units=reading.get("units"),
+            accelerometer_units=reading.get("accelerometer_units"),
+            progress=progress,
+        )
+        notes = []
+        if streamed.stride > 1:
+            notes.append(
+                f"fitted all {streamed.rows:,} rows; quality and trust checks (and --refine) "
+                f"use every {streamed.stride}th row ({len(streamed.thinned):,} rows)"
+            )
+        return Loaded(
+            log=streamed.thinned,
+            moments=streamed.summary.moments,
+            notes=tuple(notes),
+            streamed={"rows": streamed.rows, "assessed_every": streamed.stride, "reader": streamed.backend},
+        )
+    options = {key: value for key, value in reading.items() if key != "columns"}
+    logs = [read_log(path, reading.get("columns"), **options) for path in paths]
+    notes = tuple(f"{log.source}: {note}" for log in logs for note in log.notes)
+    return Loaded(log=join_logs(logs), notes=notes)
