@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test fuzz bench venv clean data images vectors c-test c-bench
+.PHONY: demo test lint format fuzz bench venv clean data images vectors c-test c-bench
 
 $(STAMP): pyproject.toml setup.py src/rumbo/_kernels.c
 	$(PYTHON) -m venv $(VENV)
@@ -19,8 +19,17 @@ demo: $(STAMP)
 	$(BIN)/rumbo demo
 
 # With a C compiler on PATH the compiled kernel (rumbo._kernels) must have been built and be in use.
-test: $(STAMP) c-test
+test: $(STAMP) lint c-test
 	RUMBO_REQUIRE_KERNEL=$$(command -v cc > /dev/null && echo 1 || echo 0) $(BIN)/python -m pytest -q
+
+# ruff: lint and formatting (make format applies both).
+lint: $(STAMP)
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
+
+format: $(STAMP)
+	$(BIN)/ruff check --fix .
+	$(BIN)/ruff format .
 
 # The fuzzers at full strength (docs/robustness.md): 10^4 damaged files per reader and
 # the fuzz tests of rumbo fit (hypothesis), then atheris's coverage-guided runs per reader.

@@ -22,13 +22,13 @@ import warnings
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from rumbo.assess.angle_errors import angle_errors
+from rumbo.earth.geomag import field
 from rumbo.fit import EllipsoidCalibrator
 from rumbo.fit.alignment import align_to_gravity
 from rumbo.fit.known_poses import OrientationCalibrator
-from rumbo.earth.geomag import field
 from rumbo.orientation.heading import tilt_compensated
 from rumbo.sim import Accelerometer, Magnetometer, simulate_recording
-from rumbo.assess.angle_errors import angle_errors
 
 SITE = field(-34.90, -56.16, 0.0, "2012-07-01")
 FIELD_UT = SITE.vector("uT")
@@ -107,11 +107,17 @@ def run(seed: int) -> dict[str, list[float]]:
         results[f"{name}: ellipsoid alone"] = rms_by_tilt(heading_errors(fitted, magnetometer, poses))
         dip = SITE.inclination_deg
         rotated = align_to_gravity(fitted, sweep.magnetometer, sweep.accelerometer, inclination_deg=dip, refine=False)
-        results[f"{name}: + gravity rotation only"] = rms_by_tilt(heading_errors(rotated.calibration, magnetometer, poses))
+        results[f"{name}: + gravity rotation only"] = rms_by_tilt(
+            heading_errors(rotated.calibration, magnetometer, poses)
+        )
         aligned = align_to_gravity(fitted, sweep.magnetometer, sweep.accelerometer, inclination_deg=dip)
-        results[f"{name}: + align gravity (WMM dip)"] = rms_by_tilt(heading_errors(aligned.calibration, magnetometer, poses))
+        results[f"{name}: + align gravity (WMM dip)"] = rms_by_tilt(
+            heading_errors(aligned.calibration, magnetometer, poses)
+        )
         free = align_to_gravity(fitted, sweep.magnetometer, sweep.accelerometer)
-        results[f"{name}: + align gravity (dip fitted)"] = rms_by_tilt(heading_errors(free.calibration, magnetometer, poses))
+        results[f"{name}: + align gravity (dip fitted)"] = rms_by_tilt(
+            heading_errors(free.calibration, magnetometer, poses)
+        )
     rng = np.random.default_rng(seed)
     true, stated = table_poses(rng, 25, 0.3)
     recording = simulate_recording(magnetometer, attitude=true, field_ned=FIELD_UT, seed=seed + 1000)

@@ -28,7 +28,11 @@ MEASURED = [
     ("BenchApplyHeading", SAMPLES, "apply + heading, with the caller's loop"),
     ("RumboAttitudeTriad", SAMPLES, "RumboAttitudeTriad"),
     ("RumboOnlineCalibratorAddSample", SAMPLES, "RumboOnlineCalibratorAddSample (moments + coverage)"),
-    ("RumboCoverageAddBatch", SAMPLES, "  of which the coverage cells (buffered path: RumboCoverageAddBatch, once per 12 samples)"),
+    (
+        "RumboCoverageAddBatch",
+        SAMPLES,
+        "  of which the coverage cells (buffered path: RumboCoverageAddBatch, once per 12 samples)",
+    ),
     ("RumboCoverageAdd", SAMPLES, "  of which the coverage cells (straight-line path: RumboCoverageAdd)"),
     ("BenchAddSample", SAMPLES, "AddSample, with the caller's loop"),
     ("RumboOnlineCalibratorSolve", 1, "RumboOnlineCalibratorSolve (once, 10^5 samples)"),
@@ -41,8 +45,16 @@ def _run(command: list[str], **kwargs) -> subprocess.CompletedProcess:
 
 def instructions(program: pathlib.Path, function: str, directory: pathlib.Path) -> int:
     output = directory / f"callgrind.{function}"
-    _run(["valgrind", "--tool=callgrind", f"--toggle-collect={function}", f"--callgrind-out-file={output}",
-          str(program), str(SAMPLES)])
+    _run(
+        [
+            "valgrind",
+            "--tool=callgrind",
+            f"--toggle-collect={function}",
+            f"--callgrind-out-file={output}",
+            str(program),
+            str(SAMPLES),
+        ]
+    )
     match = re.search(r"^totals:\s+(\d+)", output.read_text(), re.MULTILINE)
     return int(match.group(1))
 
@@ -74,8 +86,19 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory() as name:
         directory = pathlib.Path(name)
         program = directory / "c_cost"
-        _run(["gcc", "-std=c99", *flags, "-fno-inline-functions-called-once", "-o", str(program),
-              str(ROOT / "benchmarks" / "c_cost.c"), *map(str, sorted(LIBRARY.glob("*.c"))), "-lm"])
+        _run(
+            [
+                "gcc",
+                "-std=c99",
+                *flags,
+                "-fno-inline-functions-called-once",
+                "-o",
+                str(program),
+                str(ROOT / "benchmarks" / "c_cost.c"),
+                *map(str, sorted(LIBRARY.glob("*.c"))),
+                "-lm",
+            ]
+        )
         print(f"C library cost, {compiler}, {' '.join(flags)}, x86-64, valgrind callgrind (instructions)\n")
         print("| function | instructions per call |\n| --- | ---: |")
         for function, calls, label in MEASURED:

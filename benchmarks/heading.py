@@ -20,12 +20,12 @@ import warnings
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from rumbo.orientation.attitude import euler_zyx, magnetometer_only, triad
-from rumbo.fit import EllipsoidCalibrator
-from rumbo.orientation.heading import tilt_compensated
-from rumbo.orientation.per_sample import orientation
-from rumbo.sim import seed_experiment, tilt_limited
 from rumbo.assess.angle_errors import angle_error_stats
+from rumbo.fit import EllipsoidCalibrator
+from rumbo.orientation.attitude import euler_zyx, magnetometer_only, triad
+from rumbo.orientation.heading import tilt_compensated
+from rumbo.orientation.per_sample import orient
+from rumbo.sim import seed_experiment, tilt_limited
 
 
 def best_of(function, repeats=5):
@@ -86,16 +86,20 @@ def seed_tables() -> None:
         warnings.simplefilter("ignore", UserWarning)
         truth = np.atleast_2d(table.attitude.as_euler("ZYX", degrees=True))
     calibrated = calibration.apply(table.magnetometer)
-    print(f"seed experiment simulated: {len(sweep.magnetometer)} sweep samples, {len(table.magnetometer)} table samples")
+    print(
+        f"seed experiment simulated: {len(sweep.magnetometer)} sweep samples, {len(table.magnetometer)} table samples"
+    )
     alone = euler_zyx(magnetometer_only(calibrated, field))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        result = orientation(table.accelerometer, calibrated, declination)
+        result = orient(table.accelerometer, calibrated, declination)
     rows = {
         "magnetometer only (tables 1.1/1.2)": (np.where(alone.gimbal_lock, np.nan, alone.yaw_deg), alone.pitch_deg),
         "with accelerometer (tables 1.3/1.4)": (result.yaw_deg(), result.pitch_deg),
     }
-    print(f"{'method':<38}{'yaw mean':>9}{'yaw std':>9}{'yaw max':>9}{'pitch std':>10}   (degrees; the seed: 1.4 mean -7.10, std 3.28)")
+    print(
+        f"{'method':<38}{'yaw mean':>9}{'yaw std':>9}{'yaw max':>9}{'pitch std':>10}   (degrees; the seed: 1.4 mean -7.10, std 3.28)"
+    )
     for label, (yaw, pitch) in rows.items():
         y = angle_error_stats(truth[:, 0], yaw)
         p = angle_error_stats(truth[:, 1], pitch)

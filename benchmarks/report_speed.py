@@ -19,9 +19,9 @@ import numpy as np
 from heading import best_of  # benchmarks/heading.py: the same best-of-N timer
 
 from rumbo import plot
+from rumbo.assess.quality import assess
 from rumbo.demo import run_demo
 from rumbo.fit import EllipsoidCalibrator
-from rumbo.assess.quality import assess
 from rumbo.pipeline import calibrate
 from rumbo.report import build_report
 

@@ -28,10 +28,10 @@ from pathlib import Path
 
 import numpy as np
 
-from rumbo.sim.faults import near_magnet, segment
 from rumbo.fit import EllipsoidCalibrator, make_calibrator
 from rumbo.fit.select import choose_method
 from rumbo.sim import SEED_MAGNETOMETER, simulate_recording
+from rumbo.sim.faults import near_magnet, segment
 
 SAMPLES = 3000
 FRACTION = 0.10
@@ -54,7 +54,9 @@ def scenario(case: str, seed: int):
         where = np.random.default_rng(seed + 1000).choice(SAMPLES, int(FRACTION * SAMPLES), replace=False)
     else:
         where = segment(SAMPLES, FRACTION, start=np.random.default_rng(seed + 1000).uniform(0.0, 0.9))
-    disturbed = near_magnet(clean, SEED_MAGNETOMETER, where=where, disturbance_ned=DISTORTION * clean.field_ned, seed=seed)
+    disturbed = near_magnet(
+        clean, SEED_MAGNETOMETER, where=where, disturbance_ned=DISTORTION * clean.field_ned, seed=seed
+    )
     return clean, disturbed
 
 
@@ -67,8 +69,10 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=20)
     args = parser.parse_args()
-    print(f"{SAMPLES} samples of SEED_MAGNETOMETER (212 counts field, 2 counts noise); "
-          f"{FRACTION:.0%} of them with the field {DISTORTION:.0%} stronger; {args.seeds} seeds")
+    print(
+        f"{SAMPLES} samples of SEED_MAGNETOMETER (212 counts field, 2 counts noise); "
+        f"{FRACTION:.0%} of them with the field {DISTORTION:.0%} stronger; {args.seeds} seeds"
+    )
     for case in ("scattered", "segment"):
         errors: dict[str, list[float]] = {"clean": []}
         rejected: dict[str, list[float]] = {}
@@ -111,7 +115,12 @@ def broad() -> None:
         with h5py.File(BROAD / f"{trial}.hdf5", "r") as f:
             samples = f["imu_mag"][::4]
         row = []
-        for method, robust in (("ellipsoid", None), ("ellipsoid", "biweight"), ("sphere", None), ("sphere", "biweight")):
+        for method, robust in (
+            ("ellipsoid", None),
+            ("ellipsoid", "biweight"),
+            ("sphere", None),
+            ("sphere", "biweight"),
+        ):
             fit = make_calibrator(method, robust=robust, raw_units="uT").fit(samples)
             row.append(f"{np.linalg.norm(fit.calibration_.hard_iron_offset):.2f}")
         choice = choose_method(samples, robust="biweight")

@@ -33,8 +33,8 @@ import sys
 import tempfile
 import time
 import warnings
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 
@@ -188,8 +188,8 @@ def fit_section(sizes: list[int], truth: Truth) -> dict[str, float]:
     for n in sizes:
         x = simulate_recording(SENSOR, n=n, seed=1).magnetometer
         active = {name: fit for name, fit in fits.items() if name not in capped}
-        calls = {name: (lambda fit=fit: fit(x)) for name, fit in active.items()}
-        calls["numpy sum"] = lambda: x.sum()
+        calls = {name: (lambda fit=fit, x=x: fit(x)) for name, fit in active.items()}
+        calls["numpy sum"] = lambda x=x: x.sum()
         times = best_times(calls, repeats_for(n))
         print(f"| {n:.0e} | numpy `x.sum()` (memory floor) | {milliseconds(times['numpy sum'])} | "
               f"{times['numpy sum'] / times['rumbo']:.3f} | | | |")  # fmt: skip
@@ -254,7 +254,9 @@ PER_SAMPLE_N = 100_000
 def heading_section(n: int) -> dict[str, float]:
     rec = simulate_recording(SENSOR, n=n, attitude="vehicle", seed=7, accelerometer=Accelerometer(noise=0.01))
     a, m = rec.accelerometer, rec.truth.apply(rec.magnetometer)
-    true = wrap_heading(rec.attitude.as_euler("ZYX", degrees=True)[:, 0] - np.degrees(np.arctan2(*rec.field_ned[[1, 0]])))
+    true = wrap_heading(
+        rec.attitude.as_euler("ZYX", degrees=True)[:, 0] - np.degrees(np.arctan2(*rec.field_ned[[1, 0]]))
+    )
 
     def rumbo_numpy_heading() -> np.ndarray:
         with numpy_path():
@@ -275,7 +277,9 @@ def heading_section(n: int) -> dict[str, float]:
     print("| method | time | ÷ rumbo | RMS vs true heading [°] | RMS vs rumbo [°] |")
     print("| --- | ---: | ---: | ---: | ---: |")
     base = times["rumbo `tilt_compensated`"]
-    print(f"| numpy reading the six input columns once | {milliseconds(times['floor'])} | {times['floor'] / base:.3f} | | |")
+    print(
+        f"| numpy reading the six input columns once | {milliseconds(times['floor'])} | {times['floor'] / base:.3f} | | |"
+    )
     reference = tilt_compensated(a, m)
     for name, method in methods.items():
         got = method()
@@ -347,7 +351,11 @@ def csv_section(rows: int, repeat: int = 3) -> dict[str, float]:
           f"copy) {milliseconds(inside['stream'])}, pyarrow `read_csv` {milliseconds(inside['arrow'])}: "
           f"{inside['stream'] / inside['arrow']:.2f}×.\n")  # fmt: skip
     rumbo_time, rumbo_peak = best["`rumbo fit LOG --json --quiet`"]
-    return {"csv_over_pyarrow": rumbo_time / arrow, "csv_peak_mb": rumbo_peak, "stream_over_arrow": inside["stream"] / inside["arrow"]}
+    return {
+        "csv_over_pyarrow": rumbo_time / arrow,
+        "csv_peak_mb": rumbo_peak,
+        "stream_over_arrow": inside["stream"] / inside["arrow"],
+    }
 
 
 # ---- the run -------------------------------------------------------------------------------

@@ -13,8 +13,16 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 C_DIR = ROOT / "c"
 LIBRARY_SOURCES = sorted((C_DIR / "Rumbo").glob("*.c"))
 STRICT_FLAGS = [
-    "-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Wconversion", "-Wdouble-promotion", "-Wshadow",
-    "-Wstrict-prototypes", "-Werror", "-O2",
+    "-std=c99",
+    "-Wall",
+    "-Wextra",
+    "-Wpedantic",
+    "-Wconversion",
+    "-Wdouble-promotion",
+    "-Wshadow",
+    "-Wstrict-prototypes",
+    "-Werror",
+    "-O2",
 ]
 
 
@@ -28,8 +36,18 @@ def compiler() -> str:
 
 def build(sources: list[pathlib.Path], output: pathlib.Path, *, include: list[pathlib.Path] = ()) -> pathlib.Path:
     """Compile ``sources`` with the library and the strict warnings into ``output``."""
-    command = [compiler(), *STRICT_FLAGS, *(f"-I{path}" for path in include), "-I", str(C_DIR / "Rumbo"),
-               "-o", str(output), *map(str, sources), *map(str, LIBRARY_SOURCES), "-lm"]
+    command = [
+        compiler(),
+        *STRICT_FLAGS,
+        *(f"-I{path}" for path in include),
+        "-I",
+        str(C_DIR / "Rumbo"),
+        "-o",
+        str(output),
+        *map(str, sources),
+        *map(str, LIBRARY_SOURCES),
+        "-lm",
+    ]
     completed = subprocess.run(command, capture_output=True, text=True)
     assert completed.returncode == 0, f"compilation failed:\n{completed.stderr}"
     return output

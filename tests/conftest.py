@@ -30,7 +30,9 @@ def shared_data():
     def locate(*parts: str) -> Path:
         path = shared_data_dir().joinpath(*parts)
         if not path.exists():
-            pytest.skip(f"shared recording {'/'.join(parts)} not found at {path} (only present in the development setup)")
+            pytest.skip(
+                f"shared recording {'/'.join(parts)} not found at {path} (only present in the development setup)"
+            )
         return path
 
     return locate

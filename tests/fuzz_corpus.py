@@ -14,7 +14,6 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
-
 from dataflash_writer import write_bin, write_text
 from ulog_writer import SENSOR_ACCEL, SENSOR_MAG, write_ulog
 
@@ -41,7 +40,11 @@ def _rows(rng: np.random.Generator) -> np.ndarray:
 
 def _csv(path: Path, rng: np.random.Generator) -> None:
     rows = _rows(rng)
-    path.write_text("t,ax,ay,az,mx,my,mz\n" + "\n".join(",".join(f"{v:g}" for v in [i * 0.02, *r[:6]]) for i, r in enumerate(rows)) + "\n")
+    path.write_text(
+        "t,ax,ay,az,mx,my,mz\n"
+        + "\n".join(",".join(f"{v:g}" for v in [i * 0.02, *r[:6]]) for i, r in enumerate(rows))
+        + "\n"
+    )
 
 
 def _mongoose(path: Path, rng: np.random.Generator) -> None:
@@ -51,23 +54,41 @@ def _mongoose(path: Path, rng: np.random.Generator) -> None:
 
 def _uquad(path: Path, rng: np.random.Generator) -> None:
     rows = _rows(rng)
-    path.write_text("".join("\t".join(["A", "10000", *(f"{v:.0f}" for v in r), "215", "101325", "Z"]) + "\n" for r in rows))
+    path.write_text(
+        "".join("\t".join(["A", "10000", *(f"{v:.0f}" for v in r), "215", "101325", "Z"]) + "\n" for r in rows)
+    )
 
 
 def _ulog(path: Path, rng: np.random.Generator) -> None:
     stamps = np.arange(_N, dtype=np.uint64) * 20_000 + 1_000_000
-    mag = {"timestamp": stamps, "timestamp_sample": stamps, "device_id": np.full(_N, 7, dtype=np.uint32),
-           "x": rng.normal(0, 0.3, _N).astype(np.float32), "y": rng.normal(0, 0.3, _N).astype(np.float32),
-           "z": rng.normal(0, 0.3, _N).astype(np.float32), "temperature": np.zeros(_N, np.float32),
-           "error_count": np.zeros(_N, np.uint32)}
-    acc = {"timestamp": stamps, "timestamp_sample": stamps, "device_id": np.full(_N, 8, dtype=np.uint32),
-           "x": np.zeros(_N, np.float32), "y": np.zeros(_N, np.float32), "z": np.full(_N, -9.8, np.float32),
-           "temperature": np.zeros(_N, np.float32)}
+    mag = {
+        "timestamp": stamps,
+        "timestamp_sample": stamps,
+        "device_id": np.full(_N, 7, dtype=np.uint32),
+        "x": rng.normal(0, 0.3, _N).astype(np.float32),
+        "y": rng.normal(0, 0.3, _N).astype(np.float32),
+        "z": rng.normal(0, 0.3, _N).astype(np.float32),
+        "temperature": np.zeros(_N, np.float32),
+        "error_count": np.zeros(_N, np.uint32),
+    }
+    acc = {
+        "timestamp": stamps,
+        "timestamp_sample": stamps,
+        "device_id": np.full(_N, 8, dtype=np.uint32),
+        "x": np.zeros(_N, np.float32),
+        "y": np.zeros(_N, np.float32),
+        "z": np.full(_N, -9.8, np.float32),
+        "temperature": np.zeros(_N, np.float32),
+    }
     write_ulog(path, [("sensor_mag", 0, SENSOR_MAG, mag), ("sensor_accel", 0, SENSOR_ACCEL, acc)])
 
 
 def _dataflash_messages(rng: np.random.Generator) -> list:
-    messages = [("PARM", [0, "COMPASS_DIA_X", 1.0]), ("PARM", [0, "COMPASS_DIA_Y", 1.0]), ("PARM", [0, "COMPASS_DIA_Z", 1.0])]
+    messages = [
+        ("PARM", [0, "COMPASS_DIA_X", 1.0]),
+        ("PARM", [0, "COMPASS_DIA_Y", 1.0]),
+        ("PARM", [0, "COMPASS_DIA_Z", 1.0]),
+    ]
     for i in range(_N):
         field = [int(v) for v in rng.integers(-400, 400, 3)]
         messages.append(("MAG", [i * 20_000, 0, *field, 5, -3, 2, 0, 0, 0, 1, 0]))
@@ -133,7 +154,17 @@ def build_seeds() -> dict[str, bytes]:
 
 
 #: Values that break parsers: lengths, sign bits, NaN/inf patterns, zeros.
-_SPECIAL = [b"\x00", b"\xff", b"\x7f", b"\x80", b"\x00\x00\xc0\x7f", b"\x00\x00\x80\x7f", b"\xff\xff\xff\xff", b"\n", b","]
+_SPECIAL = [
+    b"\x00",
+    b"\xff",
+    b"\x7f",
+    b"\x80",
+    b"\x00\x00\xc0\x7f",
+    b"\x00\x00\x80\x7f",
+    b"\xff\xff\xff\xff",
+    b"\n",
+    b",",
+]
 
 
 def mutate(seed: bytes, rng: random.Random, keep_header: int = 8) -> bytes:

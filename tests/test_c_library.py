@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 from c_support import C_DIR, build
 
-from rumbo.orientation.attitude import triad
 from rumbo.fit import EllipsoidCalibrator
-from rumbo.orientation.heading import tilt_compensated, true_heading
 from rumbo.model import Calibration
+from rumbo.orientation.attitude import triad
+from rumbo.orientation.heading import tilt_compensated, true_heading
 from rumbo.sim import Magnetometer, simulate_recording
 
 
@@ -44,8 +44,14 @@ def _run_online(program, samples: np.ndarray, field_strength: float) -> dict:
 def test_online_calibrator_matches_the_float64_fit_on_1e5_samples(programs):
     # The acceptance: fed 10⁵ simulated samples, the float C calibrator's offsets are
     # within 0.1 % of the field magnitude of Python's double-precision fit on the same samples.
-    sensor = Magnetometer(hard_iron=[-310.0, 145.0, 520.0], scale=[1.15, 0.9, 1.05],
-                          nonorthogonality_deg=[1.5, -2.0, 0.7], noise=0.8, gain=10.0, quantise=True)
+    sensor = Magnetometer(
+        hard_iron=[-310.0, 145.0, 520.0],
+        scale=[1.15, 0.9, 1.05],
+        nonorthogonality_deg=[1.5, -2.0, 0.7],
+        noise=0.8,
+        gain=10.0,
+        quantise=True,
+    )
     samples = simulate_recording(sensor, n=100_000, attitude="sphere", seed=8).magnetometer.astype(np.float32)
     samples = samples.astype(np.float64)
     reference = EllipsoidCalibrator(field_strength=50.0).fit(samples).calibration_

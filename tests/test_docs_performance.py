@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from rumbo.pipeline import STREAM_BYTES
 from rumbo.io.stream import BLOCK_BYTES, KEEP_ROWS
+from rumbo.pipeline import STREAM_BYTES
 
 PAGE = Path(__file__).resolve().parents[1] / "docs" / "performance.md"
 

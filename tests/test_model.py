@@ -19,7 +19,9 @@ from rumbo.model import SCHEMA_VERSION
 def random_calibration(rng: np.random.Generator) -> Calibration:
     rotation = Rotation.random(random_state=int(rng.integers(1 << 31))).as_matrix()
     stretch = np.diag(rng.uniform(0.5, 2.0, 3))
-    return Calibration(rng.normal(0, 100, 3), rotation @ stretch @ rotation.T @ Rotation.random(random_state=1).as_matrix())
+    return Calibration(
+        rng.normal(0, 100, 3), rotation @ stretch @ rotation.T @ Rotation.random(random_state=1).as_matrix()
+    )
 
 
 def test_apply_is_the_written_equation(rng):

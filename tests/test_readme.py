@@ -9,6 +9,8 @@ README = Path(__file__).resolve().parents[1] / "README.md"
 
 
 def test_readme_examples_run():
-    result = doctest.testfile(str(README), module_relative=False, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+    result = doctest.testfile(
+        str(README), module_relative=False, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
+    )
     assert result.attempted > 0, "the README has no runnable examples"
     assert result.failed == 0

@@ -11,12 +11,12 @@ import pathlib
 import numpy as np
 import pytest
 
-from rumbo.orientation.attitude import triad
 from rumbo.assess.coverage import SphereCells
 from rumbo.errors import DegenerateDataError, InputError
 from rumbo.fit import EllipsoidCalibrator
-from rumbo.orientation.heading import tilt_compensated
 from rumbo.model import Calibration
+from rumbo.orientation.attitude import triad
+from rumbo.orientation.heading import tilt_compensated
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 VECTORS = ROOT / "vectors"
@@ -83,7 +83,11 @@ def test_vectors_cover_the_degenerate_cases():
     for topic in ("pitch 90", "pitch -90", "parallel to gravity", "NaN", "zero", "0/360 wrap"):
         assert topic in names
     assert {case["result"] for case in ONLINE["cases"]} >= {
-        "Ok", "NotEnoughSamples", "SamplesOnAPoint", "SamplesOnALine", "SamplesOnAPlane"
+        "Ok",
+        "NotEnoughSamples",
+        "SamplesOnAPoint",
+        "SamplesOnALine",
+        "SamplesOnAPlane",
     }
 
 
@@ -141,7 +145,12 @@ _DEGENERATE_ONLINE = {
     "SamplesOnALine": DegenerateDataError,
     "SamplesOnAPlane": DegenerateDataError,
 }
-_ONLINE_MESSAGES = {"NotEnoughSamples": "at least 10", "SamplesOnAPoint": "same vector", "SamplesOnALine": "line", "SamplesOnAPlane": "plane"}
+_ONLINE_MESSAGES = {
+    "NotEnoughSamples": "at least 10",
+    "SamplesOnAPoint": "same vector",
+    "SamplesOnALine": "line",
+    "SamplesOnAPlane": "plane",
+}
 
 
 @pytest.mark.parametrize("case", ONLINE["cases"], ids=_ids(ONLINE))
@@ -161,5 +170,6 @@ def test_online_vector(case):
     assert np.abs(calibration.soft_iron_matrix - matrix).max() <= tolerance["matrix_relative"] * np.abs(matrix).max()
     directions = finite - _array(case["coverage_centre"])
     assert np.count_nonzero(SphereCells(100).occupancy(directions)) == case["coverage_cells"]
-    assert math.isclose(case["field_magnitude"], np.linalg.norm(finite - calibration.hard_iron_offset, axis=1).mean(),
-                        rel_tol=1e-9)
+    assert math.isclose(
+        case["field_magnitude"], np.linalg.norm(finite - calibration.hard_iron_offset, axis=1).mean(), rel_tol=1e-9
+    )

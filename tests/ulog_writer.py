@@ -4,7 +4,7 @@
 from __future__ import annotations
 
 import struct
-from typing import Mapping, Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 
@@ -15,8 +15,12 @@ def _message(kind: bytes, payload: bytes) -> bytes:
     return struct.pack("<HB", len(payload), kind[0]) + payload
 
 
-def write_ulog(path, topics: Sequence[tuple[str, int, Sequence[tuple[str, str]], Mapping[str, np.ndarray]]],
-               parameters: Mapping[str, float] = (), truncate_to: int | None = None) -> None:
+def write_ulog(
+    path,
+    topics: Sequence[tuple[str, int, Sequence[tuple[str, str]], Mapping[str, np.ndarray]]],
+    parameters: Mapping[str, float] = (),
+    truncate_to: int | None = None,
+) -> None:
     """``topics``: (name, multi_id, [(type, field), ...], {field: values}); messages are
     written interleaved in timestamp order, as a logger would."""
     out = bytearray(b"ULog\x01\x12\x35" + bytes([1]) + struct.pack("<Q", 0))
@@ -41,9 +45,30 @@ def write_ulog(path, topics: Sequence[tuple[str, int, Sequence[tuple[str, str]],
         stream.write(bytes(out[:truncate_to]) if truncate_to else bytes(out))
 
 
-SENSOR_MAG = [("uint64_t", "timestamp"), ("uint64_t", "timestamp_sample"), ("uint32_t", "device_id"),
-              ("float", "x"), ("float", "y"), ("float", "z"), ("float", "temperature"), ("uint32_t", "error_count")]
-SENSOR_ACCEL = [("uint64_t", "timestamp"), ("uint64_t", "timestamp_sample"), ("uint32_t", "device_id"),
-                ("float", "x"), ("float", "y"), ("float", "z"), ("float", "temperature")]
-VEHICLE_MAGNETOMETER = [("uint64_t", "timestamp"), ("uint64_t", "timestamp_sample"), ("uint32_t", "device_id"),
-                        ("float", "magnetometer_ga[0]"), ("float", "magnetometer_ga[1]"), ("float", "magnetometer_ga[2]")]
+SENSOR_MAG = [
+    ("uint64_t", "timestamp"),
+    ("uint64_t", "timestamp_sample"),
+    ("uint32_t", "device_id"),
+    ("float", "x"),
+    ("float", "y"),
+    ("float", "z"),
+    ("float", "temperature"),
+    ("uint32_t", "error_count"),
+]
+SENSOR_ACCEL = [
+    ("uint64_t", "timestamp"),
+    ("uint64_t", "timestamp_sample"),
+    ("uint32_t", "device_id"),
+    ("float", "x"),
+    ("float", "y"),
+    ("float", "z"),
+    ("float", "temperature"),
+]
+VEHICLE_MAGNETOMETER = [
+    ("uint64_t", "timestamp"),
+    ("uint64_t", "timestamp_sample"),
+    ("uint32_t", "device_id"),
+    ("float", "magnetometer_ga[0]"),
+    ("float", "magnetometer_ga[1]"),
+    ("float", "magnetometer_ga[2]"),
+]

@@ -22,13 +22,13 @@ from typing import Any
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from rumbo.orientation.attitude import triad
 from rumbo.assess.coverage import SphereCells
 from rumbo.data import __file__ as _data_init
 from rumbo.errors import DegenerateDataError, InputError, NotAnEllipsoidError
 from rumbo.fit import EllipsoidCalibrator
-from rumbo.orientation.heading import tilt_compensated
 from rumbo.model import Calibration
+from rumbo.orientation.attitude import triad
+from rumbo.orientation.heading import tilt_compensated
 from rumbo.sim import Magnetometer, simulate_recording
 
 __all__ = ["build_vectors", "write_vectors", "main", "VECTOR_FILES", "HEADER_PATH", "SCHEMA_VERSION"]
@@ -87,19 +87,49 @@ def _apply_vectors(rng: np.random.Generator) -> dict:
         scale = 1.0 / float(np.abs(matrix).max())
         raw = _f32(offset + rng.normal(0.0, scale, (4, 3)))
         for row, value in zip(raw, calibration.apply(raw)):
-            cases.append({"name": f"calibration {index}", "hard_iron_offset": _input(offset),
-                          "soft_iron_matrix": _input(matrix), "raw": _input(row), "result": "Ok",
-                          "calibrated": _output(value)})
+            cases.append(
+                {
+                    "name": f"calibration {index}",
+                    "hard_iron_offset": _input(offset),
+                    "soft_iron_matrix": _input(matrix),
+                    "raw": _input(row),
+                    "result": "Ok",
+                    "calibrated": _output(value),
+                }
+            )
     offset, matrix = calibrations[1]
-    cases.append({"name": "NaN raw sample", "hard_iron_offset": _input(offset), "soft_iron_matrix": _input(matrix),
-                  "raw": ["nan", 1.0, 2.0], "result": "NonFiniteInput", "calibrated": None})
-    cases.append({"name": "infinite raw sample", "hard_iron_offset": _input(offset), "soft_iron_matrix": _input(matrix),
-                  "raw": [1.0, "inf", 2.0], "result": "NonFiniteInput", "calibrated": None})
+    cases.append(
+        {
+            "name": "NaN raw sample",
+            "hard_iron_offset": _input(offset),
+            "soft_iron_matrix": _input(matrix),
+            "raw": ["nan", 1.0, 2.0],
+            "result": "NonFiniteInput",
+            "calibrated": None,
+        }
+    )
+    cases.append(
+        {
+            "name": "infinite raw sample",
+            "hard_iron_offset": _input(offset),
+            "soft_iron_matrix": _input(matrix),
+            "raw": [1.0, "inf", 2.0],
+            "result": "NonFiniteInput",
+            "calibrated": None,
+        }
+    )
     bad = matrix.copy()
     bad[1, 1] = np.nan
-    cases.append({"name": "NaN in the soft iron matrix", "hard_iron_offset": _input(offset),
-                  "soft_iron_matrix": _input(bad), "raw": [1.0, 2.0, 3.0], "result": "NonFiniteInput",
-                  "calibrated": None})
+    cases.append(
+        {
+            "name": "NaN in the soft iron matrix",
+            "hard_iron_offset": _input(offset),
+            "soft_iron_matrix": _input(bad),
+            "raw": [1.0, 2.0, 3.0],
+            "result": "NonFiniteInput",
+            "calibrated": None,
+        }
+    )
     return {
         "description": "Calibration.apply: calibrated = K (raw - b) for one sample",
         "tolerance": {
@@ -143,11 +173,19 @@ def _attitude_cases(rng: np.random.Generator) -> list[dict]:
     level_a = _f32([0.0, 0.0, -9.80665])
     cases.append(("field parallel to gravity", level_a, _f32([0.0, 0.0, 40.0]), 0.0, "FieldParallelToGravity"))
     tilt = math.radians(0.5)
-    cases.append(("field 0.5 deg from gravity", level_a, _f32([40.0 * math.sin(tilt), 0.0, 40.0 * math.cos(tilt)]),
-                  0.0, "FieldParallelToGravity"))
+    cases.append(
+        (
+            "field 0.5 deg from gravity",
+            level_a,
+            _f32([40.0 * math.sin(tilt), 0.0, 40.0 * math.cos(tilt)]),
+            0.0,
+            "FieldParallelToGravity",
+        )
+    )
     tilt = math.radians(2.0)
-    cases.append(("field 2 deg from gravity", level_a, _f32([40.0 * math.sin(tilt), 0.0, 40.0 * math.cos(tilt)]),
-                  0.0, "Ok"))
+    cases.append(
+        ("field 2 deg from gravity", level_a, _f32([40.0 * math.sin(tilt), 0.0, 40.0 * math.cos(tilt)]), 0.0, "Ok")
+    )
     a, m = _body_vectors(10.0, 5.0, 5.0)
     cases.append(("zero accelerometer", _f32([0.0, 0.0, 0.0]), m, 0.0, "ZeroVector"))
     cases.append(("zero magnetometer", a, _f32([0.0, 0.0, 0.0]), 0.0, "ZeroVector"))
@@ -169,9 +207,16 @@ def _heading_vectors(rng: np.random.Generator) -> dict:
         heading = float(_vectorised(tilt_compensated, a[None], m[None], declination)[0])
         if (result == "Ok") != np.isfinite(heading):
             raise AssertionError(f"heading case {name!r}: designed {result} but Python gives {heading}")
-        cases.append({"name": name, "accelerometer": _input(a), "magnetometer": _input(m),
-                      "declination_deg": declination, "result": result,
-                      "heading_deg": _output(heading) if result == "Ok" else None})
+        cases.append(
+            {
+                "name": name,
+                "accelerometer": _input(a),
+                "magnetometer": _input(m),
+                "declination_deg": declination,
+                "result": result,
+                "heading_deg": _output(heading) if result == "Ok" else None,
+            }
+        )
     return {
         "description": "rumbo.orientation.heading.tilt_compensated(accelerometer, magnetometer, declination_deg) for one "
         "sample; C: RumboHeadingTiltCompensated (frame NED) then RumboHeadingTrue",
@@ -192,8 +237,15 @@ def _triad_vectors(rng: np.random.Generator) -> dict:
         quaternion = _vectorised(triad, a[None], m[None])[0]
         if (result == "Ok") != bool(np.all(np.isfinite(quaternion))):
             raise AssertionError(f"TRIAD case {name!r}: designed {result} but Python gives {quaternion}")
-        cases.append({"name": name, "accelerometer": _input(a), "magnetometer": _input(m), "result": result,
-                      "quaternion": _output(quaternion) if result == "Ok" else None})
+        cases.append(
+            {
+                "name": name,
+                "accelerometer": _input(a),
+                "magnetometer": _input(m),
+                "result": result,
+                "quaternion": _output(quaternion) if result == "Ok" else None,
+            }
+        )
     return {
         "description": "rumbo.orientation.attitude.triad(accelerometer, magnetometer): body→NED quaternion (w, x, y, z), w >= 0",
         "tolerance": {
@@ -237,12 +289,22 @@ _RESULTS = {
 }
 
 
-def _stream(name: str, samples: np.ndarray, field_strength: float, *, designed: str = "Ok",
-            coverage_centre: Any = (0.0, 0.0, 0.0)) -> dict:
+def _stream(
+    name: str,
+    samples: np.ndarray,
+    field_strength: float,
+    *,
+    designed: str = "Ok",
+    coverage_centre: Any = (0.0, 0.0, 0.0),
+) -> dict:
     samples = _f32(samples)
     finite = np.all(np.isfinite(samples), axis=1)
-    case: dict[str, Any] = {"name": name, "field_strength": field_strength,
-                            "coverage_centre": _input(coverage_centre), "samples": _input(samples)}
+    case: dict[str, Any] = {
+        "name": name,
+        "field_strength": field_strength,
+        "coverage_centre": _input(coverage_centre),
+        "samples": _input(samples),
+    }
     try:
         fit = EllipsoidCalibrator(field_strength=field_strength).fit(samples[finite])
         result = "Ok"
@@ -261,7 +323,9 @@ def _stream(name: str, samples: np.ndarray, field_strength: float, *, designed: 
         direction = samples[finite] - np.asarray(coverage_centre)
         case["hard_iron_offset"] = _output(calibration.hard_iron_offset)
         case["soft_iron_matrix"] = _output(calibration.soft_iron_matrix)
-        case["field_magnitude"] = _output(np.mean(np.linalg.norm(samples[finite] - calibration.hard_iron_offset, axis=1)))
+        case["field_magnitude"] = _output(
+            np.mean(np.linalg.norm(samples[finite] - calibration.hard_iron_offset, axis=1))
+        )
         case["coverage_cells"] = int(np.count_nonzero(SphereCells(100).occupancy(direction)))
     return case
 
@@ -270,19 +334,25 @@ def _online_vectors(rng: np.random.Generator) -> dict:
     recording = np.genfromtxt(pathlib.Path(_data_init).with_name("montevideo_sweep.csv"), delimiter=",", names=True)
     sweep = np.column_stack([recording["mx"], recording["my"], recording["mz"]])
     streams = [
-        _stream("montevideo_sweep.csv (bundled recording, raw counts)", sweep, 1.0, coverage_centre=[180.0, -120.0, -60.0]),
+        _stream(
+            "montevideo_sweep.csv (bundled recording, raw counts)", sweep, 1.0, coverage_centre=[180.0, -120.0, -60.0]
+        ),
     ]
-    sensor = Magnetometer(hard_iron=[12.0, -30.0, 7.5], scale=[1.1, 0.95, 1.02], nonorthogonality_deg=[2.0, -1.0, 1.5],
-                          noise=0.3)
+    sensor = Magnetometer(
+        hard_iron=[12.0, -30.0, 7.5], scale=[1.1, 0.95, 1.02], nonorthogonality_deg=[2.0, -1.0, 1.5], noise=0.3
+    )
     tumble = simulate_recording(sensor, n=1500, attitude="tumble", seed=11).magnetometer
     streams.append(_stream("simulated hand tumble, µT", tumble, 23.0, coverage_centre=[12.0, -30.0, 7.5]))
     far = Magnetometer(hard_iron=[2500.0, -1800.0, 900.0], scale=[1.0, 1.2, 0.8], noise=0.2)
-    streams.append(_stream("simulated, offset 100x the field", simulate_recording(far, n=1200, seed=12).magnetometer, 1.0))
+    streams.append(
+        _stream("simulated, offset 100x the field", simulate_recording(far, n=1200, seed=12).magnetometer, 1.0)
+    )
     with_nan = simulate_recording(sensor, n=300, seed=13).magnetometer
     with_nan[[5, 77, 150]] = np.nan
     with_nan[200, 1] = np.inf
-    streams.append(_stream("simulated with NaN and infinite samples (skipped)", with_nan, 1.0,
-                           coverage_centre=[12.0, -30.0, 7.5]))
+    streams.append(
+        _stream("simulated with NaN and infinite samples (skipped)", with_nan, 1.0, coverage_centre=[12.0, -30.0, 7.5])
+    )
     streams.append(_stream("too few samples", tumble[:9], 1.0, designed="NotEnoughSamples"))
     streams.append(_stream("point", np.tile([10.0, -4.0, 3.0], (50, 1)), 1.0, designed="SamplesOnAPoint"))
     line = np.outer(np.linspace(-1.0, 1.0, 60), [3.0, 1.0, -2.0]) + [5.0, 5.0, 5.0]
@@ -319,7 +389,11 @@ def build_vectors() -> dict[str, dict]:
     }
     documents = {}
     for name, (builder, seed) in builders.items():
-        document = {"schema": SCHEMA_VERSION, "generator": "tools/make_vectors.py", **builder(np.random.default_rng(seed))}
+        document = {
+            "schema": SCHEMA_VERSION,
+            "generator": "tools/make_vectors.py",
+            **builder(np.random.default_rng(seed)),
+        }
         documents[name] = document
     return documents
 
@@ -378,8 +452,10 @@ def _header_text(documents: dict[str, dict]) -> str:
     ]
     for case in apply["cases"]:
         calibrated = case["calibrated"] or [0.0, 0.0, 0.0]
-        lines.append(f'    {{"{case["name"]}", {_c_array(case["hard_iron_offset"])}, {_c_array(case["soft_iron_matrix"])}, '
-                     f'{_c_array(case["raw"])}, RumboResult{case["result"]}, {_c_array(calibrated)}}},')
+        lines.append(
+            f'    {{"{case["name"]}", {_c_array(case["hard_iron_offset"])}, {_c_array(case["soft_iron_matrix"])}, '
+            f"{_c_array(case['raw'])}, RumboResult{case['result']}, {_c_array(calibrated)}}},"
+        )
     lines += ["};", ""]
     heading = documents["heading.json"]
     lines += [
@@ -390,8 +466,10 @@ def _header_text(documents: dict[str, dict]) -> str:
     ]
     for case in heading["cases"]:
         value = case["heading_deg"] if case["heading_deg"] is not None else 0.0
-        lines.append(f'    {{"{case["name"]}", {_c_array(case["accelerometer"])}, {_c_array(case["magnetometer"])}, '
-                     f'{_c_float(case["declination_deg"])}, RumboResult{case["result"]}, {_c_float(value)}}},')
+        lines.append(
+            f'    {{"{case["name"]}", {_c_array(case["accelerometer"])}, {_c_array(case["magnetometer"])}, '
+            f"{_c_float(case['declination_deg'])}, RumboResult{case['result']}, {_c_float(value)}}},"
+        )
     lines += ["};", ""]
     attitude = documents["triad.json"]
     lines += [
@@ -402,11 +480,16 @@ def _header_text(documents: dict[str, dict]) -> str:
     ]
     for case in attitude["cases"]:
         quaternion = case["quaternion"] or [0.0, 0.0, 0.0, 0.0]
-        lines.append(f'    {{"{case["name"]}", {_c_array(case["accelerometer"])}, {_c_array(case["magnetometer"])}, '
-                     f'RumboResult{case["result"]}, {_c_array(quaternion)}}},')
+        lines.append(
+            f'    {{"{case["name"]}", {_c_array(case["accelerometer"])}, {_c_array(case["magnetometer"])}, '
+            f"RumboResult{case['result']}, {_c_array(quaternion)}}},"
+        )
     lines += ["};", ""]
     coverage = documents["coverage.json"]
-    lines += ["typedef struct { float direction[3]; int cell; } CoverageVector;", "static const CoverageVector coverageVectors[] = {"]
+    lines += [
+        "typedef struct { float direction[3]; int cell; } CoverageVector;",
+        "static const CoverageVector coverageVectors[] = {",
+    ]
     lines += [f"    {{{_c_array(case['direction'])}, {case['cell']}}}," for case in coverage["cases"]]
     lines += ["};", ""]
     online = documents["online.json"]
@@ -430,13 +513,20 @@ def _header_text(documents: dict[str, dict]) -> str:
         ok = case["result"] == "Ok"
         lines.append(
             f'    {{"{case["name"]}", onlineSamples{index}, {len(case["samples"])}, {_c_float(case["field_strength"])}, '
-            f'{_c_array(case["coverage_centre"])}, RumboResult{case["result"]}, '
-            f'{_c_array(case["hard_iron_offset"] if ok else _zeros((3,)))}, '
-            f'{_c_array(case["soft_iron_matrix"] if ok else _zeros((3, 3)))}, '
-            f'{_c_float(case["field_magnitude"] if ok else 0.0)}, {case.get("coverage_cells", 0)}}},'
+            f"{_c_array(case['coverage_centre'])}, RumboResult{case['result']}, "
+            f"{_c_array(case['hard_iron_offset'] if ok else _zeros((3,)))}, "
+            f"{_c_array(case['soft_iron_matrix'] if ok else _zeros((3, 3)))}, "
+            f"{_c_float(case['field_magnitude'] if ok else 0.0)}, {case.get('coverage_cells', 0)}}},"
         )
-    lines += ["};", "", "#endif", "", "//------------------------------------------------------------------------------",
-              "// End of file", ""]
+    lines += [
+        "};",
+        "",
+        "#endif",
+        "",
+        "//------------------------------------------------------------------------------",
+        "// End of file",
+        "",
+    ]
     return "\n".join(lines)
 
 

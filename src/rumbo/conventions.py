@@ -93,7 +93,5 @@ def unit_scale(from_unit: str, to_unit: str) -> float:
 
     for unit in (from_unit, to_unit):
         if unit not in FIELD_UNITS:
-            raise InputError(
-                f"unknown field unit {unit!r}; use one of {', '.join(FIELD_UNITS)}"
-            )
+            raise InputError(f"unknown field unit {unit!r}; use one of {', '.join(FIELD_UNITS)}")
     return FIELD_UNITS[from_unit] / FIELD_UNITS[to_unit]

@@ -28,7 +28,7 @@ from .earth.geomag import GeomagneticField, field
 from .io import SensorLog, read_log
 from .model import Calibration
 from .orientation.level_frame import DegenerateSampleWarning
-from .orientation.per_sample import orientation
+from .orientation.per_sample import orient
 from .pipeline import EarthField, Settings, calibrate
 from .sim import SEED_MAGNETOMETER
 
@@ -53,7 +53,7 @@ def table_heading_errors(calibration: Calibration, table: SensorLog, declination
     """
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", DegenerateSampleWarning)
-        result = orientation(table.accelerometer, calibration.apply(table.magnetometer), declination_deg)
+        result = orient(table.accelerometer, calibration.apply(table.magnetometer), declination_deg)
     measured = np.where(np.isnan(result.true_heading_deg), result.true_on_end_heading_deg, result.true_heading_deg)
     return angle_error_stats(table.extra["yaw_deg"], measured)
 
@@ -100,7 +100,12 @@ def run_demo() -> DemoResult:
     aligned = calibrate(sweep, Settings(align="gravity", inclination_deg=site.inclination_deg, max_rate_dps=None))
     condition = symmetric.calibrator.condition_number_
     candidates = (
-        ("cholesky", "seed method 2: ellipsoid, Cholesky K", cholesky.calibration, cholesky.calibrator.condition_number_),
+        (
+            "cholesky",
+            "seed method 2: ellipsoid, Cholesky K",
+            cholesky.calibration,
+            cholesky.calibrator.condition_number_,
+        ),
         ("symmetric", "ellipsoid, symmetric K (rumbo's default)", symmetric.calibration, condition),
         ("orientations", "seed method 1: known table poses", known.calibration, None),
         ("gravity", "ellipsoid aligned with gravity (rumbo)", aligned.calibration, condition),

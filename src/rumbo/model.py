@@ -14,7 +14,8 @@ import dataclasses
 import json
 import math
 import os
-from typing import Any, Mapping
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 import scipy.linalg
@@ -94,7 +95,7 @@ class Calibration:
         samples = as_vectors(raw, "raw samples")
         return (samples - self.hard_iron_offset) @ self.soft_iron_matrix.T
 
-    def inverse(self) -> "Calibration":
+    def inverse(self) -> Calibration:
         """The calibration that maps calibrated values back to raw ones.
 
         ``raw = K⁻¹ c + b`` written in the same model: ``K' = K⁻¹``, ``b' = -K b``.
@@ -109,7 +110,7 @@ class Calibration:
             method=f"inverse of {self.method}" if self.method else "inverse",
         )
 
-    def compose(self, inner: "Calibration") -> "Calibration":
+    def compose(self, inner: Calibration) -> Calibration:
         """The single calibration equal to applying ``inner`` first, then ``self``.
 
         Use it to calibrate data that was already corrected by ``inner``:
@@ -156,12 +157,12 @@ class Calibration:
         """True when ``det K < 0``: the calibration mirrors the sensor frame."""
         return bool(np.linalg.det(self.soft_iron_matrix) < 0)
 
-    def symmetric(self) -> "Calibration":
+    def symmetric(self) -> Calibration:
         """The same calibration with the rotation removed (``K → P``)."""
         _, symmetric = self.polar()
         return dataclasses.replace(self, soft_iron_matrix=symmetric, method=f"{self.method} (symmetric part)")
 
-    def allclose(self, other: "Calibration", *, rtol: float = 1e-9, atol: float = 1e-12) -> bool:
+    def allclose(self, other: Calibration, *, rtol: float = 1e-9, atol: float = 1e-12) -> bool:
         """True when both calibrations have the same parameters to within tolerance."""
         return bool(
             np.allclose(self.hard_iron_offset, other.hard_iron_offset, rtol=rtol, atol=atol)
@@ -186,7 +187,7 @@ class Calibration:
         }
 
     @classmethod
-    def from_dict(cls, document: Mapping[str, Any]) -> "Calibration":
+    def from_dict(cls, document: Mapping[str, Any]) -> Calibration:
         """Build a calibration from :meth:`to_dict` output (extra keys are ignored)."""
         if not isinstance(document, Mapping):
             raise FileFormatError("a calibration must be a JSON object")
@@ -219,7 +220,7 @@ class Calibration:
         return json.dumps({**self.to_dict(), **extra}, indent=2) + "\n"
 
     @classmethod
-    def from_json(cls, text: str) -> "Calibration":
+    def from_json(cls, text: str) -> Calibration:
         """Parse JSON text written by :meth:`to_json`."""
         try:
             document = json.loads(text)
@@ -234,7 +235,7 @@ class Calibration:
         write_text_atomic(path, self.to_json(**extra))
 
     @classmethod
-    def load(cls, path: str | os.PathLike[str]) -> "Calibration":
+    def load(cls, path: str | os.PathLike[str]) -> Calibration:
         """Read a calibration JSON file."""
         from .io.atomic import read_text
 

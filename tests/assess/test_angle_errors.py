@@ -3,16 +3,15 @@
 from __future__ import annotations
 
 import csv
-from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import shared_data_dir
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from conftest import shared_data_dir
-from rumbo.errors import InputError
 from rumbo.assess.angle_errors import angle_error_stats, angle_errors, wrap_error
+from rumbo.errors import InputError
 
 TABLES = shared_data_dir().parent / "reference" / "seed_angle_tables.csv"
 

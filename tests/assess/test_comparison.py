@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from rumbo.cli import main
 from rumbo.assess.comparison import compare, relative_rotation
+from rumbo.cli import main
 from rumbo.data import demo_path
 from rumbo.errors import InputError
 from rumbo.model import Calibration

@@ -8,10 +8,18 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from rumbo.assess.diagnostics import diagnose, dip_angles_deg, dip_segments, magnitude_segments, repeats, sample_rate, saturation
-from rumbo.sim.faults import near_magnet, sample_and_hold
+from rumbo.assess.diagnostics import (
+    diagnose,
+    dip_angles_deg,
+    dip_segments,
+    magnitude_segments,
+    repeats,
+    sample_rate,
+    saturation,
+)
 from rumbo.fit import EllipsoidCalibrator
 from rumbo.sim import SEED_MAGNETOMETER, Accelerometer, Magnetometer, seed_experiment, simulate_recording
+from rumbo.sim.faults import near_magnet, sample_and_hold
 
 SENSOR = Magnetometer(hard_iron=[30.0, -10.0, 5.0], scale=[1.0, 1.05, 0.95], noise=0.1)
 
@@ -31,7 +39,10 @@ def test_clean_recordings_have_no_findings(tumble):
     sweep, table = seed_experiment()
     for rec in (sweep, table):
         fit = EllipsoidCalibrator().fit(rec.magnetometer)
-        assert diagnose(fit.transform(rec.magnetometer), rec.magnetometer, accelerometer=rec.accelerometer, time=rec.time) == ()
+        assert (
+            diagnose(fit.transform(rec.magnetometer), rec.magnetometer, accelerometer=rec.accelerometer, time=rec.time)
+            == ()
+        )
 
 
 def test_magnet_segment_is_located(tumble):
@@ -125,6 +136,8 @@ def test_bridged_runs_equal_a_morphological_closing_without_its_border_effect(rn
         flags = rng.random(int(rng.integers(1, 80))) < rng.uniform(0.05, 0.9)
         gap = int(rng.integers(1, 12))
         padded = np.concatenate([np.zeros(2 * gap, bool), flags, np.zeros(2 * gap, bool)])  # no border effect
-        closed = ndimage.binary_closing(padded, structure=np.ones(gap, dtype=bool))[2 * gap : 2 * gap + flags.size] | flags
+        closed = (
+            ndimage.binary_closing(padded, structure=np.ones(gap, dtype=bool))[2 * gap : 2 * gap + flags.size] | flags
+        )
         edges = np.diff(np.concatenate([[0], closed.astype(np.int8), [0]]))
         assert _runs(flags, gap) == list(zip(np.flatnonzero(edges == 1).tolist(), np.flatnonzero(edges == -1).tolist()))

@@ -9,8 +9,8 @@ from rumbo import Calibration
 from rumbo.assess.grading import LIMITS, VERDICTS, grade
 from rumbo.assess.numbers import NUMBERS, document, rows, text_lines
 from rumbo.assess.quality import assess
-from rumbo.pipeline import calibrate, judge
 from rumbo.io import SensorLog
+from rumbo.pipeline import calibrate, judge
 from rumbo.report.sections import what_to_do
 from rumbo.sim import Accelerometer, Magnetometer, simulate_recording
 

@@ -7,8 +7,8 @@ import pytest
 
 from rumbo import EllipsoidCalibrator
 from rumbo.assess.coverage import SphereCells, coverage_fraction
-from rumbo.model import Calibration
 from rumbo.assess.quality import assess, fit_sphere
+from rumbo.model import Calibration
 from rumbo.sim import Magnetometer, simulate_recording
 
 

@@ -9,9 +9,9 @@ import pytest
 from report_helpers import as_log, seed_runs
 
 from rumbo import Calibration
+from rumbo.assess.reference import VERTICAL_NOSE_DEG, analyse_reference
 from rumbo.errors import InputError
 from rumbo.io import SensorLog
-from rumbo.assess.reference import VERTICAL_NOSE_DEG, analyse_reference
 from rumbo.sim import MONTEVIDEO_2012_FIELD_NED_UT
 
 FIELD = np.array(MONTEVIDEO_2012_FIELD_NED_UT) / np.linalg.norm(MONTEVIDEO_2012_FIELD_NED_UT)

@@ -7,20 +7,21 @@ import json
 import numpy as np
 import pytest
 
+from rumbo.assess.trust import assess_calibration, assess_fit
 from rumbo.cli import main
 from rumbo.errors import InputError
-from rumbo.sim.faults import near_magnet
 from rumbo.fit import EllipsoidCalibrator, SphereCalibrator
-from rumbo.io import write_delimited
-from rumbo.sim import SEED_MAGNETOMETER, Accelerometer, recording_columns, simulate_recording
-from rumbo.io import SensorLog
+from rumbo.io import SensorLog, write_delimited
 from rumbo.pipeline import calibrate
-from rumbo.assess.trust import assess_calibration, assess_fit
+from rumbo.sim import SEED_MAGNETOMETER, Accelerometer, recording_columns, simulate_recording
+from rumbo.sim.faults import near_magnet
 
 
 @pytest.fixture(scope="module")
 def sweep():
-    return simulate_recording(SEED_MAGNETOMETER, n=2000, attitude="tumble", accelerometer=Accelerometer(noise=0.004), seed=5)
+    return simulate_recording(
+        SEED_MAGNETOMETER, n=2000, attitude="tumble", accelerometer=Accelerometer(noise=0.004), seed=5
+    )
 
 
 @pytest.fixture(scope="module")
@@ -123,7 +124,9 @@ def test_poor_coverage_advises_a_safer_model():
     from rumbo.sim import Magnetometer
 
     sensor = Magnetometer(hard_iron=[30.0, -12.0, 4.0], noise=0.3)
-    rec = simulate_recording(sensor, n=2000, attitude="vehicle", max_tilt_deg=45.0, accelerometer=Accelerometer(), seed=8)
+    rec = simulate_recording(
+        sensor, n=2000, attitude="vehicle", max_tilt_deg=45.0, accelerometer=Accelerometer(), seed=8
+    )
     log = SensorLog(rec.magnetometer, accelerometer=rec.accelerometer, source="vehicle")
     quality = calibrate(log).quality
     safer = quality.trust.safer_method
@@ -150,7 +153,9 @@ def test_accelerometer_gaps_do_not_stop_the_fit(sweep):
 
 def test_a_stored_calibration_judged_on_a_new_flight(sweep, disturbed):
     stored = EllipsoidCalibrator().fit(sweep.magnetometer).calibration_
-    flight = simulate_recording(SEED_MAGNETOMETER, n=2000, attitude="tumble", accelerometer=Accelerometer(noise=0.004), seed=6)
+    flight = simulate_recording(
+        SEED_MAGNETOMETER, n=2000, attitude="tumble", accelerometer=Accelerometer(noise=0.004), seed=6
+    )
     clean = assess_calibration(stored, flight.magnetometer, accelerometer=flight.accelerometer, time=flight.time)
     assert clean.verdict == "good" and clean.trust.findings == () and clean.trust.uncertainty is None
     north, east, down = sweep.field_ned

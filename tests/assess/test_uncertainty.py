@@ -7,10 +7,10 @@ import functools
 import numpy as np
 import pytest
 
+from rumbo.assess.uncertainty import bootstrap_covariance, expected_heading_error, parameter_covariance
 from rumbo.errors import InputError
 from rumbo.fit import EllipsoidCalibrator, SphereCalibrator
 from rumbo.sim import Magnetometer, simulate_recording
-from rumbo.assess.uncertainty import bootstrap_covariance, expected_heading_error, parameter_covariance
 
 # A symmetric distortion (scale only), so the truth's K is the symmetric form rumbo fits
 # and heading errors against the truth measure the fit alone.
@@ -26,7 +26,7 @@ def level_headings(inclination_deg: float) -> tuple[np.ndarray, np.ndarray]:
     return field, np.degrees(h)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def monte_carlo(attitude: str):
     """Offsets, predicted offset stds, heading errors and predicted heading errors over RUNS recordings."""
     field, headings = level_headings(INCLINATION)

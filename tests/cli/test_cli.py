@@ -60,8 +60,25 @@ def test_fit_writes_calibration_and_apply_uses_it(log_file, tmp_path, capsys):
 def test_simulate_then_fit_recovers_truth(tmp_path, capsys):
     log, truth = tmp_path / "sim.csv", tmp_path / "truth.json"
     status, _, _ = run(
-        ["simulate", "--samples", "3000", "--hard-iron", "100,-50,25", "--gain", "10", "--noise", "1.5", "--quantise",
-         "--accelerometer", "--seed", "9", "-o", log, "--truth", truth],
+        [
+            "simulate",
+            "--samples",
+            "3000",
+            "--hard-iron",
+            "100,-50,25",
+            "--gain",
+            "10",
+            "--noise",
+            "1.5",
+            "--quantise",
+            "--accelerometer",
+            "--seed",
+            "9",
+            "-o",
+            log,
+            "--truth",
+            truth,
+        ],
         capsys,
     )
     assert status == 0
@@ -70,7 +87,9 @@ def test_simulate_then_fit_recovers_truth(tmp_path, capsys):
     status, out, _ = run(["fit", log, "--json"], capsys)
     fitted = json.loads(out)
     tolerance = 5 * np.sqrt(1.5**2 + 1 / 12) * np.sqrt(3 / 3000)
-    np.testing.assert_allclose(fitted["hard_iron_offset"], json.loads(truth.read_text())["hard_iron_offset"], atol=tolerance)
+    np.testing.assert_allclose(
+        fitted["hard_iron_offset"], json.loads(truth.read_text())["hard_iron_offset"], atol=tolerance
+    )
 
 
 def test_header_less_three_columns_and_several_files(tmp_path, capsys):
@@ -85,7 +104,10 @@ def test_header_less_three_columns_and_several_files(tmp_path, capsys):
 def test_columns_option_maps_named_columns(tmp_path, capsys):
     rec = simulate_recording(SENSOR, n=500, seed=5)
     path = tmp_path / "named.csv"
-    write_delimited(path, {"time": rec.time, "Bx": rec.magnetometer[:, 0], "By": rec.magnetometer[:, 1], "Bz": rec.magnetometer[:, 2]})
+    write_delimited(
+        path,
+        {"time": rec.time, "Bx": rec.magnetometer[:, 0], "By": rec.magnetometer[:, 1], "Bz": rec.magnetometer[:, 2]},
+    )
     status, _, err = run(["fit", path], capsys)
     assert status == 2 and "--columns" in err
     status, _, _ = run(["fit", path, "--columns", "mx=Bx,my=By,mz=bz", "--json"], capsys)
@@ -107,9 +129,9 @@ def hyperboloid_log(path: Path) -> None:
 BAD_INPUTS = {
     "nan": (lambda p: p.write_text("mx,my,mz\n" + "1,2,3\n" * 20 + "nan,1,2\n"), "NaN"),
     "inf": (lambda p: p.write_text("mx,my,mz\n" + "1,2,3\n" * 20 + "inf,1,2\n"), "infinite"),
-    "few": (lambda p: p.write_text("mx,my,mz\n" + "".join(f"{i},{i*i},{3-i}\n" for i in range(5))), "at least 10"),
+    "few": (lambda p: p.write_text("mx,my,mz\n" + "".join(f"{i},{i * i},{3 - i}\n" for i in range(5))), "at least 10"),
     "plane": (plane_log, "one axis"),
-    "line": (lambda p: p.write_text("mx,my,mz\n" + "".join(f"{i},{2*i},{3*i}\n" for i in range(50))), "line"),
+    "line": (lambda p: p.write_text("mx,my,mz\n" + "".join(f"{i},{2 * i},{3 * i}\n" for i in range(50))), "line"),
     "hyperboloid": (hyperboloid_log, "hyperboloid"),
     "missing-columns": (lambda p: p.write_text("a,b,c,d\n1,2,3,4\n"), "no magnetometer column"),
     "ambiguous": (lambda p: p.write_text("mx,mag_x,my,mz\n1,2,3,4\n"), "could all be mx"),
@@ -168,8 +190,14 @@ def test_demo_runs_and_writes_its_outputs(tmp_path, capsys):
     status, out, _ = run(["demo", "--output-dir", tmp_path / "demo"], capsys)
     assert status == 0
     names = {p.name for p in (tmp_path / "demo").iterdir()}
-    assert {"calibration-symmetric.json", "calibration-cholesky.json", "calibration-orientations.json",
-            "calibration-gravity.json", "summary.txt", "report.html"} <= names
+    assert {
+        "calibration-symmetric.json",
+        "calibration-cholesky.json",
+        "calibration-orientations.json",
+        "calibration-gravity.json",
+        "summary.txt",
+        "report.html",
+    } <= names
     assert "What the numbers say" in out and "verdict           good" in out
 
 

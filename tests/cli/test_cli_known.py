@@ -115,7 +115,17 @@ def test_accelerometer_calibration_and_its_use(capsys, tmp_path):
     assert document["sensor"] == "accelerometer" and document["units"] == "g"
     assert np.allclose(document["hard_iron_offset"], [0.02, 0.0, -0.01], atol=2e-3)
     aligned = run_json(
-        ["fit", distorted, "--align", "gravity", *SITE, "--max-rate-dps", "0", "--accelerometer-calibration", str(acal)],
+        [
+            "fit",
+            distorted,
+            "--align",
+            "gravity",
+            *SITE,
+            "--max-rate-dps",
+            "0",
+            "--accelerometer-calibration",
+            str(acal),
+        ],
         capsys,
     )
     assert rotation_from_truth_deg(aligned) < 0.15

@@ -5,13 +5,13 @@ from __future__ import annotations
 import json
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 import pytest
+from scipy.spatial.transform import Rotation
 
 from rumbo.cli import main
 from rumbo.io import read_delimited, write_delimited
 from rumbo.model import Calibration
-from rumbo.sim import Accelerometer, Magnetometer, MONTEVIDEO_2012_FIELD_NED_UT, recording_columns, simulate_recording
+from rumbo.sim import MONTEVIDEO_2012_FIELD_NED_UT, Accelerometer, Magnetometer, recording_columns, simulate_recording
 
 FIELD = np.array(MONTEVIDEO_2012_FIELD_NED_UT)
 DECLINATION = float(np.degrees(np.arctan2(FIELD[1], FIELD[0])))  # −9.83°, the simulator's field
@@ -42,8 +42,21 @@ def angle_difference(a, b):
 
 
 def test_heading_writes_the_columns_and_matches_the_truth(files):
-    assert main(["heading", str(files / "table.csv"), "--calibration", str(files / "cal.json"),
-                 "--declination", str(DECLINATION), "-o", str(files / "out.csv")]) == 0
+    assert (
+        main(
+            [
+                "heading",
+                str(files / "table.csv"),
+                "--calibration",
+                str(files / "cal.json"),
+                "--declination",
+                str(DECLINATION),
+                "-o",
+                str(files / "out.csv"),
+            ]
+        )
+        == 0
+    )
     out = read_delimited(files / "out.csv", {"mx": "quaternion_x", "my": "quaternion_y", "mz": "quaternion_z"})
     names = set(out.extra)
     assert {"heading_deg", "pitch_deg", "roll_deg", "quaternion_w", "true_heading_deg", "on_end_heading_deg"} <= names
@@ -57,11 +70,28 @@ def test_heading_writes_the_columns_and_matches_the_truth(files):
 
 
 def test_true_quaternion_is_the_attitude_relative_to_true_north(files):
-    assert main(["heading", str(files / "table.csv"), "--calibration", str(files / "cal.json"),
-                 "--declination", str(DECLINATION), "-o", str(files / "out.csv")]) == 0
+    assert (
+        main(
+            [
+                "heading",
+                str(files / "table.csv"),
+                "--calibration",
+                str(files / "cal.json"),
+                "--declination",
+                str(DECLINATION),
+                "-o",
+                str(files / "out.csv"),
+            ]
+        )
+        == 0
+    )
     log = read_delimited(files / "out.csv", {"mx": "quaternion_x", "my": "quaternion_y", "mz": "quaternion_z"})
-    out = dict(log.extra, quaternion_x=log.magnetometer[:, 0], quaternion_y=log.magnetometer[:, 1],
-               quaternion_z=log.magnetometer[:, 2])
+    out = dict(
+        log.extra,
+        quaternion_x=log.magnetometer[:, 0],
+        quaternion_y=log.magnetometer[:, 1],
+        quaternion_z=log.magnetometer[:, 2],
+    )
     truth = read_delimited(files / "table.csv").extra
     angles = np.column_stack([truth[k] for k in ("yaw_deg", "pitch_deg", "roll_deg")])
     expected = Rotation.from_euler("ZYX", angles, degrees=True)
@@ -83,8 +113,21 @@ def test_heading_without_declination_is_magnetic_and_has_no_true_column(files, c
 
 def test_heading_with_location_uses_the_world_magnetic_model(files, capsys):
     pytest.importorskip("pygeomag")
-    assert main(["heading", str(files / "table.csv"), "--calibration", str(files / "cal.json"),
-                 "--location", "-34.90,-56.16", "--date", "2012-07-01"]) == 0
+    assert (
+        main(
+            [
+                "heading",
+                str(files / "table.csv"),
+                "--calibration",
+                str(files / "cal.json"),
+                "--location",
+                "-34.90,-56.16",
+                "--date",
+                "2012-07-01",
+            ]
+        )
+        == 0
+    )
     lines = capsys.readouterr().out.splitlines()
     header = lines[0].split(",")
     row = dict(zip(header, map(float, lines[-1].split(","))))
@@ -95,15 +138,30 @@ def test_heading_with_location_uses_the_world_magnetic_model(files, capsys):
 def test_accelerometer_calibration_is_applied(files, capsys):
     scaled = files / "scaled.csv"
     columns = read_delimited(files / "table.csv")
-    table = {"t": columns.time, "mx": columns.magnetometer[:, 0], "my": columns.magnetometer[:, 1],
-             "mz": columns.magnetometer[:, 2]}
+    table = {
+        "t": columns.time,
+        "mx": columns.magnetometer[:, 0],
+        "my": columns.magnetometer[:, 1],
+        "mz": columns.magnetometer[:, 2],
+    }
     raw_accelerometer = columns.accelerometer * 9.80665 / 2 + np.array([0.1, -0.2, 0.3])  # counts-like
     table.update({"ax": raw_accelerometer[:, 0], "ay": raw_accelerometer[:, 1], "az": raw_accelerometer[:, 2]})
     table.update(columns.extra)
     write_delimited(scaled, table)
     Calibration(hard_iron_offset=[0.1, -0.2, 0.3], soft_iron_matrix=np.eye(3) * 2 / 9.80665).save(files / "acc.json")
-    command = ["evaluate", str(scaled), "--calibration", str(files / "cal.json"), "--gravity", "1",
-               "--declination", str(DECLINATION), "--json", "-o", str(files / "e.json")]
+    command = [
+        "evaluate",
+        str(scaled),
+        "--calibration",
+        str(files / "cal.json"),
+        "--gravity",
+        "1",
+        "--declination",
+        str(DECLINATION),
+        "--json",
+        "-o",
+        str(files / "e.json"),
+    ]
     assert main(command) == 2  # raw readings of about 4.9 "g": every sample rejected, nothing written
     assert not (files / "e.json").exists()
     err = capsys.readouterr().err
@@ -118,8 +176,20 @@ def test_evaluate_recovers_noise_statistics(tmp_path, capsys):
     # of order 0.2 % / cos(inclination) rad ≈ 0.15°; 1° bounds bias, spread and max of 1800 samples.
     write_log(tmp_path / "run.csv", "vehicle", 1800, noise=0.05 * 9.2, seed=5)
     SENSOR.true_calibration(1.0, earth_field=float(np.linalg.norm(FIELD))).save(tmp_path / "cal.json")
-    assert main(["evaluate", str(tmp_path / "run.csv"), "--calibration", str(tmp_path / "cal.json"),
-                 "--declination", str(DECLINATION), "--json"]) == 0
+    assert (
+        main(
+            [
+                "evaluate",
+                str(tmp_path / "run.csv"),
+                "--calibration",
+                str(tmp_path / "cal.json"),
+                "--declination",
+                str(DECLINATION),
+                "--json",
+            ]
+        )
+        == 0
+    )
     angles = json.loads(capsys.readouterr().out)["angles"]
     for angle in ("yaw", "pitch", "roll"):
         assert angles[angle]["n"] == 1800
@@ -132,14 +202,28 @@ def test_evaluate_without_declination_shows_the_declination_as_bias(files, capsy
     assert "headings are magnetic" in text and "stand on end" in text
     yaw_row = next(line for line in text.splitlines() if line.startswith("yaw")).split()
     assert float(yaw_row[2]) == pytest.approx(-DECLINATION, abs=0.01)
-    assert main(["evaluate", str(files / "table.csv"), "--calibration", str(files / "cal.json"), "--remove-bias", "--json"]) == 0
+    assert (
+        main(
+            ["evaluate", str(files / "table.csv"), "--calibration", str(files / "cal.json"), "--remove-bias", "--json"]
+        )
+        == 0
+    )
     yaw = json.loads(capsys.readouterr().out)["angles"]["yaw"]
     assert yaw["bias_removed"] and yaw["rms_deg"] < 1e-6 and yaw["mean_deg"] == pytest.approx(-DECLINATION, abs=0.01)
 
 
 def test_degenerate_samples_warn_once_on_stderr(tmp_path, capsys):
-    write_delimited(tmp_path / "bad.csv", {"mx": np.array([0.2, 0.2, 0.0]), "my": np.zeros(3), "mz": np.array([0.4, 0.4, 0.4]),
-                                          "ax": np.array([0.0, 0.0, 0.0]), "ay": np.zeros(3), "az": np.array([-1.0, 0.0, -1.0])})
+    write_delimited(
+        tmp_path / "bad.csv",
+        {
+            "mx": np.array([0.2, 0.2, 0.0]),
+            "my": np.zeros(3),
+            "mz": np.array([0.4, 0.4, 0.4]),
+            "ax": np.array([0.0, 0.0, 0.0]),
+            "ay": np.zeros(3),
+            "az": np.array([-1.0, 0.0, -1.0]),
+        },
+    )
     Calibration(hard_iron_offset=[0, 0, 0], soft_iron_matrix=np.eye(3)).save(tmp_path / "identity.json")
     assert main(["heading", str(tmp_path / "bad.csv"), "--calibration", str(tmp_path / "identity.json")]) == 0
     captured = capsys.readouterr()
@@ -168,7 +252,19 @@ def test_heading_needs_an_accelerometer_and_never_overwrites_input(tmp_path, fil
     assert main(["heading", str(tmp_path / "mag.csv"), "--calibration", str(files / "cal.json")]) == 2
     assert "no accelerometer" in capsys.readouterr().err
     before = (files / "table.csv").read_bytes()
-    assert main(["heading", str(files / "table.csv"), "--calibration", str(files / "cal.json"), "-o", str(files / "table.csv")]) == 2
+    assert (
+        main(
+            [
+                "heading",
+                str(files / "table.csv"),
+                "--calibration",
+                str(files / "cal.json"),
+                "-o",
+                str(files / "table.csv"),
+            ]
+        )
+        == 2
+    )
     assert (files / "table.csv").read_bytes() == before
 
 
@@ -178,7 +274,9 @@ def test_bearing_seed_points_json(capsys):
     document = json.loads(capsys.readouterr().out)
     assert document["grid_bearing_deg"] == pytest.approx(360 - 78.6, abs=0.05)  # the seed's one decimal
     assert -0.6 < document["convergence_deg"] < -0.4
-    assert document["true_bearing_deg"] == pytest.approx(document["grid_bearing_deg"] + document["convergence_deg"], abs=1e-3)
+    assert document["true_bearing_deg"] == pytest.approx(
+        document["grid_bearing_deg"] + document["convergence_deg"], abs=1e-3
+    )
     assert main(["bearing", "--from-latlon", "-34.91898,-56.16754", "--to-latlon", "-34.91215,-56.21053"]) == 0
     assert "west of grid north" in capsys.readouterr().out
 
@@ -205,8 +303,10 @@ def test_bearing_on_another_grid_and_bad_combinations(capsys):
     document = json.loads(capsys.readouterr().out)
     assert document["grid_bearing_deg"] == pytest.approx(360 - 78.6, abs=0.05)
     assert "SIRGAS-ROU98" in document["zone"]
-    for argv in (["--crs", "EPSG:5382", "--utm-zone", "21S", "--from", "1,2", "--to", "3,4"],
-                 ["--crs", "EPSG:5382", "--from-latlon", "-34.9,-56.1", "--to-latlon", "-34.8,-56.1"],
-                 ["--crs", "EPSG:4326", "--from", "1,2", "--to", "3,4"]):
+    for argv in (
+        ["--crs", "EPSG:5382", "--utm-zone", "21S", "--from", "1,2", "--to", "3,4"],
+        ["--crs", "EPSG:5382", "--from-latlon", "-34.9,-56.1", "--to-latlon", "-34.8,-56.1"],
+        ["--crs", "EPSG:4326", "--from", "1,2", "--to", "3,4"],
+    ):
         assert main(["bearing", *argv]) == 2
         assert capsys.readouterr().err.count("\n") == 1

@@ -31,8 +31,18 @@ def logs(tmp_path_factory):
 
 def test_report_command_writes_a_page_with_every_section(logs, tmp_path, capsys):
     out = tmp_path / "out.html"
-    status = main(["report", str(logs / "sweep.csv"), "--reference", str(logs / "table.csv"),
-                   "--declination-deg", "-9.83", "-o", str(out)])
+    status = main(
+        [
+            "report",
+            str(logs / "sweep.csv"),
+            "--reference",
+            str(logs / "table.csv"),
+            "--declination-deg",
+            "-9.83",
+            "-o",
+            str(out),
+        ]
+    )
     captured = capsys.readouterr()
     assert status == 0
     assert captured.err == ""  # not a terminal: no progress bar
@@ -70,8 +80,19 @@ def test_reference_without_attitude_is_one_line(logs, tmp_path, capsys):
 
 
 def test_missing_calibration_file_is_one_line(logs, tmp_path, capsys):
-    assert main(["report", str(logs / "sweep.csv"), "--calibration", str(tmp_path / "nope.json"),
-                 "-o", str(tmp_path / "r.html")]) == 2
+    assert (
+        main(
+            [
+                "report",
+                str(logs / "sweep.csv"),
+                "--calibration",
+                str(tmp_path / "nope.json"),
+                "-o",
+                str(tmp_path / "r.html"),
+            ]
+        )
+        == 2
+    )
     assert "does not exist" in capsys.readouterr().err
 
 

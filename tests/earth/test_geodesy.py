@@ -7,8 +7,15 @@ import pytest
 
 pytest.importorskip("pyproj", reason="pyproj is installed by the test extra (pip install 'rumbo[geodesy]')")
 
+from rumbo.earth.geodesy import (
+    bearing_from_grid,
+    bearing_from_latlon,
+    bearing_from_utm,
+    grid_bearing,
+    parse_utm_zone,
+    utm_zone_for,
+)
 from rumbo.errors import InputError
-from rumbo.earth.geodesy import bearing_from_grid, bearing_from_latlon, bearing_from_utm, grid_bearing, parse_utm_zone, utm_zone_for
 
 SEED_FROM, SEED_TO = (576039.0, 6135625.0), (572118.0, 6136415.0)
 

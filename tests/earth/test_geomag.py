@@ -17,8 +17,8 @@ import numpy as np
 import pytest
 
 from rumbo.cli import main
-from rumbo.errors import InputError
 from rumbo.earth.geomag import GeomagneticField, decimal_year, edition_for, field
+from rumbo.errors import InputError
 
 NT_TOLERANCE = 0.05 + 1e-6
 DEG_TOLERANCE = 0.005 + 1e-6

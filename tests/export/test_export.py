@@ -61,11 +61,13 @@ def test_ardupilot_formula(recording):
     raw, truth = recording
     p = _parameters(export(truth, "ardupilot"), ",")
     ofs = np.array([p["COMPASS_OFS_X"], p["COMPASS_OFS_Y"], p["COMPASS_OFS_Z"]])
-    d = np.array([
-        [p["COMPASS_DIA_X"], p["COMPASS_ODI_X"], p["COMPASS_ODI_Y"]],
-        [p["COMPASS_ODI_X"], p["COMPASS_DIA_Y"], p["COMPASS_ODI_Z"]],
-        [p["COMPASS_ODI_Y"], p["COMPASS_ODI_Z"], p["COMPASS_DIA_Z"]],
-    ])
+    d = np.array(
+        [
+            [p["COMPASS_DIA_X"], p["COMPASS_ODI_X"], p["COMPASS_ODI_Y"]],
+            [p["COMPASS_ODI_X"], p["COMPASS_DIA_Y"], p["COMPASS_ODI_Z"]],
+            [p["COMPASS_ODI_Y"], p["COMPASS_ODI_Z"], p["COMPASS_DIA_Z"]],
+        ]
+    )
     corrected = p["COMPASS_SCALE"] * (raw + ofs) @ d.T  # ArduPilot: C = s·D·(m + OFS), mGauss
     np.testing.assert_allclose(corrected, truth.symmetric().apply(raw), rtol=0, atol=ATOL_MGAUSS)
 
@@ -80,11 +82,13 @@ def test_px4_formula(recording):
     raw, truth = recording
     p = _parameters(export(truth, "px4"), "\t")
     off = np.array([p["CAL_MAG0_XOFF"], p["CAL_MAG0_YOFF"], p["CAL_MAG0_ZOFF"]])
-    s = np.array([
-        [p["CAL_MAG0_XSCALE"], p["CAL_MAG0_XODIAG"], p["CAL_MAG0_YODIAG"]],
-        [p["CAL_MAG0_XODIAG"], p["CAL_MAG0_YSCALE"], p["CAL_MAG0_ZODIAG"]],
-        [p["CAL_MAG0_YODIAG"], p["CAL_MAG0_ZODIAG"], p["CAL_MAG0_ZSCALE"]],
-    ])
+    s = np.array(
+        [
+            [p["CAL_MAG0_XSCALE"], p["CAL_MAG0_XODIAG"], p["CAL_MAG0_YODIAG"]],
+            [p["CAL_MAG0_XODIAG"], p["CAL_MAG0_YSCALE"], p["CAL_MAG0_ZODIAG"]],
+            [p["CAL_MAG0_YODIAG"], p["CAL_MAG0_ZODIAG"], p["CAL_MAG0_ZSCALE"]],
+        ]
+    )
     raw_gauss = raw / 1000.0  # 1 gauss = 1000 mGauss
     corrected = (raw_gauss - off) @ s.T  # PX4: C = S·(m − OFF), gauss
     np.testing.assert_allclose(corrected * 1000.0, truth.symmetric().apply(raw), rtol=0, atol=ATOL_MGAUSS)
@@ -155,8 +159,10 @@ def test_symmetric_only_targets_report_the_discarded_rotation(recording):
     sensor = _sensor(scale=(1, 1, 1), nonorthogonality_deg=(0, 0, 0), misalignment_deg=(0.0, 0.0, 4.0))
     level = Rotation.from_euler("z", np.linspace(0.0, 350.0, 36)[:, None], degrees=True)
     rec = simulate_recording(sensor, attitude=level, seed=2)
-    truth = dataclasses.replace(sensor.true_calibration(250.0, earth_field=float(np.linalg.norm(rec.field_ned)),
-                                                        units="mgauss"), raw_units="mgauss")
+    truth = dataclasses.replace(
+        sensor.true_calibration(250.0, earth_field=float(np.linalg.norm(rec.field_ned)), units="mgauss"),
+        raw_units="mgauss",
+    )
     text = export(truth, "ardupilot")
     assert "rotation of 4.00 deg was discarded; it shifts heading by +4.00 deg when level" in text
     # Check the claim on level samples: heading = atan2(−m_y, m_x) for a level FRD body.
@@ -168,8 +174,12 @@ def test_symmetric_only_targets_report_the_discarded_rotation(recording):
 
 def test_normalised_calibration_is_exported_at_the_raw_radius(recording):
     raw, truth = recording
-    normalised = dataclasses.replace(truth.symmetric(), soft_iron_matrix=truth.symmetric().soft_iron_matrix
-                                     / truth.field_strength, field_strength=1.0, units="normalised")
+    normalised = dataclasses.replace(
+        truth.symmetric(),
+        soft_iron_matrix=truth.symmetric().soft_iron_matrix / truth.field_strength,
+        field_strength=1.0,
+        units="normalised",
+    )
     p = _parameters(export(normalised, "ardupilot"), ",")
     ofs = np.array([p[f"COMPASS_OFS_{a}"] for a in "XYZ"])
     d = np.diag([p[f"COMPASS_DIA_{a}"] for a in "XYZ"])

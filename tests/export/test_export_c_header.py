@@ -75,8 +75,13 @@ int main(void) {{
 
 @pytest.fixture
 def fitted():
-    sensor = Magnetometer(hard_iron=[420.0, -310.0, 95.0], scale=[1.2, 0.85, 1.0], nonorthogonality_deg=[2.0, -1.0, 3.0],
-                          gain=8.0, noise=1.0)
+    sensor = Magnetometer(
+        hard_iron=[420.0, -310.0, 95.0],
+        scale=[1.2, 0.85, 1.0],
+        nonorthogonality_deg=[2.0, -1.0, 3.0],
+        gain=8.0,
+        noise=1.0,
+    )
     recording = simulate_recording(sensor, n=800, seed=21)
     fit = EllipsoidCalibrator(field_strength=23.5, units="uT", matrix="cholesky").fit(recording.magnetometer)
     return fit.calibration_, recording.magnetometer[:25].astype(np.float32).astype(np.float64)

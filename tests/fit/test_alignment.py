@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from rumbo.earth.geomag import field
 from rumbo.errors import DegenerateDataError, InputError
 from rumbo.fit import EllipsoidCalibrator
 from rumbo.fit.alignment import align_to_gravity, align_to_poses, check_accelerometer, static_mask
-from rumbo.earth.geomag import field
 from rumbo.io import read_log
 from rumbo.model import Calibration
 from rumbo.sim import Accelerometer, Magnetometer, seed_table_positions, simulate_recording
@@ -120,7 +120,9 @@ def test_an_uncertain_alignment_is_refused():
     recording = sweep(magnetometer, attitude="vehicle", max_tilt_deg=15.0, n=60, accelerometer_noise=0.01)
     fitted = EllipsoidCalibrator().fit(recording.magnetometer).calibration_
     with pytest.raises(DegenerateDataError, match="too uncertain"):
-        align_to_gravity(fitted, recording.magnetometer, recording.accelerometer, max_uncertainty_deg=0.01, min_tilt_deg=1.0)
+        align_to_gravity(
+            fitted, recording.magnetometer, recording.accelerometer, max_uncertainty_deg=0.01, min_tilt_deg=1.0
+        )
 
 
 def test_too_few_quasi_static_samples():

@@ -55,7 +55,9 @@ def test_full_ellipsoid_recovers_offset_and_shape(seed, refine):
     rec = simulate_recording(DISTORTED, n=n, seed=seed)
     fit = EllipsoidCalibrator(refine=refine).fit(rec.magnetometer)
     sigma = effective_noise(DISTORTED)
-    np.testing.assert_allclose(fit.calibration_.hard_iron_offset, DISTORTED.hard_iron, atol=SIGMAS * sigma * np.sqrt(3 / n) * 1.2)
+    np.testing.assert_allclose(
+        fit.calibration_.hard_iron_offset, DISTORTED.hard_iron, atol=SIGMAS * sigma * np.sqrt(3 / n) * 1.2
+    )
     # the shape A = KᵀK is what an ellipsoid determines; compare it relative to its size
     truth = rec.truth.soft_iron_matrix.T @ rec.truth.soft_iron_matrix
     fitted = fit.calibration_.soft_iron_matrix.T @ fit.calibration_.soft_iron_matrix
@@ -86,7 +88,9 @@ def test_diagonal_recovers_axis_aligned_distortion():
     k = fit.calibration_.soft_iron_matrix
     np.testing.assert_array_equal(k - np.diag(np.diag(k)), 0.0)
     np.testing.assert_allclose(fit.calibration_.hard_iron_offset, sensor.hard_iron, atol=SIGMAS * np.sqrt(3 / 3000))
-    np.testing.assert_allclose(np.diag(k), np.diag(rec.truth.soft_iron_matrix), rtol=SIGMAS * (1 / 100) * np.sqrt(20 / 3000))
+    np.testing.assert_allclose(
+        np.diag(k), np.diag(rec.truth.soft_iron_matrix), rtol=SIGMAS * (1 / 100) * np.sqrt(20 / 3000)
+    )
 
 
 def test_fit_is_translation_equivariant():
@@ -121,7 +125,9 @@ def ring(n: int, rng: np.random.Generator) -> np.ndarray:
     return np.column_stack([200 * np.cos(angle), 200 * np.sin(angle), 0.5 * rng.normal(size=n)]) + [30, -100, 10]
 
 
-@pytest.mark.parametrize("calibrator", [SphereCalibrator(), EllipsoidCalibrator(), EllipsoidCalibrator(shape="diagonal")])
+@pytest.mark.parametrize(
+    "calibrator", [SphereCalibrator(), EllipsoidCalibrator(), EllipsoidCalibrator(shape="diagonal")]
+)
 def test_rotation_about_one_axis_is_refused(calibrator, rng):
     with pytest.raises(DegenerateDataError, match="one axis"):
         calibrator.fit(ring(500, rng))
@@ -175,7 +181,9 @@ def test_fit_is_equivariant_under_rotation_and_translation(seed, shift):
     moved = rec.magnetometer @ q.T + np.asarray(shift)
     a = EllipsoidCalibrator().fit(rec.magnetometer).calibration_
     b = EllipsoidCalibrator().fit(moved).calibration_
-    np.testing.assert_allclose(b.hard_iron_offset, q @ a.hard_iron_offset + shift, atol=1e-6 * (1 + np.abs(shift).max()))
+    np.testing.assert_allclose(
+        b.hard_iron_offset, q @ a.hard_iron_offset + shift, atol=1e-6 * (1 + np.abs(shift).max())
+    )
     np.testing.assert_allclose(b.soft_iron_matrix, q @ a.soft_iron_matrix @ q.T, atol=1e-8)
 
 

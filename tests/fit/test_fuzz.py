@@ -18,15 +18,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from fuzz_support import FAST, cases, run_fit
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import rumbo.cli
 from rumbo.errors import FileFormatError
 from rumbo.io import SensorLog
-from fuzz_support import FAST, cases, run_fit
 from rumbo.io.delimited import parse_delimited
-
 
 
 @pytest.fixture(scope="module", autouse=True)
@@ -39,9 +38,30 @@ def parser_built_once():
     rumbo.cli.build_parser = original
 
 
-
-NUMBERS = ["0", "-0", "1", "-17", "3.25", ".5", "5.", "+3", "1e5", "-2.5E-3", "1e308", "-1e308", "1e-320", "1e400",
-           "nan", "NaN", "inf", "-inf", "Infinity", "4096", "-32768", "123456789012345678901234567890"]
+NUMBERS = [
+    "0",
+    "-0",
+    "1",
+    "-17",
+    "3.25",
+    ".5",
+    "5.",
+    "+3",
+    "1e5",
+    "-2.5E-3",
+    "1e308",
+    "-1e308",
+    "1e-320",
+    "1e400",
+    "nan",
+    "NaN",
+    "inf",
+    "-inf",
+    "Infinity",
+    "4096",
+    "-32768",
+    "123456789012345678901234567890",
+]
 JUNK = ["", " ", "x", '"1"', "'2'", "--", "0x10", "1_0", "\u0661", "1..2", "e5", "+", "mx", "\u00a0", "1 2", "\x00"]
 NAMES = ["mx", "my", "mz", "ax", "ay", "az", "t", "time", "MagX", "mag_x", "label", "", "MX", '"my"']
 DELIMITERS = [",", "\t", ";", " ", ", ", "|"]
@@ -74,7 +94,12 @@ def text_batches(draw, size: int = 1) -> list[str]:
     reader fuzzer checks a batch of texts per example to reach 10⁴ cases in seconds.
     """
     rng = random.Random(draw(st.integers(0, 2**32 - 1)))
-    shape = (draw(st.integers(1, 8)), draw(st.integers(0, 15)), draw(st.sampled_from([0.0, 0.02, 0.3])), draw(st.booleans()))
+    shape = (
+        draw(st.integers(1, 8)),
+        draw(st.integers(0, 15)),
+        draw(st.sampled_from([0.0, 0.02, 0.3])),
+        draw(st.booleans()),
+    )
     return [make_text(rng, *shape) for _ in range(size)]
 
 
@@ -102,8 +127,16 @@ def test_reader_on_arbitrary_text(text):
     check_reader(text)
 
 
-OPTIONS = st.sampled_from([[], ["--robust"], ["--method", "sphere"], ["--method", "diagonal", "--refine"],
-                           ["--reject", "magneto"], ["--robust", "cauchy", "--inclination", "60"]])
+OPTIONS = st.sampled_from(
+    [
+        [],
+        ["--robust"],
+        ["--method", "sphere"],
+        ["--method", "diagonal", "--refine"],
+        ["--reject", "magneto"],
+        ["--robust", "cauchy", "--inclination", "60"],
+    ]
+)
 
 
 @st.composite

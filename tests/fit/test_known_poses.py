@@ -132,7 +132,9 @@ def test_robust_weights_ignore_a_wrongly_stated_pose():
     stated = Rotation.from_rotvec(turn) * recording.attitude
     expected = truth(magnetometer)
     held_out = Rotation.random(200, random_state=4)
-    raw = Magnetometer(**{**magnetometer.__dict__, "noise": 0.0}).read(held_out.inv().apply(FIELD), np.random.default_rng(0))
+    raw = Magnetometer(**{**magnetometer.__dict__, "noise": 0.0}).read(
+        held_out.inv().apply(FIELD), np.random.default_rng(0)
+    )
 
     def rms_error(fit) -> float:
         return float(np.sqrt(np.mean((fit.calibration_.apply(raw) - expected.apply(raw)) ** 2)))

@@ -7,6 +7,7 @@ import json
 import numpy as np
 import pytest
 
+from rumbo.assess.uncertainty import parameter_covariance
 from rumbo.cli import main
 from rumbo.errors import InputError
 from rumbo.fit import EllipsoidCalibrator, SphereCalibrator
@@ -14,7 +15,6 @@ from rumbo.fit.known_radius import geometric_mean_radius
 from rumbo.fit.select import choose_method
 from rumbo.io import format_delimited
 from rumbo.sim import MONTEVIDEO_2012_FIELD_NED_UT, Magnetometer, simulate_recording
-from rumbo.assess.uncertainty import parameter_covariance
 
 FIELD_UT = float(np.linalg.norm(MONTEVIDEO_2012_FIELD_NED_UT))
 NOISE_UT = 0.3
@@ -71,7 +71,9 @@ def test_whole_sphere_matches_the_free_fit():
     # Both estimate the same offset from the same samples: they differ by much less than
     # the free fit's own noise-derived uncertainty.
     assert np.linalg.norm(fixed.hard_iron_offset - free.hard_iron_offset) < free_std
-    np.testing.assert_allclose(fixed.soft_iron_matrix, free.soft_iron_matrix, atol=5 * NOISE_UT / np.sqrt(2000) / FIELD_UT)
+    np.testing.assert_allclose(
+        fixed.soft_iron_matrix, free.soft_iron_matrix, atol=5 * NOISE_UT / np.sqrt(2000) / FIELD_UT
+    )
     assert free_error < 4.0 * free_std
 
 

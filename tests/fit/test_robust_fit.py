@@ -8,17 +8,17 @@ import numpy as np
 import pytest
 
 from rumbo.errors import InputError
-from rumbo.sim.faults import near_magnet, segment
 from rumbo.fit import EllipsoidCalibrator, SphereCalibrator
-from rumbo.fit.robust import LOSSES, REJECTION_LIMIT, loss_weights, radial_residuals, robust_fit
 from rumbo.fit.quadric import Ellipsoid, fit_full_moments
+from rumbo.fit.robust import LOSSES, REJECTION_LIMIT, loss_weights, radial_residuals, robust_fit
 from rumbo.sim import SEED_MAGNETOMETER, Magnetometer, simulate_recording
+from rumbo.sim.faults import near_magnet, segment
 
 N = 3000
 SEEDS = range(5)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def magnet_case(seed: int, contiguous: bool):
     """10 % of the samples with the field 30 % stronger (a stray field of 0.3 B along B)."""
     attitude = "tumble" if contiguous else "sphere"

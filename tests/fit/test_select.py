@@ -7,7 +7,7 @@ import pytest
 
 from rumbo.errors import DegenerateDataError
 from rumbo.fit.select import choose_method
-from rumbo.sim import Accelerometer, Magnetometer, simulate_recording
+from rumbo.sim import Magnetometer, simulate_recording
 
 SOFT_IRON = [[1.0, 0.08, 0.0], [0.08, 1.05, 0.03], [0.0, 0.03, 0.92]]
 
@@ -29,7 +29,9 @@ def test_auto_finds_the_true_model_on_a_full_sweep(errors, expected):
 
 def test_auto_falls_back_to_a_constrained_model_on_poor_coverage():
     # A vehicle that tilts only ±20°: the ellipsoids' offsets are undetermined vertically.
-    rec = simulate_recording(Magnetometer(noise=0.3, soft_iron=SOFT_IRON), n=2000, attitude="vehicle", max_tilt_deg=20.0, seed=4)
+    rec = simulate_recording(
+        Magnetometer(noise=0.3, soft_iron=SOFT_IRON), n=2000, attitude="vehicle", max_tilt_deg=20.0, seed=4
+    )
     choice = choose_method(rec.magnetometer)
     assert choice.method == "sphere"
     assert "ellipsoid" in choice.reason and "too uncertain" in choice.reason
@@ -49,7 +51,10 @@ def test_auto_on_broad_attached_magnet(shared_data):
     h5py = pytest.importorskip("h5py")
     from rumbo.fit import EllipsoidCalibrator, make_calibrator
 
-    for trial, bound in (("32_disturbed_attached_magnet_1cm.hdf5", None), ("33_disturbed_attached_magnet_2cm.hdf5", 3.0)):
+    for trial, bound in (
+        ("32_disturbed_attached_magnet_1cm.hdf5", None),
+        ("33_disturbed_attached_magnet_2cm.hdf5", 3.0),
+    ):
         with h5py.File(shared_data("broad", trial), "r") as f:
             samples = f["imu_mag"][::16]  # 3000 samples (every 56 ms): the test stays fast
         choice = choose_method(samples, robust="biweight")

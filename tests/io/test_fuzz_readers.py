@@ -29,12 +29,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from fuzz_corpus import SUFFIXES, build_seeds, mutate
+from fuzz_support import FAST, cases, run_fit
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import rumbo.io.bounded
-from fuzz_corpus import SUFFIXES, build_seeds, mutate
-from fuzz_support import FAST, cases, run_fit
 from rumbo.errors import FileFormatError, RumboError
 from rumbo.io import SensorLog, read_log
 from rumbo.io.mongoose import parse_mongoose_line

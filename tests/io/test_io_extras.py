@@ -37,8 +37,11 @@ def test_missing_extra_names_the_install_command(tmp_path, monkeypatch, capsys, 
 
 def test_missing_pyserial(tmp_path, monkeypatch, capsys):
     real = importlib.import_module
-    monkeypatch.setattr(rumbo._optional.importlib, "import_module",
-                        lambda module, *a: (_ for _ in ()).throw(ImportError()) if module == "serial" else real(module, *a))
+    monkeypatch.setattr(
+        rumbo._optional.importlib,
+        "import_module",
+        lambda module, *a: (_ for _ in ()).throw(ImportError()) if module == "serial" else real(module, *a),
+    )
     assert main(["record", "--port", "/dev/null", "-o", str(tmp_path / "s.csv")]) == 2
     assert "pip install 'rumbo[serial]'" in capsys.readouterr().err
     assert not (tmp_path / "s.csv").exists()

@@ -47,8 +47,12 @@ def test_round_trip_in_rumbo_frames(tmp_path, rng):
     reference = Rotation.from_quat(quat[good][:, [1, 2, 3, 0]])
     # The converted reference maps FRD body vectors to NED: the field lands on NED north/down
     # and the accelerometer on (0, 0, -1) g, to float64 rounding.
-    np.testing.assert_allclose(reference.apply(log.magnetometer[good]), np.tile(ENU_TO_NED @ field_enu, (39, 1)), atol=1e-9)
-    np.testing.assert_allclose(reference.apply(log.accelerometer[good]), np.tile([0, 0, -9.81 / 9.80665], (39, 1)), atol=1e-12)
+    np.testing.assert_allclose(
+        reference.apply(log.magnetometer[good]), np.tile(ENU_TO_NED @ field_enu, (39, 1)), atol=1e-9
+    )
+    np.testing.assert_allclose(
+        reference.apply(log.accelerometer[good]), np.tile([0, 0, -9.81 / 9.80665], (39, 1)), atol=1e-12
+    )
     np.testing.assert_array_equal(log.extra["movement"], np.arange(40) % 2 == 0)
 
 

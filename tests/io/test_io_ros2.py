@@ -20,8 +20,9 @@ T = STORE.types
 
 
 def _header(ns):
-    return T["std_msgs/msg/Header"](stamp=T["builtin_interfaces/msg/Time"](sec=ns // 10**9, nanosec=ns % 10**9),
-                                    frame_id="imu_link")
+    return T["std_msgs/msg/Header"](
+        stamp=T["builtin_interfaces/msg/Time"](sec=ns // 10**9, nanosec=ns % 10**9), frame_id="imu_link"
+    )
 
 
 def _write_bag(path, rng, storage=StoragePlugin.MCAP, n=60, extra_topic=False, extra_imu=False):
@@ -31,22 +32,31 @@ def _write_bag(path, rng, storage=StoragePlugin.MCAP, n=60, extra_topic=False, e
     with Writer(path, version=9, storage_plugin=storage) as writer:
         mag = writer.add_connection("/imu/mag", "sensor_msgs/msg/MagneticField", typestore=STORE)
         imu = writer.add_connection("/imu/data", "sensor_msgs/msg/Imu", typestore=STORE)
-        other = writer.add_connection("/other/mag", "sensor_msgs/msg/MagneticField", typestore=STORE) if extra_topic else None
+        other = (
+            writer.add_connection("/other/mag", "sensor_msgs/msg/MagneticField", typestore=STORE)
+            if extra_topic
+            else None
+        )
         other_imu = writer.add_connection("/other/imu", "sensor_msgs/msg/Imu", typestore=STORE) if extra_imu else None
         for i in range(n):
             ns = 1_700_000_000 * 10**9 + i * 10_000_000  # 100 Hz
             message = T["sensor_msgs/msg/MagneticField"](
-                header=_header(ns), magnetic_field=vector(x=field[i, 0], y=field[i, 1], z=field[i, 2]),
-                magnetic_field_covariance=np.zeros(9))
+                header=_header(ns),
+                magnetic_field=vector(x=field[i, 0], y=field[i, 1], z=field[i, 2]),
+                magnetic_field_covariance=np.zeros(9),
+            )
             writer.write(mag, ns, STORE.serialize_cdr(message, message.__msgtype__))
             if other is not None:
                 writer.write(other, ns, STORE.serialize_cdr(message, message.__msgtype__))
             imu_message = T["sensor_msgs/msg/Imu"](
-                header=_header(ns), orientation=T["geometry_msgs/msg/Quaternion"](x=0, y=0, z=0, w=1),
-                orientation_covariance=np.zeros(9), angular_velocity=vector(x=0, y=0, z=0),
+                header=_header(ns),
+                orientation=T["geometry_msgs/msg/Quaternion"](x=0, y=0, z=0, w=1),
+                orientation_covariance=np.zeros(9),
+                angular_velocity=vector(x=0, y=0, z=0),
                 angular_velocity_covariance=np.zeros(9),
                 linear_acceleration=vector(x=acc[i, 0], y=acc[i, 1], z=acc[i, 2]),
-                linear_acceleration_covariance=np.zeros(9))
+                linear_acceleration_covariance=np.zeros(9),
+            )
             writer.write(imu, ns, STORE.serialize_cdr(imu_message, imu_message.__msgtype__))
             if other_imu is not None:  # the same vehicle's second IMU, upside down
                 imu_message.linear_acceleration.z = -acc[i, 2]

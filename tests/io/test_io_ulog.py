@@ -30,11 +30,14 @@ def flight(tmp_path, rng):
     t_acc = 995_000 + np.arange(4 * n + 10, dtype=np.uint64) * 5_000  # 200 Hz, starts before the magnetometer
     acc = np.column_stack([np.sin(t_acc * 1e-6), np.cos(t_acc * 1e-6), -9.80665 + 0 * t_acc])
     path = tmp_path / "flight.ulg"
-    write_ulog(path, [
-        ("sensor_mag", 0, SENSOR_MAG, _topic(SENSOR_MAG, t_mag, mag)),
-        ("sensor_mag", 1, SENSOR_MAG, _topic(SENSOR_MAG, t_mag, 2 * mag, device=12345)),
-        ("sensor_accel", 0, SENSOR_ACCEL, _topic(SENSOR_ACCEL, t_acc, acc)),
-    ])
+    write_ulog(
+        path,
+        [
+            ("sensor_mag", 0, SENSOR_MAG, _topic(SENSOR_MAG, t_mag, mag)),
+            ("sensor_mag", 1, SENSOR_MAG, _topic(SENSOR_MAG, t_mag, 2 * mag, device=12345)),
+            ("sensor_accel", 0, SENSOR_ACCEL, _topic(SENSOR_ACCEL, t_acc, acc)),
+        ],
+    )
     return path, mag.astype(np.float32).astype(float), t_mag, (t_acc, acc)
 
 
@@ -67,7 +70,9 @@ def test_calibrated_topic_only(tmp_path, rng):
     names = ("magnetometer_ga[0]", "magnetometer_ga[1]", "magnetometer_ga[2]")
     vectors = rng.normal(size=(30, 3))
     path = tmp_path / "calibrated.ulg"
-    write_ulog(path, [("vehicle_magnetometer", 0, VEHICLE_MAGNETOMETER, _topic(VEHICLE_MAGNETOMETER, t, vectors, names))])
+    write_ulog(
+        path, [("vehicle_magnetometer", 0, VEHICLE_MAGNETOMETER, _topic(VEHICLE_MAGNETOMETER, t, vectors, names))]
+    )
     with pytest.raises(FileFormatError, match="vehicle_magnetometer, which PX4 has already calibrated"):
         read_log(path)
     log = read_log(path, topic="vehicle_magnetometer")

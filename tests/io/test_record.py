@@ -60,7 +60,7 @@ class Board:
 
     def send(self, data: bytes, chunk: int = 37) -> None:
         for start in range(0, len(data), chunk):  # odd chunks split lines, as a UART does
-            os.write(self.master, data[start:start + chunk])
+            os.write(self.master, data[start : start + chunk])
 
     def unplug(self) -> None:
         os.close(self.master)
@@ -132,7 +132,7 @@ def test_noise_is_one_error_and_no_file(tmp_path, capsys):
     board = Board()
     out = tmp_path / "session.csv"
     noise = bytes(np.random.default_rng(3).integers(0, 256, size=(400, 30), dtype=np.uint8).ravel())
-    noise = b"\n".join(noise[i:i + 30] for i in range(0, len(noise), 30))  # random bytes in lines
+    noise = b"\n".join(noise[i : i + 30] for i in range(0, len(noise), 30))  # random bytes in lines
     stop = threading.Event()
 
     def replay():
@@ -177,9 +177,22 @@ def test_ctrl_c_keeps_every_complete_line(tmp_path, rng):
     out = tmp_path / "session.csv"
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
     process = subprocess.Popen(
-        [sys.executable, "-m", "rumbo.cli", "record", "--port", board.port, "--format", "mongoose", "-o", str(out),
-         *SAFETY_NET],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env,
+        [
+            sys.executable,
+            "-m",
+            "rumbo.cli",
+            "record",
+            "--port",
+            board.port,
+            "--format",
+            "mongoose",
+            "-o",
+            str(out),
+            *SAFETY_NET,
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        env=env,
     )
     try:
         board.warm_up(out)

@@ -11,12 +11,12 @@ import numpy as np
 import pytest
 
 from rumbo.cli import main
-from rumbo.fit.accumulate import MomentAccumulator
-from rumbo.pipeline import load as loading
 from rumbo.errors import FileFormatError
+from rumbo.fit.accumulate import MomentAccumulator
 from rumbo.fit.moments import DesignMoments
 from rumbo.io import read_delimited, stream, write_delimited
 from rumbo.io.stream import stream_csv
+from rumbo.pipeline import load as loading
 from rumbo.sim import Accelerometer, Magnetometer, simulate_recording
 
 SENSOR = Magnetometer(hard_iron=(33.0, -120.0, 5.0), scale=(1.0, 1.04, 0.885), gain=9.2, noise=2.0, quantise=True)
@@ -32,7 +32,12 @@ def backend(request, monkeypatch):
 
 def write_log(path, n, seed=1, attitude="tumble"):
     rec = simulate_recording(SENSOR, n=n, attitude=attitude, seed=seed, accelerometer=Accelerometer(noise=0.01))
-    columns = {"time": rec.time, "MX": rec.magnetometer[:, 0], "my": rec.magnetometer[:, 1], "mz": rec.magnetometer[:, 2]}
+    columns = {
+        "time": rec.time,
+        "MX": rec.magnetometer[:, 0],
+        "my": rec.magnetometer[:, 1],
+        "mz": rec.magnetometer[:, 2],
+    }
     columns.update({"ax": rec.accelerometer[:, 0], "ay": rec.accelerometer[:, 1], "az": rec.accelerometer[:, 2]})
     write_delimited(path, columns)
     return path
@@ -181,7 +186,9 @@ def test_streamed_fit_bad_input_is_one_line(tmp_path, capsys, monkeypatch):
 def test_progress_counts_the_bytes_of_all_logs(tmp_path, backend):
     a, b = write_log(tmp_path / "a.csv", 3000, seed=1), write_log(tmp_path / "b.csv", 2000, seed=2)
     calls = []
-    stream_csv(summary=MomentAccumulator, paths=[str(a), str(b)], block_bytes=16_000, progress=lambda *call: calls.append(call))
+    stream_csv(
+        summary=MomentAccumulator, paths=[str(a), str(b)], block_bytes=16_000, progress=lambda *call: calls.append(call)
+    )
     total = a.stat().st_size + b.stat().st_size
     done = [call[1] for call in calls]
     assert len(calls) > 10 and all(call[2] == total for call in calls)

@@ -2,16 +2,24 @@
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from rumbo.orientation.attitude import axis_heading, euler_zyx, from_euler_zyx, magnetometer_only, matrix_to_quaternion, quaternion_to_matrix, roll_pitch, triad, wahba
 from rumbo.errors import DegenerateDataError, InputError
+from rumbo.orientation.attitude import (
+    euler_zyx,
+    from_euler_zyx,
+    magnetometer_only,
+    matrix_to_quaternion,
+    quaternion_axis_heading,
+    quaternion_to_matrix,
+    roll_pitch,
+    triad,
+    wahba,
+)
 from rumbo.orientation.level_frame import DegenerateSampleWarning
 from rumbo.sim import MONTEVIDEO_2012_FIELD_NED_UT, seed_table_positions, tilt_limited
 
@@ -48,7 +56,9 @@ def attitudes() -> Rotation:
 
 def test_matrix_quaternion_round_trip_matches_scipy(attitudes):
     # include half turns, where Shepperd's method must leave the trace branch
-    rotations = Rotation.concatenate([attitudes, Rotation.from_rotvec(np.pi * np.eye(3)), Rotation.from_rotvec([[np.pi, 1e-9, 0]])])
+    rotations = Rotation.concatenate(
+        [attitudes, Rotation.from_rotvec(np.pi * np.eye(3)), Rotation.from_rotvec([[np.pi, 1e-9, 0]])]
+    )
     q = matrix_to_quaternion(rotations.as_matrix())
     assert same_rotation(q, scalar_first(rotations)).max() < EXACT
     assert np.allclose(quaternion_to_matrix(q), rotations.as_matrix(), atol=EXACT)
@@ -145,7 +155,7 @@ def test_seed_positions_on_end_are_gimbal_locked_with_a_defined_top_heading():
     assert angles.gimbal_lock.tolist() == [True] * 6 + [False] * 12
     assert np.all(np.isnan(angles.yaw_deg[:6]))
     expected_yaw = np.array([-101.39, -71.39, -56.39, -41.39, -11.39, 78.61])
-    top = axis_heading(q[:6], (0, 0, -1))
+    top = quaternion_axis_heading(q[:6], (0, 0, -1))
     assert np.allclose((top - expected_yaw + 180) % 360 - 180, 0, atol=1e-7)
 
 
@@ -205,8 +215,8 @@ def test_euler_round_trip_property(yaw, pitch, roll):
 
 @pytest.mark.parametrize("frame", ["NED", "ENU", "nwu"])
 def test_in_frame_expresses_world_vectors_in_that_frame(attitudes, frame):
-    from rumbo.orientation.attitude import in_frame
     from rumbo.conventions import to_ned
+    from rumbo.orientation.attitude import in_frame
 
     q = scalar_first(attitudes)
     body = np.random.default_rng(1).normal(size=(len(attitudes), 3))
@@ -239,7 +249,10 @@ def test_triad_matches_scipy_align_vectors_with_gravity_primary(attitudes):
     accelerometer, magnetometer = readings(attitudes[:100])
     down = np.array([0.0, 0.0, 1.0])
     try:
-        reference = [Rotation.align_vectors([down, FIELD], [-a, m], weights=[np.inf, 1.0])[0] for a, m in zip(accelerometer, magnetometer)]
+        reference = [
+            Rotation.align_vectors([down, FIELD], [-a, m], weights=[np.inf, 1.0])[0]
+            for a, m in zip(accelerometer, magnetometer)
+        ]
     except ValueError:
         pytest.skip("this scipy has no infinite-weight (primary vector) align_vectors")
     expected = scalar_first(Rotation.concatenate(reference))

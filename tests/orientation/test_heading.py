@@ -10,8 +10,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from rumbo.orientation.attitude import euler_zyx, triad
 from rumbo.errors import DegenerateDataError, InputError
+from rumbo.orientation.attitude import euler_zyx, triad
 from rumbo.orientation.heading import axis_heading, on_end_heading, tilt_compensated, true_heading, wrap_heading
 from rumbo.orientation.level_frame import DegenerateSampleWarning
 from rumbo.sim import MONTEVIDEO_2012_FIELD_NED_UT, SEED_TABLE_POSES_DEG, seed_table_positions, tilt_limited
@@ -77,7 +77,9 @@ def test_turning_about_gravity_adds_the_turn_and_scale_does_not_matter(yaw, pitc
 def test_declination_is_added_east_positive():
     accelerometer, magnetometer = readings(tilt_limited(20, 30.0, seed=5))
     magnetic = tilt_compensated(accelerometer, magnetometer)
-    assert np.allclose(angle_difference(tilt_compensated(accelerometer, magnetometer, -9.74), magnetic - 9.74), 0, atol=1e-9)
+    assert np.allclose(
+        angle_difference(tilt_compensated(accelerometer, magnetometer, -9.74), magnetic - 9.74), 0, atol=1e-9
+    )
     assert np.allclose(true_heading(magnetic, -9.74), wrap_heading(magnetic - 9.74))
     with pytest.raises(InputError, match="declination"):
         true_heading(magnetic, np.nan)
@@ -89,9 +91,7 @@ def test_wrap_heading_range():
 
 
 def test_degenerate_samples_nan_with_counted_warning():
-    accelerometer = np.array(
-        [[0, 0, -1.0], [0, 0, 0], [0, 0, -1], [0, 0, -1.6], [0, 0, -1], [-1, 0, 0], [0, 0, -1]]
-    )
+    accelerometer = np.array([[0, 0, -1.0], [0, 0, 0], [0, 0, -1], [0, 0, -1.6], [0, 0, -1], [-1, 0, 0], [0, 0, -1]])
     magnetometer = np.array(
         [[0.2, 0, 0.4], [0.2, 0, 0.4], [np.nan, 0, 0.4], [0.2, 0, 0.4], [0, 0, 0.4], [0.2, 0, 0.4], [0.0, 0, 0]]
     )
@@ -100,8 +100,13 @@ def test_degenerate_samples_nan_with_counted_warning():
     assert len(record) == 1
     message = str(record[0].message)
     assert "6 of 7 samples" in message
-    for part in ("2 zero or non-finite magnetometer", "1 zero or non-finite accelerometer", "1 accelerometer magnitude",
-                 "1 field within", "1 nose within 5° of vertical"):
+    for part in (
+        "2 zero or non-finite magnetometer",
+        "1 zero or non-finite accelerometer",
+        "1 accelerometer magnitude",
+        "1 field within",
+        "1 nose within 5° of vertical",
+    ):
         assert part in message
     assert heading[0] == pytest.approx(0.0) and np.isnan(heading[1:]).all()
 

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from rumbo.orientation.heading import tilt_compensated
 from rumbo.assess.angle_errors import angle_error_stats
+from rumbo.orientation.heading import tilt_compensated
 
 h5py = pytest.importorskip("h5py")
 

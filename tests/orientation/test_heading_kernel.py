@@ -6,13 +6,12 @@ import warnings
 
 import numpy as np
 import pytest
+from kernel_support import require_kernel
 from scipy.spatial.transform import Rotation
 
 from rumbo import heading as heading_module
 from rumbo.orientation.heading import axis_heading, tilt_compensated
 from rumbo.sim import MONTEVIDEO_2012_FIELD_NED_UT
-
-from kernel_support import require_kernel
 
 FIELD = np.array(MONTEVIDEO_2012_FIELD_NED_UT)
 # Both paths compute atan2 of O(1) numbers from the same float64 inputs in different orders
@@ -106,12 +105,25 @@ def degenerate_cases():
     parallel = lambda angle: 30.0 * np.array([np.sin(angle), 0.0, np.cos(angle)])  # noqa: E731
     pitched = lambda deg: np.array([np.sin(np.radians(deg)), 0.0, -np.cos(np.radians(deg))])  # noqa: E731
     cases = [
-        ([0.0, 0.0, 0.0], field), (g, [0.0, 0.0, 0.0]), ([np.nan, 0.0, -1.0], field),
-        (g, [np.inf, 0.0, 1.0]), ([0.0, 0.0, -1.2], field), ([0.0, 0.0, -1.1000000001], field),
-        ([0.0, 0.0, -0.9], field), (g, parallel(one_degree)), (g, parallel(one_degree * (1 + 1e-12))),
-        (g, parallel(one_degree * (1 - 1e-12))), (g, parallel(0.0)), (pitched(85.0), field),
-        (pitched(85.0 - 1e-9), field), (pitched(85.0 + 1e-9), field), (pitched(90.0), field),
-        ([0.0, 0.0, -1e-200], field), (g, [1e200, 0.0, 1e200]), (g * 1e-60, field * 1e-60), (g, field * 1e80),
+        ([0.0, 0.0, 0.0], field),
+        (g, [0.0, 0.0, 0.0]),
+        ([np.nan, 0.0, -1.0], field),
+        (g, [np.inf, 0.0, 1.0]),
+        ([0.0, 0.0, -1.2], field),
+        ([0.0, 0.0, -1.1000000001], field),
+        ([0.0, 0.0, -0.9], field),
+        (g, parallel(one_degree)),
+        (g, parallel(one_degree * (1 + 1e-12))),
+        (g, parallel(one_degree * (1 - 1e-12))),
+        (g, parallel(0.0)),
+        (pitched(85.0), field),
+        (pitched(85.0 - 1e-9), field),
+        (pitched(85.0 + 1e-9), field),
+        (pitched(90.0), field),
+        ([0.0, 0.0, -1e-200], field),
+        (g, [1e200, 0.0, 1e200]),
+        (g * 1e-60, field * 1e-60),
+        (g, field * 1e80),
     ]
     clear = [(g, field), ([0.0, 0.0, -1.05], field), (pitched(84.0), field), (g, parallel(1.01 * one_degree))]
     cases = clear + cases  # the first len(clear) are clearly inside every limit

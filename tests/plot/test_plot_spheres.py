@@ -29,8 +29,9 @@ def wire_vertices(ax, gid) -> np.ndarray:
 
 @pytest.fixture
 def recording():
-    sensor = Magnetometer(hard_iron=(30.0, -12.0, 7.0), scale=(1.1, 0.9, 1.25), nonorthogonality_deg=(2, -1, 1),
-                          gain=9.0, noise=0.5)
+    sensor = Magnetometer(
+        hard_iron=(30.0, -12.0, 7.0), scale=(1.1, 0.9, 1.25), nonorthogonality_deg=(2, -1, 1), gain=9.0, noise=0.5
+    )
     return simulate_recording(sensor, n=900, attitude="sphere", seed=3)
 
 
@@ -54,8 +55,9 @@ def test_calibrated_sphere_is_the_unit_sphere(recording):
 
 
 def test_field_strength_is_divided_out(recording):
-    scaled = Calibration(recording.truth.hard_iron_offset, 23.0 * recording.truth.soft_iron_matrix, field_strength=23.0,
-                         units="uT")
+    scaled = Calibration(
+        recording.truth.hard_iron_offset, 23.0 * recording.truth.soft_iron_matrix, field_strength=23.0, units="uT"
+    )
     ax = plot.calibrated_sphere(recording.magnetometer, scaled)
     np.testing.assert_allclose(scatter_points(ax), recording.truth.apply(recording.magnetometer), rtol=1e-12)
 

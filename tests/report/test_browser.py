@@ -10,7 +10,6 @@ import os
 import shutil
 import subprocess
 
-import numpy as np
 import pytest
 
 pytest.importorskip("matplotlib")
@@ -30,10 +29,25 @@ def test_report_renders_in_headless_chromium(tmp_path):
     home = tmp_path / "home"  # a throw-away profile: nothing of the user's is read or written
     home.mkdir()
     run = subprocess.run(
-        [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-         "--no-first-run", f"--user-data-dir={home / 'profile'}", "--enable-logging=stderr", "--v=0",
-         "--window-size=1200,7000", f"--screenshot={shot}", page.as_uri()],
-        capture_output=True, text=True, timeout=120, env={**os.environ, "HOME": str(home)}, check=False,
+        [
+            CHROMIUM,
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-background-networking",
+            "--no-first-run",
+            f"--user-data-dir={home / 'profile'}",
+            "--enable-logging=stderr",
+            "--v=0",
+            "--window-size=1200,7000",
+            f"--screenshot={shot}",
+            page.as_uri(),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env={**os.environ, "HOME": str(home)},
+        check=False,
     )
     assert run.returncode == 0, run.stderr[-2000:]
     # The page forbids every network request (its content-security policy); a blocked

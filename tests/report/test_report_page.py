@@ -13,14 +13,17 @@ pytest.importorskip("html5lib")
 
 from report_helpers import as_log, outline, reference_report, section_text, seed_runs, strict_parse  # noqa: E402
 
-from rumbo.errors import RumboError  # noqa: E402
-from rumbo.pipeline import judge  # noqa: E402
-from rumbo.report import SECTIONS, build_report  # noqa: E402
-from rumbo.report.html import CONTENT_SECURITY_POLICY, page  # noqa: E402
-from rumbo.export import EXPORTERS  # noqa: E402
-from rumbo.report import sections  # noqa: E402
-from rumbo.report.sections import exports_section  # noqa: E402
 from rumbo.assess.numbers import NUMBERS  # noqa: E402
+from rumbo.errors import RumboError  # noqa: E402
+from rumbo.export import EXPORTERS  # noqa: E402
+from rumbo.pipeline import judge  # noqa: E402
+from rumbo.report import (  # noqa: E402
+    SECTIONS,
+    build_report,
+    sections,  # noqa: E402
+)
+from rumbo.report.html import CONTENT_SECURITY_POLICY, page  # noqa: E402
+from rumbo.report.sections import exports_section  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -73,7 +76,7 @@ def test_images_are_embedded_pngs_and_nothing_is_fetched(report):
     for source, item in zip(page.images, report.figures):
         prefix = "data:image/png;base64,"
         assert source.startswith(prefix)
-        png = base64.b64decode(source[len(prefix):], validate=True)
+        png = base64.b64decode(source[len(prefix) :], validate=True)
         assert png == item.png
         matplotlib.image.imread(io.BytesIO(png), format="png")
     assert all(link.startswith("#") for link in page.links)
@@ -111,7 +114,12 @@ def plain():
 def test_without_reference_the_section_says_how_to_get_one(plain):
     _, report, _ = plain
     assert "--reference REF.csv" in section_text(report.html, "reference")
-    assert [item.name for item in report.figures] == ["raw-ellipsoid", "calibrated-sphere", "radius-error", "coverage-map"]
+    assert [item.name for item in report.figures] == [
+        "raw-ellipsoid",
+        "calibrated-sphere",
+        "radius-error",
+        "coverage-map",
+    ]
     strict_parse(report.html)
 
 

@@ -17,10 +17,10 @@ from scipy.spatial.transform import Rotation
 
 from .._validate import as_vectors
 from ..errors import InputError
-from ..orientation.heading import tilt_compensated
 from ..model import Calibration
-from .quality import SphereFit, fit_sphere
+from ..orientation.heading import tilt_compensated
 from .angle_errors import AngleErrorStats, angle_error_stats
+from .quality import SphereFit, fit_sphere
 
 __all__ = ["Comparison", "compare", "relative_rotation"]
 

@@ -152,7 +152,9 @@ def _segment_findings(kind: str, segments: list, n: int, time: np.ndarray | None
     if len(rest) == 1:
         a, b, level = rest[0]
         findings.append(
-            Finding(kind=kind, message=f"{_where(a, b, time)}: {describe(level)}", start=a, stop=b, fraction=(b - a) / n)
+            Finding(
+                kind=kind, message=f"{_where(a, b, time)}: {describe(level)}", start=a, stop=b, fraction=(b - a) / n
+            )
         )
     elif rest:
         a, b = rest[0][0], rest[-1][1]

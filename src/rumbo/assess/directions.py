@@ -19,7 +19,15 @@ import numpy as np
 
 from .._validate import as_vectors
 
-__all__ = ["BodyDirection", "BODY_DIRECTIONS", "MissingDirection", "unvisited", "missing_directions", "VISITS", "CONE_DEG"]
+__all__ = [
+    "BodyDirection",
+    "BODY_DIRECTIONS",
+    "MissingDirection",
+    "unvisited",
+    "missing_directions",
+    "VISITS",
+    "CONE_DEG",
+]
 
 #: A direction counts as visited when this many samples lie within :data:`CONE_DEG` of it.
 VISITS = 3

@@ -18,11 +18,9 @@ from typing import Any
 import numpy as np
 
 from .._validate import as_vectors
-from .coverage import DEFAULT_CELLS, coverage_fraction
-from .grading import grade, verdict_of
-from ..fit.moments import DesignMoments
-from ..fit.quadric import fit_sphere_moments
 from ..model import Calibration
+from .coverage import coverage_fraction
+from .grading import grade, verdict_of
 
 __all__ = ["SphereFit", "Quality", "fit_sphere", "assess", "with_numbers_of"]
 
@@ -60,11 +58,16 @@ def fit_sphere(points: Any) -> SphereFit:
     (array([1., 0., 0.]), 2.0)
     """
     x = as_vectors(points, "points", min_samples=4)
-    ellipsoid = fit_sphere_moments(DesignMoments.from_samples(x))
-    radius = float(1.0 / np.sqrt(ellipsoid.shape[0, 0]))
-    errors = np.linalg.norm(x - ellipsoid.centre, axis=1) - radius
+    # |x|² = 2 c·x + (r² − |c|²) is linear in (c, r² − |c|²); centred on the mean for conditioning.
+    mean = x.mean(axis=0)
+    y = x - mean
+    design = np.column_stack([2.0 * y, np.ones(len(y))])
+    solution, *_ = np.linalg.lstsq(design, np.einsum("ij,ij->i", y, y), rcond=None)
+    centre = solution[:3] + mean
+    radius = float(np.sqrt(max(solution[3] + solution[:3] @ solution[:3], 0.0)))
+    errors = np.linalg.norm(x - centre, axis=1) - radius
     return SphereFit(
-        centre=ellipsoid.centre,
+        centre=centre,
         radius=radius,
         radius_error_mean=float(errors.mean()),
         radius_error_std=float(errors.std(ddof=1)) if len(errors) > 1 else 0.0,

@@ -23,11 +23,18 @@ from ..fit.models import model_of, model_of_calibration
 from ..model import Calibration
 from .diagnostics import Finding, diagnose, dip_angles_deg, usable_accelerometer
 from .directions import MissingDirection, missing_directions
-from .grading import LIMITS, VERDICTS, grade
+from .grading import VERDICTS, grade
 from .quality import Quality, assess
 from .uncertainty import Uncertainty, bootstrap_covariance, expected_heading_error, parameter_covariance
 
-__all__ = ["TrustReport", "assess_fit", "assess_calibration", "needs_advice", "with_safer_method", "UNCERTAINTY_METHODS"]
+__all__ = [
+    "TrustReport",
+    "assess_fit",
+    "assess_calibration",
+    "needs_advice",
+    "with_safer_method",
+    "UNCERTAINTY_METHODS",
+]
 
 if TYPE_CHECKING:  # the type only: assessment does not choose models
     from ..fit.select import MethodChoice
@@ -85,33 +92,53 @@ class TrustReport:
         out: list[tuple[int, str]] = [(2 if f.severity == "poor" else 1, f.message) for f in self.findings]
         graded = grade("rejected_fraction", self.rejected_fraction)
         if graded:
-            out.append((graded, f"the fit set aside {self.rejected_fraction:.0%} of the samples as disturbed: "
-                        "much of the recording was near iron, magnets or wires; record again away from them"))
+            out.append(
+                (
+                    graded,
+                    f"the fit set aside {self.rejected_fraction:.0%} of the samples as disturbed: "
+                    "much of the recording was near iron, magnets or wires; record again away from them",
+                )
+            )
         graded = 0 if self.uncertainty is None else grade("offset_std_percent", self.uncertainty.offset_std_percent)
         if graded:
-            out.append((graded, f"the hard-iron offset is determined only to ±{self.uncertainty.offset_std_percent:.1f}% "
-                        "of the field: record more samples over more orientations"))
+            out.append(
+                (
+                    graded,
+                    f"the hard-iron offset is determined only to ±{self.uncertainty.offset_std_percent:.1f}% "
+                    "of the field: record more samples over more orientations",
+                )
+            )
         if self.heading_error_deg is not None:
             graded = grade("heading_error_deg", self.heading_error_deg)
             if graded:
-                out.append((graded, f"this calibration alone leaves an expected heading error of {self.heading_error_deg:.1f}° "
-                            f"at inclination {self.inclination_deg:.0f}°: record a fuller, longer sweep"))
+                out.append(
+                    (
+                        graded,
+                        f"this calibration alone leaves an expected heading error of {self.heading_error_deg:.1f}° "
+                        f"at inclination {self.inclination_deg:.0f}°: record a fuller, longer sweep",
+                    )
+                )
         if self.missing_directions and model != "sphere":
             words = "; ".join(missing.words for missing in self.missing_directions)
             advice = "; ".join(f"for {missing.words}, {missing.advice}" for missing in self.missing_directions)
-            out.append((1, f"no samples with {words}: the {model} fit extrapolates there; {advice}; "
-                        "or use --method sphere (or --method auto)"))
+            out.append(
+                (
+                    1,
+                    f"no samples with {words}: the {model} fit extrapolates there; {advice}; "
+                    "or use --method sphere (or --method auto)",
+                )
+            )
         if self.safer_method is not None:
             out.append(_safer_warning(self.safer_method, model))
         return out
 
 
-def _safer_warning(safer: "MethodChoice", model: str) -> tuple[int, str]:
+def _safer_warning(safer: MethodChoice, model: str) -> tuple[int, str]:
     refit = f"--method {safer.method}" + (" --fix-radius" if safer.known_radius is not None else "")
     return 1, f"for this data a {safer.label} fit is safer than the {model} fit (refit with {refit}): {safer.reason}"
 
 
-def with_safer_method(quality: Quality, safer: "MethodChoice", model: str) -> Quality:
+def with_safer_method(quality: Quality, safer: MethodChoice, model: str) -> Quality:
     """``quality`` (of a ``model`` fit, with its trust report) advising the simpler ``safer`` model."""
     level, message = _safer_warning(safer, model)
     return dataclasses.replace(
@@ -135,7 +162,9 @@ def _accelerometer(values: Any, n: int) -> np.ndarray:
     return acc
 
 
-def _measured_inclination(calibrated: np.ndarray, acc: np.ndarray | None, keep: np.ndarray) -> tuple[float | None, str | None]:
+def _measured_inclination(
+    calibrated: np.ndarray, acc: np.ndarray | None, keep: np.ndarray
+) -> tuple[float | None, str | None]:
     """The median dip of the ``keep`` samples with a usable accelerometer, and its source."""
     if acc is None:
         return None, None

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import os
 import sys
-from typing import Sequence
+from collections.abc import Sequence
 
 from ..errors import RumboError, one_line
 from . import apply, bearing, compare, demo, evaluate, export, field, fit, heading, record, report, simulate

@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 import re
 
-from ..errors import InputError
 from ..earth.geodesy import bearing_from_grid, bearing_from_latlon, bearing_from_utm
+from ..errors import InputError
 from .common import json_text, parse_vector
 
 # "-34.9,-56.16" starts with "-": let argparse take it as a value, not an option.
@@ -25,15 +25,21 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         ),
     )
     parser._negative_number_matcher = _NEGATIVE_VALUE
-    parser.add_argument("--utm-zone", metavar="ZONE", help="UTM zone and hemisphere, like 21S (required with --from/--to)")
     parser.add_argument(
-        "--crs", metavar="CRS", help="another projected map grid for --from/--to, e.g. EPSG:5382 (instead of --utm-zone)"
+        "--utm-zone", metavar="ZONE", help="UTM zone and hemisphere, like 21S (required with --from/--to)"
+    )
+    parser.add_argument(
+        "--crs",
+        metavar="CRS",
+        help="another projected map grid for --from/--to, e.g. EPSG:5382 (instead of --utm-zone)",
     )
     parser.add_argument("--from", dest="from_point", metavar="E,N", help="start point: easting,northing in metres")
     parser.add_argument("--to", dest="to_point", metavar="E,N", help="end point: easting,northing in metres")
     parser.add_argument("--from-latlon", metavar="LAT,LON", help="start point in degrees (instead of --from)")
     parser.add_argument("--to-latlon", metavar="LAT,LON", help="end point in degrees (instead of --to)")
-    parser.add_argument("--json", action="store_true", help="print grid_bearing_deg, convergence_deg, true_bearing_deg, ...")
+    parser.add_argument(
+        "--json", action="store_true", help="print grid_bearing_deg, convergence_deg, true_bearing_deg, ..."
+    )
     parser.set_defaults(run=run)
 
 
@@ -41,19 +47,27 @@ def run(args: argparse.Namespace) -> int:
     utm = args.from_point is not None or args.to_point is not None
     geographic = args.from_latlon is not None or args.to_latlon is not None
     if utm == geographic:
-        raise InputError("give either --from E,N --to E,N (with --utm-zone) or --from-latlon LAT,LON --to-latlon LAT,LON")
+        raise InputError(
+            "give either --from E,N --to E,N (with --utm-zone) or --from-latlon LAT,LON --to-latlon LAT,LON"
+        )
     if args.crs is not None and (args.utm_zone is not None or not utm):
         raise InputError("--crs names the grid of --from/--to; give it instead of --utm-zone, not with --from-latlon")
     if utm:
         if args.from_point is None or args.to_point is None or (args.utm_zone is None and args.crs is None):
-            raise InputError("--from, --to and --utm-zone (or --crs) go together, e.g. --utm-zone 21S --from 576039,6135625 --to 572118,6136415")
+            raise InputError(
+                "--from, --to and --utm-zone (or --crs) go together, e.g. --utm-zone 21S --from 576039,6135625 --to 572118,6136415"
+            )
         points = parse_vector(args.from_point, "--from", 2), parse_vector(args.to_point, "--to", 2)
-        result = bearing_from_grid(*points, args.crs) if args.crs is not None else bearing_from_utm(*points, args.utm_zone)
+        result = (
+            bearing_from_grid(*points, args.crs) if args.crs is not None else bearing_from_utm(*points, args.utm_zone)
+        )
     else:
         if args.from_latlon is None or args.to_latlon is None:
             raise InputError("--from-latlon and --to-latlon go together")
         result = bearing_from_latlon(
-            parse_vector(args.from_latlon, "--from-latlon", 2), parse_vector(args.to_latlon, "--to-latlon", 2), args.utm_zone
+            parse_vector(args.from_latlon, "--from-latlon", 2),
+            parse_vector(args.to_latlon, "--to-latlon", 2),
+            args.utm_zone,
         )
     if args.json:
         print(json_text(result.to_dict()), end="")

@@ -6,7 +6,8 @@ import argparse
 import json
 import re
 import sys
-from typing import Any, Callable, NoReturn, Sequence
+from collections.abc import Callable, Sequence
+from typing import Any, NoReturn
 
 import numpy as np
 
@@ -87,7 +88,10 @@ def add_log_arguments(parser: argparse.ArgumentParser, *, many: bool = False) ->
     """The LOG argument(s) and the column mapping."""
     if many:
         parser.add_argument(
-            "logs", nargs="+", metavar="LOG", help="log file(s) of raw samples (see --format); several are fitted together"
+            "logs",
+            nargs="+",
+            metavar="LOG",
+            help="log file(s) of raw samples (see --format); several are fitted together",
         )
     else:
         parser.add_argument("log", metavar="LOG", help="log file of raw samples (see --format)")
@@ -114,8 +118,12 @@ def add_log_arguments(parser: argparse.ArgumentParser, *, many: bool = False) ->
         choices=("g", "m/s2"),
         help="accelerometer unit of a text log (converted to g)",
     )
-    parser.add_argument("--topic", dest="log_topic", help="ROS 2: the MagneticField topic; ULog: sensor_mag or vehicle_magnetometer")
-    parser.add_argument("--imu-topic", dest="log_imu_topic", help="ROS 2: the Imu topic of the accelerometer, when the bag has several")
+    parser.add_argument(
+        "--topic", dest="log_topic", help="ROS 2: the MagneticField topic; ULog: sensor_mag or vehicle_magnetometer"
+    )
+    parser.add_argument(
+        "--imu-topic", dest="log_imu_topic", help="ROS 2: the Imu topic of the accelerometer, when the bag has several"
+    )
     parser.add_argument(
         "--instance", dest="log_instance", type=int, help="ULog multi_id or DataFlash compass (0 = first; default 0)"
     )

@@ -60,6 +60,8 @@ def run(args: argparse.Namespace) -> int:
         f"max {heading.max_abs_deg:.2f} deg over {heading.n} samples ({basis})",
     ]
     if heading.n_undefined:
-        lines.append(f"                  {heading.n_undefined} samples have no heading (nose near vertical, or field along gravity)")
+        lines.append(
+            f"                  {heading.n_undefined} samples have no heading (nose near vertical, or field along gravity)"
+        )
     print("\n".join(lines))
     return 0

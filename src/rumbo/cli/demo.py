@@ -41,6 +41,7 @@ What the numbers say
   and what remains is noise. The seed, on its real board, measured mean -4.61 / std 3.83 deg (method 1)
   and -7.10 / 3.28 deg (method 2)."""
 
+
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "demo",
@@ -78,7 +79,11 @@ def run(args: argparse.Namespace) -> int:
             f"          {fit.rotation_from_truth_deg:5.2f} deg  {heading.mean_deg:+6.2f} {heading.std_deg:6.2f} {heading.max_abs_deg:6.2f} deg"
         )
         name = f"calibration-{fit.name}.json"
-        document = {**fit.calibration.to_dict(), "quality": fit.quality_sweep.to_dict(), "source": "bundled demo recording"}
+        document = {
+            **fit.calibration.to_dict(),
+            "quality": fit.quality_sweep.to_dict(),
+            "source": "bundled demo recording",
+        }
         write_text_atomic(folder / name, json_text(document))
     best = result.fit("gravity")
     calibrated = best.calibration.apply(result.sweep.magnetometer)
@@ -97,7 +102,9 @@ def run(args: argparse.Namespace) -> int:
         f"calibrations      {', '.join(f'calibration-{fit.name}.json' for fit in result.fits)}",
         "calibrated sweep  sweep-calibrated.csv (the recommended calibration)",
     ]
-    lines += write_demo_report(folder, result, shlex.join(getattr(args, "command_line", ["rumbo", "demo"])), quiet=args.quiet)
+    lines += write_demo_report(
+        folder, result, shlex.join(getattr(args, "command_line", ["rumbo", "demo"])), quiet=args.quiet
+    )
     lines += [f"Outputs are in {folder}/"]
     text = "\n".join(lines) + "\n"
     write_text_atomic(folder / "summary.txt", text)

@@ -8,8 +8,8 @@ import re
 
 import numpy as np
 
-from ..errors import InputError
 from ..earth.geomag import GeomagneticField, field
+from ..errors import InputError
 from ..pipeline import EarthField
 from .common import parse_vector
 
@@ -35,7 +35,9 @@ def parse_location(text: str) -> tuple[float, float, float]:
     return latitude, longitude, values[2] if len(values) == 3 else 0.0
 
 
-def add_earth_field_arguments(parser: argparse.ArgumentParser, *, field_option: bool = True, required: bool = False) -> None:
+def add_earth_field_arguments(
+    parser: argparse.ArgumentParser, *, field_option: bool = True, required: bool = False
+) -> None:
     """``--location`` and ``--date`` (required when ``required``), and ``--field`` unless
     ``field_option`` is False."""
     parser._negative_number_matcher = _NEGATIVE_NUMBERS  # accept --location -34.9,-56.16
@@ -61,7 +63,9 @@ def location_field(args: argparse.Namespace) -> GeomagneticField | None:
     if args.location is None and args.date is None:
         return None
     if args.location is None or args.date is None:
-        raise InputError("--location and --date go together: give both (e.g. --location -34.9,-56.16 --date 2012-07-01)")
+        raise InputError(
+            "--location and --date go together: give both (e.g. --location -34.9,-56.16 --date 2012-07-01)"
+        )
     latitude, longitude, altitude = parse_location(args.location)
     return field(latitude, longitude, altitude, args.date)
 

@@ -6,10 +6,10 @@ import argparse
 
 import numpy as np
 
+from ..assess.angle_errors import angle_error_stats
 from ..errors import InputError
 from ..io.hdf5 import REFERENCE_COLUMNS
 from ..orientation.quaternion import euler_zyx
-from ..assess.angle_errors import angle_error_stats
 from .common import emit_text, json_text
 from .orientation_options import add_orientation_arguments, log_orientation
 
@@ -37,9 +37,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default=DEFAULT_REFERENCE,
         help=f"reference columns for yaw, pitch, roll (default {DEFAULT_REFERENCE}); missing ones are skipped",
     )
-    parser.add_argument("--remove-bias", action="store_true", help="subtract each angle's mean error (the seed's suggestion)")
+    parser.add_argument(
+        "--remove-bias", action="store_true", help="subtract each angle's mean error (the seed's suggestion)"
+    )
     parser.add_argument("--json", action="store_true", help="print the statistics as JSON")
-    parser.add_argument("-o", "--output", metavar="OUT", default="-", help="write the table (or JSON) here (default: stdout)")
+    parser.add_argument(
+        "-o", "--output", metavar="OUT", default="-", help="write the table (or JSON) here (default: stdout)"
+    )
     parser.set_defaults(run=run)
 
 
@@ -110,7 +114,9 @@ def run(args: argparse.Namespace) -> int:
         )
     lines.append(f"{note}; errors are measured - reference, wrapped to (-180, 180]")
     if on_end:
-        lines.append(f"{on_end} samples stand on end (|pitch| > 85 deg): yaw is their on-end heading, roll is undefined")
+        lines.append(
+            f"{on_end} samples stand on end (|pitch| > 85 deg): yaw is their on-end heading, roll is undefined"
+        )
     if args.remove_bias:
         lines.append("bias removed: rms and max|e| are after subtracting each mean")
     emit_text("\n".join(lines) + "\n", args.output, inputs=inputs)

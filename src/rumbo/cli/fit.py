@@ -148,7 +148,10 @@ def run(args: argparse.Namespace) -> int:
     settings.check()
     with ProgressBar("reading", quiet=args.quiet, unit="B") as bar:
         loaded = read_logs(
-            args, args.logs, settings=settings, progress=lambda path, done, total: bar(done, total, path.rsplit("/", 1)[-1])
+            args,
+            args.logs,
+            settings=settings,
+            progress=lambda path, done, total: bar(done, total, path.rsplit("/", 1)[-1]),
         )
     result = calibrate(loaded, settings)
     document = result.to_dict()

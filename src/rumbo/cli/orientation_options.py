@@ -9,7 +9,7 @@ import warnings
 from ..errors import InputError
 from ..model import Calibration
 from ..orientation.level_frame import DegenerateSampleWarning
-from ..orientation.per_sample import Orientation, orientation
+from ..orientation.per_sample import Orientation, orient
 from .common import add_log_arguments, read_log_of
 from .earth_field import add_earth_field_arguments, location_field
 
@@ -19,7 +19,9 @@ __all__ = ["add_orientation_arguments", "log_orientation"]
 def add_orientation_arguments(parser: argparse.ArgumentParser) -> None:
     """LOG, --columns, --calibration, --accelerometer-calibration, --gravity and the declination options."""
     add_log_arguments(parser)
-    parser.add_argument("--calibration", metavar="CAL.json", required=True, help="magnetometer calibration from 'rumbo fit -o'")
+    parser.add_argument(
+        "--calibration", metavar="CAL.json", required=True, help="magnetometer calibration from 'rumbo fit -o'"
+    )
     parser.add_argument(
         "--accelerometer-calibration",
         metavar="CAL2.json",
@@ -56,7 +58,7 @@ def _declination(args: argparse.Namespace) -> tuple[float | None, str]:
     return None, "no declination given: headings are magnetic"
 
 
-def log_orientation(args: argparse.Namespace) -> tuple[Orientation, "object", str, list[str]]:
+def log_orientation(args: argparse.Namespace) -> tuple[Orientation, object, str, list[str]]:
     """Read the log, apply the calibrations, compute its orientation.
 
     Returns the orientation, the log, the declination note and the input paths.
@@ -76,7 +78,7 @@ def log_orientation(args: argparse.Namespace) -> tuple[Orientation, "object", st
         inputs.append(args.accelerometer_calibration)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", DegenerateSampleWarning)
-        result = orientation(accelerometer, calibration.apply(log.magnetometer), declination, gravity=args.gravity)
+        result = orient(accelerometer, calibration.apply(log.magnetometer), declination, gravity=args.gravity)
     for warning in caught:
         if issubclass(warning.category, DegenerateSampleWarning):
             print(f"rumbo: warning: {warning.message}", file=sys.stderr)

@@ -33,7 +33,9 @@ class ProgressBar:
     False
     """
 
-    def __init__(self, description: str, *, quiet: bool = False, stream: TextIO | None = None, unit: str = "step") -> None:
+    def __init__(
+        self, description: str, *, quiet: bool = False, stream: TextIO | None = None, unit: str = "step"
+    ) -> None:
         self.stream = sys.stderr if stream is None else stream
         self.description = description
         self._bar: Any = None
@@ -64,7 +66,7 @@ class ProgressBar:
             self._bar.close()
             self._bar = None
 
-    def __enter__(self) -> "ProgressBar":
+    def __enter__(self) -> ProgressBar:
         return self
 
     def __exit__(self, *exc: object) -> None:

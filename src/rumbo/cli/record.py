@@ -26,8 +26,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--port", required=True, help="serial port, e.g. /dev/ttyUSB0 or COM3")
     parser.add_argument("--baud", type=int, default=115200, help="baud rate (default 115200)")
-    parser.add_argument("--format", dest="line_format", choices=tuple(LINE_FORMATS), default="mongoose",
-                        help="what the board prints (default mongoose)")
+    parser.add_argument(
+        "--format",
+        dest="line_format",
+        choices=tuple(LINE_FORMATS),
+        default="mongoose",
+        help="what the board prints (default mongoose)",
+    )
     parser.add_argument("-o", "--output", required=True, metavar="SESSION.csv", help="new CSV file (never overwritten)")
     parser.add_argument("--samples", type=int, help="stop after this many samples")
     parser.add_argument("--duration", type=float, metavar="SECONDS", help="stop after this long")
@@ -36,6 +41,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..assess.coverage import coverage_fraction
     from ..errors import InputError
 
     if args.samples is not None and args.samples < 1:
@@ -55,9 +61,12 @@ def run(args: argparse.Namespace) -> int:
         max_samples=args.samples,
         duration_s=args.duration,
         progress=show,
+        coverage=coverage_fraction,
     )
     if interactive and not args.quiet:
         print(file=sys.stderr)
-    print(f"recorded {status.samples} samples to {args.output} ({_ENDINGS.get(status.ended_by, status.ended_by)}); "
-          f"{status.parse_errors} lines skipped, coverage {status.coverage:.0%}")
+    print(
+        f"recorded {status.samples} samples to {args.output} ({_ENDINGS.get(status.ended_by, status.ended_by)}); "
+        f"{status.parse_errors} lines skipped, coverage {status.coverage:.0%}"
+    )
     return 0

@@ -43,7 +43,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="east-positive declination added to the measured heading before comparing it with the reference (default 0)",
     )
     parser.add_argument("--title", default="rumbo calibration report", help="title of the page")
-    parser.add_argument("-o", "--output", metavar="REPORT.html", default="report.html", help="output file (default: report.html)")
+    parser.add_argument(
+        "-o", "--output", metavar="REPORT.html", default="report.html", help="output file (default: report.html)"
+    )
     add_quiet_argument(parser)
     parser.set_defaults(run=run)
 
@@ -74,4 +76,3 @@ def run(args: argparse.Namespace) -> int:
     print(f"verdict           {report.quality.verdict}")
     print(f"written           {args.output}")
     return 0
-

@@ -5,7 +5,13 @@ from __future__ import annotations
 import argparse
 
 from ..io import format_delimited
-from ..sim.simulator import Accelerometer, Magnetometer, recording_columns, simulate_recording, MONTEVIDEO_2012_FIELD_NED_UT
+from ..sim.simulator import (
+    MONTEVIDEO_2012_FIELD_NED_UT,
+    Accelerometer,
+    Magnetometer,
+    recording_columns,
+    simulate_recording,
+)
 from .common import emit_text, json_text, parse_vector
 
 ATTITUDES = ("sphere", "vehicle", "cap", "tumble", "table")

@@ -17,7 +17,8 @@ from __future__ import annotations
 
 import dataclasses
 import re
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -84,9 +85,13 @@ def _projected_crs(text: str):
     try:
         crs = pyproj.CRS.from_user_input(text)
     except pyproj.exceptions.CRSError:
-        raise InputError(f"unknown coordinate reference system {text!r}; give one like EPSG:32721 or EPSG:5382") from None
+        raise InputError(
+            f"unknown coordinate reference system {text!r}; give one like EPSG:32721 or EPSG:5382"
+        ) from None
     if not crs.is_projected:
-        raise InputError(f"{text} ({crs.name}) is not a projected map grid; give latitude/longitude with --from-latlon/--to-latlon")
+        raise InputError(
+            f"{text} ({crs.name}) is not a projected map grid; give latitude/longitude with --from-latlon/--to-latlon"
+        )
     return crs
 
 
@@ -171,7 +176,9 @@ def _bearing(crs, name: str, from_en: tuple[float, float], to_en: tuple[float, f
     )
 
 
-def bearing_from_utm(from_easting_northing: Sequence[float], to_easting_northing: Sequence[float], zone: str) -> Bearing:
+def bearing_from_utm(
+    from_easting_northing: Sequence[float], to_easting_northing: Sequence[float], zone: str
+) -> Bearing:
     """Grid bearing, meridian convergence and true bearing between two UTM points (WGS 84).
 
     Examples
@@ -191,7 +198,9 @@ def bearing_from_utm(from_easting_northing: Sequence[float], to_easting_northing
     return _grid_bearing(_crs(zone), zone.strip().upper(), from_en, to_en, f"UTM zone {zone}")
 
 
-def bearing_from_grid(from_easting_northing: Sequence[float], to_easting_northing: Sequence[float], crs: str) -> Bearing:
+def bearing_from_grid(
+    from_easting_northing: Sequence[float], to_easting_northing: Sequence[float], crs: str
+) -> Bearing:
     """The same for two points of any projected map grid, named by its CRS (``EPSG:5382``, a PROJ string, WKT).
 
     The true bearing is the geodesic azimuth on that CRS's ellipsoid; the convergence is the
@@ -222,9 +231,7 @@ def _grid_bearing(crs, name: str, from_en, to_en, where: str) -> Bearing:
     return _bearing(crs, name, from_en, to_en, (lat1, lon1), (lat2, lon2))
 
 
-def bearing_from_latlon(
-    from_latlon: Sequence[float], to_latlon: Sequence[float], zone: str | None = None
-) -> Bearing:
+def bearing_from_latlon(from_latlon: Sequence[float], to_latlon: Sequence[float], zone: str | None = None) -> Bearing:
     """The same for two (latitude, longitude) points; the grid is ``zone`` or the start point's UTM zone.
 
     Examples

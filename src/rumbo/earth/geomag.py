@@ -166,7 +166,7 @@ def edition_for(year: float) -> str:
     )
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _model(name: str):  # -> pygeomag.GeoMag
     import importlib
 

@@ -8,7 +8,7 @@ symmetric matrix and get the symmetric polar factor of ``K``.
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 from ..errors import InputError
 from ..model import Calibration

@@ -89,7 +89,9 @@ def format_c_header(calibration: Calibration, *, name: str = "rumboCalibration")
     matrix_text = "{" + ", ".join("{" + ", ".join(_c_float(v) for v in row) + "}" for row in matrix) + "}"
     fusion_offset = ", ".join(f".{axis} = {_c_float(v)}" for axis, v in zip("xyz", offset))
     fusion_matrix = ", ".join(
-        f".{element} = {_c_float(matrix[i, j])}" for i, row in enumerate(_FUSION_ELEMENTS) for j, element in enumerate(row)
+        f".{element} = {_c_float(matrix[i, j])}"
+        for i, row in enumerate(_FUSION_ELEMENTS)
+        for j, element in enumerate(row)
     )
     guard = f"{prefix}_EXPORTED_H"
     lines = [

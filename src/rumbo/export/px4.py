@@ -12,8 +12,6 @@ YSCALE/ZSCALE`` on the diagonal, ``XODIAG = S[0,1]``, ``YODIAG = S[0,2]``,
 
 from __future__ import annotations
 
-import numpy as np
-
 from ..errors import InputError
 from ..model import Calibration
 from ._common import header_lines, in_field_unit, number, symmetric_part
@@ -28,6 +26,7 @@ def format_px4(calibration: Calibration, *, instance: int | None = None) -> str:
 
     Examples
     --------
+    >>> import numpy as np
     >>> cal = Calibration([0.1, -0.05, 0.2], np.eye(3), units="gauss", raw_units="gauss")
     >>> [line.split("\\t")[2:4] for line in format_px4(cal).splitlines() if "XOFF" in line]
     [['CAL_MAG0_XOFF', '0.1']]

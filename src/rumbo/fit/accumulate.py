@@ -96,7 +96,7 @@ class MomentAccumulator:
         """Samples accumulated so far."""
         return 0.0 if self._moments is None else self._moments.count
 
-    def add(self, samples: Any) -> "MomentAccumulator":
+    def add(self, samples: Any) -> MomentAccumulator:
         """Accumulate one chunk of raw samples (N×3); returns ``self``."""
         x = np.ascontiguousarray(samples, dtype=np.float64)
         if x.ndim != 2 or x.shape[1] != 3 or x.shape[0] == 0:
@@ -127,7 +127,7 @@ class MomentAccumulator:
             and MIN_MAGNITUDE <= self.largest <= MAX_MAGNITUDE
         )
 
-    def merge(self, other: "MomentAccumulator") -> "MomentAccumulator":
+    def merge(self, other: MomentAccumulator) -> MomentAccumulator:
         """A new accumulator holding both sets of samples (e.g. of two files or threads)."""
         merged = MomentAccumulator()
         parts = [part._moments for part in (self, other) if part._moments is not None]

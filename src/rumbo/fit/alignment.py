@@ -31,7 +31,7 @@ from scipy.spatial.transform import Rotation
 from .._validate import as_vector, as_vectors
 from ..errors import DegenerateDataError, InputError
 from ..model import Calibration
-from ._geometry import angle_between, axis_angle, covariance, unit, uncertainty_deg
+from ._geometry import angle_between, axis_angle, covariance, uncertainty_deg, unit
 from .joint import refine_jointly
 from .known_poses import attitudes_from_euler
 from .static import check_accelerometer, static_mask
@@ -201,7 +201,9 @@ def align_to_gravity(
     m = as_vectors(magnetometer, "magnetometer", min_samples=MIN_STATIC)
     a = check_accelerometer(accelerometer, min_samples=MIN_STATIC)
     if a.shape[0] != m.shape[0]:
-        raise InputError(f"magnetometer has {m.shape[0]} rows but accelerometer has {a.shape[0]}; give simultaneous samples")
+        raise InputError(
+            f"magnetometer has {m.shape[0]} rows but accelerometer has {a.shape[0]}; give simultaneous samples"
+        )
     sin_dip = None
     if inclination_deg is not None:
         dip_given = float(inclination_deg)
@@ -261,7 +263,9 @@ def align_to_gravity(
         method=f"{calibration.method}/gravity-aligned".lstrip("/"),
     )
     if refine:
-        aligned, rotation, uncertainty, worst, dip = refine_jointly(calibration, aligned, m, unit(-a[used]), used, sin_dip)
+        aligned, rotation, uncertainty, worst, dip = refine_jointly(
+            calibration, aligned, m, unit(-a[used]), used, sin_dip
+        )
     angle, axis = axis_angle(rotation)
     return Alignment(
         calibration=aligned,
@@ -294,13 +298,19 @@ def _fit_rotation(down: np.ndarray, directions: np.ndarray, sin_dip: float | Non
         turned = Rotation.from_rotvec(theta[:3]).apply(directions)
         return angle_between(down, turned) - (theta[3] if target is None else target)
 
-    start = np.zeros(3) if target is not None else np.array([0.0, 0.0, 0.0, float(np.median(angle_between(down, directions)))])
+    start = (
+        np.zeros(3)
+        if target is not None
+        else np.array([0.0, 0.0, 0.0, float(np.median(angle_between(down, directions)))])
+    )
     solution = scipy.optimize.least_squares(residuals, start, args=(down, directions), method="lm", xtol=1e-12)
     robust_sigma = 1.4826 * np.median(np.abs(solution.fun - np.median(solution.fun)))
     used = np.abs(solution.fun) <= _OUTLIER_SIGMA * max(robust_sigma, 1e-12)
     if used.sum() < MIN_STATIC or used.all():
         return np.ones(len(down), dtype=bool), solution
-    solution = scipy.optimize.least_squares(residuals, solution.x, args=(down[used], directions[used]), method="lm", xtol=1e-12)
+    solution = scipy.optimize.least_squares(
+        residuals, solution.x, args=(down[used], directions[used]), method="lm", xtol=1e-12
+    )
     return used, solution
 
 
@@ -354,7 +364,9 @@ def align_to_poses(
     unit_expected = unit(expected)
     information = np.einsum("ij,ik->jk", unit_expected, unit_expected)
     information = len(m) * np.eye(3) - information
-    rotation_covariance = sigma**2 * np.linalg.inv(information) if np.linalg.eigvalsh(information)[0] > 0 else np.full((3, 3), np.inf)
+    rotation_covariance = (
+        sigma**2 * np.linalg.inv(information) if np.linalg.eigvalsh(information)[0] > 0 else np.full((3, 3), np.inf)
+    )
     uncertainty, worst = uncertainty_deg(rotation_covariance)
     matrix = turn.as_matrix()
     angle, axis = axis_angle(matrix)

@@ -65,7 +65,7 @@ class BaseCalibrator:
         """The constructor settings, by name."""
         return {name: getattr(self, name) for name in self._parameter_names()}
 
-    def set_params(self, **params: Any) -> "BaseCalibrator":
+    def set_params(self, **params: Any) -> BaseCalibrator:
         """Change settings; returns ``self``."""
         valid = self._parameter_names()
         for name, value in params.items():
@@ -99,5 +99,5 @@ class BaseCalibrator:
         """``fit(samples)`` then ``transform(samples)``."""
         return self.fit(samples).transform(samples)
 
-    def fit(self, samples: Any) -> "BaseCalibrator":  # pragma: no cover - abstract
+    def fit(self, samples: Any) -> BaseCalibrator:  # pragma: no cover - abstract
         raise NotImplementedError

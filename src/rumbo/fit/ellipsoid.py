@@ -10,8 +10,8 @@ from ..errors import InputError, NotAnEllipsoidError
 from .accumulate import sample_moments
 from .base import MIN_SAMPLES, BaseCalibrator, as_fit_samples
 from .forms import MATRIX_FORMS, calibration_from_ellipsoid, resolve_units
-from .moments import DIAGONAL_TERMS, DesignMoments
 from .known_radius import check_known_radius, fit_known_radius
+from .moments import DIAGONAL_TERMS, DesignMoments
 from .quadric import fit_diagonal_moments, fit_full_moments, fit_sphere_moments
 from .refine import refine_ellipsoid
 from .robust import check_loss, robust_fit
@@ -144,7 +144,7 @@ class EllipsoidCalibrator(BaseCalibrator):
         if self.known_radius is not None:
             check_known_radius(self.known_radius)
 
-    def fit(self, samples: Any, *, moments: DesignMoments | None = None) -> "EllipsoidCalibrator":
+    def fit(self, samples: Any, *, moments: DesignMoments | None = None) -> EllipsoidCalibrator:
         """Fit the ellipsoid to raw samples (N×3); returns ``self``.
 
         ``moments``: the moments of a whole log of which ``samples`` is a thinned copy (see

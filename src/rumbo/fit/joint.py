@@ -73,7 +73,9 @@ def refine_jointly(
     gradient = np.column_stack([(rotation_vector(matrix.ravel() + step * e) - centre) / step for e in np.eye(9)])
     finite = np.isfinite(entries_covariance).all()
     uncertainty, worst = uncertainty_deg(gradient @ entries_covariance @ gradient.T if finite else entries_covariance)
-    aligned = dataclasses.replace(start, soft_iron_matrix=matrix, hard_iron_offset=offset, method=f"{start.method}+joint")
+    aligned = dataclasses.replace(
+        start, soft_iron_matrix=matrix, hard_iron_offset=offset, method=f"{start.method}+joint"
+    )
     calibrated = aligned.apply(magnetometer[static])
     dip = 90.0 - np.degrees(angle_between(down, calibrated))
     return aligned, Rotation.from_rotvec(centre).as_matrix(), uncertainty, worst, dip

@@ -101,7 +101,7 @@ class FieldError:
     angle_max_deg: float
 
     @classmethod
-    def of(cls, calibrated: np.ndarray, reference: np.ndarray) -> "FieldError":
+    def of(cls, calibrated: np.ndarray, reference: np.ndarray) -> FieldError:
         residual = calibrated - reference
         cosine = np.einsum("ij,ij->i", calibrated, reference) / (
             np.linalg.norm(calibrated, axis=1) * np.linalg.norm(reference, axis=1)
@@ -191,7 +191,7 @@ class OrientationCalibrator(BaseCalibrator):
             raise InputError("field_ned has zero length; give the Earth's field (north, east, down), not zeros")
         return reference
 
-    def fit(self, samples: Any, attitudes: Any) -> "OrientationCalibrator":
+    def fit(self, samples: Any, attitudes: Any) -> OrientationCalibrator:
         """Fit to raw samples (N×3) and their attitudes (N×3 ZYX yaw, pitch, roll in
         degrees, or a scipy ``Rotation``); returns ``self``."""
         self._forget()
@@ -199,7 +199,9 @@ class OrientationCalibrator(BaseCalibrator):
         x = as_vectors(samples, "samples", min_samples=MIN_SAMPLES)
         rotation = attitudes_from_euler(attitudes)
         if len(rotation) != x.shape[0]:
-            raise InputError(f"samples has {x.shape[0]} rows but attitudes has {len(rotation)}; give one pose per sample")
+            raise InputError(
+                f"samples has {x.shape[0]} rows but attitudes has {len(rotation)}; give one pose per sample"
+            )
         check_spread(DesignMoments.from_samples(x))
         # Body-frame images of the NED unit axes, scaled: h(β) = cosβ·north + sinβ·east + down.
         horizontal = float(np.hypot(reference[0], reference[1]))
@@ -230,7 +232,9 @@ class OrientationCalibrator(BaseCalibrator):
         if not np.isfinite(np.linalg.cond(matrix)) or abs(np.linalg.det(matrix)) == 0:
             raise InputError("the poses do not determine K (singular solution); record more, different poses")
         offset = -np.linalg.solve(matrix, constant)
-        method = "orientations/least-squares" + ("+heading-offset" if estimate else "") + ("/huber" if self.robust else "")
+        method = (
+            "orientations/least-squares" + ("+heading-offset" if estimate else "") + ("/huber" if self.robust else "")
+        )
         self.calibration_ = Calibration(
             hard_iron_offset=offset,
             soft_iron_matrix=matrix,
@@ -261,7 +265,9 @@ class _Solution:
     angle_std_deg: float
 
 
-def _solve(design: np.ndarray, basis: tuple[np.ndarray, ...], weights: np.ndarray, angle: float, estimate: bool) -> _Solution:
+def _solve(
+    design: np.ndarray, basis: tuple[np.ndarray, ...], weights: np.ndarray, angle: float, estimate: bool
+) -> _Solution:
     """Weighted least squares of ``[K | c] [m; 1] = h(β)``, with β fixed or optimal."""
     root = np.sqrt(weights)[:, None]
     q, r = np.linalg.qr(design * root)

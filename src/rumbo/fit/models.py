@@ -12,7 +12,8 @@ the uncertainty needs to know about it.
 from __future__ import annotations
 
 import dataclasses
-from typing import Any, Mapping
+from collections.abc import Mapping
+from typing import Any
 
 from ..errors import InputError
 from ..model import Calibration

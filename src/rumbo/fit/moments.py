@@ -104,7 +104,7 @@ class DesignMoments:
         shift: np.ndarray | None = None,
         scale: float | None = None,
         weights: np.ndarray | None = None,
-    ) -> "DesignMoments":
+    ) -> DesignMoments:
         """Moments of raw samples (N×3), centred on ``shift`` (default: their mean)."""
         x = np.asarray(samples, dtype=float)
         if shift is None:
@@ -124,13 +124,13 @@ class DesignMoments:
         count = float(x.shape[0]) if w is None else float(w.sum())
         return cls(scatter=scatter, count=count, shift=np.array(shift, dtype=float), scale=float(scale))
 
-    def in_frame(self, shift: np.ndarray, scale: float) -> "DesignMoments":
+    def in_frame(self, shift: np.ndarray, scale: float) -> DesignMoments:
         """The same moments expressed for another ``shift`` and ``scale``."""
         shift = np.asarray(shift, dtype=float)
         transform = _change_of_frame(self.scale / scale, (self.shift - shift) / scale)
         return DesignMoments(transform @ self.scatter @ transform.T, self.count, shift, float(scale))
 
-    def merge(self, other: "DesignMoments") -> "DesignMoments":
+    def merge(self, other: DesignMoments) -> DesignMoments:
         """Moments of both sample sets together (in this object's frame)."""
         moved = other.in_frame(self.shift, self.scale)
         return DesignMoments(self.scatter + moved.scatter, self.count + other.count, self.shift, self.scale)
@@ -144,13 +144,13 @@ class DesignMoments:
     def covariance(self) -> np.ndarray:
         """Covariance of the raw samples (3×3, population normalisation)."""
         s = self.scatter[9]
-        second = np.array(
-            [[s[0], s[5] / 2, s[4] / 2], [s[5] / 2, s[1], s[3] / 2], [s[4] / 2, s[3] / 2, s[2]]]
-        ) / self.count
+        second = (
+            np.array([[s[0], s[5] / 2, s[4] / 2], [s[5] / 2, s[1], s[3] / 2], [s[4] / 2, s[3] / 2, s[2]]]) / self.count
+        )
         first = s[6:9] / (2.0 * self.count)
         return self.scale**2 * (second - np.outer(first, first))
 
-    def centred(self) -> "DesignMoments":
+    def centred(self) -> DesignMoments:
         """Re-expressed about the samples' own mean, scaled to unit RMS distance from it."""
         with np.errstate(all="ignore"):  # samples at one point: no spread to scale by
             spread = float(np.sqrt(max(np.trace(self.covariance), 0.0)))

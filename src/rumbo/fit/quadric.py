@@ -57,7 +57,9 @@ def _to_raw(moments: DesignMoments, centre: np.ndarray, shape: np.ndarray) -> El
     return Ellipsoid(centre=moments.shift + moments.scale * centre, shape=shape / moments.scale**2)
 
 
-def _ellipsoid_from_quadric(quadratic: np.ndarray, linear: np.ndarray, constant: float) -> tuple[np.ndarray, np.ndarray]:
+def _ellipsoid_from_quadric(
+    quadratic: np.ndarray, linear: np.ndarray, constant: float
+) -> tuple[np.ndarray, np.ndarray]:
     """Centre and normalised shape of ``y^T Q y + 2 u^T y + d = 0``."""
     try:
         centre = -np.linalg.solve(quadratic, linear)
@@ -95,7 +97,9 @@ def _solve_constrained(scatter: np.ndarray, quadratic_terms: int, constraint: np
     try:
         s22_inv_s21 = np.linalg.solve(s22, s12.T)
     except np.linalg.LinAlgError:
-        raise DegenerateDataError("the samples do not determine a centre; rotate the sensor through more orientations") from None
+        raise DegenerateDataError(
+            "the samples do not determine a centre; rotate the sensor through more orientations"
+        ) from None
     reduced = s11 - s12 @ s22_inv_s21
     _, eigenvectors = np.linalg.eig(np.linalg.solve(constraint, reduced))
     eigenvectors = np.real(eigenvectors)
@@ -108,9 +112,7 @@ def _solve_constrained(scatter: np.ndarray, quadratic_terms: int, constraint: np
     scale = np.einsum("ij,ij->j", eigenvectors, eigenvectors)
     feasible = feasibility > 1e-9 * scale
     if not feasible.any():
-        raise NotAnEllipsoidError(
-            "no ellipsoid fits these samples; they may be disturbed or cover too few directions"
-        )
+        raise NotAnEllipsoidError("no ellipsoid fits these samples; they may be disturbed or cover too few directions")
     ratio = np.where(feasible, objective / np.where(feasible, feasibility, 1.0), np.inf)
     v1 = eigenvectors[:, int(np.argmin(ratio))]
     v2 = -s22_inv_s21 @ v1
@@ -179,6 +181,8 @@ def fit_sphere_moments(moments: DesignMoments, *, check: bool = True) -> Ellipso
     try:
         rest = np.linalg.solve(scatter[1:, 1:], -scatter[1:, 0])
     except np.linalg.LinAlgError:
-        raise DegenerateDataError("the samples do not determine a sphere; rotate the sensor through more orientations") from None
+        raise DegenerateDataError(
+            "the samples do not determine a sphere; rotate the sensor through more orientations"
+        ) from None
     centre, shape = _ellipsoid_from_quadric(np.eye(3), rest[:3], float(rest[3]))
     return _to_raw(centred, centre, shape)

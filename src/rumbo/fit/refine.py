@@ -115,7 +115,9 @@ class _Model:
         return -inverse @ gradient, np.sqrt(np.abs(np.diag(inverse)) * squares / y.shape[0])
 
 
-def refine_ellipsoid(samples: np.ndarray, start: Ellipsoid, *, diagonal: bool = False, sphere: bool = False) -> Ellipsoid:
+def refine_ellipsoid(
+    samples: np.ndarray, start: Ellipsoid, *, diagonal: bool = False, sphere: bool = False
+) -> Ellipsoid:
     """Refine ``start`` against raw ``samples`` (N×3).
 
     Up to :data:`SUBSAMPLE` samples, Levenberg–Marquardt on all of them. Beyond, LM on a

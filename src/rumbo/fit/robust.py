@@ -27,7 +27,7 @@ the same thing whichever loss was used.
 from __future__ import annotations
 
 import dataclasses
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 

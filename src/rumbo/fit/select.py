@@ -31,8 +31,8 @@ from typing import Any
 import numpy as np
 
 from .._validate import as_vectors
-from ..errors import DegenerateDataError, ImplausibleResultError
 from ..assess.uncertainty import parameter_covariance
+from ..errors import DegenerateDataError, ImplausibleResultError
 from .base import MIN_SAMPLES
 from .models import MODELS, make_calibrator
 

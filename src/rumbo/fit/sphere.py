@@ -10,8 +10,8 @@ from ..errors import InputError
 from .accumulate import sample_moments
 from .base import MIN_SAMPLES, BaseCalibrator, as_fit_samples
 from .forms import calibration_from_ellipsoid, resolve_units
-from .moments import DesignMoments
 from .known_radius import check_known_radius, fit_known_radius
+from .moments import DesignMoments
 from .quadric import fit_sphere_moments
 from .refine import refine_ellipsoid
 from .robust import check_loss, robust_fit
@@ -83,7 +83,7 @@ class SphereCalibrator(BaseCalibrator):
         self.robust = robust
         self.known_radius = known_radius
 
-    def fit(self, samples: Any, *, moments: DesignMoments | None = None) -> "SphereCalibrator":
+    def fit(self, samples: Any, *, moments: DesignMoments | None = None) -> SphereCalibrator:
         """Fit the sphere to raw samples (N×3); returns ``self``.
 
         ``moments``: those of a whole log of which ``samples`` is a thinned copy, as in

@@ -19,7 +19,7 @@ import contextlib
 import os
 import signal
 import threading
-from typing import Iterator
+from collections.abc import Iterator
 
 from ..errors import FileFormatError
 

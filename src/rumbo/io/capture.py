@@ -15,13 +15,13 @@ from __future__ import annotations
 import dataclasses
 import os
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import IO, Callable
+from typing import IO
 
 import numpy as np
 
 from .._optional import require
-from ..assess.coverage import coverage_fraction
 from ..errors import FileFormatError, InputError, OutputError
 from .lines import LineParser, Sample, parse_csv_line
 from .mongoose import parse_mongoose_line
@@ -30,7 +30,11 @@ from .uquad import parse_uquad_line
 __all__ = ["LINE_FORMATS", "CaptureStatus", "capture"]
 
 #: Line formats a board can stream.
-LINE_FORMATS: dict[str, LineParser] = {"mongoose": parse_mongoose_line, "uquad": parse_uquad_line, "csv": parse_csv_line}
+LINE_FORMATS: dict[str, LineParser] = {
+    "mongoose": parse_mongoose_line,
+    "uquad": parse_uquad_line,
+    "csv": parse_csv_line,
+}
 
 
 @dataclasses.dataclass
@@ -73,7 +77,9 @@ class _Rows:
             try:
                 self.stream = open(self.path, "x", encoding="utf-8", newline="")
             except FileExistsError:
-                raise OutputError(f"{self.path} already exists; choose a new file name (a recording is never overwritten)") from None
+                raise OutputError(
+                    f"{self.path} already exists; choose a new file name (a recording is never overwritten)"
+                ) from None
             except OSError as exc:
                 raise OutputError(f"cannot create {self.path}: {exc.strerror}") from None
             header = ["t", "mx", "my", "mz"] + (["ax", "ay", "az"] if shape[0] else []) + list(names)
@@ -87,14 +93,15 @@ class _Rows:
         self.magnetometer.append(sample.magnetometer)
         return True
 
-    def coverage(self) -> float:
-        if len(self.magnetometer) < 2:
+    def coverage(self, measure: Callable[[np.ndarray], float] | None) -> float:
+        """``measure`` of the directions around a rough hard-iron estimate (0 without one)."""
+        if measure is None or len(self.magnetometer) < 2:
             return 0.0
         samples = np.array(self.magnetometer)
         centre = (samples.max(axis=0) + samples.min(axis=0)) / 2.0  # a rough hard-iron estimate
         directions = samples - centre
         directions = directions[np.linalg.norm(directions, axis=1) > 0]
-        return coverage_fraction(directions) if len(directions) else 0.0
+        return measure(directions) if len(directions) else 0.0
 
     def close(self) -> None:
         if self.stream is not None:
@@ -123,8 +130,13 @@ def capture(
     give_up_s: float = 10.0,
     progress: Callable[[CaptureStatus], None] | None = None,
     progress_every_s: float = 0.5,
+    coverage: Callable[[np.ndarray], float] | None = None,
 ) -> CaptureStatus:
-    """Record a board's serial stream to ``output`` (see the module notes)."""
+    """Record a board's serial stream to ``output`` (see the module notes).
+
+    ``coverage(directions)``, e.g. :func:`rumbo.assess.coverage.coverage_fraction`, measures
+    how much of the sphere the samples cover so far, for ``status.coverage``.
+    """
     serial = require("serial", "serial", "live capture (rumbo record)")
     if line_format not in LINE_FORMATS:
         raise InputError(f"unknown line format {line_format!r}; use one of {', '.join(LINE_FORMATS)}")
@@ -136,7 +148,9 @@ def capture(
     try:
         connection = serial.Serial(port, baud, timeout=0.1)
     except (serial.SerialException, OSError, ValueError) as exc:
-        raise InputError(f"cannot open serial port {port}: {exc}; check the port name and that nothing else uses it") from None
+        raise InputError(
+            f"cannot open serial port {port}: {exc}; check the port name and that nothing else uses it"
+        ) from None
     rows = _Rows(path)
     status = CaptureStatus()
     start = last_report = time.monotonic()
@@ -184,7 +198,7 @@ def capture(
             due = now - last_report >= progress_every_s or (status.samples and not reported)
             if progress is not None and due:
                 reported = True
-                status.coverage = rows.coverage()
+                status.coverage = rows.coverage(coverage)
                 progress(status)
                 last_report = now
     except KeyboardInterrupt:
@@ -193,6 +207,8 @@ def capture(
         connection.close()
         rows.close()
     if status.samples == 0:
-        raise FileFormatError(f"{port} {status.ended_by or 'ended'} before sending any {line_format} sample; nothing was written")
-    status.coverage = rows.coverage()
+        raise FileFormatError(
+            f"{port} {status.ended_by or 'ended'} before sending any {line_format} sample; nothing was written"
+        )
+    status.coverage = rows.coverage(coverage)
     return status

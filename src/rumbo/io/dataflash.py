@@ -26,8 +26,8 @@ import numpy as np
 
 from .._optional import require
 from ..errors import FileFormatError, one_line
-from .resample import timed_log
 from .log import SensorLog
+from .resample import timed_log
 
 __all__ = ["read_dataflash", "undo_correction"]
 
@@ -131,7 +131,9 @@ def read_dataflash(path: str | os.PathLike[str], *, instance: int = 0) -> Sensor
                     accelerometer[source][0].append(float(message.TimeUS) * 1e-6)
                     accelerometer[source][1].append([message.AccX, message.AccY, message.AccZ])
     except Exception as exc:
-        raise FileFormatError(f"{path}: the DataFlash log is damaged ({one_line(exc)}); nothing usable was read") from None
+        raise FileFormatError(
+            f"{path}: the DataFlash log is damaged ({one_line(exc)}); nothing usable was read"
+        ) from None
     if not stamps:
         raise FileFormatError(
             f"{path}: no MAG messages for compass instance {instance}; check the instance, or whether this "
@@ -139,7 +141,9 @@ def read_dataflash(path: str | os.PathLike[str], *, instance: int = 0) -> Sensor
         )
     acc_stamps, acc_values = accelerometer["IMU"] if accelerometer["IMU"][0] else accelerometer["ACC"]
     try:  # a damaged FMT message can declare a field as text ('n', 'Z'): it then reads as a string
-        field, offsets, motor, acc_values = (np.array(rows, dtype=float).reshape(-1, 3) for rows in (fields, offsets, motor, acc_values))
+        field, offsets, motor, acc_values = (
+            np.array(rows, dtype=float).reshape(-1, 3) for rows in (fields, offsets, motor, acc_values)
+        )
     except (ValueError, TypeError):
         raise FileFormatError(
             f"{path}: MAG or IMU fields that should be numbers are not (the format messages, FMT, are damaged)"
@@ -153,11 +157,20 @@ def read_dataflash(path: str | os.PathLike[str], *, instance: int = 0) -> Sensor
         ) from None
     if not np.isfinite(raw).all():
         raise FileFormatError(f"{path}: MAG or COMPASS_* values are not finite; the log is damaged")
-    notes = ["ArduPilot's correction undone: raw = (s·D)⁻¹ (MAG − MOT) − OFS, in the board frame (after COMPASS_ORIENT)"]
+    notes = [
+        "ArduPilot's correction undone: raw = (s·D)⁻¹ (MAG − MOT) − OFS, in the board frame (after COMPASS_ORIENT)"
+    ]
     if not seen_matrix:
         notes = [
             f"the log holds no COMPASS_DIA{suffix}/ODI{suffix} parameters: only the offsets and motor "
             "compensation were undone; if a soft-iron matrix was set, the data is still corrected by it"
         ]
-    return timed_log(raw, np.array(stamps), "mgauss", accelerometer_stamps=np.array(acc_stamps),
-                     accelerometer_mps2=acc_values, source=str(path), notes=notes)
+    return timed_log(
+        raw,
+        np.array(stamps),
+        "mgauss",
+        accelerometer_stamps=np.array(acc_stamps),
+        accelerometer_mps2=acc_values,
+        source=str(path),
+        notes=notes,
+    )

@@ -13,7 +13,7 @@ import io
 import os
 import re
 import warnings
-from typing import Mapping, Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 
@@ -124,8 +124,7 @@ def resolve_columns(
         present = [role for role in group if role in found]
         if present and len(present) != 3:
             raise FileFormatError(
-                f"{source}: accelerometer columns incomplete (found {', '.join(present)}); "
-                "give all of ax,ay,az or none"
+                f"{source}: accelerometer columns incomplete (found {', '.join(present)}); give all of ax,ay,az or none"
             )
     return found
 

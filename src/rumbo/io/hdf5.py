@@ -20,8 +20,8 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from .._optional import require
-from ..errors import FileFormatError, one_line
 from ..conventions import FLU_TO_FRD, flu_to_frd
+from ..errors import FileFormatError, one_line
 from .log import SensorLog
 from .units import accelerometer_to_g
 
@@ -98,14 +98,18 @@ def read_hdf5(path: str | os.PathLike[str]) -> SensorLog:
     try:
         handle = h5py.File(path, "r")
     except OSError:
-        raise FileFormatError(f"{source} is not a readable HDF5 file (truncated or another format); check --format") from None
+        raise FileFormatError(
+            f"{source} is not a readable HDF5 file (truncated or another format); check --format"
+        ) from None
     with handle:
         try:
             magnetometer, accelerometer, quaternion, movement, rate = _contents(handle, source)
         except FileFormatError:  # a readable file in another layout: its own message, not "damaged"
             raise
         except (KeyError, RuntimeError, OSError, ValueError, TypeError) as exc:  # h5py's errors on a damaged file
-            raise FileFormatError(f"{source}: the HDF5 file is damaged ({one_line(exc)}); nothing usable was read") from None
+            raise FileFormatError(
+                f"{source}: the HDF5 file is damaged ({one_line(exc)}); nothing usable was read"
+            ) from None
     n = magnetometer.shape[0]
     for name, values in (("imu_acc", accelerometer), ("opt_quat", quaternion), ("movement", movement)):
         if values is not None and values.shape[0] != n:

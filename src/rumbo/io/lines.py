@@ -11,7 +11,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
-from typing import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 
 import numpy as np
 
@@ -88,8 +88,14 @@ def samples_to_log(samples: Sequence[Sample], *, source: str, notes: Iterable[st
         values = [dict(sample.extra).get(name) for sample in samples]
         if all(value is not None for value in values):
             extra[name] = np.array(values, dtype=float)
-    return SensorLog(magnetometer=magnetometer, accelerometer=accelerometer, time=time, extra=extra,
-                     source=source, notes=tuple(notes))
+    return SensorLog(
+        magnetometer=magnetometer,
+        accelerometer=accelerometer,
+        time=time,
+        extra=extra,
+        source=source,
+        notes=tuple(notes),
+    )
 
 
 def read_lines(path: str | os.PathLike[str], parse: LineParser, format_name: str, example: str) -> SensorLog:
@@ -111,8 +117,7 @@ def read_lines(path: str | os.PathLike[str], parse: LineParser, format_name: str
             first_bad = first_bad or number
     if not samples:
         raise FileFormatError(
-            f"{path}: no line is a {format_name} sample (expected lines like {example!r}); "
-            "check --format"
+            f"{path}: no line is a {format_name} sample (expected lines like {example!r}); check --format"
         )
     notes = [f"skipped {bad} malformed line{'s' if bad != 1 else ''} (first at line {first_bad})"] if bad else []
     return samples_to_log(samples, source=str(path), notes=notes)

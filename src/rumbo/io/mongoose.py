@@ -35,14 +35,14 @@ def parse_mongoose_line(line: str) -> Sample:
     text = line.strip()
     if not text.startswith("!ANG:"):
         raise ValueError("not a !ANG: line")
-    fields = [field.strip() for field in text[len("!ANG:"):].split(",")]
+    fields = [field.strip() for field in text[len("!ANG:") :].split(",")]
     marks = [i for i, field in enumerate(fields) if field.startswith("RAW:")]
     if len(marks) != 1:
         raise ValueError("no RAW: field")
     mark = marks[0]
     angles = parse_numbers(fields[:mark], 3, "ANG")
-    after = fields[mark][len("RAW:"):].strip()
-    raw_fields = ([after] if after else []) + fields[mark + 1:]
+    after = fields[mark][len("RAW:") :].strip()
+    raw_fields = ([after] if after else []) + fields[mark + 1 :]
     raw = parse_numbers(raw_fields, 9, "RAW")
     return Sample(
         magnetometer=(raw[6], raw[7], raw[8]),

@@ -19,11 +19,10 @@ from pathlib import Path
 import numpy as np
 
 from .._optional import require
-from ..conventions import unit_scale
+from ..conventions import flu_to_frd, unit_scale
 from ..errors import FileFormatError, one_line
-from .resample import timed_log
-from ..conventions import flu_to_frd
 from .log import SensorLog
+from .resample import timed_log
 
 __all__ = ["read_ros2", "MAGNETIC_FIELD", "IMU"]
 
@@ -83,18 +82,24 @@ def read_ros2(path: str | os.PathLike[str], *, topic: str | None = None, imu_top
             imu_connections = _choose(reader.connections, IMU, imu_topic, source, False)
             imu_left_out = not imu_connections and any(c.msgtype == IMU for c in reader.connections)
             stamps, field = _vectors(reader, magnetometer_connections, "magnetic_field")
-            acc_stamps, acc = _vectors(reader, imu_connections, "linear_acceleration") if imu_connections else (None, None)
+            acc_stamps, acc = (
+                _vectors(reader, imu_connections, "linear_acceleration") if imu_connections else (None, None)
+            )
     except FileFormatError:
         raise
     except Exception as exc:  # rosbags raises its own error types for damaged bags
-        raise FileFormatError(f"{source} is not a readable ROS 2 bag ({type(exc).__name__}: {one_line(exc)}); check the file") from None
+        raise FileFormatError(
+            f"{source} is not a readable ROS 2 bag ({type(exc).__name__}: {one_line(exc)}); check the file"
+        ) from None
     if field.shape[0] == 0:
         raise FileFormatError(f"{source}: the {MAGNETIC_FIELD} topic has no messages")
     order = np.argsort(stamps, kind="stable")
     with np.errstate(over="ignore"):  # a value beyond float range in µT is caught just below
         field_ut = flu_to_frd(field[order]) * unit_scale("T", "uT")
     if not np.isfinite(field_ut).all():
-        raise FileFormatError(f"{source}: some MagneticField messages are NaN, infinite or beyond any field; remove them")
+        raise FileFormatError(
+            f"{source}: some MagneticField messages are NaN, infinite or beyond any field; remove them"
+        )
     notes = ["ROS body frame (x forward, y left, z up) converted to FRD (y and z negated)"]
     if imu_left_out:  # (the reader's connections are gone once it is closed)
         notes.append("several Imu topics and none chosen (--imu-topic): the accelerometer was left out")

@@ -25,12 +25,13 @@ import dataclasses
 import io
 import os
 import warnings
-from typing import Callable, Iterator, Mapping, Protocol, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from typing import Protocol
 
 import numpy as np
 
 from ..errors import FileFormatError, InputError
-from .delimited import NUMBER, resolve_columns, sniff_delimiter, split_fields, read_delimited
+from .delimited import NUMBER, read_delimited, resolve_columns, sniff_delimiter, split_fields
 from .log import SensorLog
 from .units import with_units
 
@@ -55,9 +56,9 @@ class Summary(Protocol):
     """What :func:`stream_csv` feeds the magnetometer samples to: chunks are added, and the
     summaries of two files merge into one."""
 
-    def add(self, samples: np.ndarray) -> "Summary": ...
+    def add(self, samples: np.ndarray) -> Summary: ...
 
-    def merge(self, other: "Summary") -> "Summary": ...
+    def merge(self, other: Summary) -> Summary: ...
 
 
 class _NotStreamable(Exception):
@@ -223,7 +224,9 @@ def _take(table: np.ndarray, position: Mapping[str, int], names: Sequence[str]) 
     return np.ascontiguousarray(table[:, [position[name] for name in names]])
 
 
-def _as_log(table: np.ndarray, position: Mapping[str, int], source: str, units: str | None, acc_units: str | None) -> SensorLog:
+def _as_log(
+    table: np.ndarray, position: Mapping[str, int], source: str, units: str | None, acc_units: str | None
+) -> SensorLog:
     log = SensorLog(
         magnetometer=_take(table, position, ("mx", "my", "mz")),
         accelerometer=_take(table, position, ("ax", "ay", "az")) if "ax" in position else None,
@@ -264,7 +267,9 @@ def _read_file(
 
 def _log_rows(log: SensorLog, rows: np.ndarray) -> SensorLog:
     pick = lambda values: None if values is None else values[rows]  # noqa: E731
-    return dataclasses.replace(log, magnetometer=log.magnetometer[rows], accelerometer=pick(log.accelerometer), time=pick(log.time))
+    return dataclasses.replace(
+        log, magnetometer=log.magnetometer[rows], accelerometer=pick(log.accelerometer), time=pick(log.time)
+    )
 
 
 def _ordered(log: SensorLog) -> np.ndarray:
@@ -323,7 +328,15 @@ def stream_csv(
     sizes = [_size(path) for path in paths]
     for index, path in enumerate(paths):
         before, total_bytes = sum(sizes[:index]), sum(sizes)
-        report = None if progress is None else (lambda done, _size, path=path: progress(str(path), before + done, total_bytes))
+        report = (
+            None
+            if progress is None
+            else (
+                lambda done, _size, path=path, before=before, total=total_bytes: progress(
+                    str(path), before + done, total
+                )
+            )
+        )
         accumulator, sample, backend = _read_file(
             str(path), columns, units, accelerometer_units, keep, block_bytes, report, summary
         )
@@ -348,4 +361,10 @@ def stream_csv(
         source=", ".join(str(path) for path in paths),
     )
     backend = "read_delimited" if "read_delimited" in backends else backends[0]
-    return StreamedLog(summary=total if total is not None else summary(), thinned=thinned, stride=keep.stride, rows=keep.seen, backend=backend)
+    return StreamedLog(
+        summary=total if total is not None else summary(),
+        thinned=thinned,
+        stride=keep.stride,
+        rows=keep.seen,
+        backend=backend,
+    )

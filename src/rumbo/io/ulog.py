@@ -22,8 +22,8 @@ import numpy as np
 
 from .._optional import require
 from ..errors import FileFormatError, one_line
-from .resample import timed_log
 from .log import SensorLog
+from .resample import timed_log
 
 __all__ = ["read_ulog", "TOPICS"]
 
@@ -44,7 +44,9 @@ def _parse(path: str | os.PathLike[str]):
         with contextlib.redirect_stdout(chatter):
             ulog = pyulog.ULog(str(path), message_name_filter_list=[*TOPICS, "sensor_accel"])
     except Exception as exc:  # pyulog raises several types for a damaged file
-        raise FileFormatError(f"{path} is not a readable ULog file ({one_line(exc)}); check --format or the file") from None
+        raise FileFormatError(
+            f"{path} is not a readable ULog file ({one_line(exc)}); check --format or the file"
+        ) from None
     return ulog, "corrupt" in chatter.getvalue().lower()
 
 
@@ -87,7 +89,9 @@ def read_ulog(path: str | os.PathLike[str], *, instance: int = 0, topic: str = "
         raise FileFormatError(f"{path}: {topic} has no finite samples")
     notes = ["the file is truncated or damaged; only its complete messages were read"] if damaged else []
     if topic == "vehicle_magnetometer":
-        notes.append("vehicle_magnetometer is already calibrated by PX4 (CAL_MAG* applied); fitting it refines that calibration")
+        notes.append(
+            "vehicle_magnetometer is already calibrated by PX4 (CAL_MAG* applied); fitting it refines that calibration"
+        )
     if "device_id" in data.data and len(data.data["device_id"]):
         notes.append(f"device_id {int(data.data['device_id'][0])} (CAL_MAG{instance}_ID must match it)")
     if len(stamps) > 1:
@@ -103,5 +107,12 @@ def read_ulog(path: str | os.PathLike[str], *, instance: int = 0, topic: str = "
         with np.errstate(invalid="ignore"):  # damaged values become NaN rows, which the checks skip
             acc_values = np.column_stack([np.asarray(accel.data[f], dtype=float) for f in "xyz"])
         acc_stamps = np.asarray(accel.data["timestamp"], dtype=float) * 1e-6
-    return timed_log(magnetometer, stamps, "gauss", accelerometer_stamps=acc_stamps, accelerometer_mps2=acc_values,
-                     source=str(path), notes=notes)
+    return timed_log(
+        magnetometer,
+        stamps,
+        "gauss",
+        accelerometer_stamps=acc_stamps,
+        accelerometer_mps2=acc_values,
+        source=str(path),
+        notes=notes,
+    )

@@ -39,8 +39,13 @@ def parse_uquad_line(line: str) -> Sample:
         magnetometer=(values[7], values[8], values[9]),
         accelerometer=(values[1], values[2], values[3]),
         dt=values[0] * 1e-6,
-        extra=(("gx", values[4]), ("gy", values[5]), ("gz", values[6]), ("temperature", values[10]),
-               ("pressure", values[11])),
+        extra=(
+            ("gx", values[4]),
+            ("gy", values[5]),
+            ("gz", values[6]),
+            ("temperature", values[10]),
+            ("pressure", values[11]),
+        ),
     )
 
 

@@ -22,22 +22,37 @@ sample of shape ``(3,)``.
 
 from __future__ import annotations
 
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
-from ..errors import InputError
-from .level_frame import DEFAULT_GRAVITY_TOLERANCE, DEFAULT_MIN_FIELD_ANGLE_DEG, as_samples, checked_level_frame, report_degenerate
 from ..conventions import Frame, to_ned
+from ..errors import InputError
 from .heading import MAX_ELEVATION_DEG, wrap_heading
-from .quaternion import GIMBAL_LOCK_PITCH_DEG, EulerAngles, as_quaternions, euler_zyx, from_euler_zyx, matrix_to_quaternion, quaternion_to_matrix
+from .level_frame import (
+    DEFAULT_GRAVITY_TOLERANCE,
+    DEFAULT_MIN_FIELD_ANGLE_DEG,
+    as_samples,
+    checked_level_frame,
+    report_degenerate,
+)
+from .quaternion import (
+    GIMBAL_LOCK_PITCH_DEG,
+    EulerAngles,
+    as_quaternions,
+    euler_zyx,
+    from_euler_zyx,
+    matrix_to_quaternion,
+    quaternion_to_matrix,
+)
 
 __all__ = [
     "roll_pitch",
     "triad",
     "wahba",
     "magnetometer_only",
-    "axis_heading",
+    "quaternion_axis_heading",
     "in_frame",
     "euler_zyx",
     "from_euler_zyx",
@@ -273,7 +288,7 @@ def magnetometer_only(magnetometer: Any, field_ned: Sequence[float]) -> np.ndarr
     return q[0] if single else q
 
 
-def axis_heading(quaternion: Any, axis: Sequence[float]) -> np.ndarray:
+def quaternion_axis_heading(quaternion: Any, axis: Sequence[float]) -> np.ndarray:
     """Heading (degrees in ``[0, 360)``) of a body axis for body→NED attitudes; NaN when it is within 5° of vertical.
 
     This is the defined heading to report where Euler yaw is not (a board on end: the
@@ -281,7 +296,7 @@ def axis_heading(quaternion: Any, axis: Sequence[float]) -> np.ndarray:
 
     Examples
     --------
-    >>> float(axis_heading(from_euler_zyx(120.0, -90.0, 0.0), (0, 0, -1)))
+    >>> float(quaternion_axis_heading(from_euler_zyx(120.0, -90.0, 0.0), (0, 0, -1)))
     120.0
     """
     u = np.array(axis, dtype=float).reshape(-1)

@@ -21,7 +21,8 @@ oracle and names the reasons.
 
 from __future__ import annotations
 
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -117,7 +118,14 @@ def axis_heading(
     if not (0.0 < max_elevation_deg <= 90.0):
         raise InputError(f"max_elevation_deg must be in (0, 90]; got {max_elevation_deg}")
     fast = _compiled_heading(
-        accelerometer, magnetometer, u, declination_deg, gravity, gravity_tolerance, min_field_angle_deg, max_elevation_deg
+        accelerometer,
+        magnetometer,
+        u,
+        declination_deg,
+        gravity,
+        gravity_tolerance,
+        min_field_angle_deg,
+        max_elevation_deg,
     )
     if fast is not None:
         return fast

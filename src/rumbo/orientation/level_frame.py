@@ -25,7 +25,8 @@ from __future__ import annotations
 
 import dataclasses
 import warnings
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -157,9 +158,9 @@ def level_frame(
     if gravity is not None:
         with np.errstate(invalid="ignore"):
             far = np.abs(a_norm / gravity - 1.0) > gravity_tolerance
-        reasons[f"accelerometer magnitude more than {gravity_tolerance:g} g from 1 g"] = far & ~reasons[
-            "zero or non-finite accelerometer"
-        ]
+        reasons[f"accelerometer magnitude more than {gravity_tolerance:g} g from 1 g"] = (
+            far & ~reasons["zero or non-finite accelerometer"]
+        )
     east_raw = np.cross(down, m_unit)
     east, sin_angle = _unit_rows(east_raw)
     with np.errstate(invalid="ignore"):

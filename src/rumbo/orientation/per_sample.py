@@ -21,12 +21,12 @@ from .attitude import euler_zyx, triad
 from .heading import on_end_heading, tilt_compensated, true_heading
 from .level_frame import DEFAULT_GRAVITY_TOLERANCE, DegenerateSampleWarning
 
-__all__ = ["Orientation", "orientation"]
+__all__ = ["Orientation", "orient"]
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class Orientation:
-    """Per-sample orientation of a log (see :func:`orientation`).
+    """Per-sample orientation of a log (see :func:`orient`).
 
     Attributes
     ----------
@@ -112,7 +112,7 @@ class Orientation:
         return columns
 
 
-def orientation(
+def orient(
     accelerometer: Any,
     magnetometer: Any,
     declination_deg: float | None = None,
@@ -126,7 +126,7 @@ def orientation(
     --------
     A level board facing magnetic east, then one standing on its nose with its top face east:
 
-    >>> o = orientation([[0, 0, -1.0], [-1.0, 0, 0]], [[0, -0.2, 0.4], [0.4, -0.2, 0.0]], declination_deg=-9.74)
+    >>> o = orient([[0, 0, -1.0], [-1.0, 0, 0]], [[0, -0.2, 0.4], [0.4, -0.2, 0.0]], declination_deg=-9.74)
     >>> o.heading_deg.round(6).tolist(), o.on_end_heading_deg.round(6).tolist()
     ([90.0, nan], [nan, 90.0])
     >>> o.true_heading_deg.round(2).tolist(), o.pitch_deg.round(6).tolist()

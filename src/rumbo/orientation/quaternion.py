@@ -38,7 +38,9 @@ def as_quaternions(values: Any, name: str = "quaternion") -> tuple[np.ndarray, b
     try:
         q = np.array(values, dtype=np.float64, copy=True)
     except (TypeError, ValueError) as exc:
-        raise InputError(f"{name} must be numbers (w, x, y, z) shaped (N, 4) or (4,); could not convert: {exc}") from None
+        raise InputError(
+            f"{name} must be numbers (w, x, y, z) shaped (N, 4) or (4,); could not convert: {exc}"
+        ) from None
     single = q.shape == (4,)
     q = q.reshape(1, 4) if single else q
     if q.ndim != 2 or q.shape[1] != 4:
@@ -101,7 +103,7 @@ def matrix_to_quaternion(matrix: Any) -> np.ndarray:
         rows = choice == 0
         s = 2.0 * np.sqrt(1.0 + diagonal[rows, 0])
         q[rows] = np.column_stack([s / 4, skew[rows, 0] / s, skew[rows, 1] / s, skew[rows, 2] / s])
-        for axis, (a, b) in zip((1, 2, 3), ((0, 1), (0, 2), (1, 2))):
+        for axis in (1, 2, 3):
             rows = choice == axis
             trace_part = 1.0 + 2.0 * diagonal[rows, axis] - diagonal[rows, 0]
             s = 2.0 * np.sqrt(trace_part)
@@ -132,7 +134,7 @@ class EulerAngles:
         Right wing down positive, in ``(-180, 180]``; NaN at gimbal lock.
     gimbal_lock : ndarray of bool
         Where |pitch| exceeds the gimbal-lock limit, so yaw and roll are undefined; use
-        :func:`rumbo.orientation.attitude.axis_heading` with a horizontal body axis there.
+        :func:`rumbo.orientation.attitude.quaternion_axis_heading` with a horizontal body axis there.
     """
 
     yaw_deg: np.ndarray
@@ -179,7 +181,9 @@ def from_euler_zyx(yaw_deg: Any, pitch_deg: Any, roll_deg: Any) -> np.ndarray:
     >>> from_euler_zyx(90.0, 0.0, 0.0).round(6)
     array([0.707107, 0.      , 0.      , 0.707107])
     """
-    yaw, pitch, roll = np.broadcast_arrays(*(np.radians(np.asarray(v, dtype=float)) / 2 for v in (yaw_deg, pitch_deg, roll_deg)))
+    yaw, pitch, roll = np.broadcast_arrays(
+        *(np.radians(np.asarray(v, dtype=float)) / 2 for v in (yaw_deg, pitch_deg, roll_deg))
+    )
     cy, sy, cp, sp, cr, sr = np.cos(yaw), np.sin(yaw), np.cos(pitch), np.sin(pitch), np.cos(roll), np.sin(roll)
     q = np.stack(
         [

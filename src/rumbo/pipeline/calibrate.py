@@ -18,12 +18,12 @@ from ..assess.trust import assess_calibration, assess_fit, needs_advice, with_sa
 from ..conventions import FIELD_UNITS, unit_scale
 from ..errors import InputError, RumboError
 from ..fit.alignment import Alignment, align_to_gravity, align_to_poses
-from ..fit.static import check_accelerometer
 from ..fit.base import BaseCalibrator
 from ..fit.known_poses import OrientationCalibrator
 from ..fit.models import MODELS, model
 from ..fit.moments import DesignMoments
 from ..fit.select import MethodChoice, choose_method, simplicity
+from ..fit.static import check_accelerometer
 from ..io import SensorLog
 from ..model import Calibration
 from .load import Loaded

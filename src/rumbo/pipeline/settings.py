@@ -44,7 +44,7 @@ class EarthField:
     geomagnetic: GeomagneticField | None = None
 
     @classmethod
-    def from_model(cls, geomagnetic: GeomagneticField, units: str = "uT") -> "EarthField":
+    def from_model(cls, geomagnetic: GeomagneticField, units: str = "uT") -> EarthField:
         """The field of a World Magnetic Model result, in ``units``."""
         return cls(geomagnetic.vector(units), units, geomagnetic)
 
@@ -126,7 +126,7 @@ class Settings:
     max_rate_dps: float | None = 10.0
     heading_offset: bool = False
 
-    def replace(self, **changes: Any) -> "Settings":
+    def replace(self, **changes: Any) -> Settings:
         """A copy with ``changes``."""
         return dataclasses.replace(self, **changes)
 
@@ -172,13 +172,17 @@ class Settings:
             raise InputError("--heading-offset applies to --method orientations only")
         if self.align == "poses":
             if self.field_strength is not None:
-                raise InputError("with --align poses the field strength comes from --field or --location; drop --field-strength")
+                raise InputError(
+                    "with --align poses the field strength comes from --field or --location; drop --field-strength"
+                )
             if self.poses is None:
                 raise InputError("--align poses needs a log of known poses: --align poses LOG2")
         if self.accelerometer_calibration is not None and self.align != "gravity":
             raise InputError("--accelerometer-calibration is used by --align gravity only")
         if self.method == "auto" and self.fix_radius:
-            raise InputError("--method auto already weighs the radius-fixed models when the field is known; drop --fix-radius")
+            raise InputError(
+                "--method auto already weighs the radius-fixed models when the field is known; drop --fix-radius"
+            )
         if self.method == "sphere":
             if self.matrix is not None:
                 raise InputError("--matrix chooses the form of a full K; the sphere's K is a scale (drop --matrix)")

@@ -92,13 +92,24 @@ def coverage_map(
     for (left, bottom, width, height), count in zip(cell_rectangles(partition), occupancy):
         if count:
             patch = Rectangle(
-                (left, bottom), width, height, facecolor=colours(0.25 + 0.75 * np.sqrt(count / peak)),
-                edgecolor="white", linewidth=0.5, gid="cell-filled",
+                (left, bottom),
+                width,
+                height,
+                facecolor=colours(0.25 + 0.75 * np.sqrt(count / peak)),
+                edgecolor="white",
+                linewidth=0.5,
+                gid="cell-filled",
             )
         else:
             patch = Rectangle(
-                (left, bottom), width, height, facecolor="#fde0dd", edgecolor="tab:red", hatch="xx",
-                linewidth=0.5, gid="cell-empty",
+                (left, bottom),
+                width,
+                height,
+                facecolor="#fde0dd",
+                edgecolor="tab:red",
+                hatch="xx",
+                linewidth=0.5,
+                gid="cell-empty",
             )
         ax.add_patch(patch)
     shown = subsample(vectors, max_points)

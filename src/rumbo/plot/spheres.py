@@ -8,8 +8,8 @@ from typing import Any
 import numpy as np
 
 from .._validate import as_vectors
-from ..model import Calibration
 from ..assess.quality import fit_sphere
+from ..model import Calibration
 from ._figure import MAX_POINTS, new_axes, subsample
 
 __all__ = ["raw_ellipsoid", "calibrated_sphere", "cross_application", "unit_sphere_grid"]
@@ -100,17 +100,28 @@ def raw_ellipsoid(raw: Any, calibration: Calibration, ax: Any = None, *, max_poi
     ax = new_axes(ax, three_d=True)
     surface = calibration.inverse().apply(calibration.field_strength * unit_sphere_grid().reshape(-1, 3))
     _scatter(ax, samples, color="tab:red", label=f"raw samples ({len(samples)})", max_points=max_points)
-    _wireframe(ax, surface.reshape(unit_sphere_grid().shape), color="tab:gray", label="fitted ellipsoid", gid="ellipsoid")
+    _wireframe(
+        ax, surface.reshape(unit_sphere_grid().shape), color="tab:gray", label="fitted ellipsoid", gid="ellipsoid"
+    )
     centre = calibration.hard_iron_offset
-    marker = ax.scatter([centre[0]], [centre[1]], [centre[2]], color="black", marker="+", s=60, label="hard-iron offset")
+    marker = ax.scatter(
+        [centre[0]], [centre[1]], [centre[2]], color="black", marker="+", s=60, label="hard-iron offset"
+    )
     marker.set_gid("offset")
     origin = ax.scatter([0.0], [0.0], [0.0], color="black", marker="o", s=20, label="origin")
     origin.set_gid("origin")
-    _finish(ax, np.vstack([samples, surface, np.zeros((1, 3))]), calibration.raw_units, "Raw samples: an ellipsoid off the origin")
+    _finish(
+        ax,
+        np.vstack([samples, surface, np.zeros((1, 3))]),
+        calibration.raw_units,
+        "Raw samples: an ellipsoid off the origin",
+    )
     return ax
 
 
-def calibrated_sphere(raw: Any, calibration: Calibration, ax: Any = None, *, max_points: int | None = MAX_POINTS) -> Any:
+def calibrated_sphere(
+    raw: Any, calibration: Calibration, ax: Any = None, *, max_points: int | None = MAX_POINTS
+) -> Any:
     """Calibrated samples, divided by the field strength, with the unit sphere.
 
     Examples

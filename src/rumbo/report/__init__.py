@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
-from typing import Callable
+from collections.abc import Callable
 
 from ..assess.quality import Quality
 from ..assess.reference import ReferenceAnalysis, analyse_reference
@@ -112,7 +112,7 @@ def build_report(
     body = [
         f"<header><h1>{html.escape(title)}</h1>",
         html.paragraph(f"Calibration of {log.source or 'the samples'}, {len(log)} samples, by rumbo {__version__}."),
-        "<nav>" + "".join(f"<a href=\"#{key}\">{html.escape(heading)}</a>" for key, heading in SECTIONS) + "</nav>",
+        "<nav>" + "".join(f'<a href="#{key}">{html.escape(heading)}</a>' for key, heading in SECTIONS) + "</nav>",
         "</header>",
         "<main>",
         verdict_section(quality, log.source),

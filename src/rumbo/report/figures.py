@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import dataclasses
-from typing import Callable, Iterator
+from collections.abc import Callable, Iterator
 
 import numpy as np
 
 from .. import plot
-from ..model import Calibration
 from ..assess.reference import ReferenceAnalysis
+from ..model import Calibration
 
 __all__ = ["ReportFigure", "figure_plan", "render"]
 
@@ -100,5 +100,3 @@ def render(
     for position, (name, caption, draw) in enumerate(plan):
         on_each(position, name)
         yield ReportFigure(name=name, caption=caption, png=plot.figure_png(draw()))
-
-

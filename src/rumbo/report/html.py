@@ -5,9 +5,20 @@ from __future__ import annotations
 
 import base64
 import html
-from typing import Iterable, Sequence
+from collections.abc import Iterable, Sequence
 
-__all__ = ["page", "section", "table", "figure", "pre", "paragraph", "items", "escape", "verdict_badge", "CONTENT_SECURITY_POLICY"]
+__all__ = [
+    "page",
+    "section",
+    "table",
+    "figure",
+    "pre",
+    "paragraph",
+    "items",
+    "escape",
+    "verdict_badge",
+    "CONTENT_SECURITY_POLICY",
+]
 
 #: The page may load nothing: images are ``data:`` URIs and the style is inline.
 CONTENT_SECURITY_POLICY = "default-src 'none'; img-src data:; style-src 'unsafe-inline'"
@@ -38,9 +49,9 @@ def escape(text: object) -> str:
 def page(title: str, body: Iterable[str]) -> str:
     """A complete HTML5 document."""
     return (
-        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
-        f"<meta http-equiv=\"Content-Security-Policy\" content=\"{CONTENT_SECURITY_POLICY}\">\n"
-        "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
+        '<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n'
+        f'<meta http-equiv="Content-Security-Policy" content="{CONTENT_SECURITY_POLICY}">\n'
+        '<meta name="viewport" content="width=device-width, initial-scale=1">\n'
         f"<title>{escape(title)}</title>\n<style>{_STYLE}</style>\n</head>\n<body>\n"
         + "\n".join(body)
         + "\n</body>\n</html>\n"
@@ -49,7 +60,7 @@ def page(title: str, body: Iterable[str]) -> str:
 
 def section(identifier: str, heading: str, body: Iterable[str]) -> str:
     """``<section id=...>`` with an ``<h2>``."""
-    return f"<section id=\"{escape(identifier)}\">\n<h2>{escape(heading)}</h2>\n" + "\n".join(body) + "\n</section>"
+    return f'<section id="{escape(identifier)}">\n<h2>{escape(heading)}</h2>\n' + "\n".join(body) + "\n</section>"
 
 
 def paragraph(text: str, *, raw: bool = False) -> str:
@@ -62,13 +73,15 @@ def items(texts: Sequence[str]) -> str:
     return "<ul>\n" + "\n".join(f"<li>{escape(text)}</li>" for text in texts) + "\n</ul>"
 
 
-def table(header: Sequence[str], rows: Iterable[Sequence[str]], *, numeric: Sequence[int] = (), raw: Sequence[int] = ()) -> str:
+def table(
+    header: Sequence[str], rows: Iterable[Sequence[str]], *, numeric: Sequence[int] = (), raw: Sequence[int] = ()
+) -> str:
     """A table; ``numeric`` columns are monospaced, ``raw`` columns hold HTML already."""
     lines = ["<table>", "<tr>" + "".join(f"<th>{escape(cell)}</th>" for cell in header) + "</tr>"]
     for row in rows:
         cells = []
         for column, cell in enumerate(row):
-            css = " class=\"number\"" if column in numeric else ""
+            css = ' class="number"' if column in numeric else ""
             cells.append(f"<td{css}>{cell if column in raw else escape(cell)}</td>")
         lines.append("<tr>" + "".join(cells) + "</tr>")
     lines.append("</table>")
@@ -79,18 +92,17 @@ def figure(png: bytes, identifier: str, caption: str) -> str:
     """An ``<img>`` with the PNG embedded as a base64 data URI, and its caption."""
     data = base64.b64encode(png).decode("ascii")
     return (
-        f"<figure id=\"figure-{escape(identifier)}\">\n<img src=\"data:image/png;base64,{data}\" "
-        f"alt=\"{escape(caption)}\">\n<figcaption>{escape(caption)}</figcaption>\n</figure>"
+        f'<figure id="figure-{escape(identifier)}">\n<img src="data:image/png;base64,{data}" '
+        f'alt="{escape(caption)}">\n<figcaption>{escape(caption)}</figcaption>\n</figure>'
     )
 
 
 def pre(text: str, identifier: str | None = None) -> str:
     """Preformatted text."""
-    attribute = f" id=\"{escape(identifier)}\"" if identifier else ""
+    attribute = f' id="{escape(identifier)}"' if identifier else ""
     return f"<pre{attribute}><code>{escape(text)}</code></pre>"
 
 
 def verdict_badge(verdict: str) -> str:
     """A coloured verdict word (``good``, ``marginal``, ``poor``)."""
-    return f"<span class=\"verdict {escape(verdict)}\">{escape(verdict)}</span>" if verdict else ""
-
+    return f'<span class="verdict {escape(verdict)}">{escape(verdict)}</span>' if verdict else ""

@@ -2,19 +2,19 @@
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
+from ..assess.numbers import rows as number_rows
+from ..assess.quality import Quality
+from ..assess.reference import ReferenceAnalysis
 from ..errors import RumboError
 from ..export import EXPORTERS
 from ..model import MODEL_EQUATION, Calibration
 from ..plot import wrapped_difference
-from ..assess.quality import Quality
 from . import html
 from .figures import ReportFigure
-from ..assess.numbers import rows as number_rows
-from ..assess.reference import ReferenceAnalysis
 
 __all__ = [
     "SECTIONS",
@@ -136,7 +136,9 @@ def reference_section(reference: ReferenceAnalysis | None, figures: Sequence[Rep
         ]
         return html.section("reference", _HEADINGS["reference"], body)
     body = [
-        html.paragraph(f"Reference recording: {reference.source or '(unnamed)'}, which the calibration was not fitted on."),
+        html.paragraph(
+            f"Reference recording: {reference.source or '(unnamed)'}, which the calibration was not fitted on."
+        ),
         html.paragraph(
             f"Field direction estimated from it (NED): inclination {reference.field_inclination_deg:+.2f}°, "
             f"declination {reference.field_declination_deg:+.2f}°."
@@ -173,9 +175,11 @@ def reference_section(reference: ReferenceAnalysis | None, figures: Sequence[Rep
 
 
 def exports_section(calibration: Calibration) -> str:
-    body = [html.paragraph("The calibration in the formats of common autopilots and firmware (rumbo export --format NAME).")]
+    body = [
+        html.paragraph("The calibration in the formats of common autopilots and firmware (rumbo export --format NAME).")
+    ]
     for name in sorted(EXPORTERS):
-        body.append(f"<h3 id=\"export-{html.escape(name)}\">{html.escape(name)}</h3>")
+        body.append(f'<h3 id="export-{html.escape(name)}">{html.escape(name)}</h3>')
         try:
             body.append(html.pre(str(EXPORTERS[name](calibration))))
         except RumboError as exc:

@@ -8,7 +8,7 @@ robust fits and the detectors of :mod:`rumbo.assess.diagnostics` can be tested a
 from __future__ import annotations
 
 import dataclasses
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 

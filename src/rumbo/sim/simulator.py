@@ -15,12 +15,11 @@ from __future__ import annotations
 
 import dataclasses
 import warnings
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ..conventions import STANDARD_GRAVITY
 from ..errors import InputError
 from ..model import Calibration
 
@@ -68,9 +67,7 @@ def _nonorthogonality(angles_deg: np.ndarray) -> np.ndarray:
     """Sensor axes (rows) with y tilted toward x by a0, z toward x by a1 and toward y by a2."""
     a = np.radians(angles_deg)
     sx, sy = np.sin(a[1]), np.sin(a[2])
-    return np.array(
-        [[1.0, 0.0, 0.0], [np.sin(a[0]), np.cos(a[0]), 0.0], [sx, sy, np.sqrt(1.0 - sx * sx - sy * sy)]]
-    )
+    return np.array([[1.0, 0.0, 0.0], [np.sin(a[0]), np.cos(a[0]), 0.0], [sx, sy, np.sqrt(1.0 - sx * sx - sy * sy)]])
 
 
 @dataclasses.dataclass(frozen=True)
@@ -131,7 +128,9 @@ class Magnetometer:
             raw = np.clip(raw, -self.saturation, self.saturation)
         return raw
 
-    def true_calibration(self, field_strength: float = 1.0, *, earth_field: float = 1.0, units: str = "normalised") -> Calibration:
+    def true_calibration(
+        self, field_strength: float = 1.0, *, earth_field: float = 1.0, units: str = "normalised"
+    ) -> Calibration:
         """The calibration that returns the body-frame field scaled to ``field_strength``.
 
         ``earth_field`` is the magnitude of the simulated Earth field (in field units).
@@ -167,7 +166,9 @@ class Accelerometer:
     noise: float = 0.0
     gravity: float = 1.0
 
-    def read(self, attitude: Rotation, rng: np.random.Generator, linear_acceleration: np.ndarray | None = None) -> np.ndarray:
+    def read(
+        self, attitude: Rotation, rng: np.random.Generator, linear_acceleration: np.ndarray | None = None
+    ) -> np.ndarray:
         """Readings for body→world attitudes, plus optional world-frame linear acceleration (in g)."""
         specific_force_world = np.tile([0.0, 0.0, -1.0], (len(attitude), 1))
         if linear_acceleration is not None:
@@ -196,7 +197,9 @@ def tilt_limited(n: int, max_tilt_deg: float = 180.0, *, seed: int | np.random.G
     return Rotation.from_rotvec(axis * tilt[:, None]) * Rotation.from_euler("z", yaw[:, None])
 
 
-def tumbling(n: int, *, rate_hz: float = 50.0, angular_rate_dps: float = 90.0, seed: int | np.random.Generator | None = 0) -> Rotation:
+def tumbling(
+    n: int, *, rate_hz: float = 50.0, angular_rate_dps: float = 90.0, seed: int | np.random.Generator | None = 0
+) -> Rotation:
     """A smooth hand-tumbled path: angular velocity a random walk of about ``angular_rate_dps``."""
     rng = np.random.default_rng(seed)
     dt = 1.0 / rate_hz
