@@ -108,6 +108,44 @@ static const unsigned char designExponents[DESIGN_TERMS][3] = {
 };
 static const float designCoefficients[DESIGN_TERMS] = {1.0f, 1.0f, 1.0f, 2.0f, 2.0f, 2.0f, 2.0f, 2.0f, 2.0f, 1.0f};
 
+/**
+ * @brief Frame of the sums: y = (raw - shift) · inverseScale.
+ */
+typedef struct {
+    float shift[3];
+    float inverseScale;
+} Frame;
+
+/**
+ * @brief The moments of every sample re-centred for the fit (DesignMoments.centred):
+ * z = (y - mean) / spread, with the mean, covariance and spread of y in the frame.
+ */
+typedef struct {
+    float mean[3];
+    float covariance[9];
+    float spread;
+    float moments[MOMENTS];
+} CentredMoments;
+
+/**
+ * @brief The fit reduced to its quadratic terms: M = S11 - S12 S22⁻¹ S21 (6×6, row-major)
+ * and its trace, and X = S22⁻¹ S21 (by column of S21), which gives the linear terms and
+ * the constant from the quadratic ones.
+ */
+typedef struct {
+    float matrix[36];
+    float linear[6][4];
+    float trace;
+} ReducedScatter;
+
+/**
+ * @brief The ellipsoid (z - centre)ᵀ shape (z - centre) = 1 in the centred frame.
+ */
+typedef struct {
+    float centre[3];
+    float shape[3][3];
+} Ellipsoid;
+
 //------------------------------------------------------------------------------
 // Function declarations
 
@@ -122,7 +160,21 @@ static int SumsAreEmpty(const RumboOnlineCalibrator *const calibrator);
 #if RUMBO_ONLINE_CALIBRATOR_VECTORISED
 NOT_INLINED static RumboResult EmptyBuffer(RumboOnlineCalibrator *const calibrator);
 #endif
-static RumboResult FitCentred(const float *const centred, float centre[3], float shape[3][3]);
+static Frame FirstSampleFrame(const RumboOnlineCalibrator *const calibrator);
+static Frame SolveFrame(const RumboOnlineCalibrator *const calibrator);
+static void GatherMoments(const RumboOnlineCalibrator *const calibrator, const Frame *const frame, float moments[MOMENTS]);
+static RumboResult CentreMoments(const float moments[MOMENTS], CentredMoments *const centred);
+static RumboResult CheckSpread(const float covariance[9]);
+static void ScatterMatrix(const float moments[MOMENTS], float scatter[DESIGN_TERMS][DESIGN_TERMS]);
+static int ReduceScatter(const float moments[MOMENTS], ReducedScatter *const reduced);
+static void ConstraintMatrix(float constraint[36]);
+static int FactorShifted(const ReducedScatter *const reduced, const float constraint[36], float lower[36]);
+static int LargestEigenvector(const float lower[36], const float constraint[36], float quadratic[6]);
+static RumboResult FitQuadric(const float moments[MOMENTS], float quadric[DESIGN_TERMS]);
+static RumboResult QuadricToEllipsoid(const float quadric[DESIGN_TERMS], Ellipsoid *const ellipsoid);
+static RumboResult CalibrationFromEllipsoid(const Frame *const frame, const CentredMoments *const centred, const Ellipsoid *const ellipsoid,
+                                            const float fieldStrength, RumboCalibration *const calibration);
+static int CalibrationIsFinite(const RumboCalibration *const calibration);
 
 //------------------------------------------------------------------------------
 // Functions
@@ -327,22 +379,35 @@ static void AddBuffer(float block[BLOCK_LENGTH], const float raw1[BUFFER], const
 }
 
 /**
- * @brief Puts the frame at the first sample (the first in the buffer while the sums are
- * still empty), scaled by its distance from the coverage centre (or from zero), so that
- * the sums start centred and of order one.
+ * @brief The frame at the first sample (the first in the buffer while the sums are still
+ * empty), scaled by its distance from the coverage centre (or from zero), so that the
+ * sums start centred and of order one.
  */
-static void StartFrame(RumboOnlineCalibrator *const calibrator) {
+static Frame FirstSampleFrame(const RumboOnlineCalibrator *const calibrator) {
+    Frame frame;
     RumboVector first, fromCentre;
     for (int axis = 0; axis < 3; axis++) {
         first.array[axis] = calibrator->buffer[axis][0];
-        calibrator->shift[axis] = first.array[axis];
+        frame.shift[axis] = first.array[axis];
         fromCentre.array[axis] = first.array[axis] - calibrator->coverageCentre[axis];
     }
     float length = sqrtf(RumboVectorDot(fromCentre, fromCentre));
     if ((length > 0.0f) == 0) {
         length = sqrtf(RumboVectorDot(first, first));
     }
-    calibrator->inverseScale = (length > 0.0f) ? 1.0f / length : 1.0f;
+    frame.inverseScale = (length > 0.0f) ? 1.0f / length : 1.0f;
+    return frame;
+}
+
+/**
+ * @brief Puts the calibrator's frame at the first sample (FirstSampleFrame).
+ */
+static void StartFrame(RumboOnlineCalibrator *const calibrator) {
+    const Frame frame = FirstSampleFrame(calibrator);
+    for (int axis = 0; axis < 3; axis++) {
+        calibrator->shift[axis] = frame.shift[axis];
+    }
+    calibrator->inverseScale = frame.inverseScale;
 }
 
 /**
@@ -432,19 +497,140 @@ RumboResult RumboOnlineCalibratorAddSample(RumboOnlineCalibrator *const calibrat
 }
 
 /**
- * @brief Li–Griffiths fit on centred moments (divided by the count): the ellipsoid
- * (y - centre)ᵀ shape (y - centre) = 1 in the centred frame.
+ * @brief The frame of the sums, as StartFrame would set it before the first buffer
+ * joins them, or the calibrator's.
  */
-static RumboResult FitCentred(const float *const centred, float centre[3], float shape[3][3]) {
-    float scatter[DESIGN_TERMS][DESIGN_TERMS];
+static Frame SolveFrame(const RumboOnlineCalibrator *const calibrator) {
+    if (SumsAreEmpty(calibrator)) {
+        return FirstSampleFrame(calibrator);
+    }
+    Frame frame;
+    for (int axis = 0; axis < 3; axis++) {
+        frame.shift[axis] = calibrator->shift[axis];
+    }
+    frame.inverseScale = calibrator->inverseScale;
+    return frame;
+}
+
+/**
+ * @brief The moments of every sample added, divided by the count, in the frame: the
+ * totals, the block and the samples still in the buffer (added to a copy of the block;
+ * the free slots hold the shift, which is 0 in the frame and adds nothing).
+ */
+static void GatherMoments(const RumboOnlineCalibrator *const calibrator, const Frame *const frame, float moments[MOMENTS]) {
+    const uint32_t buffered = calibrator->bufferCount;
+    float block[BLOCK_LENGTH];
+    for (int index = 0; index < BLOCK_LENGTH; index++) {
+        block[index] = calibrator->block[index];
+    }
+    float buffer[3][BUFFER];
+    for (int axis = 0; axis < 3; axis++) {
+        for (uint32_t sample = 0; sample < BUFFER; sample++) {
+            buffer[axis][sample] = (sample < buffered) ? calibrator->buffer[axis][sample] : frame->shift[axis];
+        }
+    }
+    AddBuffer(block, buffer[0], buffer[1], buffer[2], frame->shift, frame->inverseScale);
+    const float count = calibrator->total[0] + (float) (calibrator->blockCount + buffered);
+    for (int index = 0; index < MOMENTS; index++) {
+        moments[index] = (calibrator->total[index] + block[index]) / count;
+    }
+    moments[0] = 1.0f;
+}
+
+/**
+ * @brief Centres the moments on the mean and scales them to unit RMS distance from it
+ * (DesignMoments.centred), keeping the mean, covariance and spread for the way back.
+ * @return RumboResultOk, or RumboResultSamplesOnAPoint (no spread).
+ */
+static RumboResult CentreMoments(const float moments[MOMENTS], CentredMoments *const centred) {
+    float *const mean = centred->mean;
+    float *const covariance = centred->covariance;
+    for (int axis = 0; axis < 3; axis++) {
+        mean[axis] = moments[1 + axis];
+    }
+    covariance[0] = moments[4] - mean[0] * mean[0];
+    covariance[1] = moments[5] - mean[0] * mean[1];
+    covariance[2] = moments[6] - mean[0] * mean[2];
+    covariance[3] = moments[5] - mean[0] * mean[1];
+    covariance[4] = moments[7] - mean[1] * mean[1];
+    covariance[5] = moments[8] - mean[1] * mean[2];
+    covariance[6] = moments[6] - mean[0] * mean[2];
+    covariance[7] = moments[8] - mean[1] * mean[2];
+    covariance[8] = moments[9] - mean[2] * mean[2];
+    const float trace = covariance[0] + covariance[4] + covariance[8];
+    if ((trace > 0.0f) == 0) {
+        return RumboResultSamplesOnAPoint;
+    }
+    centred->spread = sqrtf(trace);
+    const float gain = 1.0f / centred->spread;
+    const float offset[3] = {-mean[0] * gain, -mean[1] * gain, -mean[2] * gain};
+    ChangeFrame(moments, gain, offset, centred->moments);
+    return RumboResultOk;
+}
+
+/**
+ * @brief Refuses a point, a line or a plane from the eigenvalues of the covariance
+ * (rumbo.fit.quadric.check_spread).
+ * @return RumboResultOk, RumboResultSamplesOnAPoint, ...OnALine or ...OnAPlane.
+ */
+static RumboResult CheckSpread(const float covariance[9]) {
+    float matrix[9];
+    for (int index = 0; index < 9; index++) {
+        matrix[index] = covariance[index];
+    }
+    float eigenvalues[3];
+    float eigenvectors[9];
+    RumboLinearAlgebraEigenSymmetric(matrix, 3, eigenvalues, eigenvectors);
+    float smallest = eigenvalues[0], middle = eigenvalues[1], largest = eigenvalues[2];
+    if (smallest > middle) {
+        const float swap = smallest;
+        smallest = middle;
+        middle = swap;
+    }
+    if (middle > largest) {
+        const float swap = middle;
+        middle = largest;
+        largest = swap;
+    }
+    if (smallest > middle) {
+        const float swap = smallest;
+        smallest = middle;
+        middle = swap;
+    }
+    if ((largest > 0.0f) == 0) {
+        return RumboResultSamplesOnAPoint;
+    }
+    if (middle < FLATNESS_LIMIT * largest) {
+        return RumboResultSamplesOnALine;
+    }
+    if (smallest < FLATNESS_LIMIT * largest) {
+        return RumboResultSamplesOnAPlane;
+    }
+    return RumboResultOk;
+}
+
+/**
+ * @brief The 10×10 scatter matrix Σ v vᵀ of the design vector v (divided by the count):
+ * each entry is one of the moments.
+ */
+static void ScatterMatrix(const float moments[MOMENTS], float scatter[DESIGN_TERMS][DESIGN_TERMS]) {
     for (int i = 0; i < DESIGN_TERMS; i++) {
         for (int j = 0; j < DESIGN_TERMS; j++) {
             const int index = MonomialIndex(designExponents[i][0] + designExponents[j][0], designExponents[i][1] + designExponents[j][1],
                                             designExponents[i][2] + designExponents[j][2]);
-            scatter[i][j] = designCoefficients[i] * designCoefficients[j] * centred[index];
+            scatter[i][j] = designCoefficients[i] * designCoefficients[j] * moments[index];
         }
     }
-    // Reduce to the quadratic terms: M = S11 - S12 S22⁻¹ S21, with X = S22⁻¹ S21.
+}
+
+/**
+ * @brief Reduces the scatter matrix of the moments to its quadratic terms:
+ * M = S11 - S12 S22⁻¹ S21, with X = S22⁻¹ S21.
+ * @return 1, or 0 if S22 (the linear terms and the constant) is not positive definite.
+ */
+static int ReduceScatter(const float moments[MOMENTS], ReducedScatter *const reduced) {
+    float scatter[DESIGN_TERMS][DESIGN_TERMS];
+    ScatterMatrix(moments, scatter);
     float s22[16];
     for (int i = 0; i < 4; i++) {
         for (int j = 0; j < 4; j++) {
@@ -452,9 +638,9 @@ static RumboResult FitCentred(const float *const centred, float centre[3], float
         }
     }
     if (RumboLinearAlgebraCholesky(s22, 4) == 0) {
-        return RumboResultNotAnEllipsoid;
+        return 0;
     }
-    float x[6][4];
+    float (*const x)[4] = reduced->linear;
     for (int column = 0; column < 6; column++) {
         for (int i = 0; i < 4; i++) {
             x[column][i] = scatter[6 + i][column];
@@ -462,20 +648,24 @@ static RumboResult FitCentred(const float *const centred, float centre[3], float
         RumboLinearAlgebraSolveLower(s22, 4, x[column]);
         RumboLinearAlgebraSolveLowerTransposed(s22, 4, x[column]);
     }
-    float reduced[36];
-    float trace = 0.0f;
+    reduced->trace = 0.0f;
     for (int i = 0; i < 6; i++) {
         for (int j = 0; j < 6; j++) {
             float value = scatter[i][j];
             for (int k = 0; k < 4; k++) {
                 value -= 0.5f * (scatter[i][6 + k] * x[j][k] + scatter[j][6 + k] * x[i][k]);
             }
-            reduced[i * 6 + j] = value;
+            reduced->matrix[i * 6 + j] = value;
         }
-        trace += reduced[i * 6 + i];
+        reduced->trace += reduced->matrix[i * 6 + i];
     }
-    // Constraint 4J - I² = 1 (k = 4): C = [[-1, 1, 1], [1, -1, 1], [1, 1, -1]] ⊕ -4 I.
-    float constraint[36];
+    return 1;
+}
+
+/**
+ * @brief The constraint 4J - I² = 1 (k = 4): C = [[-1, 1, 1], [1, -1, 1], [1, 1, -1]] ⊕ -4 I.
+ */
+static void ConstraintMatrix(float constraint[36]) {
     for (int i = 0; i < 36; i++) {
         constraint[i] = 0.0f;
     }
@@ -485,22 +675,33 @@ static RumboResult FitCentred(const float *const centred, float centre[3], float
         }
         constraint[(3 + i) * 6 + 3 + i] = -4.0f;
     }
-    // M v = λ C v has one positive λ (C has one positive eigenvalue). For σ < 0 between the
-    // negative λs and it, M - σC = L Lᵀ is positive definite and the problem becomes the
-    // symmetric L⁻¹ C L⁻ᵀ w = w / (λ - σ), v = L⁻ᵀ w, whose largest eigenvalue is the one sought.
+}
+
+/**
+ * @brief M v = λ C v has one positive λ (C has one positive eigenvalue). For σ < 0 between
+ * the negative λs and it, M - σC = L Lᵀ is positive definite: factors it, trying
+ * σ = -10⁻³, -10⁻⁵ and 0 times trace(M).
+ * @return 1, or 0 if no shift gives a positive definite matrix.
+ */
+static int FactorShifted(const ReducedScatter *const reduced, const float constraint[36], float lower[36]) {
     static const float shifts[3] = {1e-3f, 1e-5f, 0.0f};
-    float lower[36];
     int factored = 0;
     for (int attempt = 0; (attempt < 3) && (factored == 0); attempt++) {
-        const float sigma = -shifts[attempt] * trace;
+        const float sigma = -shifts[attempt] * reduced->trace;
         for (int i = 0; i < 36; i++) {
-            lower[i] = reduced[i] - sigma * constraint[i];
+            lower[i] = reduced->matrix[i] - sigma * constraint[i];
         }
         factored = RumboLinearAlgebraCholesky(lower, 6);
     }
-    if (factored == 0) {
-        return RumboResultNotAnEllipsoid;
-    }
+    return factored;
+}
+
+/**
+ * @brief The generalised eigenproblem as the symmetric L⁻¹ C L⁻ᵀ w = w / (λ - σ), whose
+ * largest eigenvalue is the λ sought: quadratic = v = L⁻ᵀ w.
+ * @return 1, or 0 if that eigenvalue is not positive (no ellipsoid).
+ */
+static int LargestEigenvector(const float lower[36], const float constraint[36], float quadratic[6]) {
     float transformed[36];
     for (int column = 0; column < 6; column++) { // L⁻¹ C, column by column
         float vector[6];
@@ -532,21 +733,52 @@ static RumboResult FitCentred(const float *const centred, float centre[3], float
         }
     }
     if ((eigenvalues[best] > 0.0f) == 0) {
+        return 0;
+    }
+    for (int i = 0; i < 6; i++) {
+        quadratic[i] = eigenvectors[i * 6 + best];
+    }
+    RumboLinearAlgebraSolveLowerTransposed(lower, 6, quadratic);
+    return 1;
+}
+
+/**
+ * @brief Li–Griffiths' ellipsoid-specific algebraic fit on centred moments: the quadric
+ * coefficients p of the design vector v (pᵀ v = 0 on the surface), the quadratic ones
+ * from the constrained eigenproblem, the linear ones and the constant from them (-X p).
+ * @return RumboResultOk, or RumboResultNotAnEllipsoid.
+ */
+static RumboResult FitQuadric(const float moments[MOMENTS], float quadric[DESIGN_TERMS]) {
+    ReducedScatter reduced;
+    if (ReduceScatter(moments, &reduced) == 0) {
         return RumboResultNotAnEllipsoid;
     }
-    float p[DESIGN_TERMS];
-    for (int i = 0; i < 6; i++) {
-        p[i] = eigenvectors[i * 6 + best];
+    float constraint[36];
+    ConstraintMatrix(constraint);
+    float lower[36];
+    if (FactorShifted(&reduced, constraint, lower) == 0) {
+        return RumboResultNotAnEllipsoid;
     }
-    RumboLinearAlgebraSolveLowerTransposed(lower, 6, p);
+    if (LargestEigenvector(lower, constraint, quadric) == 0) {
+        return RumboResultNotAnEllipsoid;
+    }
     for (int i = 0; i < 4; i++) {
         float value = 0.0f;
         for (int j = 0; j < 6; j++) {
-            value -= x[j][i] * p[j];
+            value -= reduced.linear[j][i] * quadric[j];
         }
-        p[6 + i] = value;
+        quadric[6 + i] = value;
     }
-    // The quadric yᵀ Q y + 2 uᵀ y + d = 0 → centre and shape.
+    return RumboResultOk;
+}
+
+/**
+ * @brief The quadric zᵀ Q z + 2 uᵀ z + d = 0 as an ellipsoid (centre and shape).
+ * @return RumboResultOk, or RumboResultNotAnEllipsoid (no centre, or a degenerate level).
+ */
+static RumboResult QuadricToEllipsoid(const float quadric[DESIGN_TERMS], Ellipsoid *const ellipsoid) {
+    const float *const p = quadric;
+    float *const centre = ellipsoid->centre;
     const float quadratic[3][3] = {{p[0], p[5], p[4]}, {p[5], p[1], p[3]}, {p[4], p[3], p[2]}};
     const float negativeLinear[3] = {-p[6], -p[7], -p[8]};
     if (RumboLinearAlgebraSolve3(quadratic, negativeLinear, centre) == 0) {
@@ -563,16 +795,77 @@ static RumboResult FitCentred(const float *const centred, float centre[3], float
     }
     for (int i = 0; i < 3; i++) {
         for (int j = 0; j < 3; j++) {
-            shape[i][j] = quadratic[i][j] / level;
+            ellipsoid->shape[i][j] = quadratic[i][j] / level;
         }
     }
     return RumboResultOk;
 }
 
 /**
+ * @brief Maps the ellipsoid of the centred frame onto a sphere of radius fieldStrength in
+ * raw units: K = F · shape^(1/2) / rawSpread, b = raw position of the centre (the centred
+ * frame is y = (raw - rawMean) / rawSpread).
+ * @return RumboResultOk, or RumboResultNotAnEllipsoid (shape not positive definite, or a
+ * result that does not fit in float).
+ */
+static RumboResult CalibrationFromEllipsoid(const Frame *const frame, const CentredMoments *const centred, const Ellipsoid *const ellipsoid,
+                                            const float fieldStrength, RumboCalibration *const calibration) {
+    const float (*const shape)[3] = ellipsoid->shape;
+    float matrix[9];
+    for (int i = 0; i < 3; i++) {
+        for (int j = 0; j < 3; j++) {
+            matrix[i * 3 + j] = 0.5f * (shape[i][j] + shape[j][i]);
+        }
+    }
+    float eigenvalues[3];
+    float eigenvectors[9];
+    RumboLinearAlgebraEigenSymmetric(matrix, 3, eigenvalues, eigenvectors);
+    for (int i = 0; i < 3; i++) {
+        if ((eigenvalues[i] > 0.0f) == 0) {
+            return RumboResultNotAnEllipsoid;
+        }
+        eigenvalues[i] = sqrtf(eigenvalues[i]);
+    }
+    const float rawSpread = centred->spread / frame->inverseScale;
+    for (int i = 0; i < 3; i++) {
+        calibration->hardIronOffset[i] = frame->shift[i] + (centred->mean[i] + centred->spread * ellipsoid->centre[i]) / frame->inverseScale;
+        for (int j = 0; j < 3; j++) {
+            float value = 0.0f;
+            for (int k = 0; k < 3; k++) {
+                value += eigenvectors[i * 3 + k] * eigenvalues[k] * eigenvectors[j * 3 + k];
+            }
+            calibration->softIronMatrix[i][j] = fieldStrength * value / rawSpread;
+        }
+    }
+    return CalibrationIsFinite(calibration) ? RumboResultOk : RumboResultNotAnEllipsoid;
+}
+
+/**
+ * @brief Returns true if every number of the calibration is finite.
+ */
+static int CalibrationIsFinite(const RumboCalibration *const calibration) {
+    for (int i = 0; i < 3; i++) {
+        if (isfinite(calibration->hardIronOffset[i]) == 0) {
+            return 0;
+        }
+        for (int j = 0; j < 3; j++) {
+            if (isfinite(calibration->softIronMatrix[i][j]) == 0) {
+                return 0;
+            }
+        }
+    }
+    return 1;
+}
+
+/**
  * @brief Fits the ellipsoid to every sample added so far and maps it onto a sphere of
  * radius fieldStrength: the calibration Python's
  * EllipsoidCalibrator(field_strength=fieldStrength).fit(samples) returns (symmetric K).
+ *
+ * The steps: moments of every sample → centred moments (and the refusal of a point, a
+ * line or a plane) → the quadric of the algebraic fit (an eigenproblem on the 10×10
+ * scatter matrix built from the moments) → centre and shape → calibration.
+ *
  * @param calibrator Calibrator (not modified: Solve may be called any number of times).
  * @param fieldStrength Radius of the calibrated sphere (1 for unit output, or the local
  * field strength in the output unit).
@@ -591,121 +884,36 @@ RumboResult RumboOnlineCalibratorSolve(const RumboOnlineCalibrator *const calibr
     if (calibrator->sampleCount < RUMBO_ONLINE_CALIBRATOR_MINIMUM_SAMPLES) {
         return RumboResultNotEnoughSamples;
     }
-    // Fewer than 12 samples: the frame is set when the first buffer joins the sums; set it
-    // on a copy here.
-    RumboOnlineCalibrator started;
-    const RumboOnlineCalibrator *state = calibrator;
-    if (SumsAreEmpty(calibrator)) {
-        started = *calibrator;
-        StartFrame(&started);
-        state = &started;
-    }
-    // The samples still in the buffer join a copy of the block; the free slots hold the
-    // shift, which is 0 in the frame and adds nothing.
-    const uint32_t buffered = state->bufferCount;
-    float block[BLOCK_LENGTH];
-    for (int index = 0; index < BLOCK_LENGTH; index++) {
-        block[index] = state->block[index];
-    }
-    float buffer[3][BUFFER];
-    for (int axis = 0; axis < 3; axis++) {
-        for (uint32_t sample = 0; sample < BUFFER; sample++) {
-            buffer[axis][sample] = (sample < buffered) ? state->buffer[axis][sample] : state->shift[axis];
+    const Frame frame = SolveFrame(calibrator);
+    CentredMoments centred;
+    {
+        float moments[MOMENTS];
+        GatherMoments(calibrator, &frame, moments);
+        const RumboResult result = CentreMoments(moments, &centred);
+        if (result != RumboResultOk) {
+            return result;
         }
     }
-    AddBuffer(block, buffer[0], buffer[1], buffer[2], state->shift, state->inverseScale);
-    const float count = state->total[0] + (float) (state->blockCount + buffered);
-    float moments[MOMENTS];
-    for (int index = 0; index < MOMENTS; index++) {
-        moments[index] = (state->total[index] + block[index]) / count;
-    }
-    moments[0] = 1.0f;
-    // Centre on the mean, scale to unit RMS distance from it (DesignMoments.centred).
-    const float mean[3] = {moments[1], moments[2], moments[3]};
-    float covariance[9] = {
-        moments[4] - mean[0] * mean[0], moments[5] - mean[0] * mean[1], moments[6] - mean[0] * mean[2],
-        moments[5] - mean[0] * mean[1], moments[7] - mean[1] * mean[1], moments[8] - mean[1] * mean[2],
-        moments[6] - mean[0] * mean[2], moments[8] - mean[1] * mean[2], moments[9] - mean[2] * mean[2],
-    };
-    const float trace = covariance[0] + covariance[4] + covariance[8];
-    if ((trace > 0.0f) == 0) {
-        return RumboResultSamplesOnAPoint;
-    }
-    const float spread = sqrtf(trace);
-    const float gain = 1.0f / spread;
-    const float offset[3] = {-mean[0] * gain, -mean[1] * gain, -mean[2] * gain};
-    float centred[MOMENTS];
-    ChangeFrame(moments, gain, offset, centred);
-    // Refuse a point, a line or a plane (rumbo.fit.quadric.check_spread).
-    float eigenvalues[3];
-    float eigenvectors[9];
-    RumboLinearAlgebraEigenSymmetric(covariance, 3, eigenvalues, eigenvectors);
-    float smallest = eigenvalues[0], middle = eigenvalues[1], largest = eigenvalues[2];
-    if (smallest > middle) {
-        const float swap = smallest;
-        smallest = middle;
-        middle = swap;
-    }
-    if (middle > largest) {
-        const float swap = middle;
-        middle = largest;
-        largest = swap;
-    }
-    if (smallest > middle) {
-        const float swap = smallest;
-        smallest = middle;
-        middle = swap;
-    }
-    if ((largest > 0.0f) == 0) {
-        return RumboResultSamplesOnAPoint;
-    }
-    if (middle < FLATNESS_LIMIT * largest) {
-        return RumboResultSamplesOnALine;
-    }
-    if (smallest < FLATNESS_LIMIT * largest) {
-        return RumboResultSamplesOnAPlane;
-    }
-    float centre[3];
-    float shape[3][3];
-    const RumboResult result = FitCentred(centred, centre, shape);
+    RumboResult result = CheckSpread(centred.covariance);
     if (result != RumboResultOk) {
         return result;
     }
-    // K = F · shape^(1/2) in raw units: the centred frame is y = (raw - rawMean) / rawSpread.
-    float matrix[9];
-    for (int i = 0; i < 3; i++) {
-        for (int j = 0; j < 3; j++) {
-            matrix[i * 3 + j] = 0.5f * (shape[i][j] + shape[j][i]);
-        }
+    // A fit that corrects the moments for the noise variance (adjusted least squares)
+    // changes centred.moments here; every step from here on takes any 35 moments.
+    float quadric[DESIGN_TERMS];
+    result = FitQuadric(centred.moments, quadric);
+    if (result != RumboResultOk) {
+        return result;
     }
-    RumboLinearAlgebraEigenSymmetric(matrix, 3, eigenvalues, eigenvectors);
-    for (int i = 0; i < 3; i++) {
-        if ((eigenvalues[i] > 0.0f) == 0) {
-            return RumboResultNotAnEllipsoid;
-        }
-        eigenvalues[i] = sqrtf(eigenvalues[i]);
+    Ellipsoid ellipsoid;
+    result = QuadricToEllipsoid(quadric, &ellipsoid);
+    if (result != RumboResultOk) {
+        return result;
     }
-    const float rawSpread = spread / state->inverseScale;
     RumboCalibration fitted;
-    for (int i = 0; i < 3; i++) {
-        fitted.hardIronOffset[i] = state->shift[i] + (mean[i] + spread * centre[i]) / state->inverseScale;
-        for (int j = 0; j < 3; j++) {
-            float value = 0.0f;
-            for (int k = 0; k < 3; k++) {
-                value += eigenvectors[i * 3 + k] * eigenvalues[k] * eigenvectors[j * 3 + k];
-            }
-            fitted.softIronMatrix[i][j] = fieldStrength * value / rawSpread;
-        }
-    }
-    for (int i = 0; i < 3; i++) {
-        if (isfinite(fitted.hardIronOffset[i]) == 0) {
-            return RumboResultNotAnEllipsoid;
-        }
-        for (int j = 0; j < 3; j++) {
-            if (isfinite(fitted.softIronMatrix[i][j]) == 0) {
-                return RumboResultNotAnEllipsoid;
-            }
-        }
+    result = CalibrationFromEllipsoid(&frame, &centred, &ellipsoid, fieldStrength, &fitted);
+    if (result != RumboResultOk) {
+        return result;
     }
     *calibration = fitted;
     return RumboResultOk;
