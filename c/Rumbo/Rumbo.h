@@ -9,10 +9,6 @@
 //------------------------------------------------------------------------------
 // Includes
 
-#ifdef __cplusplus
-extern "C" {
-#endif
-
 #include "RumboAttitude.h"
 #include "RumboCalibration.h"
 #include "RumboCoverage.h"
@@ -20,10 +16,6 @@ extern "C" {
 #include "RumboMath.h"
 #include "RumboOnlineCalibrator.h"
 #include "RumboResult.h"
-
-#ifdef __cplusplus
-}
-#endif
 
 #endif
 

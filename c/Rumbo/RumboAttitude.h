@@ -14,7 +14,15 @@
 //------------------------------------------------------------------------------
 // Function declarations
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 RumboResult RumboAttitudeTriad(const RumboVector accelerometer, const RumboVector magnetometer, const RumboFrame frame, RumboQuaternion *const quaternion);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif
 

@@ -27,7 +27,15 @@ typedef struct {
 //------------------------------------------------------------------------------
 // Function declarations
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 RumboResult RumboCalibrationApply(const RumboCalibration *const calibration, const RumboVector raw, RumboVector *const calibrated);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif
 

@@ -91,7 +91,7 @@ static inline void Locate(const float x, const float y, const float z, int *cons
     // values already computed): compilers may then keep the code straight.
     const float squared = x * x + y * y + z * z;
     const int valid = (squared > 0.0f) & (squared <= FLT_MAX);
-    const float c = (z * fabsf(z)) / (squared + (float) (squared == 0.0f)); // c·|c|, never 0/0
+    const float c = (z * (float) fabsf(z)) / (squared + (float) (squared == 0.0f)); // c·|c|, never 0/0 ((float): avr-libc's fabsf is its fabs)
     const int edges = (zoneEdgeSigned[0] >= c) + (zoneEdgeSigned[1] >= c) + (zoneEdgeSigned[2] >= c) + (zoneEdgeSigned[3] >= c) + (zoneEdgeSigned[4] >= c) +
                       (zoneEdgeSigned[5] >= c) + (zoneEdgeSigned[6] >= c) + (zoneEdgeSigned[7] >= c) + (zoneEdgeSigned[8] >= c);
     *zone = edges - (1 - valid) * 1000;

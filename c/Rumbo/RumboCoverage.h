@@ -40,6 +40,10 @@ typedef struct {
 //------------------------------------------------------------------------------
 // Function declarations
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 void RumboCoverageInitialise(RumboCoverage *const coverage);
 
 int RumboCoverageCell(const RumboVector direction);
@@ -52,6 +56,10 @@ void RumboCoverageAddBatch(RumboCoverage *const coverage, const float x[RUMBO_CO
 int RumboCoverageOccupiedCells(const RumboCoverage *const coverage);
 
 float RumboCoverageFraction(const RumboCoverage *const coverage);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif
 

@@ -7,6 +7,7 @@
 // Includes
 
 #include "RumboHeading.h"
+#include <float.h>
 
 //------------------------------------------------------------------------------
 // Definitions
@@ -48,7 +49,7 @@ RumboResult RumboHeadingTiltCompensated(const RumboVector accelerometer, const R
     const float aSquared = RumboVectorDot(a, a);
     const float mSquared = RumboVectorDot(m, m);
     const float product = aSquared * mSquared;
-    if (((product > 0.0f) && (product < INFINITY)) == 0) { // slow path: find out what is wrong
+    if (((product > 0.0f) && (product <= FLT_MAX)) == 0) { // slow path: find out what is wrong
         if ((RumboVectorIsFinite(accelerometer) == 0) || (RumboVectorIsFinite(magnetometer) == 0)) {
             return RumboResultNonFiniteInput;
         }

@@ -29,9 +29,17 @@
 //------------------------------------------------------------------------------
 // Function declarations
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 RumboResult RumboHeadingTiltCompensated(const RumboVector accelerometer, const RumboVector magnetometer, const RumboFrame frame, float *const headingDegrees);
 
 RumboResult RumboHeadingTrue(const float magneticHeadingDegrees, const float declinationDegrees, float *const trueHeadingDegrees);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif
 

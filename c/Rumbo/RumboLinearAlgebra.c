@@ -152,7 +152,8 @@ void RumboLinearAlgebraEigenSymmetric(float *const matrix, const int size, float
                     continue;
                 }
                 const float theta = (matrix[q * size + q] - matrix[p * size + p]) / (2.0f * apq);
-                const float t = ((theta >= 0.0f) ? 1.0f : -1.0f) / (fabsf(theta) + sqrtf(theta * theta + 1.0f));
+                // (float): avr-libc's fabsf and sqrtf are its double functions (double is 32-bit there)
+                const float t = ((theta >= 0.0f) ? 1.0f : -1.0f) / ((float) fabsf(theta) + (float) sqrtf(theta * theta + 1.0f));
                 const float c = 1.0f / sqrtf(t * t + 1.0f);
                 const float s = t * c;
                 for (int k = 0; k < size; k++) { // columns p and q

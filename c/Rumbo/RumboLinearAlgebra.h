@@ -24,6 +24,10 @@
 //------------------------------------------------------------------------------
 // Function declarations
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 int RumboLinearAlgebraCholesky(float *const matrix, const int size);
 
 void RumboLinearAlgebraSolveLower(const float *const lower, const int size, float *const vector);
@@ -33,6 +37,10 @@ void RumboLinearAlgebraSolveLowerTransposed(const float *const lower, const int 
 int RumboLinearAlgebraSolve3(const float matrix[3][3], const float vector[3], float solution[3]);
 
 void RumboLinearAlgebraEigenSymmetric(float *const matrix, const int size, float *const eigenvalues, float *const eigenvectors);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif
 

@@ -76,6 +76,10 @@ typedef struct {
 //------------------------------------------------------------------------------
 // Function declarations
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 void RumboOnlineCalibratorInitialise(RumboOnlineCalibrator *const calibrator, const RumboVector coverageCentre);
 
 RumboResult RumboOnlineCalibratorAddSample(RumboOnlineCalibrator *const calibrator, const RumboVector magnetometer);
@@ -85,6 +89,10 @@ RumboResult RumboOnlineCalibratorSolve(const RumboOnlineCalibrator *const calibr
 uint32_t RumboOnlineCalibratorSampleCount(const RumboOnlineCalibrator *const calibrator);
 
 float RumboOnlineCalibratorCoverageFraction(const RumboOnlineCalibrator *const calibrator);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif
 

@@ -31,7 +31,15 @@ typedef enum {
 //------------------------------------------------------------------------------
 // Function declarations
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 const char *RumboResultToString(const RumboResult result);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif
 
