@@ -32,6 +32,8 @@ foreach(program IN ITEMS tests/RumboTests examples/Heading examples/OnlineCalibr
     target_compile_options(${name} PRIVATE ${RUMBO_WARNINGS} ${RUMBO_SANITIZERS})
 endforeach()
 
+target_sources(RumboTests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests/RumboVectorChecks.c) # the checks the microcontrollers run too
+
 enable_testing()
 add_test(NAME RumboTests COMMAND RumboTests)
 add_test(NAME HeadingExample COMMAND Heading)

@@ -22,7 +22,7 @@ from rumbo.simulate import Magnetometer, simulate_recording
 def programs(tmp_path_factory):
     directory = tmp_path_factory.mktemp("c")
     return {
-        "tests": build([C_DIR / "tests" / "RumboTests.c"], directory / "RumboTests"),
+        "tests": build([C_DIR / "tests" / "RumboTests.c", C_DIR / "tests" / "RumboVectorChecks.c"], directory / "RumboTests"),
         "online": build([C_DIR / "examples" / "OnlineCalibration.c"], directory / "OnlineCalibration"),
         "heading": build([C_DIR / "examples" / "Heading.c"], directory / "Heading"),
     }

@@ -1,7 +1,8 @@
 /**
  * @file RumboTests.c
  * @brief Checks the C library against every shared test vector (generated from the
- * Python reference by tools/make_vectors.py) and a few closed-form properties.
+ * Python reference by tools/make_vectors.py) with the checks the microcontrollers run
+ * too (RumboVectorChecks.c), and a few closed-form properties.
  * Exit status 0 when every check passes.
  */
 
@@ -10,6 +11,7 @@
 
 #include "../Rumbo/Rumbo.h"
 #include "RumboTestVectors.h"
+#include "RumboVectorChecks.h"
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -24,25 +26,24 @@
  */
 #define SENTINEL (-12345.0f)
 
+/**
+ * @brief The next sample of an online vector's array.
+ */
 typedef struct {
-    int checks;
-    int failures;
-    float worstApply; // largest error / tolerance seen, per kind
-    float worstHeading;
-    float worstTriad;
-    float worstOffset;
-    float worstMatrix;
-} Tally;
+    const float (*samples)[3];
+    int next;
+} ArraySamples;
 
 //------------------------------------------------------------------------------
 // Functions
 
-static void Check(Tally *const tally, const int condition, const char *const what, const char *const name) {
-    tally->checks++;
-    if (condition == 0) {
-        tally->failures++;
-        printf("FAIL: %s [%s]\n", what, name);
-    }
+static void Fail(void *const context, const char *const what, const char *const name) {
+    (void) context;
+    printf("FAIL: %s [%s]\n", what, name);
+}
+
+static void Check(RumboChecks *const checks, const int condition, const char *const what, const char *const name) {
+    RumboChecksCondition(checks, condition, what, name);
 }
 
 static RumboVector Vector(const float values[3]) {
@@ -50,115 +51,79 @@ static RumboVector Vector(const float values[3]) {
     return vector;
 }
 
-/**
- * @brief The vector expressed in another axis convention (inverse of RumboVectorToNed).
- */
-static RumboVector FromNed(const RumboVector ned, const RumboFrame frame) {
-    RumboVector result = ned;
-    if (frame == RumboFrameEnu) {
-        result.axis.x = ned.axis.y;
-        result.axis.y = ned.axis.x;
-        result.axis.z = -ned.axis.z;
-    } else if (frame == RumboFrameNwu) {
-        result.axis.y = -ned.axis.y;
-        result.axis.z = -ned.axis.z;
-    }
-    return result;
+static void Name(char name[RUMBO_CHECK_NAME_LENGTH], const char *const source) {
+    strncpy(name, source, RUMBO_CHECK_NAME_LENGTH - 1);
+    name[RUMBO_CHECK_NAME_LENGTH - 1] = '\0';
 }
 
-static float CircularDifference(const float a, const float b) {
-    const float difference = fabsf(a - b);
-    return (difference > 180.0f) ? 360.0f - difference : difference;
+static int ReadArraySample(void *const source, float sample[3]) {
+    ArraySamples *const samples = source;
+    memcpy(sample, samples->samples[samples->next++], 3 * sizeof(float));
+    return 1;
 }
 
-static void TestApply(Tally *const tally) {
+static void TestApply(RumboChecks *const checks) {
     for (int index = 0; index < COUNT(applyVectors); index++) {
         const ApplyVector *const vector = &applyVectors[index];
-        RumboCalibration calibration;
-        memcpy(calibration.hardIronOffset, vector->hardIronOffset, sizeof(calibration.hardIronOffset));
-        memcpy(calibration.softIronMatrix, vector->softIronMatrix, sizeof(calibration.softIronMatrix));
-        RumboVector calibrated = {.axis = {.x = SENTINEL, .y = SENTINEL, .z = SENTINEL}};
-        const RumboResult result = RumboCalibrationApply(&calibration, Vector(vector->raw), &calibrated);
-        Check(tally, result == vector->result, "apply result", vector->name);
-        if (vector->result == RumboResultOk) {
-            const float size = sqrtf(vector->calibrated[0] * vector->calibrated[0] + vector->calibrated[1] * vector->calibrated[1] +
-                                     vector->calibrated[2] * vector->calibrated[2]);
-            for (int axis = 0; axis < 3; axis++) {
-                const float error = fabsf(calibrated.array[axis] - vector->calibrated[axis]) / (APPLY_RELATIVE_TOLERANCE * size);
-                tally->worstApply = fmaxf(tally->worstApply, error);
-                Check(tally, error <= 1.0f, "apply value", vector->name);
-            }
-        } else {
-            Check(tally, calibrated.axis.x == SENTINEL && calibrated.axis.y == SENTINEL && calibrated.axis.z == SENTINEL, "apply output untouched",
-                  vector->name);
-        }
+        RumboApplyCase testCase;
+        Name(testCase.name, vector->name);
+        memcpy(testCase.hardIronOffset, vector->hardIronOffset, sizeof(testCase.hardIronOffset));
+        memcpy(testCase.softIronMatrix, vector->softIronMatrix, sizeof(testCase.softIronMatrix));
+        memcpy(testCase.raw, vector->raw, sizeof(testCase.raw));
+        testCase.result = vector->result;
+        memcpy(testCase.calibrated, vector->calibrated, sizeof(testCase.calibrated));
+        RumboChecksApply(checks, &testCase);
     }
     RumboVector calibrated;
-    Check(tally, RumboCalibrationApply(NULL, Vector(applyVectors[0].raw), &calibrated) == RumboResultNullPointer, "apply NULL", "calibration");
+    Check(checks, RumboCalibrationApply(NULL, Vector(applyVectors[0].raw), &calibrated) == RumboResultNullPointer, "apply NULL", "calibration");
 }
 
-static void TestHeading(Tally *const tally) {
-    static const RumboFrame frames[3] = {RumboFrameNed, RumboFrameEnu, RumboFrameNwu};
+static void TestHeading(RumboChecks *const checks) {
     for (int index = 0; index < COUNT(headingVectors); index++) {
         const HeadingVector *const vector = &headingVectors[index];
-        for (int frame = 0; frame < 3; frame++) {
-            const RumboVector accelerometer = FromNed(Vector(vector->accelerometer), frames[frame]);
-            const RumboVector magnetometer = FromNed(Vector(vector->magnetometer), frames[frame]);
-            float magnetic = SENTINEL;
-            const RumboResult result = RumboHeadingTiltCompensated(accelerometer, magnetometer, frames[frame], &magnetic);
-            Check(tally, result == vector->result, "heading result", vector->name);
-            if (vector->result != RumboResultOk) {
-                Check(tally, magnetic == SENTINEL, "heading output untouched", vector->name);
-                continue;
-            }
-            float heading = SENTINEL;
-            Check(tally, RumboHeadingTrue(magnetic, vector->declinationDegrees, &heading) == RumboResultOk, "true heading result", vector->name);
-            Check(tally, (heading >= 0.0f) && (heading < 360.0f), "heading in [0, 360)", vector->name);
-            const float error = CircularDifference(heading, vector->headingDegrees) / HEADING_TOLERANCE_DEGREES;
-            tally->worstHeading = fmaxf(tally->worstHeading, error);
-            Check(tally, error <= 1.0f, "heading value", vector->name);
-        }
+        RumboHeadingCase testCase;
+        Name(testCase.name, vector->name);
+        memcpy(testCase.accelerometer, vector->accelerometer, sizeof(testCase.accelerometer));
+        memcpy(testCase.magnetometer, vector->magnetometer, sizeof(testCase.magnetometer));
+        testCase.declinationDegrees = vector->declinationDegrees;
+        testCase.result = vector->result;
+        testCase.headingDegrees = vector->headingDegrees;
+        RumboChecksHeading(checks, &testCase);
     }
     float heading = SENTINEL;
-    Check(tally, RumboHeadingTrue(10.0f, NAN, &heading) == RumboResultNonFiniteInput && heading == SENTINEL, "NaN declination", "true heading");
-    Check(tally, RumboHeadingTrue(355.0f, 5.0f, &heading) == RumboResultOk && heading == 0.0f, "355 + 5 wraps to 0", "true heading");
-    Check(tally, RumboHeadingTrue(-1e-6f, 0.0f, &heading) == RumboResultOk && heading >= 0.0f && heading < 360.0f, "tiny negative wraps into [0, 360)",
+    Check(checks, RumboHeadingTrue(10.0f, NAN, &heading) == RumboResultNonFiniteInput && heading == SENTINEL, "NaN declination", "true heading");
+    Check(checks, RumboHeadingTrue(355.0f, 5.0f, &heading) == RumboResultOk && heading == 0.0f, "355 + 5 wraps to 0", "true heading");
+    Check(checks, RumboHeadingTrue(-1e-6f, 0.0f, &heading) == RumboResultOk && heading >= 0.0f && heading < 360.0f, "tiny negative wraps into [0, 360)",
           "true heading");
-    Check(tally, RumboHeadingTiltCompensated(Vector(headingVectors[0].accelerometer), Vector(headingVectors[0].magnetometer), RumboFrameNed, NULL) ==
-                     RumboResultNullPointer,
+    Check(checks, RumboHeadingTiltCompensated(Vector(headingVectors[0].accelerometer), Vector(headingVectors[0].magnetometer), RumboFrameNed, NULL) ==
+                      RumboResultNullPointer,
           "heading NULL", "heading");
 }
 
-static void TestTriad(Tally *const tally) {
+static void TestTriad(RumboChecks *const checks) {
     for (int index = 0; index < COUNT(triadVectors); index++) {
         const TriadVector *const vector = &triadVectors[index];
-        RumboQuaternion quaternion = {.array = {SENTINEL, SENTINEL, SENTINEL, SENTINEL}};
-        const RumboResult result = RumboAttitudeTriad(Vector(vector->accelerometer), Vector(vector->magnetometer), RumboFrameNed, &quaternion);
-        Check(tally, result == vector->result, "TRIAD result", vector->name);
-        if (vector->result != RumboResultOk) {
-            Check(tally, quaternion.element.w == SENTINEL, "TRIAD output untouched", vector->name);
-            continue;
-        }
-        float same = 0.0f;
-        float opposite = 0.0f;
-        for (int i = 0; i < 4; i++) {
-            same = fmaxf(same, fabsf(quaternion.array[i] - vector->quaternion[i]));
-            opposite = fmaxf(opposite, fabsf(quaternion.array[i] + vector->quaternion[i]));
-        }
-        tally->worstTriad = fmaxf(tally->worstTriad, fminf(same, opposite) / TRIAD_TOLERANCE);
-        Check(tally, fminf(same, opposite) <= TRIAD_TOLERANCE, "TRIAD quaternion", vector->name);
-        Check(tally, quaternion.element.w >= 0.0f, "TRIAD w >= 0", vector->name);
+        RumboTriadCase testCase;
+        Name(testCase.name, vector->name);
+        memcpy(testCase.accelerometer, vector->accelerometer, sizeof(testCase.accelerometer));
+        memcpy(testCase.magnetometer, vector->magnetometer, sizeof(testCase.magnetometer));
+        testCase.result = vector->result;
+        memcpy(testCase.quaternion, vector->quaternion, sizeof(testCase.quaternion));
+        RumboChecksTriad(checks, &testCase);
     }
 }
 
-static void TestCoverage(Tally *const tally) {
+static void TestCoverage(RumboChecks *const checks) {
     for (int index = 0; index < COUNT(coverageVectors); index++) {
-        Check(tally, RumboCoverageCell(Vector(coverageVectors[index].direction)) == coverageVectors[index].cell, "coverage cell", "coverage vector");
+        RumboCoverageCase testCase;
+        memcpy(testCase.direction, coverageVectors[index].direction, sizeof(testCase.direction));
+        testCase.cell = coverageVectors[index].cell;
+        RumboChecksCoverage(checks, &testCase);
     }
     const float zero[3] = {0.0f, 0.0f, 0.0f};
     const float nan[3] = {NAN, 0.0f, 1.0f};
-    Check(tally, RumboCoverageCell(Vector(zero)) == -1, "zero vector has no cell", "coverage");
-    Check(tally, RumboCoverageCell(Vector(nan)) == -1, "NaN vector has no cell", "coverage");
+    Check(checks, RumboCoverageCell(Vector(zero)) == -1, "zero vector has no cell", "coverage");
+    Check(checks, RumboCoverageCell(Vector(nan)) == -1, "NaN vector has no cell", "coverage");
     RumboCoverage coverage;
     RumboCoverageInitialise(&coverage);
     for (int index = 0; index < COUNT(coverageVectors); index++) {
@@ -172,7 +137,7 @@ static void TestCoverage(Tally *const tally) {
         }
         occupied[coverageVectors[index].cell] = 1;
     }
-    Check(tally, RumboCoverageOccupiedCells(&coverage) == expected, "occupied cells", "coverage");
+    Check(checks, RumboCoverageOccupiedCells(&coverage) == expected, "occupied cells", "coverage");
     // The batch marks exactly the cells of RumboCoverageAdd, ignores zero and NaN
     // directions and the entries past count (here: poison).
     RumboCoverage batched;
@@ -189,11 +154,11 @@ static void TestCoverage(Tally *const tally) {
         }
         RumboCoverageAddBatch(&batched, x, y, z, centre, count);
     }
-    Check(tally, memcmp(&batched, &coverage, sizeof(coverage)) == 0, "batch marks the same cells", "coverage");
+    Check(checks, memcmp(&batched, &coverage, sizeof(coverage)) == 0, "batch marks the same cells", "coverage");
     const float mixed[3][RUMBO_COVERAGE_BATCH_SIZE] = {{0.0f, NAN, 1.0f}, {0.0f, 0.0f, 0.0f}, {0.0f, 1.0f, 0.0f}};
     RumboCoverageInitialise(&batched);
     RumboCoverageAddBatch(&batched, mixed[0], mixed[1], mixed[2], centre, 3);
-    Check(tally, RumboCoverageOccupiedCells(&batched) == 1, "batch ignores zero and NaN directions", "coverage");
+    Check(checks, RumboCoverageOccupiedCells(&batched) == 1, "batch ignores zero and NaN directions", "coverage");
 }
 
 /**
@@ -203,7 +168,7 @@ static void TestCoverage(Tally *const tally) {
  * RumboCoverageAdd. With 20 … 31 samples, leaving out the buffered ones (up to 11) would
  * move the offset by far more than the 1e-3 of the field allowed here for float rounding.
  */
-static void TestOnlineBuffer(Tally *const tally) {
+static void TestOnlineBuffer(RumboChecks *const checks) {
     // 10 and 11 samples (all still in the buffer) on the unit sphere about a centre 100
     // away: the exact fit is that centre and K = I; float rounding in a frame at the data
     // is ~1e-6, far below the 1e-3 allowed; moments about zero would lose it all (100⁴).
@@ -220,11 +185,11 @@ static void TestOnlineBuffer(Tally *const tally) {
             (void) RumboOnlineCalibratorAddSample(&calibrator, raw);
         }
         RumboCalibration calibration;
-        Check(tally, RumboOnlineCalibratorSolve(&calibrator, 1.0f, &calibration) == RumboResultOk, "Solve", "10 or 11 samples");
+        Check(checks, RumboOnlineCalibratorSolve(&calibrator, 1.0f, &calibration) == RumboResultOk, "Solve", "10 or 11 samples");
         for (int i = 0; i < 3; i++) {
-            Check(tally, fabsf(calibration.hardIronOffset[i] - centre[i]) <= 1e-3f, "offset", "10 or 11 samples");
+            Check(checks, fabsf(calibration.hardIronOffset[i] - centre[i]) <= 1e-3f, "offset", "10 or 11 samples");
             for (int j = 0; j < 3; j++) {
-                Check(tally, fabsf(calibration.softIronMatrix[i][j] - ((i == j) ? 1.0f : 0.0f)) <= 1e-3f, "soft iron", "10 or 11 samples");
+                Check(checks, fabsf(calibration.softIronMatrix[i][j] - ((i == j) ? 1.0f : 0.0f)) <= 1e-3f, "soft iron", "10 or 11 samples");
             }
         }
     }
@@ -244,86 +209,60 @@ static void TestOnlineBuffer(Tally *const tally) {
             RumboCoverageAdd(&coverage, direction);
         }
         RumboCalibration first, second;
-        Check(tally, RumboOnlineCalibratorSolve(&inOrder, vector->fieldStrength, &first) == RumboResultOk, "Solve", "buffered samples");
-        Check(tally, RumboOnlineCalibratorSolve(&rotated, vector->fieldStrength, &second) == RumboResultOk, "Solve (rotated order)", "buffered samples");
+        Check(checks, RumboOnlineCalibratorSolve(&inOrder, vector->fieldStrength, &first) == RumboResultOk, "Solve", "buffered samples");
+        Check(checks, RumboOnlineCalibratorSolve(&rotated, vector->fieldStrength, &second) == RumboResultOk, "Solve (rotated order)", "buffered samples");
         for (int axis = 0; axis < 3; axis++) {
-            Check(tally, fabsf(first.hardIronOffset[axis] - second.hardIronOffset[axis]) <= 1e-3f * vector->fieldMagnitude, "order-independent offset", "buffered samples");
+            Check(checks, fabsf(first.hardIronOffset[axis] - second.hardIronOffset[axis]) <= 1e-3f * vector->fieldMagnitude, "order-independent offset", "buffered samples");
         }
         const float expected = RumboCoverageFraction(&coverage);
-        Check(tally, RumboOnlineCalibratorCoverageFraction(&inOrder) == expected, "coverage with the buffer", "buffered samples");
-        Check(tally, RumboOnlineCalibratorCoverageFraction(&rotated) == expected, "coverage with the buffer (rotated order)", "buffered samples");
+        Check(checks, RumboOnlineCalibratorCoverageFraction(&inOrder) == expected, "coverage with the buffer", "buffered samples");
+        Check(checks, RumboOnlineCalibratorCoverageFraction(&rotated) == expected, "coverage with the buffer (rotated order)", "buffered samples");
     }
 }
 
-static void TestOnline(Tally *const tally) {
-    Check(tally, sizeof(RumboOnlineCalibrator) < 512, "state under 512 bytes", "online");
+static void TestOnline(RumboChecks *const checks) {
+    Check(checks, sizeof(RumboOnlineCalibrator) < 512, "state under 512 bytes", "online");
     for (int index = 0; index < COUNT(onlineVectors); index++) {
         const OnlineVector *const vector = &onlineVectors[index];
-        RumboOnlineCalibrator calibrator;
-        RumboOnlineCalibratorInitialise(&calibrator, Vector(vector->coverageCentre));
-        int rejected = 0;
-        for (int sample = 0; sample < vector->numberOfSamples; sample++) {
-            const RumboVector raw = Vector(vector->samples[sample]);
-            const RumboResult added = RumboOnlineCalibratorAddSample(&calibrator, raw);
-            Check(tally, added == (RumboVectorIsFinite(raw) ? RumboResultOk : RumboResultNonFiniteInput), "AddSample result", vector->name);
-            rejected += (added != RumboResultOk);
-        }
-        Check(tally, RumboOnlineCalibratorSampleCount(&calibrator) == (uint32_t) (vector->numberOfSamples - rejected), "sample count", vector->name);
-        RumboCalibration calibration;
-        calibration.hardIronOffset[0] = SENTINEL;
-        const RumboResult result = RumboOnlineCalibratorSolve(&calibrator, vector->fieldStrength, &calibration);
-        Check(tally, result == vector->result, "Solve result", vector->name);
-        if (result != RumboResultOk) {
-            Check(tally, calibration.hardIronOffset[0] == SENTINEL, "Solve output untouched", vector->name);
-            continue;
-        }
-        float largest = 0.0f;
-        for (int i = 0; i < 3; i++) {
-            for (int j = 0; j < 3; j++) {
-                largest = fmaxf(largest, fabsf(vector->softIronMatrix[i][j]));
-            }
-        }
-        for (int i = 0; i < 3; i++) {
-            const float offsetError = fabsf(calibration.hardIronOffset[i] - vector->hardIronOffset[i]) / (ONLINE_OFFSET_TOLERANCE * vector->fieldMagnitude);
-            tally->worstOffset = fmaxf(tally->worstOffset, offsetError);
-            Check(tally, offsetError <= 1.0f, "offset", vector->name);
-            for (int j = 0; j < 3; j++) {
-                const float matrixError = fabsf(calibration.softIronMatrix[i][j] - vector->softIronMatrix[i][j]) / (ONLINE_MATRIX_TOLERANCE * largest);
-                tally->worstMatrix = fmaxf(tally->worstMatrix, matrixError);
-                Check(tally, matrixError <= 1.0f, "soft iron", vector->name);
-            }
-        }
-        const int cells = (int) lroundf(RumboOnlineCalibratorCoverageFraction(&calibrator) * (float) RUMBO_COVERAGE_NUMBER_OF_CELLS);
-        Check(tally, abs(cells - vector->coverageCells) <= ONLINE_COVERAGE_CELLS_TOLERANCE, "coverage cells", vector->name);
-        RumboCalibration again;
-        Check(tally, RumboOnlineCalibratorSolve(&calibrator, vector->fieldStrength, &again) == RumboResultOk &&
-                         memcmp(&again, &calibration, sizeof(again)) == 0,
-              "Solve leaves the state unchanged", vector->name);
-        Check(tally, RumboOnlineCalibratorSolve(&calibrator, -1.0f, &again) == RumboResultInvalidFieldStrength, "negative field strength", vector->name);
-        Check(tally, RumboOnlineCalibratorSolve(&calibrator, NAN, &again) == RumboResultInvalidFieldStrength, "NaN field strength", vector->name);
+        RumboOnlineCase testCase;
+        Name(testCase.name, vector->name);
+        testCase.numberOfSamples = vector->numberOfSamples;
+        testCase.fieldStrength = vector->fieldStrength;
+        memcpy(testCase.coverageCentre, vector->coverageCentre, sizeof(testCase.coverageCentre));
+        testCase.result = vector->result;
+        memcpy(testCase.hardIronOffset, vector->hardIronOffset, sizeof(testCase.hardIronOffset));
+        memcpy(testCase.softIronMatrix, vector->softIronMatrix, sizeof(testCase.softIronMatrix));
+        testCase.fieldMagnitude = vector->fieldMagnitude;
+        testCase.coverageCells = vector->coverageCells;
+        ArraySamples samples = {vector->samples, 0};
+        RumboChecksOnline(checks, &testCase, ReadArraySample, &samples);
     }
 }
 
-static void TestResultStrings(Tally *const tally) {
+static void TestResultStrings(RumboChecks *const checks) {
     for (int result = RumboResultOk; result <= RumboResultInvalidFieldStrength; result++) {
-        Check(tally, strcmp(RumboResultToString((RumboResult) result), "unknown result") != 0, "every result has a message", "RumboResultToString");
+        Check(checks, strcmp(RumboResultToString((RumboResult) result), "unknown result") != 0, "every result has a message", "RumboResultToString");
     }
 }
 
 int main(void) {
-    Tally tally = {0, 0, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f};
-    TestApply(&tally);
-    TestHeading(&tally);
-    TestTriad(&tally);
-    TestCoverage(&tally);
-    TestOnline(&tally);
-    TestOnlineBuffer(&tally);
-    TestResultStrings(&tally);
-    printf("RumboTests: %d checks, %d failures (%d apply, %d heading, %d TRIAD, %d coverage, %d online vectors)\n", tally.checks, tally.failures,
+    const RumboCheckTolerances tolerances = {APPLY_RELATIVE_TOLERANCE, HEADING_TOLERANCE_DEGREES, TRIAD_TOLERANCE, ONLINE_OFFSET_TOLERANCE,
+                                             ONLINE_MATRIX_TOLERANCE, ONLINE_COVERAGE_CELLS_TOLERANCE};
+    RumboChecks checks;
+    RumboChecksInitialise(&checks, tolerances, Fail, NULL, NULL);
+    TestApply(&checks);
+    TestHeading(&checks);
+    TestTriad(&checks);
+    TestCoverage(&checks);
+    TestOnline(&checks);
+    TestOnlineBuffer(&checks);
+    TestResultStrings(&checks);
+    printf("RumboTests: %d checks, %d failures (%d apply, %d heading, %d TRIAD, %d coverage, %d online vectors)\n", checks.checks, checks.failures,
            COUNT(applyVectors), COUNT(headingVectors), COUNT(triadVectors), COUNT(coverageVectors), COUNT(onlineVectors));
     printf("RumboTests: largest error / tolerance: apply %.3f, heading %.3f, TRIAD %.3f, online offset %.3f, online soft iron %.3f\n",
-           (double) tally.worstApply, (double) tally.worstHeading, (double) tally.worstTriad, (double) tally.worstOffset, (double) tally.worstMatrix);
-    return (tally.failures == 0) ? 0 : 1;
+           (double) checks.worst[RumboCheckErrorApply], (double) checks.worst[RumboCheckErrorHeading], (double) checks.worst[RumboCheckErrorTriad],
+           (double) checks.worst[RumboCheckErrorOnlineOffset], (double) checks.worst[RumboCheckErrorOnlineMatrix]);
+    return (checks.failures == 0) ? 0 : 1;
 }
 
 //------------------------------------------------------------------------------
