@@ -1,0 +1,7 @@
+/* qemu-system-arm -M microbit (nRF51822, Cortex-M0): 256 KB of flash, 16 KB of RAM. */
+MEMORY
+{
+    FLASH (rx) : ORIGIN = 0x00000000, LENGTH = 256K
+    RAM (rwx) : ORIGIN = 0x20000000, LENGTH = 16K
+}
+INCLUDE RumboSections.ld

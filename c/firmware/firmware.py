@@ -1,0 +1,423 @@
+"""Build the C library for microcontrollers, run the shared test vectors on each, and report.
+
+``make firmware`` runs this script (Python's standard library only). For each target it
+builds the library with ``-std=c99 -Os`` and the strict warnings as errors, links a test
+runner (``c/firmware/RumboFirmwareTests.c`` with the checks of ``c/tests/RumboVectorChecks.c``),
+streams ``vectors/*.json`` to it as binary records (simavr's UART on AVR, semihosting on
+ARM: the targets parse no JSON) and reads its results; it links sizing images (nothing,
+apply + heading, the whole library) for flash and RAM, adds up ``-fstack-usage`` frames
+along the deepest call chain, and writes ``build/firmware/report.json``.
+
+Counters: simavr's cycle counter on AVR (exact cycles). qemu models no cycle counter on
+Cortex-M; run with ``-icount``, every instruction advances the virtual clock by a fixed
+time, which SysTick counts, so the ARM numbers are instructions executed, not cycles.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import pathlib
+import re
+import shutil
+import struct
+import subprocess
+import sys
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+C_DIR = ROOT / "c"
+FIRMWARE = C_DIR / "firmware"
+LIBRARY = sorted((C_DIR / "Rumbo").glob("*.c"))
+ONLINE_PARTS = ("RumboOnlineCalibrator", "RumboLinearAlgebra", "RumboCoverage")
+WARNINGS = ["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Wconversion", "-Wdouble-promotion", "-Wshadow",
+            "-Wstrict-prototypes", "-Werror"]
+KINDS = ("apply", "heading", "triad", "coverage", "online")
+TIMED = ("RumboCalibrationApply", "RumboHeadingTiltCompensated", "RumboAttitudeTriad", "RumboOnlineCalibratorAddSample",
+         "RumboOnlineCalibratorSolve")
+
+AVR_GCC = ["avr-gcc"]
+ARM_GCC = ["arm-none-eabi-gcc"]
+ARM_LINK = ["-nostartfiles", "--specs=nano.specs", "--specs=nosys.specs", "-Wl,--gc-sections"]
+
+# Each target: its compiler flags, the simulator that runs it, and which vectors it runs.
+TARGETS = {
+    "atmega328p": {
+        "family": "avr", "mcu": "atmega328p", "frequency": 16_000_000, "flash": 32 * 1024, "ram": 2 * 1024,
+        "flags": ["-mmcu=atmega328p"], "kinds": ("apply", "heading", "triad", "coverage"),
+        "description": "ATmega328P, 8-bit AVR at 16 MHz, 32 KB flash, 2 KB RAM (the seed's Mongoose board); avr-gcc, avr-libc",
+        "counter": "cycles (simavr's cycle counter)",
+    },
+    "atmega2560": {
+        "family": "avr", "mcu": "atmega2560", "frequency": 16_000_000, "flash": 256 * 1024, "ram": 8 * 1024,
+        "flags": ["-mmcu=atmega2560"], "kinds": ("online",),
+        "description": "ATmega2560, the same 8-bit AVR core and avr-libc with 256 KB flash and 8 KB RAM: the online "
+        "calibrator's vectors on the 8-bit core, since it does not fit an ATmega328P",
+        "counter": "cycles (simavr's cycle counter)",
+    },
+    "cortex-m4f": {
+        "family": "arm", "machine": "mps2-an386", "linker_script": "mps2-an386.ld", "icount_shift": 7,
+        "tick": (5, 16),  # 25 MHz SysTick (40 ns) over 2^7 ns per instruction
+        "flags": ["-mcpu=cortex-m4", "-mthumb", "-mfloat-abi=hard", "-mfpu=fpv4-sp-d16"], "kinds": KINDS,
+        "description": "Cortex-M4F, hard float (STM32F4-class), qemu-system-arm -M mps2-an386",
+        "counter": "instructions (qemu -icount, counted by SysTick; qemu models no cycle counter)",
+    },
+    "cortex-m0plus": {
+        "family": "arm", "machine": "microbit", "linker_script": "microbit.ld", "icount_shift": 8,
+        "tick": (125, 512),  # 16 MHz SysTick (62.5 ns) over 2^8 ns per instruction
+        "flags": ["-mcpu=cortex-m0plus", "-mthumb", "-mfloat-abi=soft"], "kinds": KINDS,
+        "description": "Cortex-M0+, no FPU (RP2040-class), soft float; built for the M0+ and run on qemu's Cortex-M0 "
+        "(-M microbit, the same ARMv6-M instruction set)",
+        "counter": "instructions (qemu -icount, counted by SysTick; qemu models no cycle counter)",
+    },
+}
+
+# The issue's budgets (issue 20): (target, what, limit, unit).
+AVR_CYCLES_PER_MILLISECOND = 16_000
+
+
+def run(command: list[str], **kwargs) -> subprocess.CompletedProcess:
+    completed = subprocess.run(command, capture_output=True, text=True, **kwargs)
+    if completed.returncode != 0 and not kwargs.get("check_later"):
+        raise SystemExit(f"firmware: command failed ({completed.returncode}): {' '.join(map(str, command))}\n"
+                         f"{completed.stdout[-3000:]}{completed.stderr[-3000:]}")
+    return completed
+
+
+# --------------------------------------------------------------------------- the vector stream
+def result_codes() -> dict[str, int]:
+    """RumboResult's names (without the prefix) and values, read from RumboResult.h."""
+    text = (C_DIR / "Rumbo" / "RumboResult.h").read_text(encoding="utf-8")
+    body = text[text.index("typedef enum {"):text.index("} RumboResult;")]
+    return {name: index for index, name in enumerate(re.findall(r"RumboResult(\w+)", body))}
+
+
+def _floats(values) -> bytes:
+    flat = []
+
+    def walk(value):
+        if isinstance(value, list):
+            for item in value:
+                walk(item)
+        else:
+            flat.append(float(value) if value is not None else float("nan"))  # "nan", "inf" strings convert too
+
+    walk(values)
+    return struct.pack(f"<{len(flat)}f", *flat)
+
+
+def _name(text: str) -> bytes:
+    data = text.encode("utf-8")[:63]
+    return bytes([len(data)]) + data
+
+
+def vector_stream(kinds: tuple[str, ...]) -> bytes:
+    """The binary records of RumboFirmwareTests.c for the vector files of these kinds."""
+    documents = {name: json.loads((ROOT / "vectors" / f"{name}.json").read_text(encoding="utf-8"))
+                 for name in ("apply", "heading", "triad", "coverage", "online")}
+    codes = result_codes()
+    online = documents["online"]["tolerance"]
+    out = bytearray(b"T")
+    out += _floats([documents["apply"]["tolerance"]["relative"], documents["heading"]["tolerance"]["degrees"],
+                    documents["triad"]["tolerance"]["absolute"], online["offset_relative_to_field"], online["matrix_relative"]])
+    out += struct.pack("<i", online["coverage_cells"])
+    zero3, zero9 = [0.0] * 3, [[0.0] * 3] * 3
+    for case in documents["apply"]["cases"] if "apply" in kinds else []:
+        out += b"A" + _name(case["name"]) + _floats([case["hard_iron_offset"], case["soft_iron_matrix"], case["raw"]])
+        out += bytes([codes[case["result"]]]) + _floats(case["calibrated"] or zero3)
+    for case in documents["heading"]["cases"] if "heading" in kinds else []:
+        out += b"H" + _name(case["name"]) + _floats([case["accelerometer"], case["magnetometer"], case["declination_deg"]])
+        out += bytes([codes[case["result"]]]) + _floats([case["heading_deg"] or 0.0])
+    for case in documents["triad"]["cases"] if "triad" in kinds else []:
+        out += b"Q" + _name(case["name"]) + _floats([case["accelerometer"], case["magnetometer"]])
+        out += bytes([codes[case["result"]]]) + _floats(case["quaternion"] or [0.0] * 4)
+    for case in documents["coverage"]["cases"] if "coverage" in kinds else []:
+        out += b"C" + _floats(case["direction"]) + struct.pack("<i", case["cell"])
+    for case in documents["online"]["cases"] if "online" in kinds else []:
+        ok = case["result"] == "Ok"
+        out += b"O" + _name(case["name"]) + struct.pack("<i", len(case["samples"]))
+        out += _floats([case["field_strength"], case["coverage_centre"]]) + bytes([codes[case["result"]]])
+        out += _floats([case["hard_iron_offset"] if ok else zero3, case["soft_iron_matrix"] if ok else zero9,
+                        case["field_magnitude"] if ok else 0.0])
+        out += struct.pack("<i", case.get("coverage_cells", 0)) + _floats(case["samples"])
+    return bytes(out + b"E")
+
+
+def vector_counts(kinds: tuple[str, ...]) -> dict[str, int]:
+    return {kind: len(json.loads((ROOT / "vectors" / f"{kind}.json").read_text(encoding="utf-8"))["cases"]) for kind in kinds}
+
+
+# --------------------------------------------------------------------------- building
+def compiler(target: dict) -> list[str]:
+    return AVR_GCC if target["family"] == "avr" else ARM_GCC
+
+
+def build(name: str, target: dict, sources: list[pathlib.Path], directory: pathlib.Path, defines: list[str] = ()) -> pathlib.Path:
+    """Compiles each source (with -fstack-usage) and links the ELF directory/name.elf, libm included."""
+    directory.mkdir(parents=True, exist_ok=True)
+    flags = [*target["flags"], "-Os", *WARNINGS, "-ffunction-sections", "-fdata-sections", "-fstack-usage", *defines]
+    objects = []
+    for source in sources:
+        obj = directory / f"{source.stem}.o"
+        run([*compiler(target), *flags, "-I", str(C_DIR / "Rumbo"), "-c", str(source), "-o", str(obj)])
+        objects.append(obj)
+    elf = directory / f"{name}.elf"
+    if target["family"] == "avr":
+        link = [*AVR_GCC, *target["flags"], "-Wl,--gc-sections", "-o", str(elf), *map(str, objects), "-lm"]
+    else:
+        link = [*ARM_GCC, *target["flags"], *ARM_LINK, "-L", str(FIRMWARE / "arm"), "-T", str(FIRMWARE / "arm" / target["linker_script"]),
+                "-o", str(elf), *map(str, objects), "-lm"]
+    run(link)
+    return elf
+
+
+def platform_sources(target: dict) -> list[pathlib.Path]:
+    if target["family"] == "avr":
+        return [FIRMWARE / "avr" / "RumboPlatformAvr.c"]
+    return [FIRMWARE / "arm" / "RumboPlatformArm.c", FIRMWARE / "arm" / "RumboStartupArm.c"]
+
+
+def startup_sources(target: dict) -> list[pathlib.Path]:
+    return [] if target["family"] == "avr" else [FIRMWARE / "arm" / "RumboStartupArm.c"]
+
+
+def sections(target: dict, elf: pathlib.Path) -> tuple[int, int]:
+    """(flash, RAM) bytes of a linked image: code, constants and initial data; data and bss."""
+    size = "avr-size" if target["family"] == "avr" else "arm-none-eabi-size"
+    text = run([size, "-A", str(elf)]).stdout
+    table = {m.group(1): int(m.group(2)) for m in re.finditer(r"^(\.\S+)\s+(\d+)\s+\d+", text, re.MULTILINE)}
+    flash = sum(value for key, value in table.items() if key in (".text", ".data", ".rodata", ".ARM.exidx", ".vectors"))
+    ram = sum(value for key, value in table.items() if key in (".data", ".bss", ".noinit"))
+    return flash, ram
+
+
+def stack_depth(target: dict, elf: pathlib.Path, directory: pathlib.Path, roots: list[str]) -> int:
+    """Deepest stack of the roots' call trees: -fstack-usage frames along the calls in the
+    disassembly (libm's and libgcc's assembly routines have no .su entry and count 0; on
+    AVR each call also pushes a 2- or 3-byte return address, counted in)."""
+    frames: dict[str, int] = {}
+    for su in directory.glob("*.su"):
+        for line in su.read_text().splitlines():
+            location, size, _ = line.split("\t")
+            frames[location.rsplit(":", 1)[-1]] = int(size)
+    objdump = "avr-objdump" if target["family"] == "avr" else "arm-none-eabi-objdump"
+    calls: dict[str, set[str]] = {}
+    current = None
+    pattern = re.compile(r"\s(?:call|rcall|jmp|rjmp|bl|blx|b|b\.w)\s+[^<]*<([A-Za-z_][\w.]*)>")
+    for line in run([objdump, "-d", str(elf)]).stdout.splitlines():
+        header = re.match(r"^[0-9a-f]+ <([\w.]+)>:", line)
+        if header:
+            current = header.group(1)
+            calls.setdefault(current, set())
+            continue
+        match = pattern.search(line)
+        if current and match and match.group(1) != current and "+" not in match.group(1):
+            calls[current].add(match.group(1))
+    address = 3 if target.get("mcu") == "atmega2560" else (2 if target["family"] == "avr" else 0)
+
+    def depth(function: str, seen: frozenset) -> int:
+        if function in seen:
+            return 0
+        below = [depth(callee, seen | {function}) for callee in calls.get(function, ())]
+        return frames.get(function, 0) + address + max(below, default=0)
+
+    return max(depth(root, frozenset()) for root in roots)
+
+
+def size_images(name: str, target: dict, directory: pathlib.Path) -> dict:
+    """Flash and RAM above an empty image, and the stack, of apply + heading and of the whole library."""
+    empty = build("empty", target, [FIRMWARE / "RumboSize.c", *startup_sources(target)], directory / "size-empty", ["-DRUMBO_SIZE_PART=0"])
+    base_flash, base_ram = sections(target, empty)
+    result = {"flash_bytes": {}, "ram_bytes": {}, "stack_bytes": {}, "empty_image": {"flash_bytes": base_flash, "ram_bytes": base_ram}}
+    parts = {
+        "apply_heading": (1, [C_DIR / "Rumbo" / f"{stem}.c" for stem in ("RumboCalibration", "RumboHeading")],
+                          ["RumboCalibrationApply", "RumboHeadingTiltCompensated"]),
+        "library": (2, LIBRARY, ["RumboCalibrationApply", "RumboHeadingTiltCompensated", "RumboHeadingTrue", "RumboAttitudeTriad",
+                                 "RumboOnlineCalibratorInitialise", "RumboOnlineCalibratorAddSample", "RumboOnlineCalibratorSolve",
+                                 "RumboOnlineCalibratorCoverageFraction"]),
+        "online_calibrator": (2, LIBRARY, ["RumboOnlineCalibratorAddSample", "RumboOnlineCalibratorSolve"]),
+    }
+    for part, (level, sources, roots) in parts.items():
+        image_dir = directory / f"size-{part}"
+        if part == "online_calibrator":
+            image_dir = directory / "size-library"  # the same image; its own deepest chain
+        else:
+            build(part, target, [FIRMWARE / "RumboSize.c", *startup_sources(target), *sources], image_dir, [f"-DRUMBO_SIZE_PART={level}"])
+        elf = image_dir / ("library.elf" if part != "apply_heading" else "apply_heading.elf")
+        flash, ram = sections(target, elf)
+        if part != "online_calibrator":
+            result["flash_bytes"][part] = flash - base_flash
+            result["ram_bytes"][part] = ram - base_ram
+        result["stack_bytes"][part] = stack_depth(target, elf, image_dir, roots)
+    result["module_flash_bytes"] = module_sizes(target, directory / "size-library")
+    return result
+
+
+def module_sizes(target: dict, directory: pathlib.Path) -> dict[str, int]:
+    """.text + .rodata + .data of each library object (before linking, without libm)."""
+    size = "avr-size" if target["family"] == "avr" else "arm-none-eabi-size"
+    sizes = {}
+    for source in LIBRARY:
+        text = run([size, "-A", str(directory / f"{source.stem}.o")]).stdout
+        sizes[source.stem] = sum(int(m.group(2)) for m in re.finditer(r"^(\.(?:text|rodata|data)\S*)\s+(\d+)", text, re.MULTILINE))
+    return sizes
+
+
+# --------------------------------------------------------------------------- running
+def simulate(name: str, target: dict, elf: pathlib.Path, stream: pathlib.Path, harness: pathlib.Path | None) -> str:
+    if target["family"] == "avr":
+        command = [str(harness), target["mcu"], str(target["frequency"]), str(elf), str(stream)]
+        completed = subprocess.run(command, capture_output=True, text=True, timeout=1800)
+    else:
+        shutil.copyfile(stream, elf.parent / "RumboVectors.bin")
+        command = ["qemu-system-arm", "-M", target["machine"], "-nographic", "-monitor", "none", "-serial", "none",
+                   "-semihosting-config", "enable=on,target=native", "-icount", f"shift={target['icount_shift']}", "-kernel", str(elf)]
+        completed = subprocess.run(command, capture_output=True, text=True, timeout=1800, cwd=elf.parent)
+    text = completed.stdout + completed.stderr  # qemu writes semihosting output to stderr
+    if "RUMBO DONE" not in text:
+        raise SystemExit(f"firmware: {name} did not finish (exit {completed.returncode}):\n{text[-3000:]}")
+    return text
+
+
+def parse(output: str) -> dict:
+    parsed = {"failures": [], "vectors": {}, "worst": {}, "timing": {}}
+    for line in output.splitlines():
+        words = line.split()
+        if line.startswith("RUMBO FAIL "):
+            parsed["failures"].append(line[len("RUMBO FAIL "):])
+        elif line.startswith("RUMBO VECTORS "):
+            parsed["vectors"][words[2]] = [int(words[3]), int(words[4])]
+        elif line.startswith("RUMBO WORST "):
+            parsed["worst"][words[2]] = int(words[3]) / 1e6
+        elif line.startswith("RUMBO TIMING "):
+            calls, total, longest = map(int, words[3:6])
+            if calls:
+                parsed["timing"][words[2]] = {"mean": round(total / calls, 1), "max": longest, "calls": calls}
+        elif line.startswith("RUMBO DONE "):
+            parsed["checks"], parsed["failed_checks"] = int(words[2]), int(words[3])
+    return parsed
+
+
+def simavr_harness(directory: pathlib.Path) -> pathlib.Path:
+    """Builds c/firmware/avr/RumboSimavr.c against libsimavr (pkg-config simavr)."""
+    directory.mkdir(parents=True, exist_ok=True)
+    harness = directory / "RumboSimavr"
+    flags = run(["pkg-config", "--cflags", "--libs", "simavr"]).stdout.split()
+    run(["cc", "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-o", str(harness), str(FIRMWARE / "avr" / "RumboSimavr.c"), *flags])
+    return harness
+
+
+# --------------------------------------------------------------------------- budgets and report
+def budgets(report: dict[str, dict]) -> list[dict]:
+    """The issue's budgets, measured: each with its limit, the number and whether it is met."""
+    rows = []
+    avr = report.get("atmega328p")
+    if avr and "cycles" in avr:
+        apply_heading = avr["cycles"]["RumboCalibrationApply"]["max"] + avr["cycles"]["RumboHeadingTiltCompensated"]["max"]
+        rows.append({"target": "atmega328p", "budget": "apply + heading <= 1 ms at 16 MHz (longest calls)", "limit": 1.0,
+                     "measured": round(apply_heading / AVR_CYCLES_PER_MILLISECOND, 3), "unit": "ms",
+                     "met": apply_heading <= AVR_CYCLES_PER_MILLISECOND})
+        flash = avr["flash_bytes"]["apply_heading"]
+        rows.append({"target": "atmega328p", "budget": "apply + heading <= 6 KB of flash with its share of libm", "limit": 6144,
+                     "measured": flash, "unit": "bytes", "met": flash <= 6144})
+        online = report.get("atmega2560", {}).get("cycles", {}).get("RumboOnlineCalibratorAddSample")
+        if online:
+            per_sample = online["mean"] + avr["cycles"]["RumboCalibrationApply"]["mean"] + avr["cycles"]["RumboHeadingTiltCompensated"]["mean"]
+            share = per_sample * 50 / avr["frequency"]
+            rows.append({"target": "atmega328p", "budget": "AddSample + apply + heading at 50 Hz < 10 % of the CPU (mean calls; "
+                         "AddSample measured on the ATmega2560's identical core)", "limit": 10.0,
+                         "measured": round(100 * share, 2), "unit": "% CPU", "met": share < 0.10})
+        fits = avr["online_calibrator_fits"]
+        rows.append({"target": "atmega328p", "budget": "the online calibrator fits beside the rest (2 KB RAM, 32 KB flash)",
+                     "limit": None, "measured": fits["why"], "unit": None, "met": fits["fits"]})
+    m4 = report.get("cortex-m4f")
+    if m4 and "cycles" in m4:
+        count = m4["cycles"]["RumboCalibrationApply"]["max"] + m4["cycles"]["RumboHeadingTiltCompensated"]["max"]
+        rows.append({"target": "cortex-m4f", "budget": "apply + heading <= 1000 cycles (longest calls; counted in instructions)",
+                     "limit": 1000, "measured": count, "unit": "instructions", "met": count <= 1000})
+    return rows
+
+
+def online_fit_on(target: dict, sizes: dict, avr2560: dict | None) -> dict:
+    """Whether the online calibrator fits an ATmega328P: its state, Solve's stack and its
+    constant tables (in RAM on AVR) against 2 KB; its code against 32 KB."""
+    state = 484  # sizeof(RumboOnlineCalibrator) on AVR: 35 + 36 + 36 floats, 7 words, 3 coverage words
+    stack = sizes["stack_bytes"]["online_calibrator"]
+    ram = sizes["ram_bytes"]["library"]
+    need = state + stack + ram
+    fits = need <= target["ram"] and sizes["flash_bytes"]["library"] <= target["flash"]
+    why = (f"RAM: state {state} B + deepest stack {stack} B (Solve) + library tables and strings in RAM {ram} B = {need} B "
+           f"of {target['ram']} B; flash: whole library {sizes['flash_bytes']['library']} B of {target['flash']} B")
+    return {"fits": fits, "why": why}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--output", default=str(ROOT / "build" / "firmware"), help="build directory (default build/firmware)")
+    parser.add_argument("--targets", default=",".join(TARGETS), help="comma-separated targets (default: all)")
+    args = parser.parse_args(argv)
+    output = pathlib.Path(args.output)
+    output.mkdir(parents=True, exist_ok=True)
+    tools = {"avr": ["avr-gcc", "avr-size", "avr-objdump", "pkg-config", "cc"], "arm": ["arm-none-eabi-gcc", "arm-none-eabi-size", "qemu-system-arm"]}
+    chosen = args.targets.split(",")
+    missing = sorted({tool for name in chosen for tool in tools[TARGETS[name]["family"]] if shutil.which(tool) is None})
+    if missing:
+        print(f"firmware: missing {', '.join(missing)} (tools/install_toolchains.sh installs them)", file=sys.stderr)
+        return 2
+    harness = simavr_harness(output / "simavr") if any(TARGETS[name]["family"] == "avr" for name in chosen) else None
+    report: dict[str, dict] = {}
+    for name in chosen:
+        target = TARGETS[name]
+        directory = output / name
+        stream = directory / "RumboVectors.bin"
+        directory.mkdir(parents=True, exist_ok=True)
+        stream.write_bytes(vector_stream(target["kinds"]))
+        defines = [] if "online" in target["kinds"] else ["-DRUMBO_FIRMWARE_ONLINE=0"]
+        if target["family"] == "arm":
+            defines += [f"-DRUMBO_PLATFORM_TICK_NUMERATOR={target['tick'][0]}u", f"-DRUMBO_PLATFORM_TICK_DENOMINATOR={target['tick'][1]}u"]
+        sources = [FIRMWARE / "RumboFirmwareTests.c", C_DIR / "tests" / "RumboVectorChecks.c", *platform_sources(target), *LIBRARY]
+        elf = build("RumboFirmwareTests", target, sources, directory / "tests", defines)
+        runner_flash, runner_ram = sections(target, elf)
+        print(f"firmware: {name}: running the vectors ({', '.join(target['kinds'])}) ...", flush=True)
+        parsed = parse(simulate(name, target, elf, stream, harness))
+        expected = vector_counts(target["kinds"])
+        sizes = size_images(name, target, directory)
+        entry = {
+            "target": name,
+            "description": target["description"],
+            "vectors_passed": sum(parsed["vectors"][kind][0] for kind in target["kinds"]),
+            "vectors_total": sum(expected.values()),
+            "vectors": {f"{kind}.json": parsed["vectors"][kind] for kind in target["kinds"]},
+            "checks": parsed.get("checks"), "failed_checks": parsed.get("failed_checks"), "failures": parsed["failures"][:20],
+            "largest_error_over_tolerance": parsed["worst"],
+            **{key: value for key, value in sizes.items()},
+            "test_runner": {"flash_bytes": runner_flash, "ram_bytes": runner_ram},
+            "cycles_unit": target["counter"],
+            "cycles": parsed["timing"],
+        }
+        for kind in target["kinds"]:  # every vector of the files reached the target and was checked
+            if parsed["vectors"][kind][1] != expected[kind]:
+                entry["failures"].append(f"{kind}: {parsed['vectors'][kind][1]} vectors checked of {expected[kind]}")
+                entry["vectors_passed"] -= parsed["vectors"][kind][0]
+        if target["family"] == "avr":
+            entry["frequency"] = target["frequency"]
+        report[name] = entry
+        print(f"firmware: {name}: {entry['vectors_passed']} of {entry['vectors_total']} vectors passed", flush=True)
+    if "atmega328p" in report:
+        report["atmega328p"]["online_calibrator_fits"] = online_fit_on(TARGETS["atmega328p"], report["atmega328p"], report.get("atmega2560"))
+        report["atmega328p"]["not_run_here"] = {"online.json": "the online calibrator does not fit an ATmega328P (see "
+                                                "online_calibrator_fits); its vectors run on the atmega2560 target"}
+    rows = budgets(report)
+    entries = list(report.values())
+    for entry in entries:
+        entry["budgets"] = [row for row in rows if row["target"] == entry["target"]]
+    (output / "report.json").write_text(json.dumps(entries, indent=1) + "\n", encoding="utf-8")
+    passed = sum(entry["vectors_passed"] == entry["vectors_total"] and not entry["failures"] for entry in entries)
+    for row in rows:
+        print(f"firmware: budget {row['target']}: {row['budget']}: {row['measured']} {row['unit'] or ''} -> {'met' if row['met'] else 'MISSED'}")
+    print(f"firmware: report written to {output / 'report.json'}")
+    print(f"firmware: {passed} passed, {len(entries) - passed} failed")
+    return 0 if passed == len(entries) else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
