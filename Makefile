@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test fuzz bench venv clean data images vectors c-test c-bench
+.PHONY: demo test fuzz bench venv clean data images vectors c-test c-bench firmware arduino
 
 $(STAMP): pyproject.toml setup.py src/rumbo/_kernels.c
 	$(PYTHON) -m venv $(VENV)
@@ -55,6 +55,17 @@ c-test:
 	cmake -S c -B $(C_BUILD)/scalar -G Ninja -DCMAKE_BUILD_TYPE=Debug -DRUMBO_SANITIZE=ON -DCMAKE_C_FLAGS=-DRUMBO_ONLINE_CALIBRATOR_VECTORISED=0 > /dev/null
 	cmake --build $(C_BUILD)/scalar > /dev/null
 	cd $(C_BUILD)/scalar && ./RumboTests
+
+# The C library on microcontrollers (docs/c-library.md): ATmega328P and ATmega2560 in simavr,
+# Cortex-M4F and Cortex-M0+ in qemu-system-arm; every shared vector on each, sizes, stack and
+# cycles in build/firmware/report.json. Toolchains: tools/install_toolchains.sh (Debian).
+firmware: arduino
+	python3 c/firmware/firmware.py --output build/firmware
+
+# The Arduino / PlatformIO library (build/arduino/Rumbo and Rumbo.zip): c/arduino's metadata and
+# examples with c/Rumbo as src/ (tests/c/test_arduino.py builds its sketches for the ATmega328P).
+arduino:
+	python3 c/arduino/assemble.py build/arduino
 
 # Instructions per sample (valgrind callgrind) and code size of the C library.
 c-bench: $(STAMP)
