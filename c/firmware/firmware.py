@@ -355,7 +355,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--output", default=str(ROOT / "build" / "firmware"), help="build directory (default build/firmware)")
     parser.add_argument("--targets", default=",".join(TARGETS), help="comma-separated targets (default: all)")
     args = parser.parse_args(argv)
-    output = pathlib.Path(args.output)
+    output = pathlib.Path(args.output).resolve()
     output.mkdir(parents=True, exist_ok=True)
     tools = {"avr": ["avr-gcc", "avr-size", "avr-objdump", "pkg-config", "cc"], "arm": ["arm-none-eabi-gcc", "arm-none-eabi-size", "qemu-system-arm"]}
     chosen = args.targets.split(",")
