@@ -37,7 +37,9 @@ static int ReadFloats(float *const values, const int count);
 static int ReadResult(RumboResult *const result);
 static int ReadInteger(int *const value);
 static int ReadName(char name[RUMBO_CHECK_NAME_LENGTH]);
+#if RUMBO_FIRMWARE_ONLINE
 static int ReadSample(void *const source, float sample[3]);
+#endif
 static int RunRecord(RumboChecks *const checks, const uint8_t tag);
 static void Report(const RumboChecks *const checks);
 
@@ -97,10 +99,12 @@ static int ReadName(char name[RUMBO_CHECK_NAME_LENGTH]) {
     return 1;
 }
 
+#if RUMBO_FIRMWARE_ONLINE
 static int ReadSample(void *const source, float sample[3]) {
     (void) source;
     return ReadFloats(sample, 3);
 }
+#endif
 
 /**
  * @brief Reads and checks one record. Returns 0 at the end or on a damaged stream.
