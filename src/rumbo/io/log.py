@@ -3,27 +3,55 @@
 from __future__ import annotations
 
 import dataclasses
+import datetime
 from collections.abc import Mapping, Sequence
 
 import numpy as np
 
 from ..errors import InputError
 
-__all__ = ["SensorLog", "join_logs"]
+__all__ = ["SensorLog", "join_logs", "SAMPLE_FIELDS"]
+
+
+#: Per-sample fields of :class:`SensorLog` besides the magnetometer (arrays of N rows, or None).
+SAMPLE_FIELDS = ("accelerometer", "gyroscope", "time", "attitude", "position", "current", "throttle")
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class SensorLog:
-    """Samples read from a log, in the body frame (FRD), one row per sample.
+    """Samples read from a log, in the body frame (FRD), one row per magnetometer sample.
+
+    Every per-sample field is on the magnetometer's clock: a reader resamples other sensors
+    onto its time stamps (and says so in ``notes``). Units are converted at the reader,
+    except the magnetometer's, which stays in the unit the log holds.
 
     Attributes
     ----------
     magnetometer : ndarray, shape (N, 3)
         Raw magnetometer samples in ``magnetometer_units``.
     accelerometer : ndarray, shape (N, 3) or None
-        Accelerometer samples in ``accelerometer_units`` when the log has them.
+        Accelerometer samples in ``accelerometer_units`` (g once converted) when the log has them.
+    gyroscope : ndarray, shape (N, 3) or None
+        Angular rate in rad/s, body FRD.
     time : ndarray, shape (N,) or None
-        Sample times in seconds when the log has them.
+        Sample times in seconds from the first sample.
+    attitude : ndarray, shape (N, 4) or None
+        An orientation known besides the sensors: unit quaternions (w, x, y, z) rotating body
+        FRD vectors into NED (the vehicle estimator's, or an optical reference's); NaN rows
+        where it is unknown. ``attitude_source`` says whose it is.
+    attitude_source : str
+        E.g. ``"ArduPilot ATT"``, ``"PX4 vehicle_attitude"``, ``"optical reference (BROAD opt_quat)"``;
+        ``attitude_reference`` tells a ground truth from a vehicle's own estimate.
+    attitude_reference : bool
+        True when ``attitude`` is a reference (ground truth) rather than the vehicle's estimate.
+    position : ndarray, shape (N, 3) or None
+        Latitude and longitude in degrees (WGS 84), height in metres, from the log's GNSS.
+    start_utc : datetime.datetime or None
+        UTC time of the first sample (timezone-aware), when the log records it.
+    current : ndarray, shape (N,) or None
+        Battery current in amperes.
+    throttle : ndarray, shape (N,) or None
+        Throttle (or mean motor output) from 0 to 1.
     extra : mapping of str to ndarray
         Other numeric columns (e.g. ``yaw_deg``), passed through by ``rumbo apply``.
     magnetometer_units, accelerometer_units : str
@@ -32,6 +60,9 @@ class SensorLog:
         Where the samples came from (a path), for messages.
     notes : tuple of str
         What the reader knows about prior corrections or quirks of the data.
+    metadata : mapping of str to str
+        What the log says about where it came from: ``vehicle`` (system id or serial),
+        ``compass`` (device id), ``format``, ... (keys present only when known).
     """
 
     magnetometer: np.ndarray
@@ -42,15 +73,43 @@ class SensorLog:
     accelerometer_units: str = "counts"
     source: str = ""
     notes: tuple[str, ...] = ()
+    gyroscope: np.ndarray | None = None
+    attitude: np.ndarray | None = None
+    attitude_source: str = ""
+    attitude_reference: bool = False
+    position: np.ndarray | None = None
+    start_utc: datetime.datetime | None = None
+    current: np.ndarray | None = None
+    throttle: np.ndarray | None = None
+    metadata: Mapping[str, str] = dataclasses.field(default_factory=dict)
 
     def __len__(self) -> int:
         return int(self.magnetometer.shape[0])
 
+    def rows(self, index: np.ndarray | slice) -> SensorLog:
+        """The log restricted to ``index`` (a boolean mask, integer indices or a slice) in
+        every per-sample field and extra column; times keep their values.
+
+        Examples
+        --------
+        >>> log = SensorLog(np.arange(12.0).reshape(4, 3), time=np.arange(4.0), extra={"k": np.arange(4.0)})
+        >>> part = log.rows(np.array([False, True, True, False]))
+        >>> part.magnetometer[:, 0].tolist(), part.time.tolist(), part.extra["k"].tolist()
+        ([3.0, 6.0], [1.0, 2.0], [1.0, 2.0])
+        """
+        changes = {name: None if getattr(self, name) is None else getattr(self, name)[index] for name in SAMPLE_FIELDS}
+        return dataclasses.replace(
+            self,
+            magnetometer=self.magnetometer[index],
+            extra={name: values[index] for name, values in self.extra.items()},
+            **changes,
+        )
+
 
 def join_logs(logs: Sequence[SensorLog]) -> SensorLog:
-    """Several logs as one, in the order given: the magnetometer always, the accelerometer
-    and each extra column when every log has it; times only for a single log (clocks of
-    separate recordings do not continue each other).
+    """Several logs as one, in the order given: the magnetometer always, every other
+    per-sample field and extra column when every log has it; times only for a single log
+    (clocks of separate recordings do not continue each other), the first log's start time.
 
     Examples
     --------
@@ -67,14 +126,25 @@ def join_logs(logs: Sequence[SensorLog]) -> SensorLog:
     units = sorted({log.magnetometer_units for log in logs})
     if len(units) > 1:
         raise InputError(f"the logs hold the magnetometer in different units ({', '.join(units)}); give --units")
-    with_accelerometer = all(log.accelerometer is not None for log in logs)
-    common = [name for name in logs[0].extra if all(name in log.extra for log in logs[1:])]
+    first = logs[0]
+
+    def joined(name: str) -> np.ndarray | None:
+        parts = [getattr(log, name) for log in logs]
+        return None if any(part is None for part in parts) else np.concatenate(parts)
+
+    common = [name for name in first.extra if all(name in log.extra for log in logs[1:])]
+    sources = {log.attitude_source for log in logs}
+    metadata = {k: v for k, v in first.metadata.items() if all(log.metadata.get(k) == v for log in logs[1:])}
     return SensorLog(
         magnetometer=np.vstack([log.magnetometer for log in logs]),
-        accelerometer=np.vstack([log.accelerometer for log in logs]) if with_accelerometer else None,
+        **{name: joined(name) for name in SAMPLE_FIELDS if name != "time"},
+        attitude_source=first.attitude_source if len(sources) == 1 else "",
+        attitude_reference=all(log.attitude_reference for log in logs),
+        start_utc=first.start_utc,
         extra={name: np.concatenate([log.extra[name] for log in logs]) for name in common},
-        magnetometer_units=logs[0].magnetometer_units,
-        accelerometer_units=logs[0].accelerometer_units,
+        magnetometer_units=first.magnetometer_units,
+        accelerometer_units=first.accelerometer_units,
         source=", ".join(log.source for log in logs),
         notes=tuple(f"{log.source}: {note}" for log in logs for note in log.notes),
+        metadata=metadata,
     )

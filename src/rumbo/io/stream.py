@@ -261,15 +261,8 @@ def _read_file(
         keep.parts, keep.kept, keep.seen, keep.stride = snapshot
         log = with_units(read_delimited(path, columns), units, acc_units)
         accumulator = summary().add(log.magnetometer)
-        keep.append(_ordered(_log_rows(log, keep.select(np.arange(len(log))))))
+        keep.append(_ordered(log.rows(keep.select(np.arange(len(log))))))
         return accumulator, log, "read_delimited"
-
-
-def _log_rows(log: SensorLog, rows: np.ndarray) -> SensorLog:
-    pick = lambda values: None if values is None else values[rows]  # noqa: E731
-    return dataclasses.replace(
-        log, magnetometer=log.magnetometer[rows], accelerometer=pick(log.accelerometer), time=pick(log.time)
-    )
 
 
 def _ordered(log: SensorLog) -> np.ndarray:
