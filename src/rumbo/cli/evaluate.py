@@ -7,8 +7,9 @@ import argparse
 import numpy as np
 
 from ..assess.angle_errors import angle_error_stats
+from ..assess.world_field import world_field
 from ..errors import InputError
-from ..io.hdf5 import REFERENCE_COLUMNS
+from ..model import Calibration
 from ..orientation.quaternion import euler_zyx
 from .common import emit_text, json_text
 from .orientation_options import add_orientation_arguments, log_orientation
@@ -58,11 +59,9 @@ def _reference_columns(text: str) -> dict[str, str]:
     return mapping
 
 
-def _reference_from_quaternions(extra: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """ZYX yaw, pitch, roll of a reference orientation given as body→NED quaternion columns
-    (``reference_qw..qz``, as the HDF5 reader writes BROAD's optical reference); NaN where
-    the reference is missing."""
-    quaternion = np.column_stack([extra[name] for name in REFERENCE_COLUMNS])
+def _reference_from_quaternions(quaternion: np.ndarray) -> dict[str, np.ndarray]:
+    """ZYX yaw, pitch, roll of a reference orientation (body→NED quaternions, as the HDF5
+    reader gives BROAD's optical reference); NaN where the reference is missing."""
     angles = {f"reference_{angle}_deg": np.full(len(quaternion), np.nan) for angle in ("yaw", "pitch", "roll")}
     known = np.isfinite(quaternion).all(axis=1) & (np.linalg.norm(quaternion, axis=1) > 0)
     if known.any():
@@ -76,12 +75,13 @@ def run(args: argparse.Namespace) -> int:
     wanted = _reference_columns(args.reference)
     result, log, note, inputs = log_orientation(args)
     extra = {name.lower(): values for name, values in log.extra.items()}
+    reference = log.reference_attitude
     if (
         args.reference == DEFAULT_REFERENCE
         and not any(column in extra for column in wanted.values())
-        and all(column in extra for column in REFERENCE_COLUMNS)
+        and reference is not None
     ):
-        extra.update(_reference_from_quaternions(extra))
+        extra.update(_reference_from_quaternions(reference))
         wanted = {angle: f"reference_{angle}_deg" for angle in ("yaw", "pitch", "roll")}
     measured = {"yaw": result.yaw_deg(), "pitch": result.pitch_deg, "roll": result.roll_deg}
     table = {}
@@ -97,6 +97,10 @@ def run(args: argparse.Namespace) -> int:
             f"{args.log} has none of the reference columns {', '.join(wanted.values())}; name them with --reference"
         )
     on_end = int(np.count_nonzero(np.isfinite(result.on_end_heading_deg)))
+    world = None
+    if reference is not None:  # the field in the reference's world frame: raw beside calibrated
+        calibrated = Calibration.load(args.calibration).apply(log.magnetometer)
+        world = {"raw": world_field(log.magnetometer, reference), "calibrated": world_field(calibrated, reference)}
     if args.json:
         document = {
             "declination_deg": result.declination_deg,
@@ -104,6 +108,8 @@ def run(args: argparse.Namespace) -> int:
             "on_end_samples": on_end,
             "angles": {angle: stats.to_dict() for angle, stats in table.items()},
         }
+        if world is not None:
+            document["world_field"] = {name: value.to_dict() for name, value in world.items()}
         emit_text(json_text(document), args.output, inputs=inputs)
         return 0
     lines = [f"{'angle':<7}{'n':>6}{'mean':>10}{'std':>10}{'rms':>10}{'max|e|':>10}{'undefined':>11}   (degrees)"]
@@ -119,5 +125,17 @@ def run(args: argparse.Namespace) -> int:
         )
     if args.remove_bias:
         lines.append("bias removed: rms and max|e| are after subtracting each mean")
+    if world is not None:
+        lines += [
+            "",
+            f"{'field':<12}{'n':>7}{'heading spread':>16}{'dip':>9}{'dip spread':>12}   (degrees, in the reference's world frame)",
+        ]
+        for name, value in world.items():
+            lines.append(
+                f"{name:<12}{value.n_samples:>7}{value.heading_spread_deg:>16.2f}{value.dip_deg:>9.2f}{value.dip_spread_deg:>12.2f}"
+            )
+        lines.append(
+            "a perfect calibration of an undisturbed field has no spread: the field is one vector in the world"
+        )
     emit_text("\n".join(lines) + "\n", args.output, inputs=inputs)
     return 0

@@ -10,8 +10,11 @@ import numpy as np
 
 from ..errors import InputError
 
-__all__ = ["SensorLog", "join_logs", "SAMPLE_FIELDS"]
+__all__ = ["SensorLog", "join_logs", "SAMPLE_FIELDS", "REFERENCE_QUATERNION"]
 
+
+#: Extra columns that hold a reference orientation (body → NED quaternion, scalar first).
+REFERENCE_QUATERNION = ("reference_qw", "reference_qx", "reference_qy", "reference_qz")
 
 #: Per-sample fields of :class:`SensorLog` besides the magnetometer (arrays of N rows, or None).
 SAMPLE_FIELDS = ("accelerometer", "gyroscope", "time", "attitude", "position", "current", "throttle")
@@ -85,6 +88,16 @@ class SensorLog:
 
     def __len__(self) -> int:
         return int(self.magnetometer.shape[0])
+
+    @property
+    def reference_attitude(self) -> np.ndarray | None:
+        """The reference (ground-truth) orientation, N×4 body → NED quaternions: ``attitude``
+        when it is a reference, else the ``reference_qw..qz`` columns of a text log; None without one."""
+        if self.attitude is not None and self.attitude_reference:
+            return self.attitude
+        if all(name in self.extra for name in REFERENCE_QUATERNION):
+            return np.column_stack([self.extra[name] for name in REFERENCE_QUATERNION])
+        return None
 
     def rows(self, index: np.ndarray | slice) -> SensorLog:
         """The log restricted to ``index`` (a boolean mask, integer indices or a slice) in
