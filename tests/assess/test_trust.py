@@ -107,7 +107,7 @@ def test_cli_plain_fit_reports_zero_rejected(logs, capsys):
 def test_cli_auto_says_what_and_why(logs, capsys):
     assert main(["fit", str(logs["clean"]), "--method", "auto", "--uncertainty", "bootstrap"]) == 0
     out = capsys.readouterr().out
-    assert "method auto       chose ellipsoid: the simplest model that predicts held-out" in out
+    assert "method auto       chose ellipsoid: the simplest model within one standard error of the best" in out
     assert "bootstrap" in out
 
 

@@ -7,7 +7,7 @@ import pytest
 
 from rumbo.errors import DegenerateDataError
 from rumbo.fit.select import choose_method
-from rumbo.sim import Magnetometer, simulate_recording
+from rumbo.sim import Accelerometer, Magnetometer, simulate_recording
 
 SOFT_IRON = [[1.0, 0.08, 0.0], [0.08, 1.05, 0.03], [0.0, 0.03, 0.92]]
 
@@ -65,3 +65,29 @@ def test_auto_on_broad_attached_magnet(shared_data):
         assert auto_error < np.linalg.norm(full.calibration_.hard_iron_offset)
         if bound is not None:
             assert auto_error < bound
+
+
+def test_an_already_calibrated_sensor_comes_out_unchanged():
+    # No distortion at all: the identity (readings left as they are) predicts as well as any fit.
+    rec = simulate_recording(Magnetometer(noise=0.2), n=3000, accelerometer=Accelerometer(), seed=11)
+    choice = choose_method(rec.magnetometer, accelerometer=rec.accelerometer, time=rec.time)
+    assert choice.method == "identity" and choice.criterion == "dip"
+
+
+def test_the_dip_judges_when_the_log_has_an_accelerometer():
+    rec = simulate_recording(
+        Magnetometer(noise=0.2, soft_iron=SOFT_IRON), n=3000, accelerometer=Accelerometer(), seed=12
+    )
+    choice = choose_method(rec.magnetometer, accelerometer=rec.accelerometer, time=rec.time)
+    assert choice.criterion == "dip" and choice.method == "ellipsoid"
+    assert "held-out dip spread at quasi-static samples" in choice.reason
+
+
+def test_without_enough_quasi_static_samples_the_magnitude_judges():
+    rec = simulate_recording(
+        Magnetometer(noise=0.2, soft_iron=SOFT_IRON), n=3000, accelerometer=Accelerometer(), seed=13
+    )
+    shaken = rec.accelerometer * 1.5  # |a| far from 1 g: never at rest ...
+    shaken[:30] = rec.accelerometer[:30]  # ... but for 30 samples, fewer than the dip needs
+    choice = choose_method(rec.magnetometer, accelerometer=shaken, time=rec.time)
+    assert choice.criterion == "radial" and choice.method == "ellipsoid"

@@ -106,6 +106,8 @@ def _reduction(shape: str) -> np.ndarray:
     (:attr:`rumbo.fit.models.Model.shape`)."""
     if shape == "full":
         return np.eye(9)
+    if shape == "identity":  # the offset is held at zero: one common scale is free
+        return np.eye(9)[:, _DIAGONAL].sum(axis=1, keepdims=True)
     columns = [np.eye(9)[:, i] for i in range(3)]
     if shape == "diagonal":
         columns += [np.eye(9)[:, i] for i in _DIAGONAL]

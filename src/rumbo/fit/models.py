@@ -4,9 +4,10 @@
 checks and the uncertainty (:mod:`rumbo.assess`) all read :data:`MODELS`. Adding a model
 is one row here plus its calibrator class.
 
-A model's ``shape`` says how its soft iron is parametrised — ``"sphere"`` (one scale),
-``"diagonal"`` (a scale per axis) or ``"full"`` (a symmetric 3×3 shape) — which is what
-the uncertainty needs to know about it.
+A model's ``shape`` says how it is parametrised — ``"identity"`` (one scale, no offset),
+``"sphere"`` (offset and one scale), ``"diagonal"`` (offset and a scale per axis) or
+``"full"`` (offset and a symmetric 3×3 shape) — which is what the uncertainty needs to
+know about it.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from ..errors import InputError
 from ..model import Calibration
 from .base import BaseCalibrator
 from .ellipsoid import EllipsoidCalibrator
+from .identity import IdentityCalibrator
 from .sphere import SphereCalibrator
 
 __all__ = ["Model", "MODELS", "MODEL_NAMES", "model", "make_calibrator", "model_of", "model_of_calibration"]
@@ -36,10 +38,10 @@ class Model:
         Its calibrator class (the estimator contract of :mod:`rumbo.fit.base`).
     fixed : mapping
         Constructor settings the model fixes (e.g. ``shape="diagonal"``).
-    shape : {"sphere", "diagonal", "full"}
-        How the soft iron is parametrised.
+    shape : {"identity", "sphere", "diagonal", "full"}
+        How the offset and soft iron are parametrised.
     parameters : int
-        Free parameters: offset (3) plus the shape's.
+        Free parameters: the offset's (3, none for the identity) plus the shape's.
     when : str
         When to use it, in one phrase.
     """
@@ -74,6 +76,7 @@ class Model:
 
 #: From the simplest to the richest.
 MODELS: tuple[Model, ...] = (
+    Model("identity", IdentityCalibrator, {}, "identity", 1, "sensors already calibrated: raw magnitude constant"),
     Model("sphere", SphereCalibrator, {}, "sphere", 4, "factory-calibrated sensors, or too few directions for more"),
     Model("diagonal", EllipsoidCalibrator, {"shape": "diagonal"}, "diagonal", 6, "orthogonal axes, unequal gains"),
     Model("ellipsoid", EllipsoidCalibrator, {"shape": "full"}, "full", 9, "the general case: the seed's second method"),

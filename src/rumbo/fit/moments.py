@@ -150,6 +150,12 @@ class DesignMoments:
         first = s[6:9] / (2.0 * self.count)
         return self.scale**2 * (second - np.outer(first, first))
 
+    @property
+    def mean_square_norm(self) -> float:
+        """Mean of ``|x|²`` over the raw samples: ``|mean|² + trace(covariance)``."""
+        mean = self.mean
+        return float(mean @ mean + np.trace(self.covariance))
+
     def centred(self) -> DesignMoments:
         """Re-expressed about the samples' own mean, scaled to unit RMS distance from it."""
         with np.errstate(all="ignore"):  # samples at one point: no spread to scale by

@@ -1,25 +1,29 @@
-"""Which model the data support: ``rumbo fit --method auto``.
+"""Which model the data support, judged by what a heading needs: ``rumbo fit --method auto``.
 
-:func:`choose_method` is ``rumbo fit --method auto``. For the sphere, the diagonal and
-the full ellipsoid it measures how well the model *predicts samples it was not fitted
-on*: the log is cut into :data:`FOLDS` consecutive time blocks, each block is predicted
-by a fit to the others, and the score is the median over blocks of the held-out radial
-error's robust spread (``1.4826 · median |r|``). Blocks in time are also blocks of
-orientation, so a model that extrapolates badly into poorly covered directions scores
-badly — which an in-sample criterion (residual, BIC) cannot see: on real logs, with
-correlated residuals and tens of thousands of samples, BIC always favours the full
-ellipsoid, even where its offset is wrong by several µT (BROAD trials 32 and 33).
-Models whose offset is not determined to :data:`OFFSET_LIMIT_PERCENT` of the field
-(:func:`rumbo.assess.uncertainty.parameter_covariance`) or whose fit fails a check are left out;
-of the rest, the simplest one whose score is within :data:`SCORE_TOLERANCE` of the best is
-chosen. The reason says what was compared.
+A heading is a direction, and a calibration can make the field's magnitude constant while
+turning its direction (a full ellipsoid on a partial sweep does). So the candidates are
+judged by direction wherever the log allows it:
 
-When the field's magnitude is known in the raw unit (``known_radius``: a log in µT and
-the World Magnetic Model), each model is also tried with its radius fixed there
-(:mod:`rumbo.fit.known_radius`), and counts as one parameter simpler than its free form:
-on a vehicle that only tilts, the free models' offsets are undetermined and the
-radius-fixed ones are chosen; on a full sweep they predict as well as the free ones only
-if the known magnitude matches the data, so a wrong magnitude (or unit) loses.
+- **With an accelerometer** and enough quasi-static samples in varied orientations, the
+  angle between gravity and the field — the dip — is the same in every orientation at
+  one site. Each candidate is fitted to all but one of :data:`FOLDS` consecutive time
+  blocks and predicts the dips of the quasi-static samples of the block it did not see;
+  its score is the spread (standard deviation) of all those held-out dips, in degrees.
+- **Otherwise** only the magnitude can be checked: the score is the robust spread of the
+  held-out samples' radial error (``1.4826 · median |r|``, relative to the field).
+
+Blocks in time are also blocks of orientation, so a model that extrapolates badly into
+directions it did not see scores badly — which an in-sample criterion cannot see. Each
+score carries its standard error from a block jackknife. Models whose offset the data do
+not determine to :data:`OFFSET_LIMIT_PERCENT` of the field
+(:func:`rumbo.assess.uncertainty.parameter_covariance`), or whose fit fails a check, are
+left out; of the rest, the simplest one whose score is within one standard error of the
+best is chosen (the one-standard-error rule). The candidates, from the simplest, are the
+models of :data:`rumbo.fit.models.MODELS` — the **identity** first (the readings left as
+they are), so a sensor that is already calibrated comes out unchanged unless a richer
+model predicts its data better. When the field's magnitude is known in the raw unit
+(``known_radius``: a log in µT and the World Magnetic Model), each model is also tried
+with its radius fixed there, one parameter simpler than its free form.
 """
 
 from __future__ import annotations
@@ -32,18 +36,22 @@ import numpy as np
 
 from .._validate import as_vectors
 from ..assess.uncertainty import parameter_covariance
-from ..errors import DegenerateDataError, ImplausibleResultError
+from ..errors import DegenerateDataError, ImplausibleResultError, InputError
+from ._geometry import angle_between, unit
 from .base import MIN_SAMPLES
 from .models import MODELS, make_calibrator
+from .static import static_mask
 
 __all__ = [
     "MethodChoice",
     "choose_method",
-    "held_out_spread",
+    "Score",
     "OFFSET_LIMIT_PERCENT",
     "FOLDS",
-    "SCORE_TOLERANCE",
     "CANDIDATES",
+    "STATIC_RATE_DPS",
+    "MIN_DIP_SAMPLES",
+    "MIN_DIRECTION_SPREAD_DEG",
     "simplicity",
     "describe",
 ]
@@ -52,12 +60,20 @@ __all__ = [
 OFFSET_LIMIT_PERCENT = 1.0
 #: Consecutive time blocks of the cross-validation.
 FOLDS = 5
-#: A richer model must predict held-out blocks this much better (relative) to be chosen.
-SCORE_TOLERANCE = 0.05
+#: Quasi-static samples for the dip turn slower than this (°/s), when the log has times.
+STATIC_RATE_DPS = 10.0
+#: Fewest quasi-static samples (in at least three blocks) for the dip criterion.
+MIN_DIP_SAMPLES = 50
+#: The quasi-static field directions must spread this much (RMS angle from their mean, in
+#: the body) for the dip to tell calibrations apart: at one orientation every calibration
+#: gives the same dip.
+MIN_DIRECTION_SPREAD_DEG = 10.0
 
 #: (model name, radius fixed) from the simplest to the richest: each model of the table,
 #: its radius-fixed form counting as one parameter simpler than its free form.
 CANDIDATES = tuple((m.name, fixed) for m in MODELS for fixed in (True, False))
+
+_FIT_ERRORS = (DegenerateDataError, ImplausibleResultError, InputError)
 
 
 def simplicity(name: str, fixed: bool) -> int:
@@ -70,53 +86,136 @@ def describe(method: str, fixed: bool) -> str:
     return f"{method} with the radius fixed" if fixed else method
 
 
-_FIT_ERRORS = (DegenerateDataError, ImplausibleResultError)
-
-
 @dataclasses.dataclass(frozen=True)
 class MethodChoice:
     """What ``--method auto`` chose, and why (one sentence); ``known_radius`` (raw units)
-    when the chosen fit holds the radius at the known field magnitude."""
+    when the chosen fit holds the radius at the known field magnitude; ``criterion``
+    ``"dip"`` or ``"radial"``."""
 
     method: str
     reason: str
     known_radius: float | None = None
+    criterion: str = "radial"
 
     @property
     def label(self) -> str:
         """The choice in words, e.g. ``"sphere with the radius fixed"``."""
         return describe(self.method, self.known_radius is not None)
 
-    def to_dict(self) -> dict[str, str]:
+    def to_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
 
 
-def held_out_spread(samples: np.ndarray, method: str, settings: dict[str, Any], folds: int = FOLDS) -> float:
-    """Median over ``folds`` time blocks of the robust spread of the radial error of each
-    block predicted by a ``method`` fit to the other blocks (relative to the field)."""
-    edges = np.linspace(0, samples.shape[0], folds + 1).astype(int)
-    spreads = []
-    for start, stop in zip(edges[:-1], edges[1:]):
-        held = np.zeros(samples.shape[0], dtype=bool)
-        held[start:stop] = True
+@dataclasses.dataclass(frozen=True)
+class Score:
+    """A candidate's held-out score, its jackknife standard error and its offset's."""
+
+    value: float
+    error: float
+    offset_std_percent: float
+
+    @property
+    def usable(self) -> bool:
+        return math.isfinite(self.value) and self.offset_std_percent <= OFFSET_LIMIT_PERCENT
+
+
+def _blocks(n: int, folds: int) -> np.ndarray:
+    """Block number (0..folds-1) of each of ``n`` samples in time order."""
+    return np.minimum((np.arange(n) * folds) // max(n, 1), folds - 1)
+
+
+def _jackknife(values: np.ndarray, blocks: np.ndarray, statistic) -> tuple[float, float]:
+    """``statistic(values)`` and its block-jackknife standard error."""
+    whole = statistic(values)
+    present = np.unique(blocks)
+    if len(present) < 2:
+        return whole, math.inf
+    leave_out = np.array([statistic(values[blocks != b]) for b in present])
+    k = len(present)
+    return whole, float(np.sqrt((k - 1) / k * np.sum((leave_out - leave_out.mean()) ** 2)))
+
+
+def _robust_spread(values: np.ndarray) -> float:
+    return 1.4826 * float(np.median(np.abs(values)))
+
+
+def _dip_samples(x: np.ndarray, accelerometer: Any, time: Any) -> np.ndarray | None:
+    """The quasi-static samples usable for the dip criterion (a mask), or None."""
+    if accelerometer is None:
+        return None
+    a = np.asarray(accelerometer, dtype=float)
+    if a.shape != x.shape:
+        raise InputError(f"accelerometer has shape {a.shape}, the magnetometer {x.shape}; they must match")
+    finite = np.isfinite(a).all(axis=1) & (np.linalg.norm(a, axis=1) > 0)
+    if np.count_nonzero(finite) < MIN_DIP_SAMPLES:
+        return None
+    rough = unit(x - (x.max(axis=0) + x.min(axis=0)) / 2.0)  # a rough hard-iron estimate, for turn rates
+    times = None if time is None else np.asarray(time, dtype=float)[finite]
+    blocks = _blocks(len(x), FOLDS)
+    # Samples turning slowly first; a log that never pauses (a hand turning it steadily) falls
+    # back to every sample whose |a| is near 1 g: motion adds the same accelerometer error to
+    # every candidate's dips, so the comparison stays fair, only less sharp.
+    for rate in (STATIC_RATE_DPS, None) if times is not None else (None,):
+        static = np.zeros(len(x), dtype=bool)
         try:
-            calibration = make_calibrator(method, **settings).fit(samples[~held]).calibration_
-        except _FIT_ERRORS:
-            spreads.append(math.inf)
+            static[finite] = static_mask(a[finite], time=times, max_rate_dps=rate, directions=rough[finite])
+        except InputError:  # times that do not increase: judge the magnitude alone
+            return None
+        if (
+            np.count_nonzero(static) >= MIN_DIP_SAMPLES
+            and len(np.unique(blocks[static])) >= 3
+            and _direction_spread_deg(rough[static]) >= MIN_DIRECTION_SPREAD_DEG
+        ):
+            return static
+    return None
+
+
+def _direction_spread_deg(directions: np.ndarray) -> float:
+    """RMS angle of unit ``directions`` from their mean direction, degrees."""
+    mean = unit(directions.mean(axis=0, keepdims=True))
+    return float(np.degrees(np.sqrt(np.mean(angle_between(directions, np.repeat(mean, len(directions), 0)) ** 2))))
+
+
+def _held_out(
+    x: np.ndarray, method: str, settings: dict[str, Any], down: np.ndarray | None, static: np.ndarray | None
+) -> tuple[float, float]:
+    """The candidate's held-out score and its standard error (see the module notes)."""
+    blocks = _blocks(len(x), FOLDS)
+    predicted = np.full(len(x), np.nan)
+    for block in range(FOLDS):
+        held = blocks == block
+        if static is not None and not static[held].any():
             continue
-        radius = np.linalg.norm(calibration.apply(samples[held]), axis=1) / calibration.field_strength
-        spreads.append(1.4826 * float(np.median(np.abs(radius - 1.0))))
-    return float(np.median(spreads))
+        try:
+            calibration = make_calibrator(method, **settings).fit(x[~held]).calibration_
+        except _FIT_ERRORS:
+            return math.inf, math.inf
+        if static is None:
+            predicted[held] = np.linalg.norm(calibration.apply(x[held]), axis=1) / calibration.field_strength - 1.0
+        else:
+            rows = held & static
+            field = unit(calibration.apply(x[rows]))
+            predicted[rows] = 90.0 - np.degrees(angle_between(down[rows], field))
+    used = np.isfinite(predicted)
+    statistic = _robust_spread if static is None else (lambda dips: float(np.std(dips, ddof=1)))
+    return _jackknife(predicted[used], blocks[used], statistic)
 
 
 def choose_method(
-    samples: Any, *, known_radius: float | None = None, models: Any = None, **settings: Any
+    samples: Any,
+    *,
+    accelerometer: Any = None,
+    time: Any = None,
+    known_radius: float | None = None,
+    models: Any = None,
+    **settings: Any,
 ) -> MethodChoice:
-    """Choose ``"ellipsoid"``, ``"diagonal"`` or ``"sphere"`` for raw ``samples`` (N×3, in time order).
+    """Choose a model of :data:`rumbo.fit.models.MODELS` for raw ``samples`` (N×3, in time order).
 
-    ``settings`` go to each candidate calibrator (e.g. ``robust="biweight"``);
-    ``known_radius``, the field magnitude in the raw unit, adds the radius-fixed candidates;
-    ``models``, names of :data:`rumbo.fit.models.MODELS`, limits the candidates (default: all).
+    ``accelerometer`` (N×3, simultaneous) and ``time`` (s) let the dip judge the
+    candidates; ``settings`` go to each candidate calibrator (e.g. ``robust="biweight"``);
+    ``known_radius``, the field magnitude in the raw unit, adds the radius-fixed
+    candidates; ``models``, names of the table, limits the candidates (default: all).
 
     Examples
     --------
@@ -124,6 +223,8 @@ def choose_method(
     >>> def chosen(**errors):
     ...     recording = simulate_recording(Magnetometer(noise=0.2, **errors), n=2000, seed=0)
     ...     return choose_method(recording.magnetometer).method
+    >>> chosen()
+    'identity'
     >>> chosen(hard_iron=[30.0, 0.0, 0.0])
     'sphere'
     >>> chosen(scale=[1.0, 1.1, 0.9])
@@ -139,12 +240,15 @@ def choose_method(
     'sphere with the radius fixed'
     """
     x = as_vectors(samples, "samples", min_samples=MIN_SAMPLES)
-    scores: dict[tuple[str, bool], tuple[float, float]] = {}
+    static = _dip_samples(x, accelerometer, time)
+    down = None if static is None else unit(-np.asarray(accelerometer, dtype=float))
+    criterion = "radial" if static is None else "dip"
+    scores: dict[tuple[str, bool], Score] = {}
     failures: dict[tuple[str, bool], str] = {}
     for method, fixed in CANDIDATES:
         if (fixed and known_radius is None) or (models is not None and method not in models):
             continue
-        candidate = {**settings, "known_radius": known_radius} if fixed else settings
+        candidate = {**settings, "known_radius": known_radius} if fixed else dict(settings)
         try:
             calibrator = make_calibrator(method, **candidate).fit(x)
         except _FIT_ERRORS as exc:
@@ -152,32 +256,45 @@ def choose_method(
             continue
         used = x[getattr(calibrator, "inlier_mask_", np.ones(len(x), dtype=bool))]
         spread = parameter_covariance(used, calibrator.calibration_, model=method, fixed_radius=fixed)
-        scores[method, fixed] = (held_out_spread(x, method, candidate), spread.offset_std_percent)
+        value, error = _held_out(x, method, candidate, down, static)
+        scores[method, fixed] = Score(value, error, spread.offset_std_percent)
     if not scores:
         raise DegenerateDataError(failures.get(("sphere", False), "no model fits these samples; record a fuller sweep"))
+    return _choice(scores, failures, known_radius, criterion)
+
+
+def _choice(
+    scores: dict[tuple[str, bool], Score], failures: dict, known_radius: float | None, criterion: str
+) -> MethodChoice:
+    unit_text = "°" if criterion == "dip" else "%"
+    scale = 1.0 if criterion == "dip" else 100.0
     described = "; ".join(
-        f"{describe(*m)}: held-out error {100 * s[0]:.2g}%, offset ±{s[1]:.2g}% of the field" for m, s in scores.items()
+        f"{describe(*m)}: {scale * s.value:.3g} ± {scale * s.error:.2g}{unit_text}, offset ±{s.offset_std_percent:.2g}%"
+        for m, s in scores.items()
     )
-    determined = {m: s for m, s in scores.items() if s[1] <= OFFSET_LIMIT_PERCENT and math.isfinite(s[0])}
+    what = (
+        "the held-out dip spread at quasi-static samples"
+        if criterion == "dip"
+        else "the held-out radial error (no accelerometer, or too few quasi-static samples in varied orientations)"
+    )
 
     def choice(best: tuple[str, bool], reason: str) -> MethodChoice:
-        return MethodChoice(best[0], reason, known_radius if best[1] else None)
+        return MethodChoice(best[0], reason, known_radius if best[1] else None, criterion)
 
+    determined = {m: s for m, s in scores.items() if s.usable}
     if not determined:
-        best = min(scores, key=lambda m: scores[m][1])
+        best = min(scores, key=lambda m: scores[m].offset_std_percent)
         return choice(
             best,
             f"no model's offset is determined to {OFFSET_LIMIT_PERCENT:g}% of the field, so the best-determined one "
-            f"was chosen; record a fuller sweep ({described})",
+            f"was chosen; record a fuller sweep (judged by {what}: {described})",
         )
-    lowest = min(score for score, _ in determined.values())
-    best = next(m for m in determined if determined[m][0] <= (1.0 + SCORE_TOLERANCE) * lowest)
-    why = (
-        f"the simplest model that predicts held-out time blocks of the log within {SCORE_TOLERANCE:.0%} "
-        f"of the best (median of {FOLDS} blocks)"
-    )
+    lowest = min(determined, key=lambda m: determined[m].value)
+    threshold = determined[lowest].value + determined[lowest].error
+    best = next(m for m in determined if determined[m].value <= threshold)
+    why = f"the simplest model within one standard error of the best by {what} (over {FOLDS} time blocks)"
     if best[1]:
-        why += " (the radius held at the known field magnitude)"
+        why += ", the radius held at the known field magnitude"
     left_out = [describe(*m) for m in scores if m not in determined] + [describe(*m) for m in failures]
     if left_out:
         why += f"; {', '.join(left_out)} left out: too uncertain or implausible for this coverage"

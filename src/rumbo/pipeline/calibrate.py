@@ -255,6 +255,8 @@ def _calibrator_settings(name: str, settings: Settings, base: dict[str, Any]) ->
     chosen = dict(base)
     if settings.matrix is not None and "matrix" in model(name).settings:
         chosen["matrix"] = settings.matrix  # a sphere's K is a scale: symmetric and triangular alike
+    if settings.refine:
+        chosen["refine"] = True
     if settings.reject is not None:
         chosen["outlier_rejection"] = settings.reject
     if settings.robust is not None:
@@ -262,11 +264,22 @@ def _calibrator_settings(name: str, settings: Settings, base: dict[str, Any]) ->
     return chosen
 
 
-def _choose(samples: np.ndarray, settings: Settings, magnitude: float | None) -> MethodChoice:
-    # Models that cannot take a requested setting (the sphere and Magneto's rule) are no candidates.
-    candidates = [m.name for m in MODELS if not (settings.reject and "outlier_rejection" not in m.settings)]
-    robust = {"robust": settings.robust} if settings.robust else {}
-    return choose_method(samples, known_radius=magnitude, models=candidates, **robust)
+def _choose(log: SensorLog, samples: np.ndarray, settings: Settings, magnitude: float | None) -> MethodChoice:
+    """``--method auto`` over the models that take every requested setting (Magneto's rule and
+    re-weighting need a fit to apply to: the identity and, for Magneto's, the sphere take none)."""
+    wanted = {"outlier_rejection": settings.reject, "robust": settings.robust, "refine": settings.refine or None}
+    asked = [name for name, value in wanted.items() if value is not None]
+    candidates = [m.name for m in MODELS if all(name in m.settings for name in asked)]
+    given = {name: value for name, value in wanted.items() if value is not None}
+    magnetic = settings.sensor == "magnetometer"
+    return choose_method(
+        samples,
+        accelerometer=log.accelerometer if magnetic else None,
+        time=log.time,
+        known_radius=magnitude,
+        models=candidates,
+        **given,
+    )
 
 
 def _fit(log: SensorLog, settings: Settings, moments: DesignMoments | None) -> Result:
@@ -274,12 +287,12 @@ def _fit(log: SensorLog, settings: Settings, moments: DesignMoments | None) -> R
     samples = log.magnetometer if magnetic else _accelerometer_of(log)
     raw_units = log.magnetometer_units if magnetic else log.accelerometer_units
     strength, units = _output_scale(settings, raw_units)
-    base: dict[str, Any] = dict(field_strength=strength, units=units, raw_units=raw_units, refine=settings.refine)
+    base: dict[str, Any] = dict(field_strength=strength, units=units, raw_units=raw_units)
     fixed_radius, magnitude = _known_magnitude(settings, raw_units) if magnetic else (None, None)
     choice = None
     name = settings.method
     if name == "auto":
-        choice = _choose(samples, settings, magnitude)
+        choice = _choose(log, samples, settings, magnitude)
         name, fixed_radius = choice.method, choice.known_radius
     if fixed_radius is not None:
         base["known_radius"] = fixed_radius
@@ -297,7 +310,7 @@ def _fit(log: SensorLog, settings: Settings, moments: DesignMoments | None) -> R
     )
     rank = simplicity(name, fixed_radius is not None)
     if choice is None and rank > 0 and len(samples) >= ADVICE_MIN_SAMPLES and needs_advice(quality):
-        safer = _safer_model(samples, settings, magnitude, rank)
+        safer = _safer_model(log, samples, settings, magnitude, rank)
         if safer is not None:
             quality = with_safer_method(quality, safer, name)
     calibration = calibrator.calibration_
@@ -326,10 +339,12 @@ def _site_inclination(settings: Settings) -> float | None:
     return None if settings.earth_field is None else settings.earth_field.inclination_deg
 
 
-def _safer_model(samples: np.ndarray, settings: Settings, magnitude: float | None, rank: int) -> MethodChoice | None:
+def _safer_model(
+    log: SensorLog, samples: np.ndarray, settings: Settings, magnitude: float | None, rank: int
+) -> MethodChoice | None:
     """The simpler model :func:`choose_method` prefers for these samples, if any."""
     try:
-        choice = _choose(samples, settings, magnitude)
+        choice = _choose(log, samples, settings, magnitude)
     except RumboError:
         return None
     return choice if simplicity(choice.method, choice.known_radius is not None) < rank else None
