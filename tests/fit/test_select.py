@@ -87,8 +87,7 @@ def test_without_enough_quasi_static_samples_the_magnitude_judges():
     rec = simulate_recording(
         Magnetometer(noise=0.2, soft_iron=SOFT_IRON), n=3000, accelerometer=Accelerometer(), seed=13
     )
-    jolts = np.random.default_rng(0).uniform(1.2, 2.5, size=(len(rec.accelerometer), 1))
-    shaken = rec.accelerometer * jolts  # |a| nowhere steady: never at rest ...
-    shaken[:30] = rec.accelerometer[:30]  # ... but for 30 samples, fewer than the dip needs
-    choice = choose_method(rec.magnetometer, accelerometer=shaken, time=rec.time)
+    dropped = np.full_like(rec.accelerometer, np.nan)  # the accelerometer dropped out ...
+    dropped[:30] = rec.accelerometer[:30]  # ... but for 30 samples, fewer than the dip needs
+    choice = choose_method(rec.magnetometer, accelerometer=dropped, time=rec.time)
     assert choice.criterion == "radial" and choice.method == "ellipsoid"
