@@ -23,6 +23,7 @@ ALLOWED = {
     "sim": CORE,
     "export": CORE | {"io"},
     "pipeline": CORE | {"io", "fit", "assess", "earth"},
+    "live": CORE | {"io", "fit", "assess", "pipeline", "sim", "export"},  # a use of the pipeline, fed live
 }
 
 

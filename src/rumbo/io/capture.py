@@ -1,6 +1,6 @@
 """Live capture from a board's serial port (``pip install 'rumbo[serial]'``).
 
-:func:`capture` reads a line format (``mongoose``, ``uquad`` or ``csv``) from a serial
+:func:`capture` reads a line format (``mongoose``, ``uquad``, ``motioncal`` or ``csv``) from a serial
 port and writes each complete, well-formed line as a CSV row ``t, mx, my, mz[, ax, ay,
 az], ...`` (``t`` in seconds on the host clock), flushed as it goes, so an unplugged
 board or a killed process loses nothing already received. Garbage bytes, partial lines
@@ -25,16 +25,21 @@ from .._optional import require
 from ..errors import FileFormatError, InputError, OutputError
 from .lines import LineParser, Sample, parse_csv_line
 from .mongoose import parse_mongoose_line
+from .motioncal import MOTIONCAL_UNITS, parse_motioncal_line
 from .uquad import parse_uquad_line
 
-__all__ = ["LINE_FORMATS", "CaptureStatus", "capture"]
+__all__ = ["LINE_FORMATS", "LINE_UNITS", "CaptureStatus", "SampleWriter", "capture"]
 
 #: Line formats a board can stream.
 LINE_FORMATS: dict[str, LineParser] = {
     "mongoose": parse_mongoose_line,
     "uquad": parse_uquad_line,
+    "motioncal": parse_motioncal_line,
     "csv": parse_csv_line,
 }
+#: (magnetometer, accelerometer) units of the line formats whose numbers have one; the
+#: others give counts (declare their unit with ``--units`` when fitting).
+LINE_UNITS: dict[str, tuple[str, str]] = {"motioncal": MOTIONCAL_UNITS}
 
 
 @dataclasses.dataclass
@@ -61,16 +66,18 @@ class CaptureStatus:
         )
 
 
-class _Rows:
-    """The output CSV, created on the first sample, one flushed row per sample."""
+class SampleWriter:
+    """A new CSV of samples ``t, mx, my, mz[, ax, ay, az], extra...``: created (never
+    overwritten) on the first sample, whose layout fixes the header; one row per sample,
+    flushed as it is written. ``rumbo fit`` reads it."""
 
-    def __init__(self, path: Path) -> None:
-        self.path = path
+    def __init__(self, path: str | os.PathLike[str]) -> None:
+        self.path = Path(path)
         self.stream: IO[str] | None = None
         self.columns: tuple[bool, tuple[str, ...]] | None = None
-        self.magnetometer: list[tuple[float, float, float]] = []
 
     def write(self, t: float, sample: Sample) -> bool:
+        """Write one sample at time ``t`` (s); False (nothing written) for a sample of another layout."""
         names = tuple(name for name, _ in sample.extra)
         shape = (sample.accelerometer is not None, names)
         if self.stream is None:
@@ -90,24 +97,26 @@ class _Rows:
         values = [t, *sample.magnetometer, *(sample.accelerometer or ()), *(value for _, value in sample.extra)]
         self.stream.write(",".join(f"{value:.10g}" for value in values) + "\n")
         self.stream.flush()
-        self.magnetometer.append(sample.magnetometer)
         return True
 
-    def coverage(self, measure: Callable[[np.ndarray], float] | None) -> float:
-        """``measure`` of the directions around a rough hard-iron estimate (0 without one)."""
-        if measure is None or len(self.magnetometer) < 2:
-            return 0.0
-        samples = np.array(self.magnetometer)
-        centre = (samples.max(axis=0) + samples.min(axis=0)) / 2.0  # a rough hard-iron estimate
-        directions = samples - centre
-        directions = directions[np.linalg.norm(directions, axis=1) > 0]
-        return measure(directions) if len(directions) else 0.0
-
     def close(self) -> None:
+        """Flush to the disk and close (a writer that wrote nothing created no file)."""
         if self.stream is not None:
             self.stream.flush()
             os.fsync(self.stream.fileno())
             self.stream.close()
+            self.stream = None
+
+
+def _coverage(magnetometer: list[tuple[float, float, float]], measure: Callable[[np.ndarray], float] | None) -> float:
+    """``measure`` of the directions around a rough hard-iron estimate (0 without one)."""
+    if measure is None or len(magnetometer) < 2:
+        return 0.0
+    samples = np.array(magnetometer)
+    centre = (samples.max(axis=0) + samples.min(axis=0)) / 2.0  # a rough hard-iron estimate
+    directions = samples - centre
+    directions = directions[np.linalg.norm(directions, axis=1) > 0]
+    return measure(directions) if len(directions) else 0.0
 
 
 def _check_output(path: Path) -> None:
@@ -151,7 +160,8 @@ def capture(
         raise InputError(
             f"cannot open serial port {port}: {exc}; check the port name and that nothing else uses it"
         ) from None
-    rows = _Rows(path)
+    rows = SampleWriter(path)
+    received: list[tuple[float, float, float]] = []
     status = CaptureStatus()
     start = last_report = time.monotonic()
     pending = b""
@@ -177,6 +187,7 @@ def capture(
                     continue
                 if rows.write(now - start, sample):
                     status.samples += 1
+                    received.append(sample.magnetometer)
                 else:
                     status.parse_errors += 1
                 if max_samples is not None and status.samples >= max_samples:
@@ -198,7 +209,7 @@ def capture(
             due = now - last_report >= progress_every_s or (status.samples and not reported)
             if progress is not None and due:
                 reported = True
-                status.coverage = rows.coverage(coverage)
+                status.coverage = _coverage(received, coverage)
                 progress(status)
                 last_report = now
     except KeyboardInterrupt:
@@ -210,5 +221,5 @@ def capture(
         raise FileFormatError(
             f"{port} {status.ended_by or 'ended'} before sending any {line_format} sample; nothing was written"
         )
-    status.coverage = rows.coverage(coverage)
+    status.coverage = _coverage(received, coverage)
     return status
