@@ -24,8 +24,8 @@ from ..assess.directions import BODY_DIRECTIONS
 
 __all__ = ["Turn", "cell_centres", "occupancy", "next_turns", "BOARD_DIRECTIONS", "GAP_CONE_DEG"]
 
-#: A gap belongs to a board direction within this angle of its centre.
-GAP_CONE_DEG = 40.0
+#: A gap counts toward a board direction within this angle of its centre.
+GAP_CONE_DEG = 60.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -131,16 +131,18 @@ def _words(direction: BoardDirection, inclination_deg: float | None) -> tuple[st
 def next_turns(
     counts: Any, *, inclination_deg: float | None = None, cells: SphereCells | None = None, limit: int = 3
 ) -> tuple[Turn, ...]:
-    """The board directions with the most empty cells near them, most first (at most ``limit``).
+    """The board directions the empty cells gather around, the largest gap first (at most ``limit``).
 
-    ``counts`` is the occupancy of each cell (:func:`occupancy`); a direction is named when
-    at least one empty cell lies within :data:`GAP_CONE_DEG` of it, and a direction whose
-    gaps are all near a direction already named is skipped.
+    ``counts`` is the occupancy of each cell (:func:`occupancy`). Each board direction
+    scores the empty cells within :data:`GAP_CONE_DEG` of it, each weighted by its cosine
+    to it (so the direction at the middle of a gap beats its neighbours); the best one is
+    named, its cells are taken, and the next is chosen among the rest.
 
     Examples
     --------
     >>> cells = SphereCells(100)
     >>> u = np.random.default_rng(0).normal(size=(5000, 3))
+    >>> u /= np.linalg.norm(u, axis=1, keepdims=True)
     >>> counts = occupancy(u[u[:, 0] < 0.5], cells)      # never with the field out of the nose
     >>> [turn.words for turn in next_turns(counts, inclination_deg=60.0)][:1]
     ['nose down']
@@ -154,15 +156,16 @@ def next_turns(
     gaps = cell_centres(cells)[empty]
     cone = math.cos(math.radians(GAP_CONE_DEG))
     axes = np.array([d.axis for d in BOARD_DIRECTIONS])
-    near = gaps @ axes.T > cone  # (gaps, directions)
-    order = np.argsort(-near.sum(axis=0), kind="stable")
+    cosine = gaps @ axes.T  # (gaps, directions)
+    weight = np.where(cosine > cone, cosine, 0.0)
+    left = np.ones(len(gaps), dtype=bool)
     turns: list[Turn] = []
-    covered = np.zeros(len(gaps), dtype=bool)
-    for k in order:
-        mine = near[:, k] & ~covered
-        if not mine.any() or len(turns) == limit:
-            continue
-        covered |= near[:, k]
+    while left.any() and len(turns) < limit:
+        k = int(np.argmax((weight * left[:, None]).sum(axis=0)))
+        mine = left & (weight[:, k] > 0)
+        if not mine.any():
+            break
+        left &= ~mine
         words, advice = _words(BOARD_DIRECTIONS[k], inclination_deg)
-        turns.append(Turn(BOARD_DIRECTIONS[k], int(near[:, k].sum()), words, advice))
+        turns.append(Turn(BOARD_DIRECTIONS[k], int(mine.sum()), words, advice))
     return tuple(turns)
