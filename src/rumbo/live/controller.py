@@ -27,8 +27,9 @@ from .sources import SerialSource, Source
 
 __all__ = ["Controller", "REFIT_S"]
 
-#: Longest time between two refits while samples arrive, in seconds (the issue asks for ≥ 2 Hz).
-REFIT_S = 0.4
+#: Time between two refits while samples arrive, in seconds (at least twice a second; longer
+#: only when a refit itself takes longer).
+REFIT_S = 0.5
 
 
 class Controller:
@@ -73,6 +74,7 @@ class Controller:
         self._source_thread: threading.Thread | None = None
         self._refit_thread: threading.Thread | None = None
         self._lock = threading.Lock()
+        self._aligned_at = -ALIGN_EVERY_S
 
     # ---- threads -------------------------------------------------------------------------------
     def start(self) -> Controller:
@@ -104,8 +106,9 @@ class Controller:
 
     def _refit_loop(self) -> None:
         fitted = (0, 0)  # (segment, count) of the last refit
-        aligned_at = 0.0
-        while not self._stop.wait(self.refit_s):
+        due = time.monotonic()
+        while not self._stop.wait(max(0.0, due - time.monotonic())):
+            due = time.monotonic() + self.refit_s  # a refit starts every refit_s (or as soon as the last ends)
             session = self.session
             with session.lock:
                 now = (session.segment, session.count)
@@ -114,22 +117,23 @@ class Controller:
                 continue
             fitted = now
             try:
-                self._refit(aligned_at)
+                self._refit()
             except Exception as exc:  # shown on the page rather than lost in a thread
                 self.fit = {**self.fit, "error": f"internal error: {type(exc).__name__}: {exc}"}
                 self.fit_version += 1
-            if self.session.has_accelerometer and time.monotonic() - aligned_at >= ALIGN_EVERY_S:
-                aligned_at = time.monotonic()
 
-    def _refit(self, aligned_at: float) -> None:
+    def _refit(self) -> None:
         snapshot = self.session.snapshot()
         fit = refit(snapshot, self.settings)
         message = fit_message(fit, self.session.magnetometer(), self.cells)
-        if snapshot.log.accelerometer is not None and self.settings.align is None:
-            if time.monotonic() - aligned_at >= ALIGN_EVERY_S and fit.result is not None:
+        if self.settings.align == "gravity":
+            alignment = None if fit.result is None else fit.result.alignment
+            if alignment is not None:
+                self.alignment = {"ok": True, "message": "aligned by --align gravity", **alignment.to_dict()}
+        elif snapshot.log.accelerometer is not None and fit.result is not None:
+            if time.monotonic() - self._aligned_at >= ALIGN_EVERY_S:
+                self._aligned_at = time.monotonic()
                 self.alignment = align(snapshot, self.settings)
-        elif self.settings.align == "gravity" and fit.result is not None and fit.result.alignment is not None:
-            self.alignment = {"ok": True, "message": "aligned by --align gravity", **fit.result.alignment.to_dict()}
         message["alignment"] = self.alignment
         self.fit = message
         self.fit_version += 1
@@ -236,7 +240,7 @@ class Controller:
         self._stop_source()
         self.source = self.source.fresh()
         path = self.session.reset()
-        self.alignment = None
+        self.alignment, self._aligned_at = None, -ALIGN_EVERY_S
         self.fit = {"type": "fit", "count": 0, "error": "waiting for samples", "segment": self.session.segment}
         self.fit_version += 1
         self._note(f"reset: recording to {path.name}")

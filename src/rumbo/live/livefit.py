@@ -25,10 +25,11 @@ from ..pipeline import Result, Settings, calibrate
 from .guidance import next_turns, occupancy
 from .session import Snapshot
 
-__all__ = ["LiveFit", "refit", "align", "fit_message", "ALIGN_EVERY_S", "COVERAGE_ROWS"]
+__all__ = ["LiveFit", "refit", "align", "fit_message", "ALIGN_EVERY_S", "ALIGN_ROWS", "COVERAGE_ROWS"]
 
-#: Seconds between two alignment attempts (the alignment reads every kept sample).
-ALIGN_EVERY_S = 2.0
+#: Seconds between two alignment attempts, and the most rows they read (every k-th of the copy).
+ALIGN_EVERY_S = 10.0
+ALIGN_ROWS = 1500
 #: The coverage map counts at most this many samples (every k-th beyond).
 COVERAGE_ROWS = 50_000
 
@@ -77,12 +78,14 @@ def refit(snapshot: Snapshot, settings: Settings) -> LiveFit:
 
 
 def align(snapshot: Snapshot, settings: Settings) -> dict[str, Any]:
-    """What a gravity alignment of ``snapshot`` gives now: ``{"ok": True, ...}`` with the
-    alignment's numbers, or ``{"ok": False, "message": why not}``."""
-    if snapshot.log.accelerometer is None:
+    """What a gravity alignment of ``snapshot`` (at most :data:`ALIGN_ROWS` of its rows) gives
+    now: ``{"ok": True, ...}`` with the alignment's numbers, or ``{"ok": False, "message": why not}``."""
+    log = snapshot.log
+    if log.accelerometer is None:
         return {"ok": False, "message": "no accelerometer in this stream"}
+    log = log.rows(slice(None, None, -(-len(log) // ALIGN_ROWS)))
     try:
-        result = calibrate(snapshot.log, settings.replace(align="gravity"))
+        result = calibrate(log, settings.replace(align="gravity"))
     except RumboError as exc:
         return {"ok": False, "message": one_line(exc)}
     alignment = result.alignment.to_dict()

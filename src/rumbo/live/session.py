@@ -32,12 +32,14 @@ from ..io.lines import Sample
 __all__ = ["Session", "Snapshot", "TimedSample", "KEEP_ROWS", "REFRAME_SPREAD"]
 
 #: Rows of the copy the live assessment reads: every k-th sample, k doubling to stay below this.
-KEEP_ROWS = 4000
+KEEP_ROWS = 2000
 #: When the samples' spread has grown this many times beyond the spread the moments were
 #: framed on (a board that lay still, then turned), the moments are rebuilt from the samples.
 REFRAME_SPREAD = 8.0
 #: Samples gathered before the moments are framed on them.
 _FRAME_SAMPLES = 50
+#: Samples between two looks at whether the moments need re-framing.
+_SPREAD_EVERY = 250
 
 #: One sample and its time in seconds.
 TimedSample = tuple[float, Sample]
@@ -192,9 +194,9 @@ class Session:
             self._rebuild()
             return
         self._accumulator.add(magnetometer)
-        spread = self._accumulator.moments.scale
-        if spread > REFRAME_SPREAD * self._framed_spread:
-            self._rebuild()
+        if self.count // _SPREAD_EVERY != (self.count - len(magnetometer)) // _SPREAD_EVERY:
+            if self._accumulator.moments.scale > REFRAME_SPREAD * self._framed_spread:
+                self._rebuild()
 
     def _rebuild(self) -> None:
         self._accumulator = MomentAccumulator().add(self._magnetometer.values)

@@ -27,7 +27,7 @@ __all__ = ["Source", "SerialSource", "ReplaySource", "SimulatedSource", "Deliver
 #: A batch of samples to the session; returns how many it kept.
 Deliver = Callable[[Sequence[TimedSample]], int]
 #: How often a timed source hands over what is due, in seconds.
-TICK_S = 0.02
+TICK_S = 0.05
 
 
 class Source:
