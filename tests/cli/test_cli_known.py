@@ -154,7 +154,7 @@ def test_accelerometer_fit_reproduces_magneto(shared_data, capsys):
         (["--method", "orientations", "--field", "0,0,0"], "zero length"),
         (["--method", "orientations", "--location", "-34.9,-56.2"], "go together"),
         (["--method", "orientations", "--align", "gravity", *SITE], "already aligned"),
-        (["--align", "sideways"], "'gravity' or 'poses LOG2'"),
+        (["--align", "sideways"], "'gravity', 'auto' or 'poses LOG2'"),
         (["--align", "poses"], "one log of known poses"),
         (["--heading-offset"], "orientations only"),
         (["--sensor", "accelerometer", "--align", "gravity"], "no --method orientations, --align"),

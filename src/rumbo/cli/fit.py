@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
 from ..assess.trust import UNCERTAINTY_METHODS
 from ..errors import InputError
@@ -67,8 +68,9 @@ def add_fit_options(parser: argparse.ArgumentParser) -> None:
     )  # fmt: skip
     parser.add_argument(
         "--align", nargs="+", metavar="MODE",
-        help="align the ellipsoid to the body: 'gravity' (needs ax,ay,az) or 'poses LOG2' (a log of known poses); "
-        "give it after LOG",
+        help="align the ellipsoid to the body: 'gravity' (needs ax,ay,az; refused with the reason when it does not "
+        "make the dip steadier on held-out data), 'auto' (gravity only when it helps) or 'poses LOG2' (a log of "
+        "known poses); give it after LOG",
     )  # fmt: skip
     parser.add_argument(
         "--accelerometer-calibration", metavar="ACAL.json",
@@ -112,14 +114,14 @@ def settings_of(args: argparse.Namespace) -> Settings:
     align = poses = None
     if args.align:
         align, rest = args.align[0], args.align[1:]
-        if align == "gravity" and rest:
-            raise InputError(f"--align gravity takes no file; got {' '.join(rest)}")
+        if align in ("gravity", "auto") and rest:
+            raise InputError(f"--align {align} takes no file; got {' '.join(rest)}")
         if align == "poses":
             if len(rest) != 1:
                 raise InputError("--align poses takes one log of known poses: --align poses LOG2")
             poses = read_log_of(args, rest[0])
-        elif align != "gravity":
-            raise InputError(f"--align must be 'gravity' or 'poses LOG2'; got {align!r}")
+        elif align not in ("gravity", "auto"):
+            raise InputError(f"--align must be 'gravity', 'auto' or 'poses LOG2'; got {align!r}")
     return Settings(
         method=args.method,
         matrix=args.matrix,
@@ -154,6 +156,8 @@ def run(args: argparse.Namespace) -> int:
             progress=lambda path, done, total: bar(done, total, path.rsplit("/", 1)[-1]),
         )
     result = calibrate(loaded, settings)
+    for note in result.notes:
+        print(f"rumbo: note: {note}", file=sys.stderr)
     document = result.to_dict()
     if args.output:
         inputs = args.logs + (args.align[1:] if args.align else [])
@@ -175,5 +179,8 @@ def format_result(result: Result) -> str:
         parts.append(format_orientations(result.orientations, calibration.units))
     if result.alignment is not None:
         parts.append(format_alignment(result.alignment.to_dict()))
+    if result.alignment_check is not None:
+        verdict = "applied" if result.alignment_check.applied else "not applied"
+        parts.append(f"alignment check   {verdict}: {result.alignment_check.reason}")
     parts.append(format_quality(result.quality, calibration.raw_units))
     return "\n".join(parts)

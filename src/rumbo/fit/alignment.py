@@ -263,9 +263,12 @@ def align_to_gravity(
         method=f"{calibration.method}/gravity-aligned".lstrip("/"),
     )
     if refine:
-        aligned, rotation, uncertainty, worst, dip = refine_jointly(
-            calibration, aligned, m, unit(-a[used]), used, sin_dip
-        )
+        try:
+            aligned, rotation, uncertainty, worst, dip = refine_jointly(
+                calibration, aligned, m, unit(-a[used]), used, sin_dip
+            )
+        except DegenerateDataError:  # the rotation alone stands: the joint refinement needs more than it
+            pass
     angle, axis = axis_angle(rotation)
     return Alignment(
         calibration=aligned,

@@ -14,6 +14,7 @@ import numpy as np
 import scipy.optimize
 from scipy.spatial.transform import Rotation
 
+from ..errors import DegenerateDataError
 from ..model import Calibration
 from ._geometry import angle_between, covariance, uncertainty_deg
 
@@ -62,6 +63,11 @@ def refine_jointly(
     weights = 1.0 / np.maximum(spreads, 1e-12)
     solution = scipy.optimize.least_squares(residuals, solution.x, method="lm", x_scale="jac")
     matrix, offset = unpack(solution.x)
+    if not (np.isfinite(solution.x).all() and np.linalg.det(matrix @ np.linalg.inv(original.soft_iron_matrix)) > 0):
+        raise DegenerateDataError(
+            "the joint refinement of K and b on the magnitude and the dip diverged (it mirrored the frame): "
+            "the quasi-static samples do not determine it"
+        )
     entries_covariance = covariance(solution.jac, solution.fun)[:9, :9] * scale**2
     inverse = np.linalg.inv(original.soft_iron_matrix)
 

@@ -16,8 +16,9 @@ import numpy as np
 from ..assess.quality import Quality, assess, with_numbers_of
 from ..assess.trust import assess_calibration, assess_fit, needs_advice, with_safer_method
 from ..conventions import FIELD_UNITS, unit_scale
-from ..errors import InputError, RumboError
-from ..fit.alignment import Alignment, align_to_gravity, align_to_poses
+from ..errors import DegenerateDataError, InputError, RumboError
+from ..fit.alignment import Alignment, align_to_poses
+from ..fit.alignment_check import AlignmentCheck, check_gravity_alignment
 from ..fit.base import BaseCalibrator
 from ..fit.known_poses import OrientationCalibrator
 from ..fit.models import MODELS, model
@@ -64,6 +65,8 @@ class Result:
         those are in ``quality.warnings``).
     streamed : dict or None
         For a log fitted from its moments: rows, the stride of the assessed copy, the reader.
+    alignment_check : AlignmentCheck or None
+        For a gravity alignment: whether it helped on held-out data, and why.
     """
 
     calibration: Calibration
@@ -75,6 +78,7 @@ class Result:
     earth_field: EarthField | None = None
     notes: tuple[str, ...] = ()
     streamed: dict[str, Any] | None = None
+    alignment_check: AlignmentCheck | None = None
 
     @property
     def verdict(self) -> str:
@@ -96,6 +100,8 @@ class Result:
             document["streamed"] = self.streamed
         if self.alignment is not None:
             document["alignment"] = self.alignment.to_dict()
+        if self.alignment_check is not None:
+            document["alignment_check"] = self.alignment_check.to_dict()
         document["source"] = self.source
         if self.earth_field is not None and self.earth_field.geomagnetic is not None:
             document["reference_field"] = self.earth_field.geomagnetic.to_dict(self.earth_field.units)
@@ -316,9 +322,21 @@ def _fit(log: SensorLog, settings: Settings, moments: DesignMoments | None) -> R
     calibration = calibrator.calibration_
     if not magnetic:
         calibration = dataclasses.replace(calibration, sensor="accelerometer")
-    alignment = None
-    if settings.align:
-        alignment = _align(log, calibration, settings)
+    alignment, check, notes = None, None, ()
+    if settings.align == "poses":
+        alignment = _align_to_poses(calibration, settings)
+    elif settings.align:
+        check = _check_gravity(log, calibration, settings)
+        if check.applied:
+            alignment = check.alignment
+        elif settings.align == "gravity":
+            raise DegenerateDataError(
+                f"--align gravity refused: {check.reason}; fit without --align to keep the unaligned calibration, "
+                "or give --align auto to apply the alignment only when it helps"
+            )
+        else:
+            notes = (f"no alignment applied: {check.reason}",)
+    if alignment is not None:
         calibration = alignment.calibration
         inliers = getattr(calibrator, "inlier_mask_", np.ones(len(samples), dtype=bool))
         quality = with_numbers_of(quality, assess(calibration, samples[inliers]))
@@ -329,6 +347,8 @@ def _fit(log: SensorLog, settings: Settings, moments: DesignMoments | None) -> R
         calibrator=calibrator,
         alignment=alignment,
         earth_field=settings.earth_field,
+        notes=notes,
+        alignment_check=check,
     )
 
 
@@ -350,27 +370,29 @@ def _safer_model(
     return choice if simplicity(choice.method, choice.known_radius is not None) < rank else None
 
 
-def _align(log: SensorLog, calibration: Calibration, settings: Settings) -> Alignment:
-    if settings.align == "gravity":
-        if log.accelerometer is None:
-            raise InputError(
-                f"{log.source} has no accelerometer columns: --align gravity needs ax,ay,az recorded with the "
-                "magnetometer (or map them with --columns)"
-            )
-        accelerometer_calibration = settings.accelerometer_calibration
-        if accelerometer_calibration is not None and accelerometer_calibration.sensor != "accelerometer":
-            raise InputError(
-                f"the accelerometer calibration is a {accelerometer_calibration.sensor} calibration, not an accelerometer's"
-            )
-        return align_to_gravity(
-            calibration,
-            log.magnetometer,
-            log.accelerometer,
-            inclination_deg=_site_inclination(settings),
-            accelerometer_calibration=accelerometer_calibration,
-            time=log.time,
-            max_rate_dps=settings.max_rate_dps,
+def _check_gravity(log: SensorLog, calibration: Calibration, settings: Settings) -> AlignmentCheck:
+    if log.accelerometer is None:
+        raise InputError(
+            f"{log.source} has no accelerometer columns: --align gravity needs ax,ay,az recorded with the "
+            "magnetometer (or map them with --columns)"
         )
+    accelerometer_calibration = settings.accelerometer_calibration
+    if accelerometer_calibration is not None and accelerometer_calibration.sensor != "accelerometer":
+        raise InputError(
+            f"the accelerometer calibration is a {accelerometer_calibration.sensor} calibration, not an accelerometer's"
+        )
+    return check_gravity_alignment(
+        calibration,
+        log.magnetometer,
+        log.accelerometer,
+        time=log.time,
+        max_rate_dps=settings.max_rate_dps,
+        inclination_deg=_site_inclination(settings),
+        accelerometer_calibration=accelerometer_calibration,
+    )
+
+
+def _align_to_poses(calibration: Calibration, settings: Settings) -> Alignment:
     field = _required_field(settings, "--align poses")
     poses = settings.poses
     return align_to_poses(calibration, poses.magnetometer, poses_of(poses), field.ned, units=field.units)

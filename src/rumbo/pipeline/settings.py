@@ -21,8 +21,10 @@ __all__ = ["EarthField", "Settings", "METHODS", "SENSORS", "ALIGNMENTS"]
 METHODS = (*MODEL_NAMES, "auto", "orientations")
 #: Which sensor a run calibrates.
 SENSORS = ("magnetometer", "accelerometer")
-#: How an ellipsoid is turned onto the body: by gravity, or by a log of known poses.
-ALIGNMENTS = ("gravity", "poses")
+#: How an ellipsoid is turned onto the body: by gravity (refused, with the reason, when it
+#: does not help on held-out data), by gravity only when it helps ("auto": otherwise the
+#: unaligned calibration, with a note), or by a log of known poses.
+ALIGNMENTS = ("gravity", "auto", "poses")
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -95,8 +97,10 @@ class Settings:
         alignment holds (default: ``earth_field``'s; else measured with the accelerometer,
         and fitted by the alignment).
     uncertainty : {"jacobian", "bootstrap"}
-    align : {"gravity", "poses"} or None
-        Turn the fitted ellipsoid onto the body frame.
+    align : {"gravity", "auto", "poses"} or None
+        Turn the fitted ellipsoid onto the body frame: ``"gravity"`` (an error when the
+        held-out check of :mod:`rumbo.fit.alignment_check` refuses it), ``"auto"`` (gravity
+        when that check accepts it, else the unaligned calibration and a note), ``"poses"``.
     poses : SensorLog or None
         For ``align="poses"``: a log with ``yaw_deg, pitch_deg, roll_deg`` columns.
     accelerometer_calibration : Calibration or None
@@ -177,8 +181,8 @@ class Settings:
                 )
             if self.poses is None:
                 raise InputError("--align poses needs a log of known poses: --align poses LOG2")
-        if self.accelerometer_calibration is not None and self.align != "gravity":
-            raise InputError("--accelerometer-calibration is used by --align gravity only")
+        if self.accelerometer_calibration is not None and self.align not in ("gravity", "auto"):
+            raise InputError("--accelerometer-calibration is used by --align gravity (or auto) only")
         if self.method == "auto" and self.fix_radius:
             raise InputError(
                 "--method auto already weighs the radius-fixed models when the field is known; drop --fix-radius"
