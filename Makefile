@@ -49,7 +49,7 @@ $(FUZZ_STAMP): $(STAMP)
 
 fuzz: $(FUZZ_STAMP)
 	mkdir -p build
-	RUMBO_FUZZ_CASES=$(FUZZ_CASES) $(BIN)/python -m pytest -q -p no:cacheprovider --durations=0 tests/test_fuzz_readers.py tests/test_fuzz.py
+	RUMBO_FUZZ_CASES=$(FUZZ_CASES) $(BIN)/python -m pytest -q -p no:cacheprovider --durations=0 tests/io/test_fuzz_readers.py tests/fit/test_fuzz.py
 	passed=0; for format in $(ATHERIS_FORMATS); do \
 		$(BIN)/python fuzz/atheris_readers.py $$format -atheris_runs=$(ATHERIS_RUNS) -seed=1 \
 			> build/atheris-$$format.log 2>&1 || { tail -40 build/atheris-$$format.log; echo "atheris: $$passed passed, 1 failed ($$format)"; exit 1; }; \
