@@ -1,6 +1,9 @@
 """The simulator: sensors with known distortions, attitude sequences and faults, so every
-fit and check has a known truth (:mod:`rumbo.sim.simulator`, :mod:`rumbo.sim.faults`)."""
+fit and check has a known truth (:mod:`rumbo.sim.simulator`, :mod:`rumbo.sim.faults`,
+the gyroscope :mod:`rumbo.sim.gyroscope`, a flight's motors :mod:`rumbo.sim.flight`)."""
 
+from .flight import Motors, flight_attitude, flight_throttle
+from .gyroscope import Gyroscope, body_rates, integrate_rates
 from .simulator import (
     MONTEVIDEO_2012_FIELD_NED_UT,
     SEED_MAGNETOMETER,
@@ -19,6 +22,12 @@ from .simulator import (
 __all__ = [
     "Magnetometer",
     "Accelerometer",
+    "Gyroscope",
+    "Motors",
+    "body_rates",
+    "integrate_rates",
+    "flight_attitude",
+    "flight_throttle",
     "Recording",
     "simulate_recording",
     "tilt_limited",

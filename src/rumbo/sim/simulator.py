@@ -1,14 +1,17 @@
-"""A magnetometer and accelerometer simulator with known truth.
+"""A magnetometer, accelerometer and gyroscope simulator with known truth.
 
 Frames follow :mod:`rumbo.conventions`: body FRD, world NED, and an attitude ``R`` that
 maps body vectors to world vectors. A sensor reads
 
-    raw = gain · D · field_body + hard_iron + noise,   D = diag(scale) · T · Mᵀ · S
+    raw = gain · D · field_body + hard_iron + current · field_per_ampere + noise,
+    D = diag(scale) · T · Mᵀ · S
 
 where ``T`` (lower triangular) holds the axes' non-orthogonality, ``M`` the rotation of
 the sensor relative to the body, and ``S`` soft iron fixed to the body. Readings are
-then quantised and clipped as a real sensor's would be. Everything is reproducible
-from ``seed``.
+then quantised and clipped as a real sensor's would be. The current term is the motors'
+field (:mod:`rumbo.sim.flight`), zero unless a recording has motors; the gyroscope reads
+the rate between consecutive attitudes (:mod:`rumbo.sim.gyroscope`). Everything is
+reproducible from ``seed``.
 """
 
 from __future__ import annotations
@@ -22,6 +25,8 @@ from scipy.spatial.transform import Rotation
 
 from ..errors import InputError
 from ..model import Calibration
+from .flight import Motors, flight_attitude, flight_throttle
+from .gyroscope import Gyroscope
 
 __all__ = [
     "Magnetometer",
@@ -117,9 +122,12 @@ class Magnetometer:
             @ np.asarray(self.soft_iron, dtype=float)
         )
 
-    def read(self, field_body: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        """Raw readings of body-frame field vectors (N×3)."""
+    def read(self, field_body: np.ndarray, rng: np.random.Generator, offsets: np.ndarray | None = None) -> np.ndarray:
+        """Raw readings of body-frame field vectors (N×3); ``offsets`` (N×3, raw units) are
+        added before the noise, rounding and clipping (the motors' field)."""
         raw = self.gain * field_body @ self.distortion.T + _vector(self.hard_iron, "hard_iron")
+        if offsets is not None:
+            raw = raw + offsets
         if self.noise:
             raw = raw + rng.normal(0.0, self.noise, raw.shape)
         if self.quantise:
@@ -223,7 +231,12 @@ def seed_table_positions() -> Rotation:
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class Recording:
-    """A simulated log with its truth."""
+    """A simulated log with its truth.
+
+    ``truth`` is the magnetometer's calibration at zero current; with motors, ``current``
+    (A) and ``throttle`` (0–1) are the flight's and ``current_field`` is the body-fixed
+    raw offset per ampere that was added. ``gyroscope`` is in rad/s (body FRD).
+    """
 
     magnetometer: np.ndarray
     accelerometer: np.ndarray | None
@@ -231,6 +244,10 @@ class Recording:
     field_ned: np.ndarray
     truth: Calibration
     rate_hz: float
+    gyroscope: np.ndarray | None = None
+    throttle: np.ndarray | None = None
+    current: np.ndarray | None = None
+    current_field: np.ndarray | None = None
 
     @property
     def time(self) -> np.ndarray:
@@ -249,6 +266,9 @@ def simulate_recording(
     seed: int | None = 0,
     max_tilt_deg: float = 30.0,
     cap_deg: float = 60.0,
+    gyroscope: Gyroscope | None = None,
+    motors: Motors | None = None,
+    throttle: np.ndarray | None = None,
 ) -> Recording:
     """Simulate a recording.
 
@@ -258,12 +278,13 @@ def simulate_recording(
         The sensor and its errors.
     n : int, optional
         Number of samples (required unless ``attitude`` is a Rotation).
-    attitude : Rotation or {"sphere", "vehicle", "cap", "tumble", "table"}
+    attitude : Rotation or {"sphere", "vehicle", "cap", "tumble", "table", "flight"}
         Body→NED attitudes, or a named sequence: ``"sphere"`` uniform over all
         attitudes, ``"vehicle"`` tilts within ``max_tilt_deg``, ``"cap"`` every attitude
         except those within ``cap_deg`` of upside down (a missing cap), ``"tumble"`` a
         smooth hand-tumbled path, ``"table"`` the seed's 18 positions repeated to ``n``
-        samples.
+        samples, ``"flight"`` a vehicle's smooth turning path
+        (:func:`~rumbo.sim.flight.flight_attitude`).
     field_ned : 3 floats
         The Earth's field in the world frame, in field units (default: Montevideo 2012, µT).
     accelerometer : Accelerometer, optional
@@ -276,6 +297,13 @@ def simulate_recording(
         Tilt limit of ``"vehicle"``.
     cap_deg : float
         Half-angle of the unvisited cap of ``"cap"``.
+    gyroscope : Gyroscope, optional
+        Also simulate gyroscope readings of the motion (rad/s).
+    motors : Motors, optional
+        Add the motors' field for a battery current that follows ``throttle``.
+    throttle : array of N floats in [0, 1], optional
+        The throttle over the recording (with ``motors``; default
+        :func:`~rumbo.sim.flight.flight_throttle`).
     """
     rng = np.random.default_rng(seed)
     if isinstance(attitude, str):
@@ -292,8 +320,12 @@ def simulate_recording(
         elif attitude == "table":
             positions = seed_table_positions()
             attitude = positions[np.arange(n) * len(positions) // n]
+        elif attitude == "flight":
+            attitude = flight_attitude(n, rate_hz=rate_hz, seed=rng)
         else:
-            raise InputError(f"unknown attitude sequence {attitude!r}; use sphere, vehicle, cap, tumble or table")
+            raise InputError(
+                f"unknown attitude sequence {attitude!r}; use sphere, vehicle, cap, tumble, table or flight"
+            )
     field = _vector(field_ned, "field_ned")
     strength = float(np.linalg.norm(field))
     if strength == 0:
@@ -301,8 +333,18 @@ def simulate_recording(
     field_body = attitude.inv().apply(field)
     if field_body.ndim == 1:
         field_body = field_body[None, :]
-    raw = magnetometer.read(field_body, rng)
+    current = offsets = None
+    if motors is not None:
+        if throttle is None:
+            throttle = flight_throttle(len(field_body), rate_hz=rate_hz, seed=rng)
+        throttle = np.array(throttle, dtype=float).reshape(-1)
+        if throttle.shape != (len(field_body),):
+            raise InputError(f"throttle must have one value per sample ({len(field_body)}); got {throttle.shape[0]}")
+        current = motors.current(throttle)
+        offsets = motors.field(current)
+    raw = magnetometer.read(field_body, rng, offsets)
     acc = accelerometer.read(attitude, rng) if accelerometer is not None else None
+    rates = gyroscope.read(attitude, rate_hz, rng) if gyroscope is not None else None
     return Recording(
         magnetometer=raw,
         accelerometer=acc,
@@ -310,18 +352,24 @@ def simulate_recording(
         field_ned=field,
         truth=magnetometer.true_calibration(1.0, earth_field=strength),
         rate_hz=float(rate_hz),
+        gyroscope=rates,
+        throttle=throttle if motors is not None else None,
+        current=current,
+        current_field=motors.vector() if motors is not None else None,
     )
 
 
 def recording_columns(recording: Recording) -> dict[str, np.ndarray]:
-    """The columns ``rumbo simulate`` writes: t, mx..mz, ax..az, and the true attitude
-    as yaw_deg, pitch_deg, roll_deg (ZYX, body FRD relative to NED)."""
+    """The columns ``rumbo simulate`` writes: t, mx..mz, ax..az, gx..gz (rad/s), current (A)
+    and throttle when simulated, and the true attitude as yaw_deg, pitch_deg, roll_deg
+    (ZYX, body FRD relative to NED)."""
     columns: dict[str, np.ndarray] = {"t": recording.time}
-    for i, axis in enumerate("xyz"):
-        columns[f"m{axis}"] = recording.magnetometer[:, i]
-    if recording.accelerometer is not None:
-        for i, axis in enumerate("xyz"):
-            columns[f"a{axis}"] = recording.accelerometer[:, i]
+    for prefix, values in (("m", recording.magnetometer), ("a", recording.accelerometer), ("g", recording.gyroscope)):
+        if values is not None:
+            for i, axis in enumerate("xyz"):
+                columns[f"{prefix}{axis}"] = values[:, i]
+    if recording.current is not None:
+        columns["current"], columns["throttle"] = recording.current, recording.throttle
     with warnings.catch_warnings():  # at pitch ±90° scipy sets roll to 0 and says so
         warnings.simplefilter("ignore", UserWarning)
         euler = np.atleast_2d(recording.attitude.as_euler("ZYX", degrees=True))
