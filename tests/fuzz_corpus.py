@@ -2,9 +2,11 @@
 
 Each seed is a complete, readable file of a few samples written from the format's
 description (the writers in ``tests/ulog_writer.py`` and ``tests/dataflash_writer.py``,
-``h5py`` and ``rosbags`` for HDF5 and MCAP). The fuzzers truncate, flip, overwrite,
-splice and append bytes to them, so the readers meet damaged files that still start with
-their format's magic header — the inputs that reach deep into the parsers.
+``h5py`` and ``rosbags`` for HDF5 and MCAP), with every signal its reader takes beside the
+magnetometer (gyroscope, attitude, position and UTC, current, throttle, metadata). The
+fuzzers truncate, flip, overwrite, splice and append bytes to them, so the readers meet
+damaged files that still start with their format's magic header — the inputs that reach
+deep into the parsers.
 """
 
 from __future__ import annotations
@@ -15,9 +17,19 @@ from pathlib import Path
 
 import numpy as np
 from dataflash_writer import write_bin, write_text
-from ulog_writer import SENSOR_ACCEL, SENSOR_MAG, write_ulog
+from ulog_writer import (
+    ACTUATOR_MOTORS,
+    BATTERY_STATUS,
+    INFO,
+    SENSOR_ACCEL,
+    SENSOR_GPS,
+    SENSOR_GYRO,
+    SENSOR_MAG,
+    VEHICLE_ATTITUDE,
+    write_ulog,
+)
 
-__all__ = ["build_seeds", "mutate", "SUFFIXES"]
+__all__ = ["build_seeds", "mutate", "SUFFIXES", "legacy_dataflash_seed"]
 
 #: Format → file name suffix the seed is written with (the CLI sniffs and uses it).
 SUFFIXES = {
@@ -80,20 +92,94 @@ def _ulog(path: Path, rng: np.random.Generator) -> None:
         "z": np.full(_N, -9.8, np.float32),
         "temperature": np.zeros(_N, np.float32),
     }
-    write_ulog(path, [("sensor_mag", 0, SENSOR_MAG, mag), ("sensor_accel", 0, SENSOR_ACCEL, acc)])
+    gyro = {**acc, "device_id": np.full(_N, 9, dtype=np.uint32), "z": rng.normal(0, 0.5, _N).astype(np.float32)}
+    gyro["error_count"] = np.zeros(_N, np.uint32)
+    half = np.sqrt(0.5)
+    attitude = {"timestamp": stamps, "timestamp_sample": stamps, "quat_reset_counter": np.zeros(_N, np.uint8)}
+    for k, value in enumerate((half, 0.0, 0.0, half)):
+        attitude[f"q[{k}]"] = np.full(_N, value, np.float32)
+        attitude[f"delta_q_reset[{k}]"] = np.zeros(_N, np.float32)
+    slow = stamps[::3]
+    gps = {
+        "timestamp": slow,
+        "timestamp_sample": slow,
+        "device_id": np.full(len(slow), 11, np.uint32),
+        "latitude_deg": -34.9 + 1e-6 * np.arange(len(slow)),
+        "longitude_deg": np.full(len(slow), -56.16),
+        "altitude_msl_m": np.full(len(slow), 43.0),
+        "altitude_ellipsoid_m": np.full(len(slow), 58.0),
+        "fix_type": np.full(len(slow), 3, np.uint8),
+        "timestamp_time_relative": np.zeros(len(slow), np.int32),
+        "time_utc_usec": (1_710_079_200_000_000 + slow).astype(np.uint64),
+        "satellites_used": np.full(len(slow), 12, np.uint8),
+    }
+    battery = {
+        "timestamp": slow,
+        "voltage_v": np.full(len(slow), 16.0, np.float32),
+        "current_a": np.linspace(5.0, 12.0, len(slow)).astype(np.float32),
+        "remaining": np.full(len(slow), 0.8, np.float32),
+        "connected": np.ones(len(slow), bool),
+    }
+    motors = {"timestamp": slow, "timestamp_sample": slow, "reversible_flags": np.zeros(len(slow), np.uint16)}
+    for k in range(12):
+        motors[f"control[{k}]"] = np.full(len(slow), 0.4 if k < 4 else np.nan, np.float32)
+    topics = [
+        ("sensor_mag", 0, SENSOR_MAG, mag),
+        ("sensor_accel", 0, SENSOR_ACCEL, acc),
+        ("sensor_gyro", 0, SENSOR_GYRO, gyro),
+        ("vehicle_attitude", 0, VEHICLE_ATTITUDE, attitude),
+        ("sensor_gps", 0, SENSOR_GPS, gps),
+        ("battery_status", 0, BATTERY_STATUS, battery),
+        ("actuator_motors", 0, ACTUATOR_MOTORS, motors),
+    ]
+    write_ulog(path, topics, info=INFO)
 
 
-def _dataflash_messages(rng: np.random.Generator) -> list:
+def _dataflash_messages(rng: np.random.Generator, signals: bool = True) -> list:
     messages = [
         ("PARM", [0, "COMPASS_DIA_X", 1.0]),
         ("PARM", [0, "COMPASS_DIA_Y", 1.0]),
         ("PARM", [0, "COMPASS_DIA_Z", 1.0]),
     ]
+    if signals:
+        messages += [("PARM", [0, name, value]) for name, value in _DATAFLASH_PARAMETERS.items()]
+        messages += [
+            ("MSG", [0, "ArduCopter V4.5.7 (2a3dc4b7)"]),
+            ("MSG", [0, "CubeOrange 003A0021 3331510A 39363430"]),
+        ]
     for i in range(_N):
         field = [int(v) for v in rng.integers(-400, 400, 3)]
         messages.append(("MAG", [i * 20_000, 0, *field, 5, -3, 2, 0, 0, 0, 1, 0]))
-        messages.append(("IMU", [i * 20_000, 0, 0.0, 0.0, 0.0, 0.0, 0.0, -9.8, 0, 0, 25.0, 1, 1, 400, 400]))
+        messages.append(("IMU", [i * 20_000, 0, 0.0, 0.0, 0.1, 0.0, 0.0, -9.8, 0, 0, 25.0, 1, 1, 400, 400]))
+        if signals and i % 3 == 0:
+            t = i * 20_000
+            messages.append(("ATT", [t, 0.0, 1.5, 0.0, -2.0, 0.0, 181.0 + i, 3]))
+            gps = [t, 0, 3, 356_400_000 + t // 1000, 2305, 12, 0.8, -34.9, -56.16, 43.0, 5.0, 0.0, 0.0, 0.0, 1]
+            messages.append(("GPS", gps))
+            messages.append(("BAT", [t, 0, 16.0, 16.1, 8.0 + i, 0.0, 0.0, 25.0, 0.01]))
+            messages.append(("CTUN", [t, 0.0, 0.0, 0.4, 0.4, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0, 0]))
+            messages.append(("RCOU", [t, 1420, 1430, 1440, 1450, 1500, 1500, *([0] * 8)]))
     return messages
+
+
+_DATAFLASH_PARAMETERS = {
+    "SYSID_THISMAV": 3.0,
+    "COMPASS_DEV_ID": 97539.0,
+    "MOT_PWM_MIN": 1100.0,
+    "MOT_PWM_MAX": 1900.0,
+    **{f"SERVO{k}_FUNCTION": 32.0 + k for k in range(1, 5)},
+}
+
+
+def legacy_dataflash_seed(path: Path) -> None:
+    """The DataFlash seed as it was when fuzzing found a file pymavlink loops on (before the
+    seeds carried more than MAG, IMU and PARM), its random draws replayed in order."""
+    rng = np.random.default_rng(9)
+    for _ in range(3):  # the csv, mongoose and uquad seeds
+        rng.integers(-400, 400, size=(_N, 9))
+    for _ in range(3):  # the ulog seed's magnetometer
+        rng.normal(0, 0.3, _N)
+    write_bin(path, _dataflash_messages(rng, signals=False))
 
 
 def _hdf5(path: Path, rng: np.random.Generator) -> None:
@@ -102,28 +188,29 @@ def _hdf5(path: Path, rng: np.random.Generator) -> None:
     with h5py.File(path, "w") as handle:
         handle["imu_mag"] = rng.normal(0, 30, (_N, 3))
         handle["imu_acc"] = np.tile([0.0, 0.0, 9.81], (_N, 1))
+        handle["imu_gyr"] = rng.normal(0, 0.5, (_N, 3))
+        quat = np.tile([np.sqrt(0.5), 0.0, 0.0, np.sqrt(0.5)], (_N, 1))
+        quat[4] = np.nan  # optical tracking dropped out
+        handle["opt_quat"] = quat
+        handle["movement"] = np.arange(_N) % 2 == 0
         handle.attrs["sampling_rate"] = 100.0
 
 
 def _ros2(path: Path, rng: np.random.Generator) -> None:
-    from rosbags.rosbag2 import StoragePlugin, Writer
-    from rosbags.typesys import Stores, get_typestore
+    from ros2_writer import battery_state, imu, magnetic_field, nav_sat_fix, odometry_message, write_bag
 
-    store = get_typestore(Stores.ROS2_HUMBLE)
-    types = store.types
     folder = path.parent / "bag"
-    with Writer(folder, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
-        connection = writer.add_connection("/imu/mag", "sensor_msgs/msg/MagneticField", typestore=store)
-        for i in range(_N):
-            ns = 1_700_000_000 * 10**9 + i * 10_000_000
-            stamp = types["builtin_interfaces/msg/Time"](sec=ns // 10**9, nanosec=ns % 10**9)
-            field = rng.normal(0, 3e-5, 3)
-            message = types["sensor_msgs/msg/MagneticField"](
-                header=types["std_msgs/msg/Header"](stamp=stamp, frame_id="imu"),
-                magnetic_field=types["geometry_msgs/msg/Vector3"](x=field[0], y=field[1], z=field[2]),
-                magnetic_field_covariance=np.zeros(9),
-            )
-            writer.write(connection, ns, store.serialize_cdr(message, message.__msgtype__))
+    orientation = (np.sqrt(0.5), 0.0, 0.0, np.sqrt(0.5))
+    timed = []
+    for i in range(_N):
+        ns = 1_700_000_000 * 10**9 + i * 10_000_000
+        timed.append((ns, "/imu/mag", magnetic_field(ns, rng.normal(0, 3e-5, 3))))
+        timed.append((ns, "/imu/data", imu(ns, orientation=orientation, rate=(0.0, 0.0, 0.3))))
+        if i % 3 == 0:
+            timed.append((ns, "/odom", odometry_message(ns, orientation)))
+            timed.append((ns, "/fix", nav_sat_fix(ns, -34.9, -56.16, 58.0)))
+            timed.append((ns, "/battery", battery_state(ns, 8.0)))
+    write_bag(folder, timed)
     storage = next(folder.glob("*.mcap"))
     path.write_bytes(storage.read_bytes())
 

@@ -20,7 +20,17 @@ import enum
 
 import numpy as np
 
-__all__ = ["Frame", "STANDARD_GRAVITY", "FIELD_UNITS", "unit_scale", "to_ned", "FLU_TO_FRD", "flu_to_frd"]
+__all__ = [
+    "Frame",
+    "STANDARD_GRAVITY",
+    "FIELD_UNITS",
+    "unit_scale",
+    "to_ned",
+    "FLU_TO_FRD",
+    "ENU_TO_NED",
+    "flu_to_frd",
+    "flu_enu_to_frd_ned",
+]
 
 #: Standard gravity in m/s² (the accelerometer's "1 g").
 STANDARD_GRAVITY = 9.80665
@@ -59,6 +69,11 @@ def to_ned(vectors: np.ndarray, frame: Frame | str) -> np.ndarray:
 FLU_TO_FRD = np.diag([1.0, -1.0, -1.0])
 
 
+#: ENU world vectors expressed in NED (east and north swap, up becomes down): a rotation of
+#: 180° about the horizontal axis halfway between north and east.
+ENU_TO_NED = _TO_NED[Frame.ENU].copy()
+
+
 def flu_to_frd(vectors: np.ndarray | None) -> np.ndarray | None:
     """Vectors (N×3) in a z-up FLU body frame, expressed in FRD (None stays None).
 
@@ -68,6 +83,39 @@ def flu_to_frd(vectors: np.ndarray | None) -> np.ndarray | None:
     array([[ 1.  , -2.  , -9.81]])
     """
     return None if vectors is None else np.asarray(vectors, dtype=float) @ FLU_TO_FRD.T
+
+
+def flu_enu_to_frd_ned(quaternions_wxyz: np.ndarray) -> np.ndarray:
+    """Attitudes of a z-up body (FLU) in ENU as attitudes of the FRD body in NED.
+
+    ``quaternions_wxyz`` (N×4, scalar first, Hamilton) rotate FLU body vectors into ENU
+    (ROS REP 103 ``sensor_msgs/Imu.orientation``, BROAD's ``opt_quat``). The result rotates
+    FRD body vectors into NED: ``R_ned = ENU_TO_NED · R_enu · FLU_TO_FRD`` (``FLU_TO_FRD``
+    is its own inverse), normalised, with ``w >= 0``. Rows that are not finite or have a
+    norm below 0.5 (no orientation) become NaN rows.
+
+    Examples
+    --------
+    A level z-up board with x pointing east (identity in ENU) heads 90°: a turn of 90°
+    about down.
+
+    >>> flu_enu_to_frd_ned(np.array([[1.0, 0.0, 0.0, 0.0]])).round(6) + 0.0
+    array([[0.707107, 0.      , 0.      , 0.707107]])
+    """
+    from scipy.spatial.transform import Rotation
+
+    q = np.asarray(quaternions_wxyz, dtype=float).reshape(-1, 4)
+    out = np.full(q.shape, np.nan)
+    with np.errstate(over="ignore", invalid="ignore"):
+        norm = np.linalg.norm(q, axis=1)
+    good = np.isfinite(q).all(axis=1) & np.isfinite(norm) & (norm > 0.5)
+    if good.any():
+        attitude = Rotation.from_quat(q[good][:, [1, 2, 3, 0]] / norm[good, None])
+        converted = Rotation.from_matrix(ENU_TO_NED) * attitude * Rotation.from_matrix(FLU_TO_FRD)
+        wxyz = converted.as_quat()[:, [3, 0, 1, 2]]
+        wxyz *= np.where(wxyz[:, :1] < 0, -1.0, 1.0)
+        out[good] = wxyz
+    return out
 
 
 #: Magnetic-field units rumbo understands, with their size in nanotesla.

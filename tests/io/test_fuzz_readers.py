@@ -29,8 +29,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from fuzz_corpus import SUFFIXES, build_seeds, mutate
-from fuzz_support import FAST, cases, run_fit
+from fuzz_corpus import SUFFIXES, build_seeds, legacy_dataflash_seed, mutate
+from fuzz_support import FAST, cases, check_signals_shape, run_fit
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -95,8 +95,20 @@ def check_read(path: Path, options: dict) -> None:
         assert isinstance(log, SensorLog)
         assert log.magnetometer.ndim == 2 and log.magnetometer.shape[1] == 3
         assert np.isfinite(log.magnetometer).all()
+        check_signals_shape(log)
     # Bounded: the limit plus the slack of one parser step (not a speed assertion).
     assert time.monotonic() - start < LIMIT_SECONDS + 5.0
+
+
+#: The signals each seed carries besides the magnetometer (what the damage reaches into).
+SEED_SIGNALS = {
+    "ulog": {"accelerometer", "gyroscope", "attitude", "position", "current", "throttle"},
+    "dataflash": {"accelerometer", "gyroscope", "attitude", "position", "current", "throttle"},
+    "dataflash-text": {"accelerometer", "gyroscope", "attitude", "position", "current", "throttle"},
+    "ros2": {"accelerometer", "gyroscope", "attitude", "position", "current"},
+    "hdf5": {"accelerometer", "gyroscope", "attitude"},
+    "uquad": {"accelerometer", "gyroscope"},
+}
 
 
 @pytest.mark.parametrize("name", sorted(SEEDS))
@@ -104,7 +116,11 @@ def test_every_seed_is_readable(name, tmp_path):
     """The corpus is valid to begin with, so the damage is what the fuzzers test."""
     path = tmp_path / f"seed{SUFFIXES[name]}"
     path.write_bytes(SEEDS[name])
-    assert read_log(path).magnetometer.shape == (12, 3)
+    log = read_log(path)
+    assert log.magnetometer.shape == (12, 3)
+    present = {field for field in SEED_SIGNALS.get(name, ()) if getattr(log, field) is not None}
+    assert present == SEED_SIGNALS.get(name, set()), log.notes
+    check_signals_shape(log)
 
 
 @pytest.mark.parametrize("name", sorted(SEEDS))
@@ -162,9 +178,11 @@ def test_fit_on_damaged_files(name, tmp_path):
 
 
 def test_a_looping_parser_is_stopped(tmp_path):
-    """A DataFlash file fuzzing found (the seed with 47 of its own bytes spliced into the
-    IMU format's length field) on which pymavlink never returns: the read stops at the limit."""
-    seed = SEEDS["dataflash"]
+    """A DataFlash file fuzzing found (the seed of the time with 47 of its own bytes spliced
+    into the IMU format's length field) on which pymavlink never returns: the read stops at
+    the limit."""
+    legacy_dataflash_seed(tmp_path / "legacy.bin")
+    seed = (tmp_path / "legacy.bin").read_bytes()
     path = tmp_path / "loops.bin"
     path.write_bytes(seed[:271] + seed[491:538] + seed[271:])
     with pytest.raises(FileFormatError, match="did not finish within"):
@@ -181,11 +199,13 @@ def test_time_limit_leaves_no_alarm_behind(tmp_path):
     assert signal.getsignal(signal.SIGALRM) in (signal.SIG_DFL, None, signal.default_int_handler)
 
 
-def test_a_text_field_where_a_number_belongs_is_refused(tmp_path):
+def test_a_text_field_where_a_number_belongs_is_a_note(tmp_path):
     """Found by ``make fuzz``: one byte of the IMU format turned AccZ's 'f' (float) into 'n'
-    (a 4-character string), which pymavlink reads as text; it raised ValueError in numpy."""
+    (a 4-character string), which pymavlink reads as text; it raised ValueError in numpy.
+    The compass is still read; the IMU's signals are left out with a note."""
     seed = SEEDS["dataflash"]
     path = tmp_path / "text-field.bin"
     path.write_bytes(seed.replace(b"QBffffffIIfBBHH", b"QBfffffnIIfBBHH"))
-    with pytest.raises(FileFormatError, match="should be numbers are not"):
-        read_log(path)
+    log = read_log(path)
+    assert log.accelerometer is None and log.gyroscope is None and len(log) == 12
+    assert any("IMU fields that should be numbers are not" in note for note in log.notes)

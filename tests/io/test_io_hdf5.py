@@ -9,7 +9,8 @@ from scipy.spatial.transform import Rotation
 from rumbo.cli import main
 from rumbo.errors import FileFormatError
 from rumbo.io import read_log
-from rumbo.io.hdf5 import REFERENCE_COLUMNS
+from rumbo.io.hdf5 import ATTITUDE_SOURCE
+from rumbo.io.log import REFERENCE_ATTITUDE_COLUMNS
 
 h5py = pytest.importorskip("h5py")
 
@@ -41,7 +42,8 @@ def test_round_trip_in_rumbo_frames(tmp_path, rng):
     with h5py.File(path) as handle:
         np.testing.assert_allclose(log.magnetometer, handle["imu_mag"][()] @ FLU_TO_FRD.T, rtol=0, atol=1e-12)
     np.testing.assert_allclose(log.time, np.arange(40) / 285.714, rtol=1e-15)
-    quat = np.column_stack([log.extra[name] for name in REFERENCE_COLUMNS])
+    assert log.attitude_reference and log.attitude_source == ATTITUDE_SOURCE
+    quat = log.attitude
     assert np.isnan(quat[3]).all() and np.isfinite(np.delete(quat, 3, axis=0)).all()
     good = np.delete(np.arange(40), 3)
     reference = Rotation.from_quat(quat[good][:, [1, 2, 3, 0]])
@@ -86,7 +88,7 @@ def test_truncated_and_wrong_layout(tmp_path, rng, capsys):
 
 def test_broad_reference_agrees_with_sensors(shared_data):
     log = read_log(shared_data("broad", "02_undisturbed_slow_rotation_B.hdf5"))
-    quat = np.column_stack([log.extra[name] for name in REFERENCE_COLUMNS])
+    quat = log.attitude
     rest = np.isfinite(quat).all(axis=1) & (log.extra["movement"] == 0)
     reference = Rotation.from_quat(quat[rest][:, [1, 2, 3, 0]])
     gravity = reference.apply(log.accelerometer[rest]).mean(axis=0)
@@ -102,7 +104,7 @@ def test_broad_reference_agrees_with_sensors(shared_data):
     assert abs(inclination - 68.3) < 2.0
 
 
-def test_reference_columns_reach_rumbo_apply(tmp_path, rng):
+def test_reference_attitude_reaches_rumbo_apply(tmp_path, rng):
     path = tmp_path / "trial.hdf5"
     _write_broad(path, rng)
     cal = tmp_path / "cal.json"
@@ -112,14 +114,14 @@ def test_reference_columns_reach_rumbo_apply(tmp_path, rng):
     out = tmp_path / "out.csv"
     assert main(["apply", str(cal), str(path), "-o", str(out)]) == 0
     header = out.read_text().splitlines()[0].split(",")
-    assert set(REFERENCE_COLUMNS) <= set(header) and "movement" in header
+    assert set(REFERENCE_ATTITUDE_COLUMNS) <= set(header) and "movement" in header
     applied = read_log(out)
-    np.testing.assert_allclose(applied.extra["reference_qw"], read_log(path).extra["reference_qw"], rtol=1e-9)
+    np.testing.assert_allclose(applied.extra["reference_qw"], read_log(path).attitude[:, 0], rtol=1e-9)
 
 
 def test_evaluate_compares_with_the_reference_orientation(tmp_path, rng, capsys):
     """A BROAD-layout recording with exact sensors: rumbo evaluate reads the reference
-    quaternion columns and finds zero error (the identity calibration is the truth here)."""
+    attitude and finds zero error (the identity calibration is the truth here)."""
     path = tmp_path / "trial.hdf5"
     _write_broad(path, rng, n=60)
     cal = tmp_path / "identity.json"
@@ -133,6 +135,24 @@ def test_evaluate_compares_with_the_reference_orientation(tmp_path, rng, capsys)
     assert set(angles) == {"yaw", "pitch", "roll"}
     for stats in angles.values():
         assert stats["n"] >= 50 and stats["max_abs_deg"] < 1e-6  # the dropped-out row is skipped
+
+
+def test_evaluate_reads_the_reference_columns_rumbo_apply_wrote(tmp_path, rng, capsys):
+    """The reference attitude survives a round trip through 'rumbo apply' (as reference_qw..qz
+    columns of its CSV): rumbo evaluate on that CSV finds the same zero error."""
+    path = tmp_path / "trial.hdf5"
+    _write_broad(path, rng, n=60)
+    cal = tmp_path / "identity.json"
+    from rumbo.model import Calibration
+
+    Calibration(np.zeros(3), np.eye(3), 48.5, "uT", "uT", "identity").save(cal)
+    applied = tmp_path / "applied.csv"
+    assert main(["apply", str(cal), str(path), "-o", str(applied)]) == 0
+    assert main(["evaluate", str(applied), "--calibration", str(cal), "--json"]) == 0
+    import json
+
+    angles = json.loads(capsys.readouterr().out)["angles"]
+    assert all(stats["n"] >= 50 and stats["max_abs_deg"] < 1e-6 for stats in angles.values())
 
 
 @pytest.mark.parametrize("rate", [1e-310, -100.0, 0.0])

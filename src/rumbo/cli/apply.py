@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from ..io import format_delimited
+from ..io.log import attitude_columns
 from ..model import Calibration
 from .common import add_log_arguments, emit_text, read_log_of
 
@@ -31,6 +32,7 @@ def run(args: argparse.Namespace) -> int:
     columns.update({"mx": calibrated[:, 0], "my": calibrated[:, 1], "mz": calibrated[:, 2]})
     if log.accelerometer is not None:
         columns.update({"ax": log.accelerometer[:, 0], "ay": log.accelerometer[:, 1], "az": log.accelerometer[:, 2]})
+    columns.update(attitude_columns(log))
     columns.update(log.extra)
     emit_text(format_delimited(columns), args.output, inputs=[args.log, args.calibration])
     return 0

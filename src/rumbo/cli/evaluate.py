@@ -8,7 +8,7 @@ import numpy as np
 
 from ..assess.angle_errors import angle_error_stats
 from ..errors import InputError
-from ..io.hdf5 import REFERENCE_COLUMNS
+from ..io.log import REFERENCE_ATTITUDE_COLUMNS
 from ..orientation.quaternion import euler_zyx
 from .common import emit_text, json_text
 from .orientation_options import add_orientation_arguments, log_orientation
@@ -26,8 +26,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "errors measured - reference wrapped to (-180, 180], with mean, sample std, RMS, max |error| and n. "
             "Yaw is the forward heading, or the on-end heading where |pitch| > 85 deg; it is compared as true "
             "heading when the declination is known, as magnetic heading otherwise. A log with a reference "
-            "orientation as quaternion columns (reference_qw..qz, e.g. a BROAD HDF5 recording) is compared "
-            "with that orientation's ZYX angles."
+            "attitude (a BROAD HDF5 recording's optical reference, or the reference_qw..qz columns 'rumbo apply' "
+            "writes of it) is compared with that attitude's ZYX angles."
         ),
     )
     add_orientation_arguments(parser)
@@ -58,11 +58,19 @@ def _reference_columns(text: str) -> dict[str, str]:
     return mapping
 
 
-def _reference_from_quaternions(extra: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """ZYX yaw, pitch, roll of a reference orientation given as body→NED quaternion columns
-    (``reference_qw..qz``, as the HDF5 reader writes BROAD's optical reference); NaN where
+def _reference_attitude(log, extra: dict[str, np.ndarray]) -> np.ndarray | None:
+    """The log's reference attitude (body→NED quaternions): ``SensorLog.attitude`` when it is
+    a reference (BROAD's optical one), else the ``reference_qw..qz`` columns; None without."""
+    if log.attitude is not None and log.attitude_reference:
+        return np.asarray(log.attitude, dtype=float)
+    if all(column in extra for column in REFERENCE_ATTITUDE_COLUMNS):
+        return np.column_stack([extra[name] for name in REFERENCE_ATTITUDE_COLUMNS])
+    return None
+
+
+def _reference_from_quaternions(quaternion: np.ndarray) -> dict[str, np.ndarray]:
+    """ZYX yaw, pitch, roll of a reference attitude given as body→NED quaternions; NaN where
     the reference is missing."""
-    quaternion = np.column_stack([extra[name] for name in REFERENCE_COLUMNS])
     angles = {f"reference_{angle}_deg": np.full(len(quaternion), np.nan) for angle in ("yaw", "pitch", "roll")}
     known = np.isfinite(quaternion).all(axis=1) & (np.linalg.norm(quaternion, axis=1) > 0)
     if known.any():
@@ -76,12 +84,13 @@ def run(args: argparse.Namespace) -> int:
     wanted = _reference_columns(args.reference)
     result, log, note, inputs = log_orientation(args)
     extra = {name.lower(): values for name, values in log.extra.items()}
+    reference = _reference_attitude(log, extra)
     if (
         args.reference == DEFAULT_REFERENCE
         and not any(column in extra for column in wanted.values())
-        and all(column in extra for column in REFERENCE_COLUMNS)
+        and reference is not None
     ):
-        extra.update(_reference_from_quaternions(extra))
+        extra.update(_reference_from_quaternions(reference))
         wanted = {angle: f"reference_{angle}_deg" for angle in ("yaw", "pitch", "roll")}
     measured = {"yaw": result.yaw_deg(), "pitch": result.pitch_deg, "roll": result.roll_deg}
     table = {}

@@ -1,15 +1,19 @@
 """HDF5 recordings laid out like the BROAD dataset (Laidig et al., 2021).
 
-Datasets ``imu_mag`` (N×3, µT), ``imu_acc`` (N×3, m/s²), optional ``opt_quat`` (N×4,
-w x y z, the optical reference orientation mapping IMU-frame vectors to ENU, NaN where
-tracking dropped out), optional ``movement`` (N, bool) and the attribute
-``sampling_rate`` in Hz (time is ``n / sampling_rate``).
+Datasets ``imu_mag`` (N×3, µT), ``imu_acc`` (N×3, m/s²), optional ``imu_gyr`` (N×3,
+rad/s), optional ``opt_quat`` (N×4, w x y z, the optical reference orientation mapping
+IMU-frame vectors to ENU, NaN where tracking dropped out), optional ``movement`` (N, bool)
+and the attribute ``sampling_rate`` in Hz (time is ``n / sampling_rate``). Every dataset
+is on one clock: nothing is resampled.
 
 BROAD's IMU frame has z up (a board at rest reads +9.81 m/s² on z) and its reference is
 ENU. The reader converts both to rumbo's conventions: body FRD (``y`` and ``z`` negated,
 a 180° turn about x, so heading about x is unchanged) and world NED. The reference
-becomes the extra columns ``reference_qw, reference_qx, reference_qy, reference_qz``:
-the body→NED quaternion, scalar first, NaN where the optical tracking had none.
+becomes ``SensorLog.attitude`` (body FRD → NED quaternions, scalar first, NaN where the
+optical tracking had none) with ``attitude_reference`` set: it is ground truth, though
+its heading is aligned with the IMU's magnetic north only to within about ±1.5° per
+trial (measured on six BROAD trials; remove a constant heading offset per trial
+before comparing headings).
 """
 
 from __future__ import annotations
@@ -17,20 +21,17 @@ from __future__ import annotations
 import os
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from .._optional import require
-from ..conventions import FLU_TO_FRD, flu_to_frd
+from ..conventions import flu_enu_to_frd_ned, flu_to_frd
 from ..errors import FileFormatError, one_line
 from .log import SensorLog
 from .units import accelerometer_to_g
 
-__all__ = ["read_hdf5", "REFERENCE_COLUMNS", "FLU_TO_FRD", "ENU_TO_NED"]
+__all__ = ["read_hdf5", "ATTITUDE_SOURCE"]
 
-#: Names of the reference orientation columns (body→NED quaternion, scalar first).
-REFERENCE_COLUMNS = ("reference_qw", "reference_qx", "reference_qy", "reference_qz")
-#: ENU world vectors expressed in NED.
-ENU_TO_NED = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
+#: ``SensorLog.attitude_source`` of a BROAD recording's reference.
+ATTITUDE_SOURCE = "optical reference (BROAD opt_quat)"
 
 
 def _dataset(handle, name: str, source: str, columns: int | None) -> np.ndarray | None:
@@ -46,15 +47,30 @@ def _dataset(handle, name: str, source: str, columns: int | None) -> np.ndarray 
 
 
 def _contents(handle, source: str) -> tuple:
-    """(imu_mag, imu_acc, opt_quat, movement, sampling rate or None) of an open file."""
+    """(imu_mag, imu_acc, imu_gyr, opt_quat, movement, sampling rate or None) of an open file."""
     magnetometer = _dataset(handle, "imu_mag", source, 3)
     if magnetometer is None:
         names = ", ".join(sorted(handle.keys())) or "none"
         raise FileFormatError(f"{source}: no dataset imu_mag (datasets: {names}); expected the BROAD layout")
     accelerometer = _dataset(handle, "imu_acc", source, 3)
+    gyroscope = _dataset(handle, "imu_gyr", source, 3)
     quaternion = _dataset(handle, "opt_quat", source, 4)
     movement = _dataset(handle, "movement", source, None)
-    return magnetometer, accelerometer, quaternion, movement, _rate(handle.attrs.get("sampling_rate"))
+    return magnetometer, accelerometer, gyroscope, quaternion, movement, _rate(handle.attrs.get("sampling_rate"))
+
+
+def _metadata(handle) -> dict[str, str]:
+    """``format``, and from BROAD's ``info`` attribute the ``trial`` and the IMU (``hardware``)."""
+    found = {"format": "hdf5"}
+    info = handle.attrs.get("info")
+    if isinstance(info, bytes):
+        info = info.decode("utf-8", "replace")
+    if isinstance(info, str):
+        for line in info.splitlines():
+            key, _, value = line.partition(":")
+            if key.strip() in ("Trial", "IMU") and value.strip():
+                found["trial" if key.strip() == "Trial" else "hardware"] = value.strip()
+    return found
 
 
 def _rate(value) -> float | None:
@@ -63,30 +79,6 @@ def _rate(value) -> float | None:
         return float(np.asarray(value, dtype=float).reshape(-1)[0]) if value is not None else None
     except (TypeError, ValueError, IndexError):
         return None
-
-
-def reference_to_ned(quaternions_wxyz: np.ndarray) -> np.ndarray:
-    """BROAD's IMU(z-up)→ENU quaternions as body(FRD)→NED quaternions, NaN rows kept NaN.
-
-    Examples
-    --------
-    A level z-up board with x pointing east (identity in ENU) heads 90°: a turn of 90°
-    about down.
-
-    >>> reference_to_ned(np.array([[1.0, 0.0, 0.0, 0.0]])).round(6) + 0.0
-    array([[0.707107, 0.      , 0.      , 0.707107]])
-    """
-    q = np.asarray(quaternions_wxyz, dtype=float)
-    out = np.full(q.shape, np.nan)
-    good = np.isfinite(q).all(axis=1) & (np.linalg.norm(q, axis=1) > 0.5)
-    if good.any():
-        attitude = Rotation.from_quat(q[good][:, [1, 2, 3, 0]])
-        converted = Rotation.from_matrix(ENU_TO_NED) * attitude * Rotation.from_matrix(FLU_TO_FRD)
-        xyzw = converted.as_quat()
-        wxyz = xyzw[:, [3, 0, 1, 2]]
-        wxyz *= np.where(wxyz[:, :1] < 0, -1.0, 1.0)  # one sign convention: w >= 0
-        out[good] = wxyz
-    return out
 
 
 def read_hdf5(path: str | os.PathLike[str]) -> SensorLog:
@@ -103,7 +95,8 @@ def read_hdf5(path: str | os.PathLike[str]) -> SensorLog:
         ) from None
     with handle:
         try:
-            magnetometer, accelerometer, quaternion, movement, rate = _contents(handle, source)
+            magnetometer, accelerometer, gyroscope, quaternion, movement, rate = _contents(handle, source)
+            metadata = _metadata(handle)
         except FileFormatError:  # a readable file in another layout: its own message, not "damaged"
             raise
         except (KeyError, RuntimeError, OSError, ValueError, TypeError) as exc:  # h5py's errors on a damaged file
@@ -111,7 +104,8 @@ def read_hdf5(path: str | os.PathLike[str]) -> SensorLog:
                 f"{source}: the HDF5 file is damaged ({one_line(exc)}); nothing usable was read"
             ) from None
     n = magnetometer.shape[0]
-    for name, values in (("imu_acc", accelerometer), ("opt_quat", quaternion), ("movement", movement)):
+    others = (("imu_acc", accelerometer), ("imu_gyr", gyroscope), ("opt_quat", quaternion), ("movement", movement))
+    for name, values in others:
         if values is not None and values.shape[0] != n:
             raise FileFormatError(f"{source}: dataset {name} has {values.shape[0]} rows but imu_mag has {n}")
     finite = np.isfinite(magnetometer).all(axis=1)
@@ -121,10 +115,18 @@ def read_hdf5(path: str | os.PathLike[str]) -> SensorLog:
         )
     extra: dict[str, np.ndarray] = {}
     notes = ["body frame converted from BROAD's z-up IMU frame to FRD (y and z negated)"]
+    attitude = None
     if quaternion is not None:
-        reference = reference_to_ned(quaternion)
-        extra.update({name: reference[:, k] for k, name in enumerate(REFERENCE_COLUMNS)})
-        notes.append("reference orientation (body→NED) in reference_qw..qz, NaN where optical tracking dropped out")
+        attitude = flu_enu_to_frd_ned(quaternion)
+        dropped = int(np.count_nonzero(~np.isfinite(attitude).all(axis=1)))
+        notes.append(
+            f"attitude: the {ATTITUDE_SOURCE}, converted to body FRD → NED (NaN at the {dropped} samples where "
+            "optical tracking dropped out); its heading is aligned with the IMU's magnetic north only to "
+            "within about ±1.5° per trial"
+        )
+    if gyroscope is not None and not np.isfinite(gyroscope).all():
+        notes.append("imu_gyr has rows that are NaN or infinite: the gyroscope is left out")
+        gyroscope = None
     if movement is not None:
         extra["movement"] = movement.reshape(-1).astype(float)
     time = None
@@ -138,6 +140,11 @@ def read_hdf5(path: str | os.PathLike[str]) -> SensorLog:
     return SensorLog(
         magnetometer=flu_to_frd(magnetometer),
         accelerometer=acc_g,
+        gyroscope=flu_to_frd(gyroscope),
+        attitude=attitude,
+        attitude_source=ATTITUDE_SOURCE if attitude is not None else "",
+        attitude_reference=attitude is not None,
+        metadata=metadata,
         time=time,
         extra=extra,
         magnetometer_units="uT",

@@ -10,11 +10,24 @@ import numpy as np
 
 from ..errors import InputError
 
-__all__ = ["SensorLog", "join_logs", "SAMPLE_FIELDS"]
+__all__ = [
+    "SensorLog",
+    "join_logs",
+    "SAMPLE_FIELDS",
+    "REFERENCE_ATTITUDE_COLUMNS",
+    "ESTIMATED_ATTITUDE_COLUMNS",
+    "attitude_columns",
+]
 
 
 #: Per-sample fields of :class:`SensorLog` besides the magnetometer (arrays of N rows, or None).
 SAMPLE_FIELDS = ("accelerometer", "gyroscope", "time", "attitude", "position", "current", "throttle")
+
+#: Columns of a reference attitude (``attitude_reference``) in a table, as ``rumbo apply`` writes
+#: them: the body FRD → NED quaternion, scalar first.
+REFERENCE_ATTITUDE_COLUMNS = ("reference_qw", "reference_qx", "reference_qy", "reference_qz")
+#: Columns of a vehicle's own attitude estimate in a table.
+ESTIMATED_ATTITUDE_COLUMNS = ("attitude_qw", "attitude_qx", "attitude_qy", "attitude_qz")
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -45,13 +58,14 @@ class SensorLog:
     attitude_reference : bool
         True when ``attitude`` is a reference (ground truth) rather than the vehicle's estimate.
     position : ndarray, shape (N, 3) or None
-        Latitude and longitude in degrees (WGS 84), height in metres, from the log's GNSS.
+        Latitude and longitude in degrees (WGS 84), height in metres, from the log's GNSS;
+        NaN rows where the log has no fix near that time.
     start_utc : datetime.datetime or None
         UTC time of the first sample (timezone-aware), when the log records it.
     current : ndarray, shape (N,) or None
-        Battery current in amperes.
+        Battery current in amperes, positive when discharging; NaN where unknown.
     throttle : ndarray, shape (N,) or None
-        Throttle (or mean motor output) from 0 to 1.
+        Throttle (or mean motor output) from 0 to 1; NaN where unknown.
     extra : mapping of str to ndarray
         Other numeric columns (e.g. ``yaw_deg``), passed through by ``rumbo apply``.
     magnetometer_units, accelerometer_units : str
@@ -104,6 +118,22 @@ class SensorLog:
             extra={name: values[index] for name, values in self.extra.items()},
             **changes,
         )
+
+
+def attitude_columns(log: SensorLog) -> dict[str, np.ndarray]:
+    """The log's attitude as four named columns (:data:`REFERENCE_ATTITUDE_COLUMNS` for a
+    reference, :data:`ESTIMATED_ATTITUDE_COLUMNS` otherwise); empty without an attitude.
+
+    Examples
+    --------
+    >>> log = SensorLog(np.zeros((1, 3)), attitude=np.array([[1.0, 0, 0, 0]]), attitude_reference=True)
+    >>> list(attitude_columns(log))
+    ['reference_qw', 'reference_qx', 'reference_qy', 'reference_qz']
+    """
+    if log.attitude is None:
+        return {}
+    names = REFERENCE_ATTITUDE_COLUMNS if log.attitude_reference else ESTIMATED_ATTITUDE_COLUMNS
+    return {name: log.attitude[:, k] for k, name in enumerate(names)}
 
 
 def join_logs(logs: Sequence[SensorLog]) -> SensorLog:

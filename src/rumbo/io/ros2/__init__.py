@@ -2,32 +2,42 @@
 (``pip install 'rumbo[ros]'``).
 
 The magnetometer is ``sensor_msgs/msg/MagneticField`` (tesla, read as µT; ``--units``
-converts further), the accelerometer ``sensor_msgs/msg/Imu`` ``linear_acceleration``
-(m/s², to g), interpolated to the magnetometer's stamps. Times come from each message's
-``header.stamp`` (the bag's receive time when the stamp is zero). ROS body frames are
-x forward, y left, z up (REP 103); they are turned into rumbo's FRD (y and z negated).
+converts further). Beside it (:mod:`rumbo.io.ros2.messages`): ``sensor_msgs/msg/Imu``
+(accelerometer in m/s² to g, gyroscope in rad/s, and its orientation when it has one),
+``nav_msgs/msg/Odometry`` (the attitude when no Imu has an orientation),
+``sensor_msgs/msg/NavSatFix`` (position) and ``sensor_msgs/msg/BatteryState`` (current),
+resampled onto the magnetometer's stamps (:mod:`rumbo.io.resample`). Times come from each
+message's ``header.stamp`` (the bag's receive time when the stamp is zero); stamps on the
+wall clock (after 2001) give the log's UTC start. ROS body frames are x forward, y left,
+z up (REP 103); they are turned into rumbo's FRD (y and z negated), and ENU orientations
+into NED.
 
 ``topic`` picks the magnetometer topic when the bag has several; ``imu_topic`` the
-accelerometer's.
+Imu's. With several topics of another type and none chosen, that signal is left out
+with a note.
 """
 
 from __future__ import annotations
 
+import datetime
 import os
 from pathlib import Path
 
 import numpy as np
 
-from .._optional import require
-from ..conventions import flu_to_frd, unit_scale
-from ..errors import FileFormatError, one_line
-from .log import SensorLog
-from .resample import timed_log
+from ..._optional import require
+from ...conventions import unit_scale
+from ...errors import FileFormatError, one_line
+from ..log import SensorLog
+from ..resample import Stream, timed_log
+from . import messages
+from .messages import BATTERY_STATE, IMU, MAGNETIC_FIELD, NAV_SAT_FIX, ODOMETRY
 
-__all__ = ["read_ros2", "MAGNETIC_FIELD", "IMU"]
+__all__ = ["read_ros2", "MAGNETIC_FIELD", "IMU", "ODOMETRY", "NAV_SAT_FIX", "BATTERY_STATE"]
 
-MAGNETIC_FIELD = "sensor_msgs/msg/MagneticField"
-IMU = "sensor_msgs/msg/Imu"
+#: Stamps after this (2001-09-09, Unix time 1e9 s, in ns) are taken for wall-clock (UTC) time.
+_WALL_CLOCK_NS = 10**18
+_EPOCH = datetime.datetime(1970, 1, 1, tzinfo=datetime.timezone.utc)
 
 
 def _choose(connections, msgtype: str, topic: str | None, source: str, required: bool):
@@ -42,7 +52,7 @@ def _choose(connections, msgtype: str, topic: str | None, source: str, required:
         return chosen
     topics = sorted({c.topic for c in matching})
     if len(topics) > 1 and not required:
-        return []  # several accelerometers and none chosen: leave it out rather than guess
+        return []  # several of a kind and none chosen: leave it out rather than guess
     if len(topics) > 1:
         raise FileFormatError(f"{source}: several {msgtype} topics ({', '.join(topics)}); choose one with --topic")
     if not matching and required:
@@ -51,24 +61,80 @@ def _choose(connections, msgtype: str, topic: str | None, source: str, required:
     return matching
 
 
-def _stamp(message, bag_time_ns: int) -> float:
-    stamp = message.header.stamp
-    seconds = stamp.sec + stamp.nanosec * 1e-9
-    return seconds if seconds > 0 else bag_time_ns * 1e-9
+class _Rows:
+    """The rows of one message type: stamps, values, and the first message's frame ids."""
+
+    def __init__(self) -> None:
+        self.stamps: list[int] = []
+        self.values: list[tuple] = []
+        self.frames: tuple[str, str] | None = None
+        self.topic = ""
 
 
-def _vectors(reader, connections, attribute: str) -> tuple[np.ndarray, np.ndarray]:
-    stamps, values = [], []
+def _read(reader, chosen: dict) -> dict[str, _Rows]:
+    rows = {msgtype: _Rows() for msgtype in chosen}
+    connections = [connection for group in chosen.values() for connection in group]
     for connection, bag_time, raw in reader.messages(connections=connections):
         message = reader.deserialize(raw, connection.msgtype)
-        vector = getattr(message, attribute)
-        stamps.append(_stamp(message, bag_time))
-        values.append((vector.x, vector.y, vector.z))
-    return np.array(stamps, dtype=float), np.array(values, dtype=float).reshape(-1, 3)
+        found = rows[connection.msgtype]
+        found.stamps.append(messages.stamp(message, bag_time))
+        found.values.append(messages.VALUES[connection.msgtype](message))
+        if found.frames is None:
+            found.frames = (str(message.header.frame_id), str(getattr(message, "child_frame_id", "")))
+            found.topic = connection.topic
+    return rows
+
+
+def _arrays(found: _Rows, width: int, zero_ns: int) -> tuple[np.ndarray, np.ndarray]:
+    """Seconds from ``zero_ns`` (exact integer differences first) and the values."""
+    with np.errstate(invalid="ignore", over="ignore"):
+        seconds = np.array([(stamp - zero_ns) * 1e-9 for stamp in found.stamps], dtype=float)
+        return seconds, np.array(found.values, dtype=float).reshape(-1, width)
+
+
+def _streams(rows: dict[str, _Rows], notes: list[str], zero_ns: int) -> tuple[dict[str, Stream | None], str]:
+    """The signals beside the magnetometer, and the attitude's source; stamps in seconds
+    from ``zero_ns``."""
+    found: dict[str, Stream | None] = {}
+    attitude_source = ""
+    imu = rows.get(IMU)
+    if imu is not None and imu.values:
+        stamps, values = _arrays(imu, 10, zero_ns)
+        ned = messages.is_ned(imu.frames[0])
+        for name, columns in (("accelerometer", slice(0, 3)), ("gyroscope", slice(3, 6))):
+            if np.isfinite(values[:, columns]).all(axis=1).any():  # Imu without a rate estimate: no gyroscope
+                found[name] = Stream(stamps, messages.body_vectors(values[:, columns], ned), imu.topic)
+        orientation = messages.attitudes(values[:, 6:10], ned)
+        if np.isfinite(orientation).all(axis=1).any():
+            found["attitude"] = Stream(stamps, orientation, f"{imu.topic} orientation")
+            attitude_source = f"ROS {imu.topic} (Imu.orientation)"
+    odometry = rows.get(ODOMETRY)
+    if "attitude" not in found and odometry is not None and odometry.values:
+        world, body = (messages.is_ned(frame) for frame in odometry.frames)
+        if world != body:
+            notes.append(f"{odometry.topic}: one of its frames is NED and the other is not: its attitude is left out")
+        else:
+            stamps, values = _arrays(odometry, 4, zero_ns)
+            found["attitude"] = Stream(stamps, messages.attitudes(values, world), f"{odometry.topic} pose")
+            attitude_source = f"ROS {odometry.topic} (Odometry.pose)"
+            notes.append(
+                f"attitude from {odometry.topic} (Odometry): its world frame {odometry.frames[0]!r} is taken as ENU "
+                "(REP 103); an odometry frame's yaw origin may be arbitrary"
+            )
+    fix = rows.get(NAV_SAT_FIX)
+    if fix is not None and fix.values:
+        stamps, values = _arrays(fix, 3, zero_ns)
+        found["position"] = Stream(stamps, values, f"{fix.topic} (NavSatFix)")
+    battery = rows.get(BATTERY_STATE)
+    if battery is not None and battery.values:
+        stamps, values = _arrays(battery, 1, zero_ns)
+        found["current"] = Stream(stamps, values[:, 0], f"{battery.topic} (BatteryState)")
+        notes.append("BatteryState.current is negative when discharging (ROS); rumbo's current is positive then")
+    return found, attitude_source
 
 
 def read_ros2(path: str | os.PathLike[str], *, topic: str | None = None, imu_topic: str | None = None) -> SensorLog:
-    """Read a ROS 2 bag's MagneticField (µT) and Imu (g) messages, in FRD."""
+    """Read a ROS 2 bag's MagneticField (µT) messages and the signals beside them, in FRD/NED."""
     require("rosbags", "ros", "reading ROS 2 bags")
     from rosbags.highlevel import AnyReader
     from rosbags.typesys import Stores, get_typestore
@@ -76,39 +142,63 @@ def read_ros2(path: str | os.PathLike[str], *, topic: str | None = None, imu_top
     source = str(path)
     if not Path(path).exists():
         raise FileFormatError(f"log {source} does not exist; check the path")
+    notes: list[str] = []
     try:
         with AnyReader([Path(path)], default_typestore=get_typestore(Stores.ROS2_HUMBLE)) as reader:
-            magnetometer_connections = _choose(reader.connections, MAGNETIC_FIELD, topic, source, True)
-            imu_connections = _choose(reader.connections, IMU, imu_topic, source, False)
-            imu_left_out = not imu_connections and any(c.msgtype == IMU for c in reader.connections)
-            stamps, field = _vectors(reader, magnetometer_connections, "magnetic_field")
-            acc_stamps, acc = (
-                _vectors(reader, imu_connections, "linear_acceleration") if imu_connections else (None, None)
-            )
+            connections = reader.connections
+            chosen = {
+                MAGNETIC_FIELD: _choose(connections, MAGNETIC_FIELD, topic, source, True),
+                IMU: _choose(connections, IMU, imu_topic, source, False),
+            }
+            for msgtype in (ODOMETRY, NAV_SAT_FIX, BATTERY_STATE):
+                chosen[msgtype] = _choose(connections, msgtype, None, source, False)
+            for msgtype, group in chosen.items():
+                if not group and any(c.msgtype == msgtype for c in connections):
+                    option = " (--imu-topic)" if msgtype == IMU else ""
+                    what = "the accelerometer was left out" if msgtype == IMU else "it was left out"
+                    notes.append(f"several {msgtype.rsplit('/', 1)[-1]} topics and none chosen{option}: {what}")
+            rows = _read(reader, {msgtype: group for msgtype, group in chosen.items() if group})
     except FileFormatError:
         raise
     except Exception as exc:  # rosbags raises its own error types for damaged bags
         raise FileFormatError(
             f"{source} is not a readable ROS 2 bag ({type(exc).__name__}: {one_line(exc)}); check the file"
         ) from None
-    if field.shape[0] == 0:
+    magnetometer = rows[MAGNETIC_FIELD]
+    if not magnetometer.values:
         raise FileFormatError(f"{source}: the {MAGNETIC_FIELD} topic has no messages")
+    zero_ns = min(magnetometer.stamps)
+    stamps, field = _arrays(magnetometer, 3, zero_ns)
     order = np.argsort(stamps, kind="stable")
-    with np.errstate(over="ignore"):  # a value beyond float range in µT is caught just below
-        field_ut = flu_to_frd(field[order]) * unit_scale("T", "uT")
-    if not np.isfinite(field_ut).all():
+    ned = messages.is_ned(magnetometer.frames[0])
+    with np.errstate(over="ignore", invalid="ignore"):  # a value beyond float range in µT is caught just below
+        field_ut = messages.body_vectors(field[order], ned) * unit_scale("T", "uT")
+    if not (np.isfinite(field_ut).all() and np.isfinite(stamps).all()):
         raise FileFormatError(
             f"{source}: some MagneticField messages are NaN, infinite or beyond any field; remove them"
         )
-    notes = ["ROS body frame (x forward, y left, z up) converted to FRD (y and z negated)"]
-    if imu_left_out:  # (the reader's connections are gone once it is closed)
-        notes.append("several Imu topics and none chosen (--imu-topic): the accelerometer was left out")
+    if ned:
+        notes.insert(0, f"frame {magnetometer.frames[0]!r} is FRD/NED (its _ned suffix, REP 103): not converted")
+    else:
+        notes.insert(0, "ROS body frame (x forward, y left, z up) converted to FRD (y and z negated)")
+    streams, attitude_source = _streams(rows, notes, zero_ns)
+    stamps = stamps[order]
+    start = None
+    if zero_ns > _WALL_CLOCK_NS:
+        try:
+            start = _EPOCH + datetime.timedelta(microseconds=zero_ns // 1000)
+        except OverflowError:
+            start = None
+    else:
+        notes.append("the stamps are not wall-clock time (simulated time?): the log's UTC start is unknown")
     return timed_log(
         field_ut,
-        stamps[order],
+        stamps,
         "uT",
-        accelerometer_stamps=acc_stamps,
-        accelerometer_mps2=flu_to_frd(acc),
+        streams=streams,
         source=source,
         notes=notes,
+        attitude_source=attitude_source,
+        start_utc=start,
+        metadata={"format": "ros2", "compass": magnetometer.topic},
     )

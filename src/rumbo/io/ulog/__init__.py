@@ -1,9 +1,12 @@
 """PX4 ULog files (``.ulg``), through ``pyulog`` (``pip install 'rumbo[ulog]'``).
 
 The magnetometer comes from ``sensor_mag`` (raw, uncalibrated, gauss, in the sensor's
-frame after the driver's rotation; ``instance`` picks the ``multi_id``), the
-accelerometer from ``sensor_accel`` (m/s², converted to g), linearly interpolated to
-the magnetometer's time stamps. ``vehicle_magnetometer`` is already calibrated by PX4:
+frame after the driver's rotation; ``instance`` picks the ``multi_id``). Beside it
+(:mod:`rumbo.io.ulog.topics`): the accelerometer (m/s², converted to g), gyroscope
+(rad/s, FRD), the estimator's attitude (``vehicle_attitude``, FRD → NED), GNSS position
+and UTC, battery current and throttle, all resampled onto the magnetometer's stamps
+(:mod:`rumbo.io.resample`), and the vehicle's identity in ``metadata``.
+``vehicle_magnetometer`` is already calibrated by PX4:
 it is read only when asked for with ``topic="vehicle_magnetometer"``, and the log is
 marked as calibrated data.
 
@@ -20,10 +23,11 @@ import os
 
 import numpy as np
 
-from .._optional import require
-from ..errors import FileFormatError, one_line
-from .log import SensorLog
-from .resample import timed_log
+from ..._optional import require
+from ...errors import FileFormatError, one_line
+from ..log import SensorLog
+from ..resample import timed_log
+from . import topics
 
 __all__ = ["read_ulog", "TOPICS"]
 
@@ -42,7 +46,7 @@ def _parse(path: str | os.PathLike[str]):
     chatter = io.StringIO()  # pyulog prints its complaints; keep them out of rumbo's output
     try:
         with contextlib.redirect_stdout(chatter):
-            ulog = pyulog.ULog(str(path), message_name_filter_list=[*TOPICS, "sensor_accel"])
+            ulog = pyulog.ULog(str(path), message_name_filter_list=[*TOPICS, *topics.TOPICS_USED])
     except Exception as exc:  # pyulog raises several types for a damaged file
         raise FileFormatError(
             f"{path} is not a readable ULog file ({one_line(exc)}); check --format or the file"
@@ -50,19 +54,12 @@ def _parse(path: str | os.PathLike[str]):
     return ulog, "corrupt" in chatter.getvalue().lower()
 
 
-def _topic(ulog, name: str, instance: int):
-    for data in ulog.data_list:
-        if data.name == name and data.multi_id == instance:
-            return data
-    return None
-
-
 def read_ulog(path: str | os.PathLike[str], *, instance: int = 0, topic: str = "sensor_mag") -> SensorLog:
-    """Read the magnetometer (gauss) and accelerometer (g) of a PX4 ULog."""
+    """Read the magnetometer (gauss) of a PX4 ULog and the signals beside it (see the module notes)."""
     if topic not in TOPICS:
         raise FileFormatError(f"ULog topic must be one of {', '.join(TOPICS)}; got {topic!r}")
     ulog, damaged = _parse(path)
-    data = _topic(ulog, topic, instance)
+    data = topics.topic(ulog, topic, instance)
     if data is None and damaged:
         raise FileFormatError(f"{path} is truncated or damaged before any {topic} data; nothing to read")
     if data is None:
@@ -82,7 +79,7 @@ def read_ulog(path: str | os.PathLike[str], *, instance: int = 0, topic: str = "
         raise FileFormatError(f"{path}: {topic} has no field {', '.join(missing)}; is this a PX4 log?")
     with np.errstate(invalid="ignore"):  # a damaged field's values: the non-finite rows are dropped below
         magnetometer = np.column_stack([np.asarray(data.data[field], dtype=float) for field in TOPICS[topic]])
-    stamps = np.asarray(data.data["timestamp"], dtype=float) * 1e-6
+    stamps = topics.stamps_of(data)
     finite = np.isfinite(magnetometer).all(axis=1)
     magnetometer, stamps = magnetometer[finite], stamps[finite]
     if magnetometer.shape[0] == 0:
@@ -101,18 +98,15 @@ def read_ulog(path: str | os.PathLike[str], *, instance: int = 0, topic: str = "
                 f"{topic} was logged at {rate:.1f} Hz (PX4's default profile logs it at about 1 Hz); "
                 "set SDLOG_PROFILE to high rate or sensor comparison for calibration flights"
             )
-    acc_stamps = acc_values = None
-    accel = _topic(ulog, "sensor_accel", 0)
-    if accel is not None and all(field in accel.data for field in ("timestamp", "x", "y", "z")):
-        with np.errstate(invalid="ignore"):  # damaged values become NaN rows, which the checks skip
-            acc_values = np.column_stack([np.asarray(accel.data[f], dtype=float) for f in "xyz"])
-        acc_stamps = np.asarray(accel.data["timestamp"], dtype=float) * 1e-6
+    streams, stream_notes = topics.streams(ulog)
     return timed_log(
         magnetometer,
         stamps,
         "gauss",
-        accelerometer_stamps=acc_stamps,
-        accelerometer_mps2=acc_values,
+        streams=streams,
         source=str(path),
-        notes=notes,
+        notes=[*notes, *stream_notes],
+        attitude_source="PX4 vehicle_attitude" if streams["attitude"] is not None else "",
+        start_utc=topics.start_utc(ulog, float(stamps[0])),
+        metadata=topics.metadata(ulog, data),
     )
