@@ -128,7 +128,9 @@ def write_flight_bag(path, flight, *, storage=StoragePlugin.MCAP, imu_orientatio
     orientation = enu_flu(flight.attitude)
     timed = []
     for i in flight.every("magnetometer"):
-        timed.append((stamps_ns[i], "/imu/mag", magnetic_field(stamps_ns[i], FRD_TO_FLU @ flight.magnetometer_gauss[i] * 1e-4)))
+        timed.append(
+            (stamps_ns[i], "/imu/mag", magnetic_field(stamps_ns[i], FRD_TO_FLU @ flight.magnetometer_gauss[i] * 1e-4))
+        )
     for i in range(len(stamps_ns)):
         message = imu(
             stamps_ns[i],
@@ -138,7 +140,9 @@ def write_flight_bag(path, flight, *, storage=StoragePlugin.MCAP, imu_orientatio
         )
         timed.append((stamps_ns[i], "/imu/data", message))
     if odometry:
-        timed += [(stamps_ns[i], "/odom", odometry_message(stamps_ns[i], orientation[i])) for i in flight.every("attitude")]
+        timed += [
+            (stamps_ns[i], "/odom", odometry_message(stamps_ns[i], orientation[i])) for i in flight.every("attitude")
+        ]
     for i in flight.every("position"):
         timed.append((stamps_ns[i], "/fix", nav_sat_fix(stamps_ns[i], *flight.position[i])))
     for i in flight.every("current"):
