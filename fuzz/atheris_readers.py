@@ -12,9 +12,10 @@ format's valid seed (and keeps what earlier runs found), and a failing input is 
 there as ``crash-*``. rumbo and the parsing libraries' Python code (pyulog, pymavlink,
 h5py's Python layer, rosbags) are instrumented, so libFuzzer keeps the inputs that reach
 new branches — the hypothesis fuzzers of ``tests/test_fuzz_readers.py`` mutate the seeds
-blindly. The property is theirs: a SensorLog of finite (N, 3) samples or a RumboError
-with a one-line message, no numpy warning, within the time limit of
-:mod:`rumbo.io.bounded` (lowered to 0.5 s here). Any other exception is a crash.
+blindly. The property is theirs: a SensorLog of finite (N, 3) samples with well-formed signals
+beside them (``fuzz_support.check_signals_shape``) or a RumboError with a one-line
+message, no numpy warning, within the time limit of :mod:`rumbo.io.bounded` (lowered to
+0.5 s here). Any other exception is a crash.
 """
 
 from __future__ import annotations
@@ -48,6 +49,7 @@ with atheris.instrument_imports(include=["rumbo", "pyulog", "pymavlink", "h5py",
             pass
 
 from fuzz_corpus import SUFFIXES, build_seeds  # noqa: E402
+from fuzz_support import check_signals_shape  # noqa: E402
 
 FORMAT_OF = {"dataflash-text": "dataflash"}
 
@@ -77,6 +79,7 @@ def main() -> None:
         samples = log.magnetometer
         if not (samples.ndim == 2 and samples.shape[1] == 3 and np.isfinite(samples).all()):
             raise AssertionError("the reader returned non-finite or misshapen samples")
+        check_signals_shape(log)  # the signals beside the magnetometer are well formed too
 
     options = sys.argv[2:]
     if not any(option.startswith("-artifact_prefix=") for option in options):

@@ -131,3 +131,25 @@ def test_no_fix_damaged_attitude_and_unknown_motors_are_notes(tmp_path, flight):
     assert log.attitude is None and "ATT fields that should be numbers are not" in notes
     assert log.gyroscope is not None and log.start_utc is not None  # GPS time without a fix still counts
     assert "MOT_PWM_MIN" in FLIGHT_PARAMETERS
+
+
+def test_rumbo_apply_writes_the_signals(tmp_path, flight):
+    from rumbo.cli import main
+    from rumbo.io import read_delimited
+    from rumbo.model import Calibration
+
+    path = tmp_path / "flight.bin"
+    write_bin(path, flight_messages(flight))
+    cal = tmp_path / "cal.json"
+    Calibration(np.zeros(3), np.eye(3), 1.0, "mgauss", "mgauss", "identity").save(cal)
+    out = tmp_path / "out.csv"
+    assert main(["apply", str(cal), str(path), "-o", str(out)]) == 0
+    table, log = read_delimited(out), read_log(path)
+    for name, values in {
+        "gx": log.gyroscope[:, 0],
+        "attitude_qz": log.attitude[:, 3],
+        "latitude_deg": log.position[:, 0],
+        "current": log.current,
+        "throttle": log.throttle,
+    }.items():
+        np.testing.assert_allclose(table.extra[name], values, rtol=1e-9, atol=1e-12)

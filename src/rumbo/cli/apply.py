@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from ..io import format_delimited
-from ..io.log import attitude_columns
+from ..io.log import signal_columns
 from ..model import Calibration
 from .common import add_log_arguments, emit_text, read_log_of
 
@@ -14,7 +14,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "apply",
         help="calibrate the samples of a log with a calibration file",
-        description="Apply CAL.json to LOG; writes mx,my,mz calibrated, other numeric columns unchanged.",
+        description=(
+            "Apply CAL.json to LOG; writes mx,my,mz calibrated, the log's other signals (gx..gz in rad/s, "
+            "the attitude as quaternion columns, position, current, throttle) and other numeric columns unchanged."
+        ),
     )
     parser.add_argument("calibration", metavar="CAL.json", help="calibration written by 'rumbo fit -o'")
     add_log_arguments(parser)
@@ -32,7 +35,7 @@ def run(args: argparse.Namespace) -> int:
     columns.update({"mx": calibrated[:, 0], "my": calibrated[:, 1], "mz": calibrated[:, 2]})
     if log.accelerometer is not None:
         columns.update({"ax": log.accelerometer[:, 0], "ay": log.accelerometer[:, 1], "az": log.accelerometer[:, 2]})
-    columns.update(attitude_columns(log))
+    columns.update(signal_columns(log))
     columns.update(log.extra)
     emit_text(format_delimited(columns), args.output, inputs=[args.log, args.calibration])
     return 0

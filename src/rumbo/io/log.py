@@ -16,7 +16,8 @@ __all__ = [
     "SAMPLE_FIELDS",
     "REFERENCE_ATTITUDE_COLUMNS",
     "ESTIMATED_ATTITUDE_COLUMNS",
-    "attitude_columns",
+    "SIGNAL_COLUMNS",
+    "signal_columns",
 ]
 
 
@@ -28,6 +29,13 @@ SAMPLE_FIELDS = ("accelerometer", "gyroscope", "time", "attitude", "position", "
 REFERENCE_ATTITUDE_COLUMNS = ("reference_qw", "reference_qx", "reference_qy", "reference_qz")
 #: Columns of a vehicle's own attitude estimate in a table.
 ESTIMATED_ATTITUDE_COLUMNS = ("attitude_qw", "attitude_qx", "attitude_qy", "attitude_qz")
+#: Columns of the other per-sample signals in a table (the names ``rumbo simulate`` writes).
+SIGNAL_COLUMNS = {
+    "gyroscope": ("gx", "gy", "gz"),
+    "position": ("latitude_deg", "longitude_deg", "altitude_m"),
+    "current": ("current",),
+    "throttle": ("throttle",),
+}
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -120,20 +128,27 @@ class SensorLog:
         )
 
 
-def attitude_columns(log: SensorLog) -> dict[str, np.ndarray]:
-    """The log's attitude as four named columns (:data:`REFERENCE_ATTITUDE_COLUMNS` for a
-    reference, :data:`ESTIMATED_ATTITUDE_COLUMNS` otherwise); empty without an attitude.
+def signal_columns(log: SensorLog) -> dict[str, np.ndarray]:
+    """The log's signals besides the magnetometer, accelerometer and time as named columns
+    (:data:`SIGNAL_COLUMNS`; the attitude as :data:`REFERENCE_ATTITUDE_COLUMNS` for a
+    reference, :data:`ESTIMATED_ATTITUDE_COLUMNS` otherwise), for writing a table.
 
     Examples
     --------
     >>> log = SensorLog(np.zeros((1, 3)), attitude=np.array([[1.0, 0, 0, 0]]), attitude_reference=True)
-    >>> list(attitude_columns(log))
+    >>> list(signal_columns(log))
     ['reference_qw', 'reference_qx', 'reference_qy', 'reference_qz']
     """
-    if log.attitude is None:
-        return {}
-    names = REFERENCE_ATTITUDE_COLUMNS if log.attitude_reference else ESTIMATED_ATTITUDE_COLUMNS
-    return {name: log.attitude[:, k] for k, name in enumerate(names)}
+    columns: dict[str, np.ndarray] = {}
+    for name, names in SIGNAL_COLUMNS.items():
+        values = getattr(log, name)
+        if values is not None:
+            values = np.asarray(values).reshape(len(log), -1)
+            columns.update({column: values[:, k] for k, column in enumerate(names)})
+    if log.attitude is not None:
+        names = REFERENCE_ATTITUDE_COLUMNS if log.attitude_reference else ESTIMATED_ATTITUDE_COLUMNS
+        columns.update({name: log.attitude[:, k] for k, name in enumerate(names)})
+    return columns
 
 
 def join_logs(logs: Sequence[SensorLog]) -> SensorLog:
