@@ -42,6 +42,10 @@ def test_a_written_trial_with_a_gyroscope(tmp_path):
     assert error.max() < 1e-12 and np.isnan(log.attitude[5]).all()
     assert log.attitude_reference and "±1.5°" in " ".join(log.notes) and log.metadata["format"] == "hdf5"
     assert "reference_qw" not in log.extra
+    with h5py.File(path, "r+") as handle:
+        handle["imu_gyr"][7, 1] = np.nan  # a damaged gyroscope sample
+    damaged = read_log(path)
+    assert damaged.gyroscope is None and any("imu_gyr has rows that are NaN" in note for note in damaged.notes)
 
 
 @pytest.mark.parametrize(
