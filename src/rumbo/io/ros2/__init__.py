@@ -32,6 +32,7 @@ from ..log import SensorLog
 from ..resample import Stream, timed_log
 from . import messages
 from .messages import BATTERY_STATE, IMU, MAGNETIC_FIELD, NAV_SAT_FIX, ODOMETRY
+from .types import typestore_for
 
 __all__ = ["read_ros2", "MAGNETIC_FIELD", "IMU", "ODOMETRY", "NAV_SAT_FIX", "BATTERY_STATE"]
 
@@ -74,8 +75,9 @@ class _Rows:
 def _read(reader, chosen: dict) -> dict[str, _Rows]:
     rows = {msgtype: _Rows() for msgtype in chosen}
     connections = [connection for group in chosen.values() for connection in group]
+    store = typestore_for(connections)
     for connection, bag_time, raw in reader.messages(connections=connections):
-        message = reader.deserialize(raw, connection.msgtype)
+        message = store.deserialize_cdr(raw, connection.msgtype)
         found = rows[connection.msgtype]
         found.stamps.append(messages.stamp(message, bag_time))
         found.values.append(messages.VALUES[connection.msgtype](message))
@@ -136,15 +138,14 @@ def _streams(rows: dict[str, _Rows], notes: list[str], zero_ns: int) -> tuple[di
 def read_ros2(path: str | os.PathLike[str], *, topic: str | None = None, imu_topic: str | None = None) -> SensorLog:
     """Read a ROS 2 bag's MagneticField (µT) messages and the signals beside them, in FRD/NED."""
     require("rosbags", "ros", "reading ROS 2 bags")
-    from rosbags.highlevel import AnyReader
-    from rosbags.typesys import Stores, get_typestore
+    from rosbags.rosbag2 import Reader
 
     source = str(path)
     if not Path(path).exists():
         raise FileFormatError(f"log {source} does not exist; check the path")
     notes: list[str] = []
     try:
-        with AnyReader([Path(path)], default_typestore=get_typestore(Stores.ROS2_HUMBLE)) as reader:
+        with Reader(Path(path)) as reader:
             connections = reader.connections
             chosen = {
                 MAGNETIC_FIELD: _choose(connections, MAGNETIC_FIELD, topic, source, True),
