@@ -48,6 +48,13 @@ def test_every_signal_matches_the_flight(tmp_path, flight, legacy_gps):
         "compass": "396825",
     }
     assert "slerp" in " ".join(log.notes)
+    assert "board is rotated" not in " ".join(log.notes)
+
+
+def test_a_rotated_board_is_noted(tmp_path, flight):
+    path = tmp_path / "rotated.ulg"
+    write_ulog(path, flight_topics(flight), parameters={"SENS_BOARD_ROT": 4.0}, info=INFO)
+    assert any("SENS_BOARD_ROT = 4" in note and "board's frame" in note for note in read_log(path).notes)
 
 
 def test_a_level_board_keeps_px4s_convention(tmp_path):

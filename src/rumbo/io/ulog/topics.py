@@ -18,7 +18,9 @@ Field meanings and units are PX4's ``msg/*.msg`` definitions:
   else ``actuator_outputs.output[..]`` (PWM µs) scaled by the PWM range parameters.
 
 Stamps are ``timestamp_sample`` (the time the data was sampled) where the topic has it
-and it is set, else ``timestamp``, in seconds since boot.
+and it is set, else ``timestamp``, in seconds since boot. The ``sensor_*`` topics are in
+the board's frame (FRD, after the driver's rotation), ``vehicle_attitude`` in the
+vehicle's: a note says when ``SENS_BOARD_ROT`` or the board offsets turn one into the other.
 """
 
 from __future__ import annotations
@@ -193,6 +195,20 @@ def _throttle_from_outputs(ulog) -> tuple[Stream | None, list[str]]:
     return Stream(stamps_of(data), throttle, f"actuator_outputs (mean of {len(motors)} PWM outputs)"), notes
 
 
+def _board_rotation_note(ulog) -> list[str]:
+    """``sensor_*`` topics are in the board's frame; ``vehicle_attitude`` in the vehicle's, which
+    ``SENS_BOARD_ROT`` and ``SENS_BOARD_X/Y/Z_OFF`` turn the board's into."""
+    parameters = ulog.initial_parameters
+    names = ("SENS_BOARD_ROT", "SENS_BOARD_X_OFF", "SENS_BOARD_Y_OFF", "SENS_BOARD_Z_OFF")
+    turned = [f"{name} = {parameters[name]:g}" for name in names if parameters.get(name, 0) not in (0, None)]
+    if not turned:
+        return []
+    return [
+        f"the board is rotated in the vehicle ({', '.join(turned)}): the sensor topics are in the board's frame, "
+        "vehicle_attitude in the vehicle's"
+    ]
+
+
 def streams(ulog) -> tuple[dict[str, Stream | None], list[str]]:
     """Every signal the log has besides the magnetometer, and notes on how it was found."""
     throttle = _throttle_from_motors(ulog)
@@ -207,6 +223,8 @@ def streams(ulog) -> tuple[dict[str, Stream | None], list[str]]:
         "current": _current(ulog),
         "throttle": throttle,
     }
+    if found["attitude"] is not None:
+        notes += _board_rotation_note(ulog)
     return found, notes
 
 
