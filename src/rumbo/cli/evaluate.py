@@ -27,8 +27,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "errors measured - reference wrapped to (-180, 180], with mean, sample std, RMS, max |error| and n. "
             "Yaw is the forward heading, or the on-end heading where |pitch| > 85 deg; it is compared as true "
             "heading when the declination is known, as magnetic heading otherwise. A log with a reference "
-            "orientation as quaternion columns (reference_qw..qz, e.g. a BROAD HDF5 recording) is compared "
-            "with that orientation's ZYX angles."
+            "attitude (a BROAD HDF5 recording's optical reference, or the reference_qw..qz columns 'rumbo apply' "
+            "writes of it) is compared with that attitude's ZYX angles."
         ),
     )
     add_orientation_arguments(parser)
@@ -60,8 +60,8 @@ def _reference_columns(text: str) -> dict[str, str]:
 
 
 def _reference_from_quaternions(quaternion: np.ndarray) -> dict[str, np.ndarray]:
-    """ZYX yaw, pitch, roll of a reference orientation (body→NED quaternions, as the HDF5
-    reader gives BROAD's optical reference); NaN where the reference is missing."""
+    """ZYX yaw, pitch, roll of a reference attitude given as body→NED quaternions; NaN where
+    the reference is missing."""
     angles = {f"reference_{angle}_deg": np.full(len(quaternion), np.nan) for angle in ("yaw", "pitch", "roll")}
     known = np.isfinite(quaternion).all(axis=1) & (np.linalg.norm(quaternion, axis=1) > 0)
     if known.any():

@@ -10,14 +10,32 @@ import numpy as np
 
 from ..errors import InputError
 
-__all__ = ["SensorLog", "join_logs", "SAMPLE_FIELDS", "REFERENCE_QUATERNION"]
+__all__ = [
+    "SensorLog",
+    "join_logs",
+    "SAMPLE_FIELDS",
+    "REFERENCE_ATTITUDE_COLUMNS",
+    "ESTIMATED_ATTITUDE_COLUMNS",
+    "SIGNAL_COLUMNS",
+    "signal_columns",
+]
 
-
-#: Extra columns that hold a reference orientation (body → NED quaternion, scalar first).
-REFERENCE_QUATERNION = ("reference_qw", "reference_qx", "reference_qy", "reference_qz")
 
 #: Per-sample fields of :class:`SensorLog` besides the magnetometer (arrays of N rows, or None).
 SAMPLE_FIELDS = ("accelerometer", "gyroscope", "time", "attitude", "position", "current", "throttle")
+
+#: Columns of a reference attitude (``attitude_reference``) in a table, as ``rumbo apply`` writes
+#: them: the body FRD → NED quaternion, scalar first.
+REFERENCE_ATTITUDE_COLUMNS = ("reference_qw", "reference_qx", "reference_qy", "reference_qz")
+#: Columns of a vehicle's own attitude estimate in a table.
+ESTIMATED_ATTITUDE_COLUMNS = ("attitude_qw", "attitude_qx", "attitude_qy", "attitude_qz")
+#: Columns of the other per-sample signals in a table (the names ``rumbo simulate`` writes).
+SIGNAL_COLUMNS = {
+    "gyroscope": ("gx", "gy", "gz"),
+    "position": ("latitude_deg", "longitude_deg", "altitude_m"),
+    "current": ("current",),
+    "throttle": ("throttle",),
+}
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -48,13 +66,14 @@ class SensorLog:
     attitude_reference : bool
         True when ``attitude`` is a reference (ground truth) rather than the vehicle's estimate.
     position : ndarray, shape (N, 3) or None
-        Latitude and longitude in degrees (WGS 84), height in metres, from the log's GNSS.
+        Latitude and longitude in degrees (WGS 84), height in metres, from the log's GNSS;
+        NaN rows where the log has no fix near that time.
     start_utc : datetime.datetime or None
         UTC time of the first sample (timezone-aware), when the log records it.
     current : ndarray, shape (N,) or None
-        Battery current in amperes.
+        Battery current in amperes, positive when discharging; NaN where unknown.
     throttle : ndarray, shape (N,) or None
-        Throttle (or mean motor output) from 0 to 1.
+        Throttle (or mean motor output) from 0 to 1; NaN where unknown.
     extra : mapping of str to ndarray
         Other numeric columns (e.g. ``yaw_deg``), passed through by ``rumbo apply``.
     magnetometer_units, accelerometer_units : str
@@ -95,8 +114,8 @@ class SensorLog:
         when it is a reference, else the ``reference_qw..qz`` columns of a text log; None without one."""
         if self.attitude is not None and self.attitude_reference:
             return self.attitude
-        if all(name in self.extra for name in REFERENCE_QUATERNION):
-            return np.column_stack([self.extra[name] for name in REFERENCE_QUATERNION])
+        if all(name in self.extra for name in REFERENCE_ATTITUDE_COLUMNS):
+            return np.column_stack([self.extra[name] for name in REFERENCE_ATTITUDE_COLUMNS])
         return None
 
     def rows(self, index: np.ndarray | slice) -> SensorLog:
@@ -117,6 +136,29 @@ class SensorLog:
             extra={name: values[index] for name, values in self.extra.items()},
             **changes,
         )
+
+
+def signal_columns(log: SensorLog) -> dict[str, np.ndarray]:
+    """The log's signals besides the magnetometer, accelerometer and time as named columns
+    (:data:`SIGNAL_COLUMNS`; the attitude as :data:`REFERENCE_ATTITUDE_COLUMNS` for a
+    reference, :data:`ESTIMATED_ATTITUDE_COLUMNS` otherwise), for writing a table.
+
+    Examples
+    --------
+    >>> log = SensorLog(np.zeros((1, 3)), attitude=np.array([[1.0, 0, 0, 0]]), attitude_reference=True)
+    >>> list(signal_columns(log))
+    ['reference_qw', 'reference_qx', 'reference_qy', 'reference_qz']
+    """
+    columns: dict[str, np.ndarray] = {}
+    for name, names in SIGNAL_COLUMNS.items():
+        values = getattr(log, name)
+        if values is not None:
+            values = np.asarray(values).reshape(len(log), -1)
+            columns.update({column: values[:, k] for k, column in enumerate(names)})
+    if log.attitude is not None:
+        names = REFERENCE_ATTITUDE_COLUMNS if log.attitude_reference else ESTIMATED_ATTITUDE_COLUMNS
+        columns.update({name: log.attitude[:, k] for k, name in enumerate(names)})
+    return columns
 
 
 def join_logs(logs: Sequence[SensorLog]) -> SensorLog:
