@@ -29,7 +29,7 @@ from ..errors import FileFormatError, one_line
 from .log import SensorLog
 from .resample import timed_log
 
-__all__ = ["read_dataflash", "undo_correction"]
+__all__ = ["read_dataflash", "dataflash_instances", "undo_correction"]
 
 _OLD_NAMES = {"MAG": 0, "MAG2": 1, "MAG3": 2, "IMU": 0, "IMU2": 1, "IMU3": 2, "ACC": 0, "ACC1": 0}
 
@@ -174,3 +174,19 @@ def read_dataflash(path: str | os.PathLike[str], *, instance: int = 0) -> Sensor
         source=str(path),
         notes=notes,
     )
+
+
+def dataflash_instances(path: str | os.PathLike[str]) -> tuple[int, ...]:
+    """The compass instances with ``MAG`` messages in an ArduPilot log, in order (for
+    ``instance=``; used by ``rumbo batch`` to give each compass its row)."""
+    reader = _open(path)
+    found: set[int] = set()
+    try:
+        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+            while (message := reader.recv_match(type=["MAG", "MAG2", "MAG3"])) is not None:
+                found.add(_instance(message))
+    except Exception as exc:
+        raise FileFormatError(
+            f"{path}: the DataFlash log is damaged ({one_line(exc)}); nothing usable was read"
+        ) from None
+    return tuple(sorted(found - {-1}))

@@ -25,7 +25,7 @@ from ..errors import FileFormatError, one_line
 from .log import SensorLog
 from .resample import timed_log
 
-__all__ = ["read_ulog", "TOPICS"]
+__all__ = ["read_ulog", "ulog_instances", "TOPICS"]
 
 #: Magnetometer topics and the names of their x, y, z fields.
 TOPICS = {
@@ -35,14 +35,14 @@ TOPICS = {
 _SLOW_HZ = 5.0
 
 
-def _parse(path: str | os.PathLike[str]):
+def _parse(path: str | os.PathLike[str], topics: tuple[str, ...] = (*TOPICS, "sensor_accel")):
     pyulog = require("pyulog", "ulog", "reading PX4 ULog files")
     if not os.path.isfile(path):
         raise FileFormatError(f"log {path} does not exist; check the path")
     chatter = io.StringIO()  # pyulog prints its complaints; keep them out of rumbo's output
     try:
         with contextlib.redirect_stdout(chatter):
-            ulog = pyulog.ULog(str(path), message_name_filter_list=[*TOPICS, "sensor_accel"])
+            ulog = pyulog.ULog(str(path), message_name_filter_list=list(topics))
     except Exception as exc:  # pyulog raises several types for a damaged file
         raise FileFormatError(
             f"{path} is not a readable ULog file ({one_line(exc)}); check --format or the file"
@@ -116,3 +116,12 @@ def read_ulog(path: str | os.PathLike[str], *, instance: int = 0, topic: str = "
         source=str(path),
         notes=notes,
     )
+
+
+def ulog_instances(path: str | os.PathLike[str], topic: str = "sensor_mag") -> tuple[int, ...]:
+    """The ``multi_id`` of every ``topic`` instance with data in a ULog, in order (for
+    ``instance=``; used by ``rumbo batch`` to give each magnetometer its row)."""
+    if topic not in TOPICS:
+        raise FileFormatError(f"ULog topic must be one of {', '.join(TOPICS)}; got {topic!r}")
+    ulog, _ = _parse(path, (topic,))
+    return tuple(sorted({data.multi_id for data in ulog.data_list if data.name == topic}))
