@@ -15,8 +15,9 @@ A change is a **step** when it is beyond both
   long log is far smaller than what a real flight changes (temperature, coverage), and
   1 % of the field is about half a degree of heading.
 
-A compass's **status** (:class:`CompassHealth`): ``failing`` when its latest log could not be
-calibrated or was judged poor; ``step`` when the latest pair is a step (the installation
+A compass's **status** (:class:`CompassHealth`): ``failing`` when its latest log that could be
+read was judged poor or could not be calibrated (a file that cannot be read at all says
+nothing about the compass: it is counted, not judged); ``step`` when the latest pair is a step (the installation
 changed: a new battery lead, a swapped motor — recalibrate); ``drifting`` when the offset or
 radius moved beyond the same thresholds since the last step with no single step;
 ``stable`` otherwise; ``too few logs`` with fewer than two calibrated logs.
@@ -59,7 +60,7 @@ STEP_FLOOR_PERCENT = 1.0
 STATUSES = ("failing", "step", "drifting", "stable", "too few logs")
 #: Columns a health check reads from the batch's table.
 HEALTH_COLUMNS = (
-    "path", "name", "vehicle", "instance", "compass", "start_utc", "error", "verdict", "raw_units",
+    "path", "name", "vehicle", "instance", "compass", "start_utc", "n_samples", "error", "verdict", "raw_units",
     *(f"hard_iron_offset_{a}" for a in AXES), *(f"uncertainty_offset_std_{a}" for a in AXES),
     "field_radius", "field_radius_std", "field_ratio", "wmm_field_ut", "moments", "samples", "samples_accelerometer",
 )  # fmt: skip
@@ -173,7 +174,7 @@ class CompassHealth:
     radius_drift_percent : float or None
         Field-strength change over the same logs, percent.
     latest : mapping
-        The latest log's row.
+        The latest calibrated log's row (the latest log's when none was calibrated).
     merged : Result or None
         The calibration of the merged moments since ``since`` (``--merge``).
     merged_logs : int
@@ -293,8 +294,10 @@ def steps_of(
 
 
 def _status(ordered: Sequence[Mapping[str, Any]], steps: Sequence[Step], drift: _Change | None) -> str:
-    latest = ordered[-1]
-    if latest.get("error") or latest.get("verdict") == "poor":
+    read = [
+        row for row in ordered if row.get("n_samples") is not None
+    ]  # an unreadable file says nothing of the compass
+    if read and (read[-1].get("error") or read[-1].get("verdict") == "poor"):
         return "failing"
     if len([row for row in ordered if _calibrated(row)]) < 2:
         return "too few logs"
@@ -346,7 +349,7 @@ def compass_health(
                 since=(segment[0].get("name") if segment else None),
                 drift_percent=None if drift is None else drift.offset_percent,
                 radius_drift_percent=None if drift is None else drift.radius_percent,
-                latest=ordered[-1],
+                latest=good[-1] if good else ordered[-1],
                 merged=merged,
                 merged_logs=merged_logs,
             )

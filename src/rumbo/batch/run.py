@@ -185,8 +185,10 @@ def _dask_client(workers: int, scheduler: str | None, memory_limit: str | None) 
         return
     if workers < 1:
         raise InputError(f"--workers must be at least 1 (0 runs the plain loop); got {workers}")
-    # The batch keeps a few tasks per thread in flight; let the scheduler send them on at once.
-    with dask.config.set({"distributed.scheduler.worker-saturation": float("inf")}):
+    # The batch keeps a few tasks per thread in flight: the scheduler sends them on at once. The workers'
+    # statistical profiler (a stack sample of every thread each 10 ms) slowed short tasks by up to half.
+    local = {"distributed.scheduler.worker-saturation": float("inf"), "distributed.worker.profile.enabled": False}
+    with dask.config.set(local):
         cluster = distributed.LocalCluster(
             n_workers=workers,
             threads_per_worker=1,

@@ -12,13 +12,13 @@ import sys
 from collections.abc import Sequence
 
 from ..errors import RumboError, one_line
-from . import apply, bearing, compare, demo, evaluate, export, field, fit, heading, record, report, simulate
+from . import apply, batch, bearing, compare, demo, evaluate, export, field, fit, heading, record, report, simulate
 from .common import ArgumentParser
 
 __all__ = ["main", "build_parser"]
 
 #: Command modules, in the order ``rumbo --help`` lists them.
-COMMANDS = (fit, apply, compare, report, export, record, heading, evaluate, bearing, field, simulate, demo)
+COMMANDS = (fit, apply, compare, report, export, record, heading, evaluate, bearing, field, simulate, batch, demo)
 
 
 def build_parser() -> ArgumentParser:
