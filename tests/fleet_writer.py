@@ -110,27 +110,29 @@ def write_fleet(
     folder: Path,
     *,
     vehicles: Sequence[str] = ("csv", "ulog", "dataflash", "dataflash-text"),
-    flights: int = 6,
+    flights: int | Sequence[int] = 6,
     samples: int = 300,
     jump: tuple[int, int, float] | None = (1, 3, 0.2),
     damaged: bool = True,
     seed: int = 0,
 ) -> list[Flight]:
-    """Write ``flights`` logs of each vehicle (one format each, ``uav-1``, ``uav-2``, ... as folders).
+    """Write ``flights`` logs of each vehicle (one format each, ``uav-1``, ``uav-2``, ... as folders;
+    ``flights``: one count for all, or one per vehicle).
 
     ``jump = (vehicle number, flight, fraction of the field)``: that vehicle's first compass's
     offset moves by that share of the field along x from that flight on. ``damaged``: a
     truncated ULog and a file of junk bytes join the first vehicles' folders.
     """
     rng = np.random.default_rng(seed)
+    counts = [flights] * len(vehicles) if isinstance(flights, int) else list(flights)
     written = []
-    for number, kind in enumerate(vehicles, start=1):
+    for number, (kind, count) in enumerate(zip(vehicles, counts), start=1):
         suffix, gain, noise, instances = FORMATS[kind]
         vehicle = f"uav-{number}"
         (folder / vehicle).mkdir(parents=True, exist_ok=True)
         base = [rng.normal(0, 20, 3) * gain for _ in range(instances)]
         sensors = [_sensor(rng, gain, noise, b) for b in base]
-        for flight in range(flights):
+        for flight in range(count):
             offsets = [np.array(b, dtype=float) for b in base]
             if jump is not None and jump[0] == number and flight >= jump[1]:
                 offsets[0] = offsets[0] + np.array([jump[2] * 23.0 * gain, 0.0, 0.0])

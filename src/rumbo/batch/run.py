@@ -209,8 +209,9 @@ def _on_dask(
     client: Any, batches: list[list[LogFile]], plan: Plan, hashes: set[str], collector: _Collector, total: int
 ) -> None:
     distributed = require("distributed", "batch", "rumbo batch on Dask")
-    plan_future = client.scatter(plan, broadcast=True, hash=False)
-    done_future = client.scatter(frozenset(hashes), broadcast=True, hash=False) if hashes else frozenset()
+    # scatter() sends each item of a list or set on its own: each object goes in a list of one
+    (plan_future,) = client.scatter([plan], broadcast=True, hash=False)
+    (done_future,) = client.scatter([frozenset(hashes)], broadcast=True, hash=False)
     run_id = uuid.uuid4().hex[:8]
     queue = list(reversed(batches))
     futures: dict[Any, list[LogFile]] = {}
