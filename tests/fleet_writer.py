@@ -160,3 +160,23 @@ def write_fleet(
         (folder / "uav-1" / "flight-999.ulg").write_bytes(blob[:150])
         (folder / "uav-2" / "flight-998.bin").write_bytes(bytes(rng.integers(0, 256, 600, dtype=np.uint8)))
     return written
+
+
+def write_csv_flights(folder: Path, offsets: Sequence[Sequence[float]], n: int = 300) -> list[Path]:
+    """One vehicle's CSV flights (``folder/uav-1/flight-NN.csv``), one per hard-iron offset (counts)."""
+    sensor = Magnetometer(scale=(1.0, 1.04, 0.97), nonorthogonality_deg=(0.5, -0.3, 0.2), gain=9.2, noise=1.0)
+    paths = []
+    for k, offset in enumerate(offsets):
+        rec = simulate_recording(
+            dataclasses.replace(sensor, hard_iron=tuple(offset)),
+            n=n,
+            attitude="tumble",
+            accelerometer=Accelerometer(noise=0.002),
+            rate_hz=RATE_HZ,
+            seed=k,
+        )
+        path = folder / "uav-1" / f"flight-{k:02d}.csv"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        _write_csv(path, [rec], 0)
+        paths.append(path)
+    return paths

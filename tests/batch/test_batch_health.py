@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import dataclasses
 import datetime
 import os
 
 import numpy as np
 import pytest
+from fleet_writer import write_csv_flights
 
 from rumbo.batch import Plan, compass_health, find_logs, merged_calibration, run_batch
 from rumbo.batch.health import steps_of
@@ -16,9 +16,8 @@ from rumbo.earth.geomag import field
 from rumbo.errors import InputError
 from rumbo.fit.accumulate import MomentAccumulator
 from rumbo.fit.moments import DesignMoments
-from rumbo.io import SensorLog, join_logs, read_log, write_delimited
+from rumbo.io import SensorLog, join_logs, read_log
 from rumbo.pipeline import Settings, calibrate
-from rumbo.sim import Accelerometer, Magnetometer, simulate_recording
 
 RADIUS = 200.0
 
@@ -111,29 +110,8 @@ def test_packed_moments_rebuild_the_scatter(rng):
         unpack_moments([1.0, 2.0])
 
 
-def _fleet_csvs(folder, offsets, n=300):
-    paths = []
-    sensor = Magnetometer(scale=(1.0, 1.04, 0.97), nonorthogonality_deg=(0.5, -0.3, 0.2), gain=9.2, noise=1.0)
-    for k, offset in enumerate(offsets):
-        rec = simulate_recording(
-            dataclasses.replace(sensor, hard_iron=offset),
-            n=n,
-            attitude="tumble",
-            accelerometer=Accelerometer(noise=0.002),
-            rate_hz=10.0,
-            seed=k,
-        )
-        path = folder / "uav-1" / f"flight-{k:02d}.csv"
-        path.parent.mkdir(parents=True, exist_ok=True)
-        columns = {"t": rec.time, **{f"m{a}": rec.magnetometer[:, i] for i, a in enumerate("xyz")}}
-        columns.update({f"a{a}": rec.accelerometer[:, i] for i, a in enumerate("xyz")})
-        write_delimited(path, columns)
-        paths.append(path)
-    return paths
-
-
 def test_merged_moments_equal_one_fit_over_the_concatenated_logs(tmp_path):
-    paths = _fleet_csvs(tmp_path, [(30.0, -12.0, 4.0)] * 4)
+    paths = write_csv_flights(tmp_path, [(30.0, -12.0, 4.0)] * 4)
     report = run_batch(
         find_logs([str(tmp_path)], vehicle_from="folder"), Plan(Settings()), tmp_path / "f.parquet", workers=0
     )
@@ -157,7 +135,7 @@ def test_merged_moments_equal_one_fit_over_the_concatenated_logs(tmp_path):
 
 def test_merging_stops_at_the_last_step(tmp_path):
     offsets = [(30.0, -12.0, 4.0)] * 2 + [(70.0, -12.0, 4.0)] * 3  # a new battery lead before flight 2
-    paths = _fleet_csvs(tmp_path, offsets)
+    paths = write_csv_flights(tmp_path, offsets)
     report = run_batch(
         find_logs([str(tmp_path)], vehicle_from="folder"), Plan(Settings()), tmp_path / "f.parquet", workers=0
     )
@@ -180,7 +158,7 @@ def test_metadata_from_the_log_decides_vehicle_order_and_site(tmp_path, monkeypa
     import rumbo.batch.work as work
     from rumbo.pipeline import Loaded
 
-    paths = _fleet_csvs(tmp_path, [(30.0, -12.0, 4.0)] * 3)
+    paths = write_csv_flights(tmp_path, [(30.0, -12.0, 4.0)] * 3)
     start = datetime.datetime(2024, 5, 1, 12, tzinfo=datetime.timezone.utc)
     starts = {
         paths[0].name: start + datetime.timedelta(days=2),
