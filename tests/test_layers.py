@@ -23,6 +23,7 @@ ALLOWED = {
     "sim": CORE,
     "export": CORE | {"io"},
     "pipeline": CORE | {"io", "fit", "assess", "earth"},
+    "batch": CORE | {"io", "fit", "assess", "earth", "pipeline"},
 }
 
 

@@ -1,0 +1,151 @@
+"""``rumbo batch`` throughput: a plain loop against Dask with one and two workers, on 1 000 simulated logs.
+
+The fleet: 50 vehicles of 20 flights each, half logging CSV (counts; one magnetometer)
+and half PX4 ULog (gauss; two magnetometers, so two rows a log), 300 samples a flight of
+a hand-tumbled board at 10 Hz (``tests/fleet_writer.py``). Each configuration calibrates
+every log into a fresh Parquet file, after one log of each format has been read in the
+process that will read the rest (imports and first calls are not timed), with :func:`rumbo.batch.run_batch`, the same function
+``rumbo batch`` runs:
+
+- **plain loop**: ``workers=0``, :func:`rumbo.batch.work.process_logs` in this process;
+- **Dask, 1 worker** and **Dask, 2 workers**: a ``LocalCluster`` of worker processes (one
+  thread each), started and warmed up (rumbo imported on every worker) before the clock
+  starts; the start-up is reported on its own.
+
+It prints logs per second, each Dask run's time over the plain loop's (the overhead at
+one worker), each worker's peak resident memory (``ru_maxrss``), and the workers' resident
+memory after 10 %, 50 % and 100 % of the two-worker run (bounded: it does not grow with
+the logs). ``--repeat`` runs the plain loop and the one-worker cluster again, alternately,
+so the machine's load drifts across both.
+
+Run: ``.venv/bin/python benchmarks/batch.py [--logs 1000] [--repeat 1]``; and
+``.venv/bin/python benchmarks/batch.py --fleet-folder logs/`` writes the mixed demo folder
+of docs/batch.md (CSV, ULog, DataFlash .bin and .log, a damaged file, a jump) and exits.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import os
+import resource
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests"))  # the fleet writer and the ULog/DataFlash writers the tests use
+
+from fleet_writer import write_fleet  # noqa: E402
+
+from rumbo.batch import Plan, find_logs, run_batch  # noqa: E402
+from rumbo.pipeline import Settings  # noqa: E402
+
+
+def _peak_rss_mb() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def _rss_mb() -> float:
+    import psutil
+
+    return psutil.Process().memory_info().rss / 2**20
+
+
+def _write(folder: Path, logs: int) -> None:
+    vehicles = max(1, logs // 20)
+    write_fleet(folder, vehicles=("csv", "ulog") * (vehicles // 2) + ("csv",) * (vehicles % 2), flights=logs // vehicles,
+                samples=300, jump=(1, 10, 0.2), damaged=False)  # fmt: skip
+
+
+def _plain(logs, output: Path) -> tuple[float, int]:
+    started = time.perf_counter()
+    report = run_batch(logs, Plan(Settings()), output, workers=0)
+    return time.perf_counter() - started, report.rows
+
+
+def _warm_up(logs) -> None:
+    """Import and run once everything a log of each format needs (readers, fits, assessment)."""
+    from rumbo.batch.work import process_logs
+
+    process_logs(logs, Plan(Settings()))
+
+
+def _dask(logs, output: Path, workers: int, warm, memory: list | None = None) -> dict:
+    import dask
+    from distributed import Client, LocalCluster
+
+    started = time.perf_counter()
+    with dask.config.set(
+        {"distributed.scheduler.worker-saturation": float("inf"), "distributed.worker.profile.enabled": False}
+    ):
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                               silence_logs=logging.CRITICAL)  # fmt: skip
+    with cluster, Client(cluster) as client:
+        client.run(_warm_up, warm)  # every worker reads one log of each format first, as the plain loop's process did
+        startup = time.perf_counter() - started
+        marks = {len(logs) // 10, len(logs) // 2}
+
+        def progress(done, total, name):
+            if memory is not None and done in marks:
+                memory.append((done, sorted(client.run(_rss_mb).values())))
+
+        started = time.perf_counter()
+        report = run_batch(logs, Plan(Settings()), output, client=client, progress=progress)
+        seconds = time.perf_counter() - started
+        peaks = sorted(client.run(_peak_rss_mb).values())
+        if memory is not None:
+            memory.append((len(logs), sorted(client.run(_rss_mb).values())))
+    return {"seconds": seconds, "startup": startup, "rows": report.rows, "peaks": peaks}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--logs", type=int, default=1000, help="simulated logs (default 1000)")
+    parser.add_argument("--repeat", type=int, default=1, help="times to run the plain loop and the 1-worker cluster")
+    parser.add_argument("--fleet-folder", type=Path, help="only write the mixed demo folder here and exit")
+    args = parser.parse_args()
+    if args.fleet_folder is not None:
+        flights = write_fleet(args.fleet_folder, vehicles=("csv", "ulog", "dataflash", "dataflash-text"),
+                              flights=(8, 6, 5, 3), samples=300, jump=(1, 3, 0.2))  # fmt: skip
+        print(f"wrote {len(flights)} flights of 4 vehicles and 2 damaged files in {args.fleet_folder}")
+        print("uav-1's offset jumps by 20 % of the field between flight-002.csv and flight-003.csv")
+        return
+    with tempfile.TemporaryDirectory() as scratch:
+        folder = Path(scratch) / "fleet"
+        started = time.perf_counter()
+        _write(folder, args.logs)
+        logs = find_logs([str(folder)], vehicle_from="folder")
+        print(
+            f"{len(logs)} logs written in {time.perf_counter() - started:.1f} s ({sum(log.size for log in logs) / 2**20:.1f} MiB)"
+        )
+        print(f"machine: {os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.1f} at the start")
+        warm = [next(log for log in logs if log.path.endswith(suffix)) for suffix in (".csv", ".ulg")]
+        _warm_up(warm)
+        plain, one = [], []
+        for k in range(args.repeat):
+            seconds, rows = _plain(logs, Path(scratch) / f"plain-{k}.parquet")
+            plain.append(seconds)
+            print(f"plain loop        {seconds:7.1f} s  {len(logs) / seconds:6.1f} logs/s  ({rows} rows)")
+            run = _dask(logs, Path(scratch) / f"one-{k}.parquet", 1, warm)
+            one.append(run)
+            print(f"Dask, 1 worker    {run['seconds']:7.1f} s  {len(logs) / run['seconds']:6.1f} logs/s  "
+                  f"x{run['seconds'] / seconds:.3f} of the plain loop  (start-up {run['startup']:.1f} s; "
+                  f"worker peak RSS {run['peaks'][0]:.0f} MB)")  # fmt: skip
+        memory: list = []
+        two = _dask(logs, Path(scratch) / "two.parquet", 2, warm, memory)
+        best = min(plain)
+        print(f"Dask, 2 workers   {two['seconds']:7.1f} s  {len(logs) / two['seconds']:6.1f} logs/s  "
+              f"x{two['seconds'] / best:.3f} of the plain loop  (start-up {two['startup']:.1f} s; "
+              f"worker peak RSS {', '.join(f'{p:.0f}' for p in two['peaks'])} MB)")  # fmt: skip
+        overhead = [run["seconds"] / seconds - 1.0 for run, seconds in zip(one, plain)]
+        print(f"Dask overhead at 1 worker: {', '.join(f'{100 * o:+.1f} %' for o in overhead)} (target <= +10 %)")
+        print(f"speed-up of 2 workers over 1: x{min(r['seconds'] for r in one) / two['seconds']:.2f}")
+        print(f"this process (plain loop, then the clients and schedulers) peak RSS {_peak_rss_mb():.0f} MB")
+        for done, values in memory:
+            print(f"  2 workers after {done:5d} logs: RSS {', '.join(f'{v:.0f}' for v in values)} MB")
+
+
+if __name__ == "__main__":
+    main()
