@@ -12,13 +12,16 @@ process that will read the rest (imports and first calls are not timed), with :f
   thread each), started and warmed up (rumbo imported on every worker) before the clock
   starts; the start-up is reported on its own.
 
-It prints logs per second, each Dask run's time over the plain loop's (the overhead at
-one worker), each worker's peak resident memory (``ru_maxrss``), and the workers' resident
+It prints logs per second and CPU seconds (of this process, which runs the scheduler of a
+local cluster, and of the workers and their nannies), each
+Dask run's wall-clock and CPU time over the plain loop's (the overhead at one worker: on a
+machine shared with other work the wall clock also measures the others' load, the CPU
+time does not), each worker's peak resident memory (``ru_maxrss``), and the workers' resident
 memory after 10 %, 50 % and 100 % of the two-worker run (bounded: it does not grow with
 the logs). ``--repeat`` runs the plain loop and the one-worker cluster again, alternately,
 so the machine's load drifts across both.
 
-Run: ``.venv/bin/python benchmarks/batch.py [--logs 1000] [--repeat 1]``; and
+Run: ``.venv/bin/python benchmarks/batch.py [--logs 1000] [--repeat 1] [--folder DIR]``; and
 ``.venv/bin/python benchmarks/batch.py --fleet-folder logs/`` writes the mixed demo folder
 of docs/batch.md (CSV, ULog, DataFlash .bin and .log, a damaged file, a jump) and exits.
 """
@@ -40,6 +43,7 @@ sys.path.insert(0, str(ROOT / "tests"))  # the fleet writer and the ULog/DataFla
 from fleet_writer import write_fleet  # noqa: E402
 
 from rumbo.batch import Plan, find_logs, run_batch  # noqa: E402
+from rumbo.batch.run import LOCAL_CONFIG  # noqa: E402
 from rumbo.pipeline import Settings  # noqa: E402
 
 
@@ -59,10 +63,24 @@ def _write(folder: Path, logs: int) -> None:
                 samples=300, jump=(1, 10, 0.2), damaged=False)  # fmt: skip
 
 
-def _plain(logs, output: Path) -> tuple[float, int]:
-    started = time.perf_counter()
+def _cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_SELF)
+    return usage.ru_utime + usage.ru_stime
+
+
+def _worker_cpu() -> float:
+    """CPU seconds of a worker process and of its nanny (the process that watches and restarts it)."""
+    import psutil
+
+    own = _cpu()
+    nanny = psutil.Process(os.getppid()).cpu_times()
+    return own + nanny.user + nanny.system
+
+
+def _plain(logs, output: Path) -> dict:
+    started, cpu = time.perf_counter(), _cpu()
     report = run_batch(logs, Plan(Settings()), output, workers=0)
-    return time.perf_counter() - started, report.rows
+    return {"seconds": time.perf_counter() - started, "cpu": _cpu() - cpu, "rows": report.rows}
 
 
 def _warm_up(logs) -> None:
@@ -77,9 +95,7 @@ def _dask(logs, output: Path, workers: int, warm, memory: list | None = None) ->
     from distributed import Client, LocalCluster
 
     started = time.perf_counter()
-    with dask.config.set(
-        {"distributed.scheduler.worker-saturation": float("inf"), "distributed.worker.profile.enabled": False}
-    ):
+    with dask.config.set(LOCAL_CONFIG):  # what rumbo batch --workers N sets
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
                                silence_logs=logging.CRITICAL)  # fmt: skip
     with cluster, Client(cluster) as client:
@@ -91,19 +107,34 @@ def _dask(logs, output: Path, workers: int, warm, memory: list | None = None) ->
             if memory is not None and done in marks:
                 memory.append((done, sorted(client.run(_rss_mb).values())))
 
-        started = time.perf_counter()
+        workers_cpu = sum(client.run(_worker_cpu).values())
+        started, cpu = time.perf_counter(), _cpu()
         report = run_batch(logs, Plan(Settings()), output, client=client, progress=progress)
-        seconds = time.perf_counter() - started
+        seconds, cpu = time.perf_counter() - started, _cpu() - cpu
+        workers_cpu = sum(client.run(_worker_cpu).values()) - workers_cpu
         peaks = sorted(client.run(_peak_rss_mb).values())
         if memory is not None:
             memory.append((len(logs), sorted(client.run(_rss_mb).values())))
-    return {"seconds": seconds, "startup": startup, "rows": report.rows, "peaks": peaks}
+    return {"seconds": seconds, "startup": startup, "rows": report.rows, "peaks": peaks, "cpu": cpu + workers_cpu,
+            "client_cpu": cpu}  # fmt: skip
+
+
+def _line(name: str, run: dict, logs: int, plain: dict | None) -> str:
+    text = f"{name:<16} {run['seconds']:7.1f} s  {logs / run['seconds']:6.1f} logs/s  CPU {run['cpu']:6.1f} s"
+    if plain is not None:
+        text += (
+            f"  wall x{run['seconds'] / plain['seconds']:.3f}, CPU x{run['cpu'] / plain['cpu']:.3f} of the plain loop"
+        )
+        text += f" (client and scheduler {run['client_cpu']:.1f} s; start-up {run['startup']:.1f} s;"
+        text += f" worker peak RSS {', '.join(f'{p:.0f}' for p in run['peaks'])} MB)"
+    return text
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--logs", type=int, default=1000, help="simulated logs (default 1000)")
     parser.add_argument("--repeat", type=int, default=1, help="times to run the plain loop and the 1-worker cluster")
+    parser.add_argument("--folder", type=Path, help="keep the simulated fleet here (written when missing)")
     parser.add_argument("--fleet-folder", type=Path, help="only write the mixed demo folder here and exit")
     args = parser.parse_args()
     if args.fleet_folder is not None:
@@ -113,36 +144,31 @@ def main() -> None:
         print("uav-1's offset jumps by 20 % of the field between flight-002.csv and flight-003.csv")
         return
     with tempfile.TemporaryDirectory() as scratch:
-        folder = Path(scratch) / "fleet"
-        started = time.perf_counter()
-        _write(folder, args.logs)
+        folder = args.folder or Path(scratch) / "fleet"
+        if not folder.exists():
+            started = time.perf_counter()
+            _write(folder, args.logs)
+            print(f"fleet written in {time.perf_counter() - started:.1f} s", flush=True)
         logs = find_logs([str(folder)], vehicle_from="folder")
-        print(
-            f"{len(logs)} logs written in {time.perf_counter() - started:.1f} s ({sum(log.size for log in logs) / 2**20:.1f} MiB)"
-        )
-        print(f"machine: {os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.1f} at the start")
+        print(f"{len(logs)} logs ({sum(log.size for log in logs) / 2**20:.1f} MiB); {os.cpu_count()} CPUs", flush=True)
         warm = [next(log for log in logs if log.path.endswith(suffix)) for suffix in (".csv", ".ulg")]
         _warm_up(warm)
         plain, one = [], []
         for k in range(args.repeat):
-            seconds, rows = _plain(logs, Path(scratch) / f"plain-{k}.parquet")
-            plain.append(seconds)
-            print(f"plain loop        {seconds:7.1f} s  {len(logs) / seconds:6.1f} logs/s  ({rows} rows)")
-            run = _dask(logs, Path(scratch) / f"one-{k}.parquet", 1, warm)
-            one.append(run)
-            print(f"Dask, 1 worker    {run['seconds']:7.1f} s  {len(logs) / run['seconds']:6.1f} logs/s  "
-                  f"x{run['seconds'] / seconds:.3f} of the plain loop  (start-up {run['startup']:.1f} s; "
-                  f"worker peak RSS {run['peaks'][0]:.0f} MB)")  # fmt: skip
+            print(f"load average {os.getloadavg()[0]:.1f}", flush=True)
+            plain.append(_plain(logs, Path(scratch) / f"plain-{k}.parquet"))
+            print(_line("plain loop", plain[-1], len(logs), None) + f"  ({plain[-1]['rows']} rows)", flush=True)
+            one.append(_dask(logs, Path(scratch) / f"one-{k}.parquet", 1, warm))
+            print(_line("Dask, 1 worker", one[-1], len(logs), plain[-1]), flush=True)
         memory: list = []
+        print(f"load average {os.getloadavg()[0]:.1f}", flush=True)
         two = _dask(logs, Path(scratch) / "two.parquet", 2, warm, memory)
-        best = min(plain)
-        print(f"Dask, 2 workers   {two['seconds']:7.1f} s  {len(logs) / two['seconds']:6.1f} logs/s  "
-              f"x{two['seconds'] / best:.3f} of the plain loop  (start-up {two['startup']:.1f} s; "
-              f"worker peak RSS {', '.join(f'{p:.0f}' for p in two['peaks'])} MB)")  # fmt: skip
-        overhead = [run["seconds"] / seconds - 1.0 for run, seconds in zip(one, plain)]
-        print(f"Dask overhead at 1 worker: {', '.join(f'{100 * o:+.1f} %' for o in overhead)} (target <= +10 %)")
+        print(_line("Dask, 2 workers", two, len(logs), plain[-1]), flush=True)
+        wall = [run["seconds"] / base["seconds"] - 1.0 for run, base in zip(one, plain)]
+        cpu = [run["cpu"] / base["cpu"] - 1.0 for run, base in zip(one, plain)]
+        print(f"Dask overhead at 1 worker: wall {', '.join(f'{100 * o:+.1f} %' for o in wall)}; "
+              f"CPU {', '.join(f'{100 * o:+.1f} %' for o in cpu)} (target <= +10 %)")  # fmt: skip
         print(f"speed-up of 2 workers over 1: x{min(r['seconds'] for r in one) / two['seconds']:.2f}")
-        print(f"this process (plain loop, then the clients and schedulers) peak RSS {_peak_rss_mb():.0f} MB")
         for done, values in memory:
             print(f"  2 workers after {done:5d} logs: RSS {', '.join(f'{v:.0f}' for v in values)} MB")
 

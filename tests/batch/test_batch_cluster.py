@@ -26,6 +26,7 @@ from fleet_writer import write_fleet
 from fuzz_corpus import build_seeds
 
 from rumbo.batch import Plan, find_logs, run_batch
+from rumbo.batch.run import LOCAL_CONFIG
 from rumbo.batch.store import ResultStore
 from rumbo.cli import main
 from rumbo.pipeline import Settings
@@ -34,7 +35,7 @@ from rumbo.pipeline import Settings
 @pytest.fixture(scope="module")
 def client():
     """Two worker processes, one thread each (processes=True: a killed worker is a real process)."""
-    with dask.config.set({"distributed.worker.profile.enabled": False}):
+    with dask.config.set(LOCAL_CONFIG):
         cluster = LocalCluster(
             n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.CRITICAL
         )

@@ -124,31 +124,16 @@ class Step:
             return float(np.nanmax(np.abs(self.offset_change) / self.offset_sigma))
 
     def to_row(self) -> dict[str, Any]:
-        """A flat dictionary (a row of ``--health``'s table)."""
-        row = {
-            "vehicle": self.vehicle,
-            "instance": self.instance,
-            "previous": self.previous,
-            "current": self.current,
-            "previous_path": self.previous_path,
-            "current_path": self.current_path,
-            "previous_start_utc": self.previous_start,
-            "current_start_utc": self.current_start,
-        }
-        row.update({f"offset_change_{a}": float(v) for a, v in zip(AXES, self.offset_change)})
-        sigma = self.offset_sigma if self.offset_sigma is not None else [None] * 3
-        row.update({f"offset_sigma_{a}": None if v is None else float(v) for a, v in zip(AXES, sigma)})
-        row.update(
-            offset_change_percent=self.offset_change_percent,
-            offset_sigmas=self.offset_sigmas,
-            radius_change_percent=self.radius_change_percent,
-            radius_sigma_percent=self.radius_sigma_percent,
-            radius_basis=self.radius_basis,
-            offset_step=self.offset_step,
-            radius_step=self.radius_step,
-            compass_changed=self.compass_changed,
-            step=self.step,
-        )
+        """A flat dictionary (a row of ``--health``'s table): every field, vectors per axis, and the flags."""
+        row: dict[str, Any] = {}
+        for field in dataclasses.fields(self):
+            value = getattr(self, field.name)
+            if field.name in ("offset_change", "offset_sigma"):
+                values = [None] * 3 if value is None else [float(v) for v in value]
+                row.update({f"{field.name}_{a}": v for a, v in zip(AXES, values)})
+            else:
+                row[field.name.replace("_start", "_start_utc")] = value
+        row.update(offset_sigmas=self.offset_sigmas, step=self.step)
         return row
 
 
@@ -357,6 +342,10 @@ def compass_health(
     return out
 
 
+def _filled(values: Any) -> bool:
+    return values is not None and len(values) > 0
+
+
 def merged_calibration(
     rows: Sequence[Mapping[str, Any]], settings: Settings, *, source: str = "merged logs"
 ) -> tuple[Result | None, int]:
@@ -371,7 +360,7 @@ def merged_calibration(
             "--merge fits the merged moments of a vehicle's logs, which only a plain fit can: --method sphere, "
             "diagonal or ellipsoid, without --robust, --reject, --align or --uncertainty bootstrap"
         )
-    usable = [row for row in rows if row.get("moments") and row.get("samples")]
+    usable = [row for row in rows if _filled(row.get("moments")) and _filled(row.get("samples"))]
     if not usable:
         return None, 0
     units = {row.get("raw_units") for row in usable}
@@ -380,7 +369,7 @@ def merged_calibration(
     moments = merge_moments([unpack_moments(row["moments"]) for row in usable])
     samples = np.vstack([np.asarray(row["samples"], dtype=float).reshape(-1, 3) for row in usable])
     accelerometer = None
-    if all(row.get("samples_accelerometer") for row in usable):
+    if all(_filled(row.get("samples_accelerometer")) for row in usable):
         accelerometer = np.vstack(
             [np.asarray(row["samples_accelerometer"], dtype=float).reshape(-1, 3) for row in usable]
         )

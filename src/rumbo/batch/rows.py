@@ -195,9 +195,9 @@ def merge_columns(log: SensorLog, moments: Any, keep: int) -> dict[str, Any]:
     rows = thinned(len(log), keep)
     columns: dict[str, Any] = {
         "moments": None if moments is None else pack_moments(moments),
-        "samples": np.asarray(log.magnetometer[rows], dtype=np.float32).ravel().tolist(),
+        "samples": np.asarray(log.magnetometer[rows], dtype=np.float32).ravel(),
         "samples_accelerometer": None,
     }
     if log.accelerometer is not None:
-        columns["samples_accelerometer"] = np.asarray(log.accelerometer[rows], dtype=np.float32).ravel().tolist()
+        columns["samples_accelerometer"] = np.asarray(log.accelerometer[rows], dtype=np.float32).ravel()
     return columns

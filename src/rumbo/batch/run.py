@@ -34,7 +34,7 @@ from .files import LogFile
 from .store import ResultStore
 from .work import Outcome, Plan, process_logs
 
-__all__ = ["BatchReport", "run_batch", "groups", "CHECKPOINT_SECONDS", "GROUP_LOGS", "GROUP_BYTES"]
+__all__ = ["BatchReport", "run_batch", "groups", "CHECKPOINT_SECONDS", "GROUP_LOGS", "GROUP_BYTES", "LOCAL_CONFIG"]
 
 #: Seconds between part files (at most this much finished work is lost to a hard kill).
 CHECKPOINT_SECONDS = 5.0
@@ -42,6 +42,18 @@ CHECKPOINT_SECONDS = 5.0
 GROUP_LOGS = 16
 #: Most bytes of logs in one task (a large log goes alone).
 GROUP_BYTES = 32 << 20
+
+#: Dask settings of the local cluster. The batch keeps a few tasks per thread in flight, so the scheduler sends
+#: them on at once (no queuing) and need not steal them; the workers' statistical profiler (a stack sample of
+#: every thread each 10 ms) slowed short tasks by up to half; the event-loop tick and system monitor, every 20 and
+#: 500 ms, cost a few % of a core in each process while idle (a third of that at 1 s and 2 s).
+LOCAL_CONFIG = {
+    "distributed.scheduler.worker-saturation": float("inf"),
+    "distributed.scheduler.work-stealing": False,
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "2s",
+}
 
 
 @dataclasses.dataclass
@@ -185,10 +197,7 @@ def _dask_client(workers: int, scheduler: str | None, memory_limit: str | None) 
         return
     if workers < 1:
         raise InputError(f"--workers must be at least 1 (0 runs the plain loop); got {workers}")
-    # The batch keeps a few tasks per thread in flight: the scheduler sends them on at once. The workers'
-    # statistical profiler (a stack sample of every thread each 10 ms) slowed short tasks by up to half.
-    local = {"distributed.scheduler.worker-saturation": float("inf"), "distributed.worker.profile.enabled": False}
-    with dask.config.set(local):
+    with dask.config.set(LOCAL_CONFIG):
         cluster = distributed.LocalCluster(
             n_workers=workers,
             threads_per_worker=1,
