@@ -112,3 +112,32 @@ def test_an_interrupted_batch_keeps_what_it_did(fleet, monkeypatch, capsys):
     rows = pq.read_table(fleet / "f.parquet").to_pylist()
     assert len(rows) == 6 and len({row["content_hash"] for row in rows}) == 6
     assert json.loads(rows[0]["settings"])["settings"]["method"] == "ellipsoid"
+
+
+def test_an_unreachable_scheduler_is_one_line(fleet, monkeypatch, capsys):
+    pytest.importorskip("distributed")
+    import socket
+
+    import rumbo.batch.run as run
+
+    with socket.socket() as free:  # a port nothing listens on
+        free.bind(("127.0.0.1", 0))
+        port = free.getsockname()[1]
+    monkeypatch.setattr(run, "SCHEDULER_TIMEOUT", "1s")
+    assert (
+        main(
+            [
+                "batch",
+                str(fleet / "logs"),
+                "-o",
+                str(fleet / "f.parquet"),
+                "--scheduler",
+                f"tcp://127.0.0.1:{port}",
+                "-q",
+            ]
+        )
+        == 2
+    )
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "cannot reach the Dask scheduler" in err and "dask scheduler" in err
+    assert not (fleet / "f.parquet").exists()

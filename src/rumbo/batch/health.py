@@ -9,11 +9,11 @@ logs have a position and a start time, so flying elsewhere is not a change).
 A change is a **step** when it is beyond both
 
 - the calibrations' uncertainty: ``|Δ| > k·sqrt(σ₁² + σ₂²)`` on some axis of the offset (or
-  for the radius), with ``k`` = :data:`STEP_SIGMAS` (5: on noise alone a pair is flagged about
-  once in a million), and
+  for the radius), with ``k`` = :data:`STEP_SIGMAS` (5: on Gaussian noise alone a pair is
+  flagged about twice in a million, three axes at 5 σ), and
 - a floor, :data:`STEP_FLOOR_PERCENT` of the field: the fits' statistical uncertainty on a
   long log is far smaller than what a real flight changes (temperature, coverage), and
-  1 % of the field is about half a degree of heading.
+  1 % of the field is half a degree of heading or more.
 
 A compass's **status** (:class:`CompassHealth`): ``failing`` when its latest log that could be
 read was judged poor or could not be calibrated (a file that cannot be read at all says

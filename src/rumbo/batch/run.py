@@ -23,6 +23,8 @@ import contextlib
 import dataclasses
 import logging
 import os
+import signal
+import threading
 import time
 import uuid
 from collections.abc import Callable, Iterator, Sequence
@@ -43,10 +45,13 @@ GROUP_LOGS = 16
 #: Most bytes of logs in one task (a large log goes alone).
 GROUP_BYTES = 32 << 20
 
+#: How long to try to reach a ``--scheduler``.
+SCHEDULER_TIMEOUT = "30s"
+
 #: Dask settings of the local cluster. The batch keeps a few tasks per thread in flight, so the scheduler sends
 #: them on at once (no queuing) and need not steal them; the workers' statistical profiler (a stack sample of
-#: every thread each 10 ms) slowed short tasks by up to half; the event-loop tick and system monitor, every 20 and
-#: 500 ms, cost a few % of a core in each process while idle (a third of that at 1 s and 2 s).
+#: every thread each 10 ms) slows short tasks; the event-loop tick and the system monitor (every 20 and 500 ms)
+#: cost CPU in every process while it waits, less at 1 s and 2 s.
 LOCAL_CONFIG = {
     "distributed.scheduler.worker-saturation": float("inf"),
     "distributed.scheduler.work-stealing": False,
@@ -181,12 +186,27 @@ def _plain_loop(batches: list[list[LogFile]], plan: Plan, hashes: set[str], coll
 
 
 @contextlib.contextmanager
+def _interrupts_ignored_by_children() -> Iterator[None]:
+    """Ignore Ctrl-C while the local cluster starts its processes, which keep the ignored SIGINT (Python
+    installs its handler only where the signal is not ignored): Ctrl-C then stops this process alone, which
+    keeps what is done and closes the cluster, instead of printing a traceback from every worker."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+@contextlib.contextmanager
 def _dask_client(workers: int, scheduler: str | None, memory_limit: str | None) -> Iterator[Any]:
     distributed = require("distributed", "batch", "rumbo batch on Dask")
     dask = require("dask", "batch", "rumbo batch on Dask")
     if scheduler is not None:
         try:
-            client = distributed.Client(scheduler, timeout="30s")
+            client = distributed.Client(scheduler, timeout=SCHEDULER_TIMEOUT)
         except (OSError, TimeoutError) as exc:
             raise InputError(
                 f"cannot reach the Dask scheduler at {scheduler} ({one_line(exc)}); start it with "
@@ -197,7 +217,7 @@ def _dask_client(workers: int, scheduler: str | None, memory_limit: str | None) 
         return
     if workers < 1:
         raise InputError(f"--workers must be at least 1 (0 runs the plain loop); got {workers}")
-    with dask.config.set(LOCAL_CONFIG):
+    with dask.config.set(LOCAL_CONFIG), _interrupts_ignored_by_children():
         cluster = distributed.LocalCluster(
             n_workers=workers,
             threads_per_worker=1,
@@ -313,7 +333,7 @@ def run_batch(
             f"{output} holds results made with other settings or reading options than this run's; write this run "
             "to another output (or run it with the settings it was made with)"
         )
-    report = BatchReport(found=len(logs))
+    report = BatchReport(found=len(logs), workers=workers if client is None and scheduler is None else 0)
     pending = []
     for log in logs:
         if log.quick_key in done.quick:
