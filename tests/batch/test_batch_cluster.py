@@ -51,6 +51,18 @@ def client():
     assert not pids, f"worker processes left running: {pids}"
 
 
+def _children() -> set[int]:
+    """Child processes, but multiprocessing's resource tracker (which lives as long as this process)."""
+    found = set()
+    for child in psutil.Process().children(recursive=True):
+        try:
+            if "resource_tracker" not in " ".join(child.cmdline()):
+                found.add(child.pid)
+        except psutil.NoSuchProcess:
+            continue
+    return found
+
+
 def _alive(pid: int) -> bool:
     try:
         os.kill(pid, 0)
@@ -76,14 +88,14 @@ def test_a_mixed_fleet_with_damaged_files(fleet, tmp_path, capsys):
     """The issue's command: its own local cluster of two workers."""
     folder, flights = fleet
     output, health = tmp_path / "fleet.parquet", tmp_path / "health.parquet"
-    before = {child.pid for child in psutil.Process().children(recursive=True)}
+    before = _children()
     status = main(
         ["batch", str(folder), "-o", str(output), "--workers", "2", "--vehicle-from", "folder"]
         + ["--by", "vehicle", "--merge", "--health", str(health), "-q"]
     )
     out = capsys.readouterr().out
     assert status == 0
-    assert {child.pid for child in psutil.Process().children(recursive=True)} <= before  # its cluster is gone
+    assert _children() <= before  # its cluster's processes are gone
     rows = _rows(output)
     logs = {os.path.basename(row["path"]) for row in rows}
     assert len(logs) == len(flights) + 2

@@ -218,14 +218,21 @@ def _dask_client(workers: int, scheduler: str | None, memory_limit: str | None) 
     if workers < 1:
         raise InputError(f"--workers must be at least 1 (0 runs the plain loop); got {workers}")
     with dask.config.set(LOCAL_CONFIG), _interrupts_ignored_by_children():
-        cluster = distributed.LocalCluster(
-            n_workers=workers,
-            threads_per_worker=1,
-            processes=True,
-            memory_limit=memory_limit or "auto",
-            dashboard_address=None,
-            silence_logs=logging.CRITICAL,
-        )
+        try:
+            cluster = distributed.LocalCluster(
+                n_workers=workers,
+                threads_per_worker=1,
+                processes=True,
+                memory_limit=memory_limit or "auto",
+                dashboard_address=None,
+                silence_logs=logging.CRITICAL,
+            )
+        except (ValueError, TypeError) as exc:  # a --memory-limit Dask cannot parse
+            raise InputError(f"--memory-limit {memory_limit}: {one_line(exc)}; give a size like 2GiB") from None
+        except Exception as exc:
+            raise RumboError(
+                f"the local Dask cluster did not start its workers ({one_line(exc)}); try --workers 0 (a plain loop)"
+            ) from None
     with cluster, distributed.Client(cluster) as client:
         yield client
 
