@@ -42,7 +42,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_fit_options(parser)
     parser.add_argument("-o", "--output", required=True, metavar="RESULTS.parquet", help="the Parquet file of rows")
     parser.add_argument(
-        "--workers", type=int, default=os.cpu_count() or 1, metavar="N",
+        "--workers", type=int, default=_usable_cpus(), metavar="N",
         help="worker processes of the local Dask cluster (default: one per CPU; 0: a plain loop in this process)",
     )  # fmt: skip
     parser.add_argument(
@@ -92,6 +92,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )  # fmt: skip
     add_quiet_argument(parser)
     parser.set_defaults(run=run)
+
+
+def _usable_cpus() -> int:
+    """CPUs this process may run on (its affinity, where the system says), else all."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
 
 
 def _check(args: argparse.Namespace) -> None:
