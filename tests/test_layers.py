@@ -24,6 +24,7 @@ ALLOWED = {
     "export": CORE | {"io"},
     "pipeline": CORE | {"io", "fit", "assess", "earth"},
     "live": CORE | {"io", "fit", "assess", "pipeline", "sim", "export"},  # a use of the pipeline, fed live
+    "batch": CORE | {"io", "fit", "assess", "earth", "pipeline"},
 }
 
 

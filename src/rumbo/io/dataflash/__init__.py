@@ -31,9 +31,9 @@ from ..log import SensorLog
 from ..resample import timed_log
 from . import signals
 from .correction import undo_correction
-from .messages import collect, open_log
+from .messages import collect, compass_instances, open_log
 
-__all__ = ["read_dataflash", "undo_correction"]
+__all__ = ["read_dataflash", "dataflash_instances", "undo_correction"]
 
 
 def read_dataflash(path: str | os.PathLike[str], *, instance: int = 0) -> SensorLog:
@@ -90,3 +90,9 @@ def read_dataflash(path: str | os.PathLike[str], *, instance: int = 0) -> Sensor
         start_utc=signals.start_utc(found, float(stamps[0])),
         metadata=signals.metadata(found, instance),
     )
+
+
+def dataflash_instances(path: str | os.PathLike[str]) -> tuple[int, ...]:
+    """The compass instances with ``MAG`` messages in an ArduPilot log, in order (for
+    ``instance=``; used by ``rumbo batch`` to give each compass its row)."""
+    return compass_instances(open_log(path), path)

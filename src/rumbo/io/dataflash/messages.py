@@ -21,7 +21,7 @@ from ..._optional import require
 from ...errors import FileFormatError, one_line
 from .correction import correction_matrix
 
-__all__ = ["FIELDS", "Collected", "open_log", "collect"]
+__all__ = ["FIELDS", "Collected", "open_log", "collect", "compass_instances"]
 
 #: Message type → the fields kept, in order (older names of a field after a ``|``).
 FIELDS = {
@@ -175,3 +175,17 @@ def collect(reader, instance: int) -> Collected:
             elif kind in FIELDS and number == 0:
                 _take(found, kind, message)
     return found
+
+
+def compass_instances(reader, path: str | os.PathLike[str]) -> tuple[int, ...]:
+    """The compass instances with ``MAG`` messages in the log ``reader`` reads, in order."""
+    found: set[int] = set()
+    try:
+        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()), _silent_stderr_fd():
+            while (message := reader.recv_match(type=["MAG", "MAG2", "MAG3"])) is not None:
+                found.add(_kind_and_instance(message)[1])
+    except Exception as exc:  # pymavlink raises several types for a damaged file
+        raise FileFormatError(
+            f"{path}: the DataFlash log is damaged ({one_line(exc)}); nothing usable was read"
+        ) from None
+    return tuple(sorted(found - {-1}))

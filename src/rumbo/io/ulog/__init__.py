@@ -29,7 +29,7 @@ from ..log import SensorLog
 from ..resample import timed_log
 from . import topics
 
-__all__ = ["read_ulog", "TOPICS"]
+__all__ = ["read_ulog", "ulog_instances", "TOPICS"]
 
 #: Magnetometer topics and the names of their x, y, z fields.
 TOPICS = {
@@ -39,14 +39,16 @@ TOPICS = {
 _SLOW_HZ = 5.0
 
 
-def _parse(path: str | os.PathLike[str]):
+def _parse(path: str | os.PathLike[str], names: tuple[str, ...] | None = None):
+    """The ULog (only the ``names`` topics: by default every topic the reader uses) and whether pyulog found damage."""
+    names = (*TOPICS, *topics.TOPICS_USED) if names is None else names
     pyulog = require("pyulog", "ulog", "reading PX4 ULog files")
     if not os.path.isfile(path):
         raise FileFormatError(f"log {path} does not exist; check the path")
     chatter = io.StringIO()  # pyulog prints its complaints; keep them out of rumbo's output
     try:
         with contextlib.redirect_stdout(chatter):
-            ulog = pyulog.ULog(str(path), message_name_filter_list=[*TOPICS, *topics.TOPICS_USED])
+            ulog = pyulog.ULog(str(path), message_name_filter_list=list(names))
     except Exception as exc:  # pyulog raises several types for a damaged file
         raise FileFormatError(
             f"{path} is not a readable ULog file ({one_line(exc)}); check --format or the file"
@@ -110,3 +112,12 @@ def read_ulog(path: str | os.PathLike[str], *, instance: int = 0, topic: str = "
         start_utc=topics.start_utc(ulog, float(stamps[0])),
         metadata=topics.metadata(ulog, data),
     )
+
+
+def ulog_instances(path: str | os.PathLike[str], topic: str = "sensor_mag") -> tuple[int, ...]:
+    """The ``multi_id`` of every ``topic`` instance with data in a ULog, in order (for
+    ``instance=``; used by ``rumbo batch`` to give each magnetometer its row)."""
+    if topic not in TOPICS:
+        raise FileFormatError(f"ULog topic must be one of {', '.join(TOPICS)}; got {topic!r}")
+    ulog, _ = _parse(path, (topic,))
+    return tuple(sorted({data.multi_id for data in ulog.data_list if data.name == topic}))
