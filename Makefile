@@ -24,7 +24,7 @@ test: $(STAMP) lint c-test
 
 # rumbo live's page in a real browser: Playwright driving Debian's /usr/bin/chromium (about a minute;
 # skipped without chromium, failed instead under RUMBO_REQUIRE_TOOLCHAINS=1). .ci/run runs it after make test.
-LIVE_BROWSER_TESTS := tests/live/test_browser.py
+LIVE_BROWSER_TESTS := tests/live/test_live_browser.py
 live-test: $(STAMP)
 	$(BIN)/python -m pytest -q $(LIVE_BROWSER_TESTS)
 

@@ -32,7 +32,9 @@ def test_magneto_published_result_is_reproduced(shared_data):
     rejected = [int(i) for i in re.findall(r"reject #(\d+)", listing)]
     # Magneto's default expected norm: the mean raw length of all samples
     hm = float(np.linalg.norm(log.magnetometer, axis=1).mean())
-    fit = EllipsoidCalibrator(outlier_rejection="magneto", rejection_sigma=2.0, field_strength=hm).fit(log.magnetometer)
+    fit = EllipsoidCalibrator(
+        estimator="li-griffiths", outlier_rejection="magneto", rejection_sigma=2.0, field_strength=hm
+    ).fit(log.magnetometer)  # Magneto 1.4 is Li & Griffiths with its 2σ rule
     assert np.flatnonzero(~fit.inlier_mask_).tolist() == rejected
     # printed with 2 and 5 decimals: agreement to half a unit in the last printed digit
     np.testing.assert_allclose(fit.calibration_.hard_iron_offset, bias, atol=0.005)
@@ -45,7 +47,9 @@ def test_python_script_published_result_is_reproduced(shared_data):
     matrix = numbers(output.split("Soft iron transformation matrix:")[1].split("Hard iron bias:")[0]).reshape(3, 3)
     bias = numbers(output.split("Hard iron bias:")[1].split("First 5 rows")[0])
     first_rows = numbers(output.split("First 5 rows calibrated:")[1].split("*")[0]).reshape(5, 3)
-    fit = EllipsoidCalibrator(field_strength=1000.0).fit(log.magnetometer)  # "data normalised to 1000"
+    fit = EllipsoidCalibrator(estimator="li-griffiths", field_strength=1000.0).fit(
+        log.magnetometer
+    )  # normalised to 1000
     np.testing.assert_allclose(fit.calibration_.soft_iron_matrix, matrix, atol=0.5e-8)
     np.testing.assert_allclose(fit.calibration_.hard_iron_offset, bias, atol=0.5e-6)
     np.testing.assert_allclose(fit.transform(log.magnetometer[:5]), first_rows, atol=0.5e-8 * 1000)

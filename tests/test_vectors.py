@@ -157,7 +157,7 @@ _ONLINE_MESSAGES = {
 def test_online_vector(case):
     samples = _array(case["samples"])
     finite = samples[np.all(np.isfinite(samples), axis=1)]
-    calibrator = EllipsoidCalibrator(field_strength=case["field_strength"])
+    calibrator = EllipsoidCalibrator(estimator="li-griffiths", field_strength=case["field_strength"])
     if case["result"] != "Ok":
         with pytest.raises(_DEGENERATE_ONLINE[case["result"]], match=_ONLINE_MESSAGES[case["result"]]):
             calibrator.fit(finite)

@@ -306,7 +306,7 @@ def _stream(
         "samples": _input(samples),
     }
     try:
-        fit = EllipsoidCalibrator(field_strength=field_strength).fit(samples[finite])
+        fit = EllipsoidCalibrator(estimator="li-griffiths", field_strength=field_strength).fit(samples[finite])
         result = "Ok"
     except NotAnEllipsoidError:
         result = "NotAnEllipsoid"
@@ -362,7 +362,7 @@ def _online_vectors(rng: np.random.Generator) -> dict:
     streams.append(_stream("plane (turned about one axis only)", plane, 1.0, designed="SamplesOnAPlane"))
     return {
         "description": "RumboOnlineCalibrator fed the samples in order (non-finite ones are rejected), then "
-        "Solve(field_strength) == rumbo.EllipsoidCalibrator(field_strength=...).fit(finite samples) "
+        "Solve(field_strength) == rumbo.EllipsoidCalibrator(estimator='li-griffiths', field_strength=...).fit(finite samples) "
         "(Li-Griffiths, symmetric K); coverage cells of samples - coverage_centre",
         "tolerance": {
             "offset_relative_to_field": 1e-4,

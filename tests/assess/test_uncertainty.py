@@ -7,7 +7,7 @@ import functools
 import numpy as np
 import pytest
 
-from rumbo.assess.uncertainty import bootstrap_covariance, expected_heading_error, parameter_covariance
+from rumbo.assess.uncertainty import bootstrap_covariance, expected_heading_error, fit_uncertainty, parameter_covariance
 from rumbo.errors import InputError
 from rumbo.fit import EllipsoidCalibrator, SphereCalibrator
 from rumbo.sim import Magnetometer, simulate_recording
@@ -33,8 +33,9 @@ def monte_carlo(attitude: str):
     offsets, predicted, errors, predicted_heading = [], [], [], []
     for seed in range(RUNS):
         rec = simulate_recording(SENSOR, n=1000, attitude=attitude, max_tilt_deg=60.0, seed=seed)
-        calibration = EllipsoidCalibrator(refine=True).fit(rec.magnetometer).calibration_
-        spread = parameter_covariance(rec.magnetometer, calibration)
+        fit = EllipsoidCalibrator().fit(rec.magnetometer)
+        calibration = fit.calibration_
+        spread = fit_uncertainty(fit, rec.magnetometer, model="ellipsoid")
         offsets.append(calibration.hard_iron_offset)
         predicted.append(spread.offset_std)
         raw = field @ np.linalg.inv(rec.truth.soft_iron_matrix).T + rec.truth.hard_iron_offset
@@ -42,7 +43,7 @@ def monte_carlo(attitude: str):
         error = np.degrees(np.arctan2(-c[:, 1], c[:, 0])) - headings
         errors.append((error + 180.0) % 360.0 - 180.0)
         if seed < 5:
-            predicted_heading.append(expected_heading_error(calibration, spread, INCLINATION))
+            predicted_heading.append(expected_heading_error(calibration, spread, INCLINATION).rms_deg)
     return np.array(offsets), np.array(predicted), np.array(errors), np.array(predicted_heading)
 
 
@@ -63,14 +64,24 @@ def test_expected_heading_error_matches_monte_carlo(attitude):
     assert predicted.mean() == pytest.approx(actual, rel=0.25)
 
 
-def test_bootstrap_agrees_with_jacobian():
+def test_bootstrap_agrees_with_the_estimators_own_covariance():
     rec = simulate_recording(SENSOR, n=1000, seed=11)
-    fit = EllipsoidCalibrator(refine=True).fit(rec.magnetometer)
-    jacobian = parameter_covariance(rec.magnetometer, fit.calibration_)
+    fit = EllipsoidCalibrator().fit(rec.magnetometer)
+    own = fit_uncertainty(fit, rec.magnetometer, model="ellipsoid")
     bootstrap = bootstrap_covariance(rec.magnetometer, fit, resamples=100, seed=1)
     # 100 resamples estimate a standard deviation to ±7 %; allow 3 of those.
-    np.testing.assert_allclose(bootstrap.offset_std, jacobian.offset_std, rtol=0.25)
-    assert bootstrap.method == "bootstrap"
+    np.testing.assert_allclose(bootstrap.offset_std, own.offset_std, rtol=0.25)
+    assert (bootstrap.method, own.method) == ("bootstrap", "als")
+
+
+def test_the_radial_jacobian_agrees_where_the_fit_is_unbiased():
+    # On a whole sphere the radial residual's Jacobian and ALS's covariance estimate the same
+    # spread (they differ on partial coverage, where only ALS's covers the error).
+    rec = simulate_recording(SENSOR, n=3000, seed=12)
+    fit = EllipsoidCalibrator().fit(rec.magnetometer)
+    jacobian = parameter_covariance(rec.magnetometer, fit.calibration_)
+    own = fit_uncertainty(fit, rec.magnetometer, model="ellipsoid")
+    np.testing.assert_allclose(jacobian.offset_std, own.offset_std, rtol=0.25)
 
 
 def test_sphere_heading_error_closed_form():
@@ -83,7 +94,9 @@ def test_sphere_heading_error_closed_form():
         radius = 1.0 / np.linalg.norm(calibration.soft_iron_matrix[0])
         expected = np.degrees(np.sqrt(np.mean(spread.offset_std[:2] ** 2)) / (radius * np.cos(np.radians(inclination))))
         # 2000 draws: the RMS is estimated to about ±3 %.
-        assert expected_heading_error(calibration, spread, inclination, draws=2000) == pytest.approx(expected, rel=0.1)
+        error = expected_heading_error(calibration, spread, inclination, draws=2000)
+        assert error.rms_deg == pytest.approx(expected, rel=0.1)
+        assert error.deg < error.deg_95
 
 
 def test_sphere_model_has_only_offset_and_radius_free():

@@ -137,7 +137,7 @@ def test_accelerometer_fit_reproduces_magneto(shared_data, capsys):
     # answer is within half of that.
     path = str(shared_data("jremington-icm20948", "icm_20948_cal_acc.csv"))
     document = run_json(
-        ["fit", path, "--sensor", "accelerometer", "--reject", "magneto", "--field-strength", "16604",
+        ["fit", path, "--sensor", "accelerometer", "--reject", "magneto", "--estimator", "li-griffiths", "--field-strength", "16604",
          "--columns", "mx=1,my=2,mz=3,ax=1,ay=2,az=3"],
         capsys,
     )  # fmt: skip

@@ -58,7 +58,7 @@ def test_report_judges_a_given_calibration(logs, tmp_path):
     assert main(["fit", str(logs / "sweep.csv"), "-o", str(calibration)]) == 0
     out = tmp_path / "judged.html"
     assert main(["report", str(logs / "table.csv"), "--calibration", str(calibration), "-o", str(out), "--quiet"]) == 0
-    assert "ellipsoid/li-griffiths/symmetric" in out.read_text(encoding="utf-8")
+    assert "ellipsoid/als/symmetric" in out.read_text(encoding="utf-8")
 
 
 def test_output_that_is_an_input_is_refused(logs, capsys):

@@ -8,6 +8,7 @@ from rumbo import EllipsoidCalibrator, SphereCalibrator
 from rumbo.errors import InputError
 from rumbo.fit import accumulate
 from rumbo.fit.accumulate import MomentAccumulator, sample_moments
+from rumbo.fit.als import fit_als
 from rumbo.fit.base import as_fit_samples
 from rumbo.fit.moments import DesignMoments
 from rumbo.fit.quadric import fit_full_moments
@@ -79,10 +80,11 @@ def test_far_offset_is_numerically_safe():
 
 def test_fits_equal_the_numpy_path():
     x = samples(5000)
-    reference = fit_full_moments(DesignMoments.from_samples(x))
-    fitted = EllipsoidCalibrator().fit(x)
-    assert np.allclose(fitted.centre_, reference.centre, rtol=0, atol=1e-9 * 200)  # 200 counts field
-    assert np.allclose(fitted.shape_matrix_, reference.shape, rtol=1e-9)
+    for estimator, fit_moments in (("als", lambda m: fit_als(m).ellipsoid), ("li-griffiths", fit_full_moments)):
+        reference = fit_moments(DesignMoments.from_samples(x))
+        fitted = EllipsoidCalibrator(estimator=estimator).fit(x)
+        assert np.allclose(fitted.centre_, reference.centre, rtol=0, atol=1e-9 * 200)  # 200 counts field
+        assert np.allclose(fitted.shape_matrix_, reference.shape, rtol=1e-9)
     sphere = SphereCalibrator().fit(x)
     assert np.abs(sphere.calibration_.hard_iron_offset - SENSOR.hard_iron).max() < 1.0
 

@@ -19,12 +19,15 @@ FIELD_NED = [17.44, -3.02, -14.79]  # µT, Montevideo 2012
 
 CASES = {
     "sphere": (lambda: SphereCalibrator(), "free"),
-    "sphere-refined": (lambda: SphereCalibrator(refine=True, field_strength=23.0, units="uT"), "free"),
+    "sphere-refined": (
+        lambda: SphereCalibrator(estimator="li-griffiths", refine=True, field_strength=23.0, units="uT"),
+        "free",
+    ),
     "sphere-robust": (lambda: SphereCalibrator(robust="biweight"), "free"),
     "ellipsoid": (lambda: EllipsoidCalibrator(), "free"),
     "cholesky": (lambda: EllipsoidCalibrator(matrix="cholesky"), "free"),
     "diagonal": (lambda: EllipsoidCalibrator(shape="diagonal"), "free"),
-    "refined": (lambda: EllipsoidCalibrator(refine=True), "free"),
+    "refined": (lambda: EllipsoidCalibrator(estimator="li-griffiths", refine=True), "free"),
     "magneto": (lambda: EllipsoidCalibrator(outlier_rejection="magneto"), "free"),
     "robust-huber": (lambda: EllipsoidCalibrator(robust="huber"), "free"),
     "orientations": (lambda: OrientationCalibrator(field_ned=FIELD_NED, units="uT"), "poses"),

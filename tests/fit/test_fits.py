@@ -53,7 +53,9 @@ def test_sphere_recovers_hard_iron(seed):
 def test_full_ellipsoid_recovers_offset_and_shape(seed, refine):
     n = 3000
     rec = simulate_recording(DISTORTED, n=n, seed=seed)
-    fit = EllipsoidCalibrator(refine=refine).fit(rec.magnetometer)
+    fit = (EllipsoidCalibrator(estimator="li-griffiths", refine=True) if refine else EllipsoidCalibrator()).fit(
+        rec.magnetometer
+    )
     sigma = effective_noise(DISTORTED)
     np.testing.assert_allclose(
         fit.calibration_.hard_iron_offset, DISTORTED.hard_iron, atol=SIGMAS * sigma * np.sqrt(3 / n) * 1.2

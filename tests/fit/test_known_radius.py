@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from rumbo.assess.uncertainty import parameter_covariance
+from rumbo.assess.uncertainty import fit_uncertainty, parameter_covariance
 from rumbo.cli import main
 from rumbo.errors import InputError
 from rumbo.fit import EllipsoidCalibrator, SphereCalibrator
@@ -33,7 +33,7 @@ def _offset_error_and_std(calibrator, recording) -> tuple[float, float]:
     error = float(np.linalg.norm(fit.calibration_.hard_iron_offset - recording.truth.hard_iron_offset))
     model = "sphere" if isinstance(fit, SphereCalibrator) else "ellipsoid"
     fixed = fit.known_radius is not None
-    std = parameter_covariance(recording.magnetometer, fit.calibration_, model=model, fixed_radius=fixed).offset_std
+    std = fit_uncertainty(fit, recording.magnetometer, model=model, fixed_radius=fixed).offset_std
     return error, float(np.linalg.norm(std))
 
 
@@ -47,16 +47,18 @@ def test_radius_is_held_exactly():
 
 
 def test_vehicle_sweep_offset_recovered_far_better_than_the_free_ellipsoid():
-    """±30° tilts, every heading: the free ellipsoid confounds offset and scale."""
+    """±30° tilts, every heading: a free ellipsoid confounds offset and scale."""
     rec = _recording("vehicle")
     fixed_error, fixed_std = _offset_error_and_std(EllipsoidCalibrator(known_radius=FIELD_UT, raw_units="uT"), rec)
-    free_error, _ = _offset_error_and_std(EllipsoidCalibrator(raw_units="uT"), rec)
-    # Within 4 of its own predicted standard deviations (noise-derived, Jacobian at the fit);
-    # the norm of a 3-vector of such errors exceeds 4·|σ| with probability < 1e-3.
-    assert fixed_error < 4.0 * fixed_std
-    # The free fit's error is a bias of the partial coverage, not noise: many σ away, and
-    # more than 10 times the radius-fixed fit's (measured ~30× in benchmarks/known_radius.py).
-    assert free_error > 10.0 * max(fixed_error, fixed_std)
+    free_error, free_std = _offset_error_and_std(EllipsoidCalibrator(raw_units="uT"), rec)
+    # Each within 4 of its own predicted standard deviations (the norm of a 3-vector of such
+    # errors exceeds 4·|σ| with probability < 1e-3): the bias-free fits are honest about it.
+    assert fixed_error < 4.0 * fixed_std and free_error < 4.0 * free_std
+    # Holding the radius determines the offset several times better.
+    assert fixed_std < free_std / 3.0
+    # Li & Griffiths' fit is biased by the noise on this band: many of its σ away.
+    biased, _ = _offset_error_and_std(EllipsoidCalibrator(raw_units="uT", estimator="li-griffiths"), rec)
+    assert biased > 10.0 * max(fixed_error, fixed_std)
     sphere_error, sphere_std = _offset_error_and_std(SphereCalibrator(known_radius=FIELD_UT, raw_units="uT"), rec)
     # The sphere ignores the 4 % gain differences: a bias of about 4 % of the tilt-band's
     # vertical leverage, so it is only checked to be far better than the free ellipsoid.
@@ -66,8 +68,8 @@ def test_vehicle_sweep_offset_recovered_far_better_than_the_free_ellipsoid():
 def test_whole_sphere_matches_the_free_fit():
     rec = _recording("sphere")
     fixed = EllipsoidCalibrator(known_radius=FIELD_UT, raw_units="uT").fit(rec.magnetometer).calibration_
-    free_error, free_std = _offset_error_and_std(EllipsoidCalibrator(raw_units="uT", refine=True), rec)
-    free = EllipsoidCalibrator(raw_units="uT", refine=True).fit(rec.magnetometer).calibration_
+    free_error, free_std = _offset_error_and_std(EllipsoidCalibrator(raw_units="uT"), rec)
+    free = EllipsoidCalibrator(raw_units="uT").fit(rec.magnetometer).calibration_
     # Both estimate the same offset from the same samples: they differ by much less than
     # the free fit's own noise-derived uncertainty.
     assert np.linalg.norm(fixed.hard_iron_offset - free.hard_iron_offset) < free_std

@@ -23,9 +23,9 @@ def centre_error_floor(n):
 @pytest.mark.parametrize("calibrator", [EllipsoidCalibrator, SphereCalibrator])
 def test_subsampled_refinement_reaches_the_full_optimum(attitude, calibrator, monkeypatch):
     x = simulate_recording(SENSOR, n=N, seed=4, attitude=attitude).magnetometer
-    fast = calibrator(refine=True).fit(x)
+    fast = calibrator(estimator="li-griffiths", refine=True).fit(x)
     monkeypatch.setattr(refine, "SUBSAMPLE", 10**9)  # LM on every sample: the unoptimised fit
-    full = calibrator(refine=True).fit(x)
+    full = calibrator(estimator="li-griffiths", refine=True).fit(x)
     fast_offset, full_offset = fast.calibration_.hard_iron_offset, full.calibration_.hard_iron_offset
     assert np.abs(fast_offset - full_offset).max() < 0.01 * centre_error_floor(N)
     assert np.allclose(fast.calibration_.soft_iron_matrix, full.calibration_.soft_iron_matrix, rtol=1e-5)

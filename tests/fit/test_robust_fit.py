@@ -78,7 +78,7 @@ def test_sphere_calibrator_robust():
     rec = simulate_recording(sensor, n=N, seed=2)
     bad = near_magnet(rec, sensor, where=slice(0, 300), disturbance_ned=0.3 * rec.field_ned, seed=2)
     plain = SphereCalibrator().fit(bad.magnetometer)
-    robust = SphereCalibrator(robust="biweight", refine=True).fit(bad.magnetometer)
+    robust = SphereCalibrator(robust="biweight").fit(bad.magnetometer)
     error = lambda fit: np.linalg.norm(fit.calibration_.hard_iron_offset - rec.truth.hard_iron_offset)  # noqa: E731
     # 0.3 noise on a 23-unit field, 2700 clean samples: offset std ≈ 0.3·sqrt(3/2700) ≈ 0.01
     assert error(robust) < 0.05 < error(plain)

@@ -128,7 +128,23 @@ def test_every_log_command_honours_the_log_options(tmp_path, rng):
     path = tmp_path / "board.dat"
     path.write_text("\n".join(_mongoose_line(row) for row in rows) + "\n")
     cal = tmp_path / "cal.json"
-    assert main(["fit", str(path), "--format", "mongoose", "--units", "mgauss", "-o", str(cal)]) == 0
+    assert (
+        main(
+            [
+                "fit",
+                str(path),
+                "--format",
+                "mongoose",
+                "--units",
+                "mgauss",
+                "--estimator",
+                "li-griffiths",
+                "-o",
+                str(cal),
+            ]
+        )
+        == 0
+    )
     out = tmp_path / "calibrated.csv"
     assert main(["apply", str(cal), str(path), "--format", "mongoose", "--units", "mgauss", "-o", str(out)]) == 0
     from rumbo.model import Calibration

@@ -56,14 +56,39 @@ def test_beyond_the_loopback_every_request_needs_the_token(live):
 
 
 def test_save_and_export_write_into_the_session_folder_only(live, tmp_path):
-    server = live("--simulate", "--speed", "30", "--duration", "40", "--method", "ellipsoid", "--refine")
+    server = live(
+        "--simulate",
+        "--speed",
+        "30",
+        "--duration",
+        "40",
+        "--method",
+        "ellipsoid",
+        "--estimator",
+        "li-griffiths",
+        "--refine",
+    )
     state = server.wait(lambda s: s["status"]["source"]["state"] == "ended", "the simulation's end")
     assert state["status"]["count"] == 4000
     status, saved = server.post("/api/save")
     assert status == 200 and saved["ok"], saved
-    assert saved["command"] == f"rumbo fit {server.folder / 'session.csv'} --refine"
+    assert saved["command"] == f"rumbo fit {server.folder / 'session.csv'} --estimator li-griffiths --refine"
     out = tmp_path / "fit.json"
-    assert main(["fit", str(server.folder / "session.csv"), "--refine", "-o", str(out), "--quiet"]) == 0
+    assert (
+        main(
+            [
+                "fit",
+                str(server.folder / "session.csv"),
+                "--estimator",
+                "li-griffiths",
+                "--refine",
+                "-o",
+                str(out),
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     assert (server.folder / saved["file"]).read_text() == out.read_text()
     status, exported = server.post("/api/export/c-header")
     assert status == 200 and (server.folder / exported["file"]).read_text() == exported["text"]

@@ -101,16 +101,20 @@ def _samples(quality: Any) -> str:
 
 def _heading_error(quality: Any, raw_units: str) -> str:
     trust = quality.trust
+    if not trust.uncertainty.trusted:
+        return "not determined: these samples do not determine the model (see the warnings)"
     if trust.heading_error_deg is None:
         return "unknown: give --inclination DEG (or log an accelerometer)"
     return (
-        f"{trust.heading_error_deg:.2f} deg RMS at inclination {trust.inclination_deg:.1f} deg "
-        f"({trust.inclination_source})"
+        f"up to {trust.heading_error_deg:.2f} deg (68 %), {trust.heading_error_95_deg:.2f} deg (95 %) at inclination "
+        f"{trust.inclination_deg:.1f} deg ({trust.inclination_source})"
     )
 
 
 def _offset_std(quality: Any, raw_units: str) -> str:
     uncertainty = quality.trust.uncertainty
+    if not uncertainty.trusted:
+        return f"not determined: beyond ±{uncertainty.offset_std_percent:.2g}% of the field no estimate holds"
     return (
         f"{_vector(uncertainty.offset_std)}   [{raw_units}] ({uncertainty.offset_std_percent:.2g}% of the field, "
         f"{uncertainty.method})"
@@ -315,10 +319,21 @@ NUMBERS: tuple[Number, ...] = (
         lambda q: q.trust.heading_error_deg,
         _heading_error,
         "from the calibration alone",
-        "RMS heading error the calibration's own uncertainty causes on a level board.",
+        "Heading error the calibration's own uncertainty causes on a level board: 68 % and 95 % of the "
+        "calibrations the data allow keep their RMS heading error within these bounds.",
         limit="heading_error_deg",
         needs="trust",
         shown=lambda q: q.trust.uncertainty is not None,
+    ),
+    Number(
+        "uncertainty.heading_error_95_deg",
+        "heading error 95 %",
+        lambda q: q.trust.heading_error_95_deg,
+        lambda q, u: f"{q.trust.heading_error_95_deg}",
+        "",
+        "The 95 % bound of the heading error.",
+        needs="trust",
+        shown=False,
     ),
     Number(
         "missing_directions",

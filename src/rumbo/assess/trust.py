@@ -25,7 +25,7 @@ from .diagnostics import Finding, diagnose, dip_angles_deg, usable_accelerometer
 from .directions import MissingDirection, missing_directions
 from .grading import VERDICTS, grade
 from .quality import Quality, assess
-from .uncertainty import Uncertainty, bootstrap_covariance, expected_heading_error, parameter_covariance
+from .uncertainty import Uncertainty, bootstrap_covariance, expected_heading_error, fit_uncertainty
 
 __all__ = [
     "TrustReport",
@@ -59,7 +59,11 @@ class TrustReport:
     inclination_source : str or None
         ``"given"`` or ``"accelerometer"``.
     heading_error_deg : float or None
-        RMS heading error the calibration's uncertainty causes at ``inclination_deg``.
+        The heading error the calibration's uncertainty causes on a level board at
+        ``inclination_deg`` (68.3 % bound, :class:`~rumbo.assess.uncertainty.HeadingError`);
+        None without an inclination, or when the uncertainty is not trusted.
+    heading_error_95_deg : float or None
+        Its 95.4 % bound.
     missing_directions : tuple of MissingDirection
         Field directions never visited, each with which way to turn the board.
     method_choice : MethodChoice or None
@@ -78,6 +82,7 @@ class TrustReport:
     missing_directions: tuple[MissingDirection, ...]
     method_choice: MethodChoice | None = None
     safer_method: MethodChoice | None = None
+    heading_error_95_deg: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """What is not a number of :data:`rumbo.assess.numbers.NUMBERS`: the findings and the choices."""
@@ -99,8 +104,17 @@ class TrustReport:
                     "much of the recording was near iron, magnets or wires; record again away from them",
                 )
             )
+        if self.uncertainty is not None and not self.uncertainty.trusted:
+            out.append(
+                (
+                    2,
+                    f"these samples do not determine the {model} fit: its offset is known only to "
+                    f"±{self.uncertainty.offset_std_percent:.1f}% of the field, beyond which no error estimate holds "
+                    "(none is given); record more orientations, or use a simpler model (--method auto)",
+                )
+            )
         graded = 0 if self.uncertainty is None else grade("offset_std_percent", self.uncertainty.offset_std_percent)
-        if graded:
+        if graded and self.uncertainty.trusted:
             out.append(
                 (
                     graded,
@@ -114,7 +128,7 @@ class TrustReport:
                 out.append(
                     (
                         graded,
-                        f"this calibration alone leaves an expected heading error of {self.heading_error_deg:.1f}° "
+                        f"this calibration alone leaves a heading error up to {self.heading_error_deg:.1f}° (68 %) "
                         f"at inclination {self.inclination_deg:.0f}°: record a fuller, longer sweep",
                     )
                 )
@@ -246,12 +260,14 @@ def assess_fit(
         spread = bootstrap_covariance(x, calibrator)
     else:
         fixed = getattr(calibrator, "known_radius", None) is not None
-        spread = parameter_covariance(used, calibration, model=model, fixed_radius=fixed)
+        spread = fit_uncertainty(calibrator, used, model=model, fixed_radius=fixed)
     if inclination_deg is not None:
         source = "given"
     else:
         inclination_deg, source = _measured_inclination(calibrated, acc, inliers)
-    heading_error = None if inclination_deg is None else expected_heading_error(calibration, spread, inclination_deg)
+    heading_error = None
+    if inclination_deg is not None and spread.trusted:
+        heading_error = expected_heading_error(calibration, spread, inclination_deg)
     missing = missing_directions(calibrated[inliers], inclination_deg=inclination_deg)
     report = TrustReport(
         rejected_fraction=float(1.0 - used.shape[0] / x.shape[0]),
@@ -259,7 +275,8 @@ def assess_fit(
         uncertainty=spread,
         inclination_deg=inclination_deg,
         inclination_source=source,
-        heading_error_deg=heading_error,
+        heading_error_deg=None if heading_error is None else heading_error.deg,
+        heading_error_95_deg=None if heading_error is None else heading_error.deg_95,
         missing_directions=missing,
         method_choice=method_choice,
         safer_method=safer_method,

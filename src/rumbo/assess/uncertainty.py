@@ -2,7 +2,12 @@
 
 Parameters are ``θ = (b, U)``: the hard-iron offset ``b`` (raw units) and the six upper-
 triangular entries of ``U`` with ``U^T U = A``, the ellipsoid's shape
-(``(x - b)^T A (x - b) = 1``). Their covariance comes from either
+(``(x - b)^T A (x - b) = 1``). Their covariance comes from
+
+- **the estimator itself** when it has one (:func:`fit_uncertainty`): the adjusted
+  least squares fit's first-order covariance from its sums, noise estimate included
+  (:func:`rumbo.fit.als.parameter_covariance`), which covers the true error in the Monte
+  Carlo of ``tests/assess/test_uncertainty_coverage.py``; or
 
 - **the Jacobian** of the geometric (radial) residual ``r = |U (x - b)| - 1`` at the
   fit: ``Σ = s² (J^T J)^{-1}`` with ``s²`` the residual variance (Gauss–Newton; exact to
@@ -12,7 +17,12 @@ triangular entries of ``U`` with ``U^T U = A``, the ellipsoid's shape
 
 :func:`expected_heading_error` turns ``Σ`` into the heading error the calibration alone
 causes on a level board at a site's inclination: it draws calibrations from
-``N(θ, Σ)`` and measures their headings against the fitted one at 36 headings.
+``N(θ, Σ)``, measures each one's RMS heading error against the fitted one over 36
+headings, and reports the 68.3 % and 95.4 % quantiles of those RMS errors — honest 1σ
+and 2σ bounds of a positive, non-Gaussian number. A covariance whose offset error exceeds
+:data:`TRUST_LIMIT_PERCENT` of the field is not trusted: the coverage does not determine
+the model, the first-order covariance no longer covers the error, and no small number
+is printed for it.
 """
 
 from __future__ import annotations
@@ -27,7 +37,19 @@ from ..errors import DegenerateDataError, InputError, RumboError
 from ..fit.models import model as model_named
 from ..model import Calibration
 
-__all__ = ["Uncertainty", "parameter_covariance", "bootstrap_covariance", "expected_heading_error"]
+__all__ = [
+    "Uncertainty",
+    "HeadingError",
+    "fit_uncertainty",
+    "parameter_covariance",
+    "bootstrap_covariance",
+    "expected_heading_error",
+    "TRUST_LIMIT_PERCENT",
+]
+
+#: Largest offset standard error, in percent of the field, for which a covariance is
+#: trusted (beyond it the Monte Carlo coverage of the first-order estimate degrades).
+TRUST_LIMIT_PERCENT = 2.0
 
 _UPPER = np.triu_indices(3)
 _DIAGONAL = np.array([3, 6, 8])  # positions of U's diagonal within θ
@@ -52,7 +74,7 @@ class Uncertainty:
     n_samples : int
         Samples the estimate rests on.
     method : str
-        ``"jacobian"`` or ``"bootstrap"``.
+        ``"als"`` (the estimator's own), ``"jacobian"`` or ``"bootstrap"``.
     """
 
     parameters: np.ndarray
@@ -68,14 +90,33 @@ class Uncertainty:
         """Largest offset standard error in percent of the field radius."""
         return float(100.0 * self.offset_std.max() / self.field_radius)
 
+    @property
+    def trusted(self) -> bool:
+        """Whether the data determine the model well enough for this covariance to hold
+        (offset error within :data:`TRUST_LIMIT_PERCENT` of the field)."""
+        return bool(np.isfinite(self.offset_std_percent) and self.offset_std_percent <= TRUST_LIMIT_PERCENT)
+
     def to_dict(self) -> dict[str, Any]:
         return {
             "method": self.method,
             "offset_std": self.offset_std.tolist(),
             "offset_std_percent": self.offset_std_percent,
+            "trusted": self.trusted,
             "residual_std": self.residual_std,
             "n_samples": self.n_samples,
         }
+
+
+@dataclasses.dataclass(frozen=True)
+class HeadingError:
+    """The heading error a calibration's uncertainty alone causes on a level board: the
+    68.3 % (``deg``, the 1σ bound) and 95.4 % (``deg_95``, 2σ) quantiles of the RMS
+    heading error over calibrations drawn from the covariance, and that RMS's root mean
+    square (``rms_deg``)."""
+
+    deg: float
+    deg_95: float
+    rms_deg: float
 
 
 def _theta(calibration: Calibration) -> np.ndarray:
@@ -136,6 +177,19 @@ def _summary(theta: np.ndarray, covariance: np.ndarray, residual_std: float, n: 
         n_samples=n,
         method=method,
     )
+
+
+def fit_uncertainty(calibrator: Any, samples: Any, *, model: str, fixed_radius: bool = False) -> Uncertainty:
+    """The uncertainty of a fitted calibrator on the raw ``samples`` it used: its estimator's
+    own covariance when it has one (``parameter_covariance_``, the adjusted least squares
+    fit's), else the radial residual's Jacobian (:func:`parameter_covariance`)."""
+    own = getattr(calibrator, "parameter_covariance_", None)
+    if own is None:
+        return parameter_covariance(samples, calibrator._check_fitted(), model=model, fixed_radius=fixed_radius)
+    x = as_vectors(samples, "samples", min_samples=10)
+    theta, covariance = own
+    residuals, _ = _jacobian(x, _theta(calibrator._check_fitted()))
+    return _summary(theta, covariance, float(residuals.std()), int(x.shape[0]), "als")
 
 
 def parameter_covariance(
@@ -240,9 +294,10 @@ def expected_heading_error(
     *,
     draws: int = 400,
     seed: int = 0,
-) -> float:
-    """RMS heading error (degrees) that the calibration's uncertainty alone causes on a
-    level board at a site of the given inclination, over all headings.
+) -> HeadingError:
+    """The heading error (degrees) the calibration's uncertainty alone causes on a level
+    board at a site of the given inclination (see :class:`HeadingError`); infinite when the
+    covariance is not usable.
 
     Grows as ``1 / cos(inclination)``: the horizontal field carries the heading.
 
@@ -254,7 +309,7 @@ def expected_heading_error(
     >>> cal = EllipsoidCalibrator().fit(rec.magnetometer).calibration_
     >>> u = parameter_covariance(rec.magnetometer, cal)
     >>> equator, north = (expected_heading_error(cal, u, i) for i in (0.0, 70.0))
-    >>> bool(equator < north), bool(equator < 0.2)
+    >>> bool(equator.deg < north.deg), bool(equator.deg < equator.deg_95 < 0.2)
     (True, True)
     """
     inclination = np.radians(float(inclination_deg))
@@ -269,9 +324,10 @@ def expected_heading_error(
     )
     raw = field @ np.linalg.inv(k).T + calibration.hard_iron_offset
     reference = _headings_deg(field)
+    unknown = HeadingError(float("inf"), float("inf"), float("inf"))
     root = _symmetric_root(uncertainty.covariance)
     if root is None:
-        return float("inf")
+        return unknown
     # Draws through the symmetric square root, unique and continuous in the covariance (an
     # eigenvector basis is not, where eigenvalues repeat or vanish: the diagonal model's
     # zeros), so the same fit summed in another order gives the same estimate.
@@ -290,9 +346,13 @@ def expected_heading_error(
         usable = np.all(signs != 0, axis=1)
         matrices = uppers * np.where(usable[:, None], signs, 1.0)[:, :, None]
     if not usable.any():
-        return float("inf")
+        return unknown
     offsets = raw[None, :, :] - draws_theta[usable, None, :3]
     calibrated = np.einsum("dij,dnj->dni", matrices[usable], offsets)
     error = _headings_deg(calibrated) - reference[None, :]
-    errors = (error + 180.0) % 360.0 - 180.0
-    return float(np.sqrt(np.mean(np.square(errors))))
+    per_draw = np.sqrt(np.mean(np.square((error + 180.0) % 360.0 - 180.0), axis=1))
+    return HeadingError(
+        deg=float(np.quantile(per_draw, 0.6827)),
+        deg_95=float(np.quantile(per_draw, 0.9545)),
+        rms_deg=float(np.sqrt(np.mean(per_draw**2))),
+    )

@@ -7,6 +7,7 @@ import sys
 
 from ..assess.trust import UNCERTAINTY_METHODS
 from ..errors import InputError
+from ..fit.ellipsoid import ESTIMATORS
 from ..fit.forms import MATRIX_FORMS
 from ..fit.robust import LOSSES
 from ..model import Calibration
@@ -52,7 +53,15 @@ def add_fit_options(parser: argparse.ArgumentParser) -> None:
         metavar="X[UNIT]",
         help="radius of the calibrated field, e.g. 23uT or 0.23gauss (default: 1, normalised)",
     )
-    parser.add_argument("--refine", action="store_true", help="refine the algebraic fit geometrically")
+    parser.add_argument(
+        "--estimator", choices=ESTIMATORS,
+        help="the algebraic fit: als (adjusted least squares, free of the noise's bias; the default) or "
+        "li-griffiths (Magneto's and the seed's family)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--refine", action="store_true",
+        help="with --estimator li-griffiths: refine the fit geometrically (radially; biased itself on partial coverage)",
+    )  # fmt: skip
     parser.add_argument(
         "--reject", choices=("magneto",), help="drop outliers before fitting (magneto: raw length beyond 2 sigma)"
     )
@@ -125,6 +134,7 @@ def settings_of(args: argparse.Namespace) -> Settings:
     return Settings(
         method=args.method,
         matrix=args.matrix,
+        estimator=args.estimator,
         sensor=args.sensor,
         robust=args.robust,
         reject=args.reject,

@@ -8,6 +8,7 @@ import numpy as np
 
 from ..errors import InputError, NotAnEllipsoidError
 from .accumulate import sample_moments
+from .als import ALSFit, fit_als, fit_als_known_radius, parameter_covariance
 from .base import MIN_SAMPLES, BaseCalibrator, as_fit_samples
 from .forms import MATRIX_FORMS, calibration_from_ellipsoid, resolve_units
 from .known_radius import check_known_radius, fit_known_radius
@@ -16,10 +17,40 @@ from .quadric import fit_diagonal_moments, fit_full_moments, fit_sphere_moments
 from .refine import refine_ellipsoid
 from .robust import check_loss, robust_fit
 
-__all__ = ["EllipsoidCalibrator", "SHAPES", "OUTLIER_REJECTIONS"]
+__all__ = ["EllipsoidCalibrator", "SHAPES", "OUTLIER_REJECTIONS", "ESTIMATORS", "check_estimator"]
 
 SHAPES = ("full", "diagonal")
 OUTLIER_REJECTIONS = (None, "magneto")
+#: The algebraic estimators: adjusted least squares (bias-free, :mod:`rumbo.fit.als`, the
+#: default) and Li & Griffiths' ellipsoid-specific least squares (:mod:`rumbo.fit.quadric`,
+#: Magneto's and the seed's family, biased by the noise on partial coverage).
+ESTIMATORS = ("als", "li-griffiths")
+
+
+def _als_or(specific, form: str):
+    """ALS for the re-weighting's iterations, Li & Griffiths' ellipsoid-specific fit where ALS
+    finds no ellipsoid (disturbed samples still in): the weights need an ellipsoid to start from."""
+
+    def fit(moments: DesignMoments) -> Any:
+        try:
+            return fit_als(moments, form).ellipsoid
+        except NotAnEllipsoidError:
+            return specific(moments)
+
+    return fit
+
+
+def check_estimator(estimator: str, refine: bool) -> str:
+    """``estimator`` if it is one of :data:`ESTIMATORS` and goes with ``refine``."""
+    if estimator not in ESTIMATORS:
+        raise InputError(f"estimator must be one of {', '.join(ESTIMATORS)}; got {estimator!r}")
+    if refine and estimator == "als":
+        raise InputError(
+            "refine applies to the li-griffiths estimator: the default estimator (als) is already free of the "
+            "noise's bias, and the radial refinement adds a bias of its own on partial coverage; drop --refine, "
+            "or give --estimator li-griffiths with it"
+        )
+    return estimator
 
 
 def magneto_inliers(samples: np.ndarray, sigma: float) -> np.ndarray:
@@ -35,9 +66,10 @@ def magneto_inliers(samples: np.ndarray, sigma: float) -> np.ndarray:
 class EllipsoidCalibrator(BaseCalibrator):
     """Fit an ellipsoid and map it onto a sphere: hard iron ``b`` and soft iron ``K``.
 
-    The algebraic fit is Li & Griffiths' ellipsoid-specific least squares on centred,
-    scaled samples (the family of Barraud's algorithm that the seed used), optionally
-    followed by a geometric refinement.
+    The fit is adjusted least squares (:mod:`rumbo.fit.als`): the algebraic fit with the
+    noise's bias removed, the noise variance estimated from the data. Li & Griffiths'
+    ellipsoid-specific least squares (the family of Barraud's algorithm that the seed used,
+    and Magneto's) is ``estimator="li-griffiths"``.
 
     Parameters
     ----------
@@ -55,9 +87,12 @@ class EllipsoidCalibrator(BaseCalibrator):
         ``field_strength`` is given).
     raw_units : str, default "counts"
         Unit of the raw samples, recorded in the calibration.
+    estimator : {"als", "li-griffiths"}, default "als"
+        The algebraic estimator (:data:`ESTIMATORS`).
     refine : bool, default False
-        Follow the algebraic fit with a geometric (radial-residual) Levenberg–Marquardt
-        refinement; it removes the algebraic fit's bias when coverage is partial.
+        With ``estimator="li-griffiths"`` only: follow the fit with a geometric
+        (radial-residual) Levenberg–Marquardt refinement. On partial coverage the radial
+        residual is biased too; the default estimator needs no refinement.
     outlier_rejection : {None, "magneto"}, default None
         ``"magneto"``: before fitting, drop samples whose raw length is more than
         ``rejection_sigma`` standard deviations from the mean (Magneto 1.4's rule).
@@ -110,6 +145,7 @@ class EllipsoidCalibrator(BaseCalibrator):
         *,
         shape: str = "full",
         matrix: str = "symmetric",
+        estimator: str = "als",
         field_strength: float | None = None,
         units: str | None = None,
         raw_units: str = "counts",
@@ -121,6 +157,7 @@ class EllipsoidCalibrator(BaseCalibrator):
     ) -> None:
         self.shape = shape
         self.matrix = matrix
+        self.estimator = estimator
         self.field_strength = field_strength
         self.units = units
         self.raw_units = raw_units
@@ -139,6 +176,7 @@ class EllipsoidCalibrator(BaseCalibrator):
             raise InputError(f"outlier_rejection must be None or 'magneto'; got {self.outlier_rejection!r}")
         if not (isinstance(self.rejection_sigma, (int, float)) and self.rejection_sigma > 0):
             raise InputError(f"rejection_sigma must be a positive number; got {self.rejection_sigma!r}")
+        check_estimator(self.estimator, self.refine)
         if self.robust is not None:
             check_loss(self.robust)
         if self.known_radius is not None:
@@ -171,7 +209,10 @@ class EllipsoidCalibrator(BaseCalibrator):
                 f"only {used.shape[0]} samples remain after outlier rejection; at least {MIN_SAMPLES} are needed"
             )
         diagonal = self.shape == "diagonal"
-        fit_moments = fit_diagonal_moments if diagonal else fit_full_moments
+        form = "diagonal" if diagonal else "full"
+        als = self.estimator == "als"
+        specific = fit_diagonal_moments if diagonal else fit_full_moments
+        fit_moments = _als_or(specific, form) if als else specific
         if self.robust is not None:
             robust = robust_fit(used, fit_moments, loss=self.robust, min_samples=MIN_SAMPLES)
             inliers[np.flatnonzero(inliers)[~robust.inliers]] = False
@@ -180,18 +221,30 @@ class EllipsoidCalibrator(BaseCalibrator):
             ellipsoid = robust.ellipsoid
         else:
             moments = moments if plain else DesignMoments.from_samples(used)
+        fitted: ALSFit | None = None
+        if als:
+            # The re-weighting's weights depend on the noise, so the estimate is the plain
+            # (unit-weight) fit of the samples it kept.
+            fitted = (
+                fit_als(moments, form)
+                if self.known_radius is None
+                else fit_als_known_radius(moments, self.known_radius, form)
+            )
+            ellipsoid = fitted.ellipsoid
+        elif self.robust is None:
             try:
                 ellipsoid = fit_moments(moments)
             except NotAnEllipsoidError:
                 if self.known_radius is None:
                     raise
                 ellipsoid = fit_sphere_moments(moments)  # a start only: the radius-fixed fit follows
-        method = f"{'diagonal' if diagonal else 'ellipsoid'}/li-griffiths"
+        method = f"{'diagonal' if diagonal else 'ellipsoid'}/{self.estimator}"
         if self.robust is not None:
             method += f"/robust-{self.robust}"
         if self.known_radius is not None:
-            ellipsoid = fit_known_radius(used, ellipsoid, self.known_radius, diagonal=diagonal)
-            method += f"+geometric/known-radius-{self.known_radius:.6g}"
+            if not als:
+                ellipsoid = fit_known_radius(used, ellipsoid, self.known_radius, diagonal=diagonal)
+            method += f"{'' if als else '+geometric'}/known-radius-{self.known_radius:.6g}"
         elif self.refine:
             ellipsoid = refine_ellipsoid(used, ellipsoid, diagonal=diagonal)
             method += "+geometric"
@@ -210,4 +263,6 @@ class EllipsoidCalibrator(BaseCalibrator):
         self.rejected_fraction_ = float(1.0 - used.shape[0] / x.shape[0])
         self.condition_number_ = float(np.linalg.cond(centred[np.ix_(terms, terms)]))
         self.rotation_deg_ = self.calibration_.rotation_deg
+        self.noise_std_ = None if fitted is None else fitted.noise_std
+        self.parameter_covariance_ = None if fitted is None else parameter_covariance(fitted)
         return self

@@ -109,7 +109,7 @@ def make_calibrator(name: str, **settings: Any) -> BaseCalibrator:
     >>> make_calibrator("sphere", matrix="cholesky")
     Traceback (most recent call last):
     ...
-    rumbo.errors.InputError: the sphere model takes no matrix setting; its settings are field_strength, units, raw_units, refine, robust, known_radius
+    rumbo.errors.InputError: the sphere model takes no matrix setting; its settings are field_strength, units, raw_units, estimator, refine, robust, known_radius
     """
     return model(name).calibrator_for(**settings)
 

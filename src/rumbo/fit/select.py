@@ -16,7 +16,7 @@ Blocks in time are also blocks of orientation, so a model that extrapolates badl
 directions it did not see scores badly — which an in-sample criterion cannot see. Each
 score carries its standard error from a block jackknife. Models whose offset the data do
 not determine to :data:`OFFSET_LIMIT_PERCENT` of the field
-(:func:`rumbo.assess.uncertainty.parameter_covariance`), or whose fit fails a check, are
+(:func:`rumbo.assess.uncertainty.fit_uncertainty`), or whose fit fails a check, are
 left out; of the rest, the simplest one whose score is within one standard error of the
 best is chosen (the one-standard-error rule). The candidates, from the simplest, are the
 models of :data:`rumbo.fit.models.MODELS` — the **identity** first (the readings left as
@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 
 from .._validate import as_vectors
-from ..assess.uncertainty import parameter_covariance
+from ..assess.uncertainty import fit_uncertainty
 from ..errors import DegenerateDataError, ImplausibleResultError, InputError
 from ._geometry import angle_between, unit
 from .base import MIN_SAMPLES
@@ -255,7 +255,7 @@ def choose_method(
             failures[method, fixed] = str(exc)
             continue
         used = x[getattr(calibrator, "inlier_mask_", np.ones(len(x), dtype=bool))]
-        spread = parameter_covariance(used, calibrator.calibration_, model=method, fixed_radius=fixed)
+        spread = fit_uncertainty(calibrator, used, model=method, fixed_radius=fixed)
         value, error = _held_out(x, method, candidate, down, static)
         scores[method, fixed] = Score(value, error, spread.offset_std_percent)
     if not scores:

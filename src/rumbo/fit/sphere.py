@@ -8,7 +8,9 @@ import numpy as np
 
 from ..errors import InputError
 from .accumulate import sample_moments
+from .als import ALSFit, fit_als, fit_als_known_radius, parameter_covariance
 from .base import MIN_SAMPLES, BaseCalibrator, as_fit_samples
+from .ellipsoid import check_estimator
 from .forms import calibration_from_ellipsoid, resolve_units
 from .known_radius import check_known_radius, fit_known_radius
 from .moments import DesignMoments
@@ -34,8 +36,13 @@ class SphereCalibrator(BaseCalibrator):
         ``field_strength`` is given.
     raw_units : str, default "counts"
         Unit of the raw samples, recorded in the calibration.
+    estimator : {"als", "li-griffiths"}, default "als"
+        ``"als"``: adjusted least squares, free of the noise's bias (:mod:`rumbo.fit.als`);
+        ``"li-griffiths"``: plain linear least squares (the name of its family, for symmetry
+        with the ellipsoid).
     refine : bool, default False
-        Follow the linear least-squares fit with a geometric (radial-residual) refinement.
+        With ``estimator="li-griffiths"`` only: follow the linear fit with a geometric
+        (radial-residual) refinement.
     robust : {None, "biweight", "huber", "cauchy"}, default None
         Fit by iteratively re-weighted least squares with this loss on the radial
         residual (:mod:`rumbo.fit.robust`).
@@ -72,6 +79,7 @@ class SphereCalibrator(BaseCalibrator):
         field_strength: float | None = None,
         units: str | None = None,
         raw_units: str = "counts",
+        estimator: str = "als",
         refine: bool = False,
         robust: str | None = None,
         known_radius: float | None = None,
@@ -79,6 +87,7 @@ class SphereCalibrator(BaseCalibrator):
         self.field_strength = field_strength
         self.units = units
         self.raw_units = raw_units
+        self.estimator = estimator
         self.refine = refine
         self.robust = robust
         self.known_radius = known_radius
@@ -99,18 +108,31 @@ class SphereCalibrator(BaseCalibrator):
             x, moments = sample_moments(samples) if self.robust is None else (as_fit_samples(samples), None)
         else:
             x = as_fit_samples(samples)
+        check_estimator(self.estimator, self.refine)
         strength, units = resolve_units(self.field_strength, self.units, self.raw_units)
         inliers = np.ones(x.shape[0], dtype=bool)
-        method = "sphere/least-squares"
+        als = self.estimator == "als"
+        fit_moments = (lambda data: fit_als(data, "sphere").ellipsoid) if als else fit_sphere_moments
+        method = f"sphere/{self.estimator}"
         if self.robust is not None:
-            robust = robust_fit(x, fit_sphere_moments, loss=check_loss(self.robust), min_samples=MIN_SAMPLES)
+            robust = robust_fit(x, fit_moments, loss=check_loss(self.robust), min_samples=MIN_SAMPLES)
             ellipsoid, inliers = robust.ellipsoid, robust.inliers
+            moments = DesignMoments.from_samples(x[inliers])  # the estimate is the plain fit of the kept samples
             method += f"/robust-{self.robust}"
-        else:
+        fitted: ALSFit | None = None
+        if als:
+            fitted = (
+                fit_als(moments, "sphere")
+                if self.known_radius is None
+                else fit_als_known_radius(moments, self.known_radius, "sphere")
+            )
+            ellipsoid = fitted.ellipsoid
+        elif self.robust is None:
             ellipsoid = fit_sphere_moments(moments)
         if self.known_radius is not None:
-            ellipsoid = fit_known_radius(x[inliers], ellipsoid, self.known_radius, sphere=True)
-            method += f"+geometric/known-radius-{self.known_radius:.6g}"
+            if not als:
+                ellipsoid = fit_known_radius(x[inliers], ellipsoid, self.known_radius, sphere=True)
+            method += f"{'' if als else '+geometric'}/known-radius-{self.known_radius:.6g}"
         elif self.refine:
             ellipsoid = refine_ellipsoid(x[inliers], ellipsoid, sphere=True)
             method += "+geometric"
@@ -121,4 +143,6 @@ class SphereCalibrator(BaseCalibrator):
         self.n_samples_ = int(np.count_nonzero(inliers)) if moments is None else int(moments.count)
         self.inlier_mask_ = inliers
         self.rejected_fraction_ = float(1.0 - np.count_nonzero(inliers) / x.shape[0])
+        self.noise_std_ = None if fitted is None else fitted.noise_std
+        self.parameter_covariance_ = None if fitted is None else parameter_covariance(fitted)
         return self

@@ -261,6 +261,8 @@ def _calibrator_settings(name: str, settings: Settings, base: dict[str, Any]) ->
     chosen = dict(base)
     if settings.matrix is not None and "matrix" in model(name).settings:
         chosen["matrix"] = settings.matrix  # a sphere's K is a scale: symmetric and triangular alike
+    if settings.estimator is not None:
+        chosen["estimator"] = settings.estimator
     if settings.refine:
         chosen["refine"] = True
     if settings.reject is not None:
@@ -273,7 +275,12 @@ def _calibrator_settings(name: str, settings: Settings, base: dict[str, Any]) ->
 def _choose(log: SensorLog, samples: np.ndarray, settings: Settings, magnitude: float | None) -> MethodChoice:
     """``--method auto`` over the models that take every requested setting (Magneto's rule and
     re-weighting need a fit to apply to: the identity and, for Magneto's, the sphere take none)."""
-    wanted = {"outlier_rejection": settings.reject, "robust": settings.robust, "refine": settings.refine or None}
+    wanted = {
+        "outlier_rejection": settings.reject,
+        "robust": settings.robust,
+        "refine": settings.refine or None,
+        "estimator": settings.estimator,
+    }
     asked = [name for name, value in wanted.items() if value is not None]
     candidates = [m.name for m in MODELS if all(name in m.settings for name in asked)]
     given = {name: value for name, value in wanted.items() if value is not None}

@@ -74,6 +74,9 @@ class Settings:
         ``"ellipsoid"``), ``"auto"`` or ``"orientations"`` (see :data:`METHODS`).
     matrix : {"symmetric", "cholesky"} or None
         Form of K (None: the model's default, symmetric).
+    estimator : {"als", "li-griffiths"} or None
+        The algebraic estimator (None: the default, adjusted least squares; see
+        :data:`rumbo.fit.ellipsoid.ESTIMATORS`).
     sensor : {"magnetometer", "accelerometer"}
     robust : str or None
         Re-weighting loss (``"biweight"``, ``"huber"``, ``"cauchy"``).
@@ -114,6 +117,7 @@ class Settings:
 
     method: str = "ellipsoid"
     matrix: str | None = None
+    estimator: str | None = None
     sensor: str = "magnetometer"
     robust: str | None = None
     reject: str | None = None
@@ -167,7 +171,7 @@ class Settings:
                 )
             if self.fix_radius:
                 raise InputError("--fix-radius applies to a magnetometer fit by sphere, diagonal, ellipsoid or auto")
-            for name in ("matrix", "robust", "reject"):
+            for name in ("matrix", "estimator", "robust", "reject"):
                 if getattr(self, name) is not None:
                     raise InputError(f"--{name} applies to the ellipsoid models; --method orientations takes none")
             if self.refine:
