@@ -18,8 +18,6 @@ from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
-import scipy.linalg
-from scipy.spatial.transform import Rotation
 
 from ._validate import as_matrix, as_vector, as_vectors
 from .errors import FileFormatError, InputError
@@ -140,9 +138,20 @@ class Calibration:
         ``P`` carries the scale and non-orthogonality; ``R`` is the rotation (a reflection
         when ``det K < 0``) that the calibration applies on top. For the seed's upper-
         triangular (Cholesky) form ``R`` is a spurious rotation of the sensor frame.
+
+        Computed from the singular value decomposition ``K = W S Vᵀ``: ``R = W Vᵀ`` and
+        ``P = V S Vᵀ`` (as ``scipy.linalg.polar``, without importing scipy).
+
+        Examples
+        --------
+        >>> turn = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+        >>> rotation, symmetric = Calibration(np.zeros(3), turn @ np.diag([2.0, 1.0, 1.0])).polar()
+        >>> np.allclose(rotation, turn), np.allclose(symmetric, np.diag([2.0, 1.0, 1.0]))
+        (True, True)
         """
-        rotation, symmetric = scipy.linalg.polar(self.soft_iron_matrix, side="right")
-        return rotation, symmetric
+        w, singular, vt = np.linalg.svd(self.soft_iron_matrix)
+        symmetric = (vt.T * singular) @ vt
+        return w @ vt, (symmetric + symmetric.T) / 2.0
 
     @property
     def rotation_deg(self) -> float:
@@ -150,7 +159,11 @@ class Calibration:
         rotation, _ = self.polar()
         if np.linalg.det(rotation) < 0:
             rotation = -rotation
-        return float(np.degrees(Rotation.from_matrix(rotation).magnitude()))
+        # sin and cos of the angle from the skew and trace parts: accurate near 0 and 180°.
+        skew = np.array(
+            [rotation[2, 1] - rotation[1, 2], rotation[0, 2] - rotation[2, 0], rotation[1, 0] - rotation[0, 1]]
+        )
+        return float(np.degrees(np.arctan2(np.linalg.norm(skew) / 2.0, (np.trace(rotation) - 1.0) / 2.0)))
 
     @property
     def is_reflection(self) -> bool:

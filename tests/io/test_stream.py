@@ -26,7 +26,7 @@ BACKENDS = ["pyarrow", "numpy"]
 @pytest.fixture(params=BACKENDS)
 def backend(request, monkeypatch):
     if request.param == "numpy":
-        monkeypatch.setattr(stream, "_pacsv", None)
+        monkeypatch.setattr(stream, "_use_pyarrow", False)
     return request.param
 
 

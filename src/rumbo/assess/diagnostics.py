@@ -25,7 +25,6 @@ import dataclasses
 from typing import Any
 
 import numpy as np
-import scipy.ndimage
 
 __all__ = [
     "Finding",
@@ -123,6 +122,20 @@ def _where(start: int, stop: int, time: np.ndarray | None) -> str:
     return f"samples {start}–{stop - 1}"
 
 
+def _running_median(values: np.ndarray, size: int) -> np.ndarray:
+    """The median of each odd ``size`` window centred on each value, the ends repeated
+    (``scipy.ndimage.median_filter(values, size, mode="nearest")``, without importing scipy).
+
+    Examples
+    --------
+    >>> _running_median(np.array([0.0, 9.0, 0.0, 0.0, 5.0, 5.0]), 3).tolist()
+    [0.0, 0.0, 0.0, 0.0, 5.0, 5.0]
+    """
+    half = size // 2
+    windows = np.lib.stride_tricks.sliding_window_view(np.pad(values, half, mode="edge"), size)
+    return np.median(windows, axis=1)
+
+
 def _segments(deviation: np.ndarray, floor: float) -> list[tuple[int, int, float]]:
     """Segments ``(start, stop, median deviation)`` where ``deviation`` (about 0) departs from 0.
 
@@ -132,7 +145,7 @@ def _segments(deviation: np.ndarray, floor: float) -> list[tuple[int, int, float
     n = deviation.size
     if n < 2 * _SMOOTHING:
         return []
-    smooth = scipy.ndimage.median_filter(deviation, size=_SMOOTHING, mode="nearest")
+    smooth = _running_median(deviation, _SMOOTHING)
     limit = max(SEGMENT_SIGMAS * _robust_sigma(deviation), floor)
     flagged = np.abs(smooth) > limit
     found = []

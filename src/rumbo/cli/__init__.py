@@ -1,28 +1,48 @@
 """The ``rumbo`` command line. It only parses, calls the library and formats.
 
 Every command module has ``register(subparsers)``, which adds its parser and sets
-``run``. Errors a user can cause (:class:`~rumbo.errors.RumboError`, unreadable files)
-end as one line on stderr and exit status 2; nothing is left half-written.
+``run``; only the command being run is imported (:mod:`rumbo.cli.commands` lists them
+all), so ``rumbo --version`` and ``rumbo --help`` import no numpy.
+
+Exit status: 0 done; 1 an internal error (a bug in rumbo: please report it); 2 bad input
+(:class:`~rumbo.errors.RumboError`, unreadable files, a usage error), one line on stderr,
+nothing left half-written; 3 a ``poor`` verdict under ``--strict`` (``rumbo fit``,
+``rumbo report``); 130 interrupted.
 """
 
 from __future__ import annotations
 
+import importlib
 import os
 import sys
 from collections.abc import Sequence
 
 from ..errors import RumboError, one_line
-from . import apply, bearing, compare, demo, evaluate, export, field, fit, heading, record, report, simulate
-from .common import ArgumentParser
+from .commands import COMMANDS, ArgumentParser
 
-__all__ = ["main", "build_parser"]
+__all__ = ["main", "build_parser", "command_of", "POOR_VERDICT_STATUS"]
 
-#: Command modules, in the order ``rumbo --help`` lists them.
-COMMANDS = (fit, apply, compare, report, export, record, heading, evaluate, bearing, field, simulate, demo)
+#: Exit status of ``--strict`` on a ``poor`` verdict (1 is an internal error, 2 bad input).
+POOR_VERDICT_STATUS = 3
 
 
-def build_parser() -> ArgumentParser:
-    """The top-level parser with every command registered."""
+def command_of(argv: Sequence[str]) -> str | None:
+    """The command an argument list runs (its first word that is not an option), if any.
+
+    Examples
+    --------
+    >>> command_of(["fit", "log.csv", "-o", "cal.json"]), command_of(["--version"])
+    ('fit', None)
+    """
+    for token in argv:
+        if not token.startswith("-"):
+            return token if token in COMMANDS else None
+    return None
+
+
+def build_parser(command: str | None = None) -> ArgumentParser:
+    """The top-level parser: every command registered in full, or only ``command`` (the
+    others then appear in ``rumbo --help`` but their modules are not imported)."""
     from .. import __version__
 
     parser = ArgumentParser(
@@ -32,17 +52,22 @@ def build_parser() -> ArgumentParser:
     parser.add_argument("--version", action="version", version=f"rumbo {__version__}")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=ArgumentParser)
     subparsers.required = True
-    for module in COMMANDS:
-        module.register(subparsers)
+    for name, help_line in COMMANDS.items():
+        if command is None or name == command:
+            importlib.import_module(f"{__name__}.{name}").register(subparsers)
+        else:
+            subparsers.add_parser(name, help=help_line, add_help=False)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
-    parser = build_parser()
+    words = sys.argv[1:] if argv is None else list(argv)
+    command = command_of(words)
+    parser = build_parser(command or "")
     try:
-        args = parser.parse_args(argv)
-        args.command_line = ["rumbo", *(sys.argv[1:] if argv is None else argv)]  # shown in reports
+        args = parser.parse_args(words)
+        args.command_line = ["rumbo", *words]  # shown in reports
         status = args.run(args)
         return int(status or 0)
     except RumboError as exc:

@@ -6,13 +6,14 @@ import argparse
 
 from ..io import format_delimited
 from ..model import Calibration
+from .commands import add_command
 from .common import add_log_arguments, emit_text, read_log_of
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser(
+    parser = add_command(
+        subparsers,
         "apply",
-        help="calibrate the samples of a log with a calibration file",
         description="Apply CAL.json to LOG; writes mx,my,mz calibrated, other numeric columns unchanged.",
     )
     parser.add_argument("calibration", metavar="CAL.json", help="calibration written by 'rumbo fit -o'")

@@ -7,6 +7,7 @@ import re
 
 from ..earth.geodesy import bearing_from_grid, bearing_from_latlon, bearing_from_utm
 from ..errors import InputError
+from .commands import add_command
 from .common import json_text, parse_vector
 
 # "-34.9,-56.16" starts with "-": let argparse take it as a value, not an option.
@@ -14,9 +15,9 @@ _NEGATIVE_VALUE = re.compile(r"^-\.?\d")
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser(
+    parser = add_command(
+        subparsers,
         "bearing",
-        help="grid bearing, meridian convergence and true bearing between two map points",
         description=(
             "Bearing from one point to another, in degrees clockwise from north in [0, 360): the grid "
             "bearing on the UTM map, the meridian convergence at the first point (true = grid + "

@@ -7,7 +7,7 @@ import json
 import re
 import sys
 from collections.abc import Callable, Sequence
-from typing import Any, NoReturn
+from typing import Any
 
 import numpy as np
 
@@ -18,7 +18,6 @@ from ..io.atomic import check_not_input, write_text_atomic
 from ..pipeline import Loaded, Settings, load_logs
 
 __all__ = [
-    "ArgumentParser",
     "parse_vector",
     "parse_columns",
     "parse_field_strength",
@@ -29,13 +28,6 @@ __all__ = [
     "emit_text",
     "json_text",
 ]
-
-
-class ArgumentParser(argparse.ArgumentParser):
-    """An argparse parser whose usage errors are one line and exit status 2."""
-
-    def error(self, message: str) -> NoReturn:
-        self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
 
 
 def parse_vector(text: str, name: str, size: int = 3) -> np.ndarray:

@@ -6,13 +6,14 @@ import argparse
 
 from ..assess.comparison import compare
 from ..model import Calibration
+from .commands import add_command
 from .common import add_log_arguments, json_text, read_log_of
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser(
+    parser = add_command(
+        subparsers,
         "compare",
-        help="compare two calibrations on the same log",
         description=(
             "Apply CAL_A and CAL_B to LOG, normalise, fit a sphere to each and print centre, radius, mean "
             "radius error and spread side by side, then the rotation between the two calibrations and the "

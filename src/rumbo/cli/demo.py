@@ -15,6 +15,7 @@ from ..errors import OutputError
 from ..io import write_delimited
 from ..io.atomic import open_atomic, write_text_atomic
 from ..pipeline import Result
+from .commands import add_command
 from .common import json_text
 from .progress import ProgressBar, add_quiet_argument
 from .text import format_calibration, format_quality
@@ -43,9 +44,9 @@ What the numbers say
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser(
+    parser = add_command(
+        subparsers,
         "demo",
-        help="calibrate the bundled recording and explain the numbers",
         description="Run the main job on the bundled demo recording and write its outputs to a folder.",
     )
     parser.add_argument(

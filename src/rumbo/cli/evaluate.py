@@ -10,6 +10,7 @@ from ..assess.angle_errors import angle_error_stats
 from ..errors import InputError
 from ..io.hdf5 import REFERENCE_COLUMNS
 from ..orientation.quaternion import euler_zyx
+from .commands import add_command
 from .common import emit_text, json_text
 from .orientation_options import add_orientation_arguments, log_orientation
 
@@ -17,9 +18,9 @@ DEFAULT_REFERENCE = "yaw=yaw_deg,pitch=pitch_deg,roll=roll_deg"
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser(
+    parser = add_command(
+        subparsers,
         "evaluate",
-        help="error statistics of heading, pitch and roll against reference angles in the log",
         description=(
             "Compute heading, pitch and roll as 'rumbo heading' does and compare them with reference "
             "columns of LOG (by default yaw_deg, pitch_deg, roll_deg, as 'rumbo simulate' writes them): "

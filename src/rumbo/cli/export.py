@@ -10,15 +10,16 @@ from ..errors import InputError
 from ..export import EXPORTERS, SYMMETRIC_ONLY, export
 from ..export._common import symmetric_part
 from ..model import Calibration
+from .commands import add_command
 from .common import emit_text
 
 _TARGETS = {"ardupilot": "ArduPilot", "px4": "PX4", "nxp": "NXP"}
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser(
+    parser = add_command(
+        subparsers,
         "export",
-        help="write a calibration in an autopilot's or firmware's format",
         description=(
             "Convert CAL.json (from 'rumbo fit -o') to: json, c-header, ardupilot (COMPASS_* parameters), "
             "px4 (CAL_MAGn_* parameters), matlab (magcal's A, b, expmfs), nxp (V, invW, B; MotionCal's packet), "

@@ -5,14 +5,15 @@ from __future__ import annotations
 import argparse
 
 from ..conventions import FIELD_UNITS, unit_scale
+from .commands import add_command
 from .common import json_text
 from .earth_field import add_earth_field_arguments, location_field
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser(
+    parser = add_command(
+        subparsers,
         "field",
-        help="the Earth's magnetic field at a place and date (World Magnetic Model)",
         description=(
             "Print the World Magnetic Model field (north, east, down, horizontal, total, inclination, "
             "declination) at a location and date. The WMM edition valid on the date is used "

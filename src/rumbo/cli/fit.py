@@ -10,6 +10,7 @@ from ..fit.forms import MATRIX_FORMS
 from ..fit.robust import LOSSES
 from ..model import Calibration
 from ..pipeline import METHODS, SENSORS, Result, Settings, calibrate
+from .commands import add_command
 from .common import add_log_arguments, emit_text, json_text, parse_field_strength, read_log_of, read_logs
 from .earth_field import add_earth_field_arguments, earth_field
 from .progress import ProgressBar, add_quiet_argument
@@ -20,9 +21,9 @@ FROM_EARTH_FIELD = "earth-field"
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser(
+    parser = add_command(
+        subparsers,
         "fit",
-        help="fit a calibration to raw magnetometer (or accelerometer) samples",
         description=(
             "Fit hard- and soft-iron calibration parameters to raw magnetometer samples: an ellipsoid "
             "(the seed's second method), optionally aligned to the body by gravity or known poses, or "

@@ -5,14 +5,15 @@ from __future__ import annotations
 import argparse
 
 from ..io import format_delimited
+from .commands import add_command
 from .common import emit_text
 from .orientation_options import add_orientation_arguments, log_orientation
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser(
+    parser = add_command(
+        subparsers,
         "heading",
-        help="tilt-compensated heading, pitch, roll and attitude quaternion of a log",
         description=(
             "Calibrate LOG's magnetometer with CAL.json and write, per sample: heading_deg (magnetic, "
             "clockwise from north, [0, 360)), pitch_deg, roll_deg (ZYX), quaternion_w,x,y,z (body FRD to NED, "

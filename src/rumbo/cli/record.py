@@ -6,6 +6,7 @@ import argparse
 import sys
 
 from ..io.capture import LINE_FORMATS, CaptureStatus, capture
+from .commands import add_command
 
 _ENDINGS = {
     "interrupted": "stopped (Ctrl-C)",
@@ -16,9 +17,9 @@ _ENDINGS = {
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser(
+    parser = add_command(
+        subparsers,
         "record",
-        help="record a board's serial output to a CSV log",
         description=(
             "Read mongoose, uquad or csv lines from a serial port and write t,mx,my,mz[,ax,ay,az],... rows to "
             "a new CSV file, flushed line by line. Ctrl-C ends the recording; every complete line is kept."

@@ -9,15 +9,16 @@ from ..io.atomic import check_not_input
 from ..model import Calibration
 from ..pipeline import calibrate, judge
 from ..report import build_report
+from .commands import add_command
 from .common import add_log_arguments, read_log_of, read_logs
 from .fit import add_fit_options, settings_of
 from .progress import ProgressBar, add_quiet_argument
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser(
+    parser = add_command(
+        subparsers,
         "report",
-        help="write an HTML report: parameters, quality numbers with verdicts, plots, exports",
         description=(
             "Judge a calibration on LOG and write one self-contained HTML file (images embedded, "
             "nothing fetched from the network). Without --calibration, LOG is fitted first, with the options "

@@ -12,15 +12,16 @@ from ..sim.simulator import (
     recording_columns,
     simulate_recording,
 )
+from .commands import add_command
 from .common import emit_text, json_text, parse_vector
 
 ATTITUDES = ("sphere", "vehicle", "cap", "tumble", "table")
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser(
+    parser = add_command(
+        subparsers,
         "simulate",
-        help="write a log of a simulated magnetometer (and accelerometer)",
         description=(
             "Simulate raw = gain·D·field + hard_iron + noise for a sequence of attitudes and write "
             "t, mx, my, mz[, ax, ay, az], yaw_deg, pitch_deg, roll_deg as CSV."

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 __all__ = ["unit", "angle_between", "axis_angle", "covariance", "uncertainty_deg"]
 
@@ -20,6 +19,8 @@ def angle_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def axis_angle(rotation: np.ndarray) -> tuple[float, np.ndarray]:
     """Angle (degrees) and unit axis of a rotation matrix (zero axis for no rotation)."""
+    from scipy.spatial.transform import Rotation
+
     vector = Rotation.from_matrix(rotation).as_rotvec()
     angle = float(np.linalg.norm(vector))
     return float(np.degrees(angle)), vector / angle if angle > 0 else np.zeros(3)

@@ -25,8 +25,6 @@ import dataclasses
 from typing import Any
 
 import numpy as np
-import scipy.optimize
-from scipy.spatial.transform import Rotation
 
 from .._validate import as_vector, as_vectors
 from ..errors import DegenerateDataError, InputError
@@ -198,6 +196,8 @@ def align_to_gravity(
     >>> bool(result.worst_uncertainty_deg < 0.1)
     True
     """
+    from scipy.spatial.transform import Rotation
+
     m = as_vectors(magnetometer, "magnetometer", min_samples=MIN_STATIC)
     a = check_accelerometer(accelerometer, min_samples=MIN_STATIC)
     if a.shape[0] != m.shape[0]:
@@ -292,6 +292,9 @@ def _fit_rotation(down: np.ndarray, directions: np.ndarray, sin_dip: float | Non
     ``sin_dip`` is None), starting from no rotation; residuals beyond
     ``_OUTLIER_SIGMA`` robust standard deviations (samples taken in motion) are dropped
     and the fit repeated. Returns (mask of samples used, scipy result)."""
+    import scipy.optimize
+    from scipy.spatial.transform import Rotation
+
     target = None if sin_dip is None else float(np.pi / 2 - np.arcsin(sin_dip))
 
     def residuals(theta: np.ndarray, down: np.ndarray, directions: np.ndarray) -> np.ndarray:
@@ -340,6 +343,8 @@ def align_to_poses(
     >>> round(result.angle_deg, 1), round(result.calibration.field_strength, 2)
     (5.0, 23.06)
     """
+    from scipy.spatial.transform import Rotation
+
     m = as_vectors(magnetometer, "pose samples", min_samples=2)
     rotation = attitudes_from_euler(attitudes, "poses")
     if len(rotation) != len(m):

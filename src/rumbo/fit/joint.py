@@ -11,8 +11,6 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
-import scipy.optimize
-from scipy.spatial.transform import Rotation
 
 from ..model import Calibration
 from ._geometry import angle_between, covariance, uncertainty_deg
@@ -39,6 +37,9 @@ def refine_jointly(
     Returns the calibration, the rotation of ``K K_original⁻¹`` (polar part), its
     standard deviations about x, y, z and the worst axis, and the per-sample dip.
     """
+    import scipy.optimize
+    from scipy.spatial.transform import Rotation
+
     strength = original.field_strength
     scale = float(np.linalg.norm(start.soft_iron_matrix, 2))
     free_dip = sin_dip is None

@@ -25,11 +25,9 @@ Options:
 from __future__ import annotations
 
 import dataclasses
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import scipy.optimize
-from scipy.spatial.transform import Rotation
 
 from .._validate import as_vector, as_vectors
 from ..errors import InputError
@@ -37,6 +35,9 @@ from ..model import Calibration
 from .base import MIN_SAMPLES, BaseCalibrator
 from .moments import DesignMoments
 from .quadric import check_spread
+
+if TYPE_CHECKING:
+    from scipy.spatial.transform import Rotation
 
 __all__ = ["OrientationCalibrator", "attitudes_from_euler", "EULER_LIMITS_DEG", "FieldError"]
 
@@ -61,6 +62,8 @@ def attitudes_from_euler(angles_deg: Any, name: str = "attitudes") -> Rotation:
     >>> np.round(r.apply([1.0, 0.0, 0.0]), 6) + 0.0  # the nose points east
     array([[0., 1., 0.]])
     """
+    from scipy.spatial.transform import Rotation
+
     if isinstance(angles_deg, Rotation):
         return angles_deg if not angles_deg.single else Rotation.concatenate([angles_deg])
     try:
@@ -269,6 +272,8 @@ def _solve(
     design: np.ndarray, basis: tuple[np.ndarray, ...], weights: np.ndarray, angle: float, estimate: bool
 ) -> _Solution:
     """Weighted least squares of ``[K | c] [m; 1] = h(β)``, with β fixed or optimal."""
+    import scipy.optimize
+
     root = np.sqrt(weights)[:, None]
     q, r = np.linalg.qr(design * root)
 

@@ -22,7 +22,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import scipy.optimize
 
 from ..errors import InputError, NotAnEllipsoidError
 from .quadric import Ellipsoid
@@ -72,6 +71,8 @@ def fit_known_radius(
     >>> np.round(fitted.centre, 6) + 0.0
     array([10., -5.,  3.])
     """
+    import scipy.optimize
+
     radius = check_known_radius(radius)
     shift = np.asarray(start.centre, dtype=float)
     y = samples - shift

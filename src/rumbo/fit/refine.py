@@ -9,7 +9,6 @@ magnitude error is, so it removes the algebraic fit's bias on partial coverage.
 from __future__ import annotations
 
 import numpy as np
-import scipy.optimize
 
 from ..errors import NotAnEllipsoidError
 from .quadric import Ellipsoid
@@ -125,6 +124,8 @@ def refine_ellipsoid(
     passes over the data instead of one per iteration, and the result is the full data's
     optimum (the tests hold it to the all-sample LM).
     """
+    import scipy.optimize
+
     shift = start.centre
     y = samples - shift
     scale = float(np.sqrt(np.mean(np.einsum("ij,ij->i", y, y))))

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import concurrent.futures
 import dataclasses
+import importlib.util
 import io
 import os
 import warnings
@@ -37,14 +38,11 @@ from .units import with_units
 
 __all__ = ["Summary", "StreamedLog", "stream_csv", "BACKEND", "KEEP_ROWS"]
 
-try:
-    import pyarrow as _pa
-    import pyarrow.csv as _pacsv
-except ImportError:  # pragma: no cover - depends on the installation
-    _pa = _pacsv = None
-
-#: The chunk reader in use: ``"pyarrow"`` or ``"numpy"`` (``pip install 'rumbo[stream]'``).
-BACKEND = "numpy" if _pacsv is None else "pyarrow"
+#: Whether pyarrow reads the chunks (installed: ``pip install 'rumbo[stream]'``); it is
+#: imported only when a log is streamed.
+_use_pyarrow = importlib.util.find_spec("pyarrow") is not None
+#: The chunk reader in use: ``"pyarrow"`` or ``"numpy"``.
+BACKEND = "pyarrow" if _use_pyarrow else "numpy"
 #: Most rows of the thinned copy kept for the assessment.
 KEEP_ROWS = 200_000
 #: Text per chunk.
@@ -142,6 +140,9 @@ def _header(path: str) -> tuple[str, list[str] | None, int]:
 def _pyarrow_chunks(
     path: str, delimiter: str, header: bool, width: int, used: list[int], block: int
 ) -> Iterator[tuple[np.ndarray, int]]:
+    import pyarrow as _pa
+    import pyarrow.csv as _pacsv
+
     names = [f"c{i}" for i in range(width)]
     wanted = [names[i] for i in used]
     source = _pa.OSFile(path)
@@ -206,7 +207,7 @@ def _file_chunks(
     roles = resolve_columns(header, width, columns, path)
     used = sorted(set(roles.values()))
     position = {role: used.index(index) for role, index in roles.items()}
-    make = _pyarrow_chunks if _pacsv is not None else _numpy_chunks
+    make = _pyarrow_chunks if _use_pyarrow else _numpy_chunks
     size = os.path.getsize(path)
 
     def chunks() -> Iterator[np.ndarray]:
@@ -217,7 +218,7 @@ def _file_chunks(
                 progress(min(done, size), size)
             yield table
 
-    return position, chunks(), "numpy" if _pacsv is None else "pyarrow"
+    return position, chunks(), "pyarrow" if _use_pyarrow else "numpy"
 
 
 def _take(table: np.ndarray, position: Mapping[str, int], names: Sequence[str]) -> np.ndarray:
