@@ -5,11 +5,15 @@ so the three are timed under the same machine load; the table gives each time an
 ratio to ``python -c pass`` (the interpreter's own start-up), then what the issue's
 targets (``rumbo --version`` ≤ 0.3 s, ``rumbo fit`` on 300 samples ≤ 0.8 s) say.
 
-Run: ``.venv/bin/python benchmarks/startup.py [REPEATS]`` (default 10).
+``--baseline PYTHON`` also times both rumbo commands with another installation's
+interpreter (e.g. a checkout before this change), in the same round-robin.
+
+Run: ``.venv/bin/python benchmarks/startup.py [--repeats N] [--baseline PYTHON]``.
 """
 
 from __future__ import annotations
 
+import argparse
 import os
 import subprocess
 import sys
@@ -40,15 +44,14 @@ def _seconds(command: list[str]) -> float:
     return time.perf_counter() - start
 
 
-def main(repeats: int = REPEATS) -> None:
-    rumbo = [sys.executable, "-m", "rumbo.cli"]
+def main(repeats: int = REPEATS, baseline: str | None = None) -> None:
     with tempfile.TemporaryDirectory() as folder:
         log = _log(Path(folder))
-        commands = {
-            "`python -c pass`": [sys.executable, "-c", "pass"],
-            "`rumbo --version`": [*rumbo, "--version"],
-            "`rumbo fit` on 300 samples": [*rumbo, "fit", str(log), "--quiet"],
-        }
+        commands = {"`python -c pass`": [sys.executable, "-c", "pass"]}
+        for python, label in ((sys.executable, ""), (baseline, " (baseline)")):
+            if python is not None:
+                commands[f"`rumbo --version`{label}"] = [python, "-m", "rumbo.cli", "--version"]
+                commands[f"`rumbo fit` on 300 samples{label}"] = [python, "-m", "rumbo.cli", "fit", str(log), "--quiet"]
         best = dict.fromkeys(commands, np.inf)
         for _ in range(repeats):
             for name, command in commands.items():
@@ -64,4 +67,8 @@ def main(repeats: int = REPEATS) -> None:
 
 
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else REPEATS)
+    options = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    options.add_argument("--repeats", type=int, default=REPEATS)
+    options.add_argument("--baseline", metavar="PYTHON", help="another installation's interpreter to time beside")
+    arguments = options.parse_args()
+    main(arguments.repeats, arguments.baseline)
