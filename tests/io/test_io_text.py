@@ -59,10 +59,10 @@ def test_mongoose_round_trip_with_garbage(tmp_path, rng):
     assert detect_format(path) == "mongoose"
     log = read_log(path)
     np.testing.assert_array_equal(log.accelerometer, rows[:, 0:3])
-    np.testing.assert_array_equal(log.extra["gx"], rows[:, 3])
+    np.testing.assert_allclose(log.gyroscope, np.radians(rows[:, 3:6] / 14.375), rtol=1e-15)  # ITG-3200 counts
     np.testing.assert_array_equal(log.magnetometer, rows[:, 6:9])
     np.testing.assert_array_equal(log.extra["board_yaw_deg"], np.full(len(rows), 181.0))
-    assert log.notes and "skipped 4 malformed lines" in log.notes[0]
+    assert any("skipped 4 malformed lines" in note for note in log.notes)
 
 
 def test_uquad_round_trip(tmp_path, rng):
@@ -80,6 +80,7 @@ def test_uquad_round_trip(tmp_path, rng):
     # time is the running sum of dt_us from 0; float sums of integers below 2^53 are exact.
     np.testing.assert_allclose(log.time, (np.cumsum(dt_us) - dt_us[0]) * 1e-6, rtol=0, atol=1e-12)
     np.testing.assert_array_equal(log.extra["pressure"], np.full(len(rows), 101325.0))
+    np.testing.assert_allclose(log.gyroscope, np.radians(rows[:, 3:6] / 14.375), rtol=1e-15)  # ITG-3200 counts
     assert log.magnetometer_units == "mgauss"
 
 

@@ -2,7 +2,7 @@
 
 :func:`capture` reads a line format (``mongoose``, ``uquad`` or ``csv``) from a serial
 port and writes each complete, well-formed line as a CSV row ``t, mx, my, mz[, ax, ay,
-az], ...`` (``t`` in seconds on the host clock), flushed as it goes, so an unplugged
+az][, gx, gy, gz], ...`` (``t`` in seconds on the host clock, the gyroscope in rad/s), flushed as it goes, so an unplugged
 board or a killed process loses nothing already received. Garbage bytes, partial lines
 and lines that do not parse are counted, not written. It ends on Ctrl-C, after
 ``max_samples`` or ``duration_s``, or when the port disconnects. A stream with no valid
@@ -67,12 +67,12 @@ class _Rows:
     def __init__(self, path: Path) -> None:
         self.path = path
         self.stream: IO[str] | None = None
-        self.columns: tuple[bool, tuple[str, ...]] | None = None
+        self.columns: tuple[bool, bool, tuple[str, ...]] | None = None
         self.magnetometer: list[tuple[float, float, float]] = []
 
     def write(self, t: float, sample: Sample) -> bool:
         names = tuple(name for name, _ in sample.extra)
-        shape = (sample.accelerometer is not None, names)
+        shape = (sample.accelerometer is not None, sample.gyroscope is not None, names)
         if self.stream is None:
             try:
                 self.stream = open(self.path, "x", encoding="utf-8", newline="")
@@ -82,12 +82,14 @@ class _Rows:
                 ) from None
             except OSError as exc:
                 raise OutputError(f"cannot create {self.path}: {exc.strerror}") from None
-            header = ["t", "mx", "my", "mz"] + (["ax", "ay", "az"] if shape[0] else []) + list(names)
+            header = ["t", "mx", "my", "mz"] + (["ax", "ay", "az"] if shape[0] else [])
+            header += (["gx", "gy", "gz"] if shape[1] else []) + list(names)
             self.stream.write(",".join(header) + "\n")
             self.columns = shape
         elif shape != self.columns:
             return False  # a line of another layout (e.g. 3 numbers after 6): not this stream's sample
-        values = [t, *sample.magnetometer, *(sample.accelerometer or ()), *(value for _, value in sample.extra)]
+        values = [t, *sample.magnetometer, *(sample.accelerometer or ()), *(sample.gyroscope or ())]
+        values += [value for _, value in sample.extra]
         self.stream.write(",".join(f"{value:.10g}" for value in values) + "\n")
         self.stream.flush()
         self.magnetometer.append(sample.magnetometer)

@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import importlib
 import os
+import re
 from collections.abc import Callable
 from pathlib import Path
 
 from ..errors import FileFormatError
 
-__all__ = ["FORMATS", "EXTENSIONS", "detect_format", "reader"]
+__all__ = ["FORMATS", "EXTENSIONS", "detect_format", "reader", "sniff"]
 
 #: Format name → (module, function) of its reader, imported only when used.
 FORMATS: dict[str, tuple[str, str]] = {
@@ -36,12 +37,27 @@ EXTENSIONS = {
 }
 
 
+#: A Mongoose / Razor AHRS line: ``!`` and a label, or ``!,`` and a sensor label when PRINT_EULER is off.
+_MONGOOSE = re.compile(rb"(^|\n)!(ANG:|,?(SEN|RAW|AN|DCM):)")
+
+
 def _sniff_text(path: Path) -> str | None:
     try:
         with open(path, "rb") as stream:
             head = stream.read(4096)
     except OSError:
         return None
+    return sniff(head)
+
+
+def sniff(head: bytes) -> str | None:
+    """The format the first bytes of a file look like, or None (then: the extension, else CSV).
+
+    Examples
+    --------
+    >>> sniff(b"\\x89HDF\\r\\n"), sniff(b"!,RAW:,1,2,3,4,5,6,7,8,9\\r\\n"), sniff(b"mx,my,mz\\n")
+    ('hdf5', 'mongoose', None)
+    """
     if head.startswith(b"ULog\x01\x12\x35"):
         return "ulog"
     if head.startswith(b"\xa3\x95"):
@@ -50,7 +66,7 @@ def _sniff_text(path: Path) -> str | None:
         return "hdf5"
     if head.startswith(b"FMT,") or b"\nFMT," in head:
         return "dataflash"
-    if b"!ANG:" in head:
+    if _MONGOOSE.search(head):
         return "mongoose"
     if head.startswith(b"A\t") or b"\nA\t" in head:
         return "uquad"

@@ -3,6 +3,8 @@
 Fourteen tab-separated fields framed by ``A`` and ``Z``: the microseconds since the
 previous sample, accelerometer, gyroscope and magnetometer in ADC counts, temperature
 and pressure. The time column is the running sum of ``dt_us`` (seconds, starting at 0).
+The gyroscope is read into rad/s at the ITG-3200's 14.375 counts per °/s (uQuad's
+``IMU_GYRO_DEFAULT_GAIN``, the Mongoose firmware's ``Gyro_Gain``).
 
 As for the Mongoose reader, the magnetometer is assumed to be in x, y, z order as the
 driver prints it (the HMC5883L's own register order is X, Z, Y).
@@ -10,10 +12,12 @@ driver prints it (the HMC5883L's own register order is X, Z, Y).
 
 from __future__ import annotations
 
+import math
 import os
 
 from .lines import Sample, parse_numbers, read_lines
 from .log import SensorLog
+from .mongoose import ITG3200_COUNTS_PER_DPS
 
 __all__ = ["parse_uquad_line", "read_uquad", "EXAMPLE"]
 
@@ -39,10 +43,8 @@ def parse_uquad_line(line: str) -> Sample:
         magnetometer=(values[7], values[8], values[9]),
         accelerometer=(values[1], values[2], values[3]),
         dt=values[0] * 1e-6,
+        gyroscope=tuple(math.radians(value / ITG3200_COUNTS_PER_DPS) for value in values[4:7]),  # type: ignore[arg-type]
         extra=(
-            ("gx", values[4]),
-            ("gy", values[5]),
-            ("gz", values[6]),
             ("temperature", values[10]),
             ("pressure", values[11]),
         ),
