@@ -16,11 +16,25 @@ See ``docs/conventions.md`` for the prose version. In short:
 
 from __future__ import annotations
 
+import dataclasses
 import enum
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
-__all__ = ["Frame", "STANDARD_GRAVITY", "FIELD_UNITS", "unit_scale", "to_ned", "FLU_TO_FRD", "flu_to_frd"]
+__all__ = [
+    "Frame",
+    "STANDARD_GRAVITY",
+    "FIELD_UNITS",
+    "unit_scale",
+    "to_ned",
+    "FLU_TO_FRD",
+    "flu_to_frd",
+    "body_frame_matrix",
+    "BODY_FRAME_EXAMPLES",
+    "Sensitivity",
+]
 
 #: Standard gravity in m/s² (the accelerometer's "1 g").
 STANDARD_GRAVITY = 9.80665
@@ -51,6 +65,52 @@ def to_ned(vectors: np.ndarray, frame: Frame | str) -> np.ndarray:
     array([ 2.,  1., -3.])
     """
     return np.asarray(vectors, dtype=float) @ _TO_NED[Frame(frame)].T
+
+
+#: Body axis letters and their direction in FRD; N, S, E, W name the forward, back, right
+#: and left axes of a body whose frame is written like a world frame (``enu``: x right, y forward, z up).
+_BODY_AXES = {
+    "f": (0, 1.0), "b": (0, -1.0), "n": (0, 1.0), "s": (0, -1.0),
+    "r": (1, 1.0), "l": (1, -1.0), "e": (1, 1.0), "w": (1, -1.0),
+    "d": (2, 1.0), "u": (2, -1.0),
+}  # fmt: skip
+#: Body frames many loggers use (any right-handed three letters are understood).
+BODY_FRAME_EXAMPLES = ("frd", "flu", "enu", "rfu", "ned", "nwu")
+
+
+def body_frame_matrix(name: str) -> np.ndarray:
+    """The matrix ``M`` with ``v_frd = M @ v`` for vectors in the body frame ``name``.
+
+    ``name`` gives the directions of the frame's x, y and z axes, one letter each: F(orward)
+    or B(ack), R(ight) or L(eft), D(own) or U(p) (or N, S, E, W for forward, back, right
+    and left: ``enu`` is x right, y forward, z up, as a phone lying flat). The frame must be
+    right-handed.
+
+    Examples
+    --------
+    >>> body_frame_matrix("flu") @ np.array([1.0, 2.0, 9.81])
+    array([ 1.  , -2.  , -9.81])
+    >>> body_frame_matrix("enu") @ np.array([1.0, 2.0, 3.0])  # right 1, forward 2, up 3
+    array([ 2.,  1., -3.])
+    """
+    from .errors import InputError
+
+    letters = str(name).strip().lower()
+    axes = [_BODY_AXES.get(letter) for letter in letters]
+    if len(letters) != 3 or None in axes or sorted(axis for axis, _ in axes) != [0, 1, 2]:  # type: ignore[misc]
+        raise InputError(
+            f"body frame {name!r} must name its x, y and z axes by three letters from F/B, R/L, D/U (or N/S, E/W), "
+            f"one of each pair, e.g. {', '.join(BODY_FRAME_EXAMPLES)}"
+        )
+    matrix = np.zeros((3, 3))
+    for column, (row, sign) in enumerate(axes):  # type: ignore[misc]
+        matrix[row, column] = sign
+    if np.linalg.det(matrix) < 0:
+        raise InputError(
+            f"body frame {name!r} is left-handed (a mirror image of FRD); a sensor's axes are right-handed: "
+            "check the letters (e.g. frd, flu, enu)"
+        )
+    return matrix
 
 
 #: A z-up body frame (x forward, y left, z up: ROS REP 103, BROAD's IMU) expressed in FRD:
@@ -95,3 +155,52 @@ def unit_scale(from_unit: str, to_unit: str) -> float:
         if unit not in FIELD_UNITS:
             raise InputError(f"unknown field unit {unit!r}; use one of {', '.join(FIELD_UNITS)}")
     return FIELD_UNITS[from_unit] / FIELD_UNITS[to_unit]
+
+
+@dataclasses.dataclass(frozen=True)
+class Sensitivity:
+    """How much field one count of a magnetometer is: ``per_count`` ``units`` per count.
+
+    ``part`` says where it comes from (a datasheet's part and range), for messages.
+
+    Examples
+    --------
+    >>> sensitivity = Sensitivity(0.15, "uT", "ICM-20948 (AK09916)")
+    >>> sensitivity.scale_to("mgauss"), sensitivity.label()
+    (1.5, '0.15 uT per count (ICM-20948 (AK09916))')
+    """
+
+    per_count: float
+    units: str
+    part: str = ""
+
+    def __post_init__(self) -> None:
+        from .errors import InputError
+
+        if not (np.isfinite(self.per_count) and self.per_count > 0):
+            raise InputError(f"a sensitivity must be a positive field per count; got {self.per_count!r}")
+        if self.units not in FIELD_UNITS:
+            raise InputError(f"unknown field unit {self.units!r} of a sensitivity; use one of {', '.join(FIELD_UNITS)}")
+        object.__setattr__(self, "per_count", float(self.per_count))
+
+    def scale_to(self, unit: str) -> float:
+        """The field of one count, in ``unit``."""
+        return self.per_count * unit_scale(self.units, unit)
+
+    def label(self) -> str:
+        """The sensitivity in words."""
+        return f"{self.per_count:.6g} {self.units} per count" + (f" ({self.part})" if self.part else "")
+
+    def to_dict(self) -> dict[str, Any]:
+        """For the calibration JSON."""
+        return {"per_count": self.per_count, "units": self.units, "part": self.part}
+
+    @classmethod
+    def from_dict(cls, document: Mapping[str, Any]) -> Sensitivity:
+        """The inverse of :meth:`to_dict`."""
+        from .errors import FileFormatError
+
+        try:
+            return cls(float(document["per_count"]), str(document["units"]), str(document.get("part", "")))
+        except (KeyError, TypeError, ValueError) as exc:
+            raise FileFormatError(f"a sensitivity needs per_count and units; got {document!r}") from exc

@@ -2,7 +2,9 @@
 
 Every error a user can cause derives from :class:`RumboError`. Its message is one
 sentence that names what is wrong and what to do; the command line prints exactly
-that line and exits with status 2.
+that line and exits with status 2. What the data make doubtful without being an error
+is a :class:`DataWarning` (a Python warning, printed by the command line as
+``rumbo: warning: ...``).
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ __all__ = [
     "ImplausibleResultError",
     "MirrorImageError",
     "FieldStrengthError",
+    "DataWarning",
 ]
 
 
@@ -62,6 +65,11 @@ class MirrorImageError(ImplausibleResultError):
 
 class FieldStrengthError(ImplausibleResultError):
     """The fitted field strength is far outside the Earth's (wrong unit, or not the Earth's field)."""
+
+
+class DataWarning(UserWarning):
+    """Something in the data the user should check: an accelerometer that contradicts the
+    declared body frame, gyroscope numbers that look like another unit, ..."""
 
 
 def one_line(error: BaseException | str, limit: int = 300) -> str:

@@ -8,17 +8,23 @@ Formats: ``csv`` (CSV/TSV/whitespace text), ``mongoose`` (CKDevices Mongoose tex
 
 from __future__ import annotations
 
+import dataclasses
 import inspect
 import os
+import sys
+import tempfile
 from collections.abc import Mapping
 from typing import Any
 
 from ..errors import FileFormatError
 from .bounded import time_limit
-from .delimited import format_delimited, read_delimited, write_delimited
-from .formats import EXTENSIONS, FORMATS, detect_format, reader
+from .delimited import STDIN, format_delimited, log_columns, read_delimited, write_delimited
+from .fields import GYROSCOPE_UNITS
+from .formats import EXTENSIONS, FORMATS, detect_format, reader, sniff
+from .frames import TEXT_FORMATS, check_body_frame, in_body_frame
 from .log import SensorLog, join_logs
-from .units import ACCELEROMETER_UNITS, MAGNETOMETER_UNITS, with_units
+from .sensitivity import PARTS, parse_units
+from .units import ACCELEROMETER_UNITS, MAGNETOMETER_UNITS, in_units_of, with_units
 
 __all__ = [
     "SensorLog",
@@ -26,14 +32,23 @@ __all__ = [
     "read_delimited",
     "format_delimited",
     "write_delimited",
+    "log_columns",
     "read_log",
     "detect_format",
     "with_units",
+    "in_units_of",
+    "parse_units",
     "FORMATS",
     "EXTENSIONS",
     "MAGNETOMETER_UNITS",
     "ACCELEROMETER_UNITS",
+    "GYROSCOPE_UNITS",
+    "PARTS",
+    "STDIN",
 ]
+
+#: Options only the CSV reader takes.
+_CSV_OPTIONS = ("skip_rows", "header_rows", "gyroscope_units")
 
 
 def read_log(
@@ -43,6 +58,11 @@ def read_log(
     *,
     units: str | None = None,
     accelerometer_units: str | None = None,
+    gyroscope_units: str | None = None,
+    body_frame: str | None = None,
+    skip_rows: int | None = None,
+    header_rows: int | None = None,
+    sensor: str = "magnetometer",
     **options: Any,
 ) -> SensorLog:
     """Read a log of raw samples, choosing the reader from ``format`` or the file.
@@ -50,16 +70,28 @@ def read_log(
     Parameters
     ----------
     path : path-like
-        The log file (a folder for a rosbag2 bag).
+        The log file (a folder for a rosbag2 bag; ``"-"`` for standard input).
     columns : mapping, optional
         Column roles for CSV (``{"mx": "MagX", ...}``); only the ``csv`` format takes it.
     format : str, optional
         One of :data:`FORMATS`; by default from the first bytes and the extension.
     units : str, optional
         Magnetometer unit: *declares* what a text log holds (``counts``, ``gauss``,
-        ``mgauss``, ``uT``, ``nT``, ``T``), *converts* a log that records its unit.
+        ``mgauss``, ``uT``, ``nT``, ``T``; ``counts:0.15uT`` or ``counts:HMC5883L`` for counts
+        of a known size, see :mod:`rumbo.io.sensitivity`), *converts* a log that records its unit.
     accelerometer_units : str, optional
         ``g`` or ``m/s2`` for text logs; known units are converted to g.
+    gyroscope_units : {"rad/s", "deg/s"}, optional
+        What a CSV log's gyroscope columns hold when the file does not say (default rad/s).
+    body_frame : str, optional
+        The body frame of a text log's vectors (``frd``, the default, ``flu``, ``enu``, ...;
+        :func:`rumbo.conventions.body_frame_matrix`), turned into FRD. A text log's static
+        accelerometer that contradicts it gives a :class:`~rumbo.errors.DataWarning`.
+    skip_rows, header_rows : int, optional
+        CSV: lines to skip before the header, and how many rows the header has.
+    sensor : {"magnetometer", "accelerometer"}
+        Which sensor the log must have: a CSV of ``ax, ay, az`` alone (or three bare
+        columns) is an accelerometer log.
     **options
         Passed to the reader (e.g. ``topic=`` for ``ros2``, ``instance=`` for
         ``ulog`` and ``dataflash``).
@@ -73,9 +105,24 @@ def read_log(
     >>> log.magnetometer, log.magnetometer_units
     (array([[1., 2., 3.]]), 'mgauss')
     """
+    if str(path) == STDIN:
+        return _read_stdin(columns, format, units=units, accelerometer_units=accelerometer_units,
+                           gyroscope_units=gyroscope_units, body_frame=body_frame, skip_rows=skip_rows,
+                           header_rows=header_rows, sensor=sensor, **options)  # fmt: skip
     name = detect_format(path, format)
     if columns and name != "csv":
         raise FileFormatError(f"--columns applies to CSV logs only; {path} is read as {name}")
+    csv_options = {"skip_rows": skip_rows, "header_rows": header_rows, "gyroscope_units": gyroscope_units}
+    for option, value in csv_options.items():
+        if value is not None and name != "csv":
+            raise FileFormatError(f"--{option.replace('_', '-')} applies to CSV logs only; {path} is read as {name}")
+    if body_frame is not None and name not in TEXT_FORMATS:
+        raise FileFormatError(
+            f"--body-frame applies to text logs ({', '.join(TEXT_FORMATS)}); {path} is read as {name}, whose reader "
+            "knows its frame"
+        )
+    if name == "csv":
+        options.update({key: value for key, value in csv_options.items() if value is not None}, sensor=sensor)
     function = reader(name)
     accepted = inspect.signature(function).parameters
     for option in options:
@@ -86,4 +133,26 @@ def read_log(
             )
     with time_limit(path, name):
         log = function(path, columns, **options) if name == "csv" else function(path, **options)
-    return with_units(log, units, accelerometer_units)
+    log = with_units(log, units, accelerometer_units)
+    if name in TEXT_FORMATS:
+        log = in_body_frame(log, body_frame)
+        check_body_frame(log, body_frame)
+    return log
+
+
+def _read_stdin(columns: Mapping[str, str] | None, format: str | None, **options: Any) -> SensorLog:
+    """A log piped to standard input: a CSV parsed as text, any other format through a temporary file."""
+    data = sys.stdin.buffer.read()
+    if not data.strip():
+        raise FileFormatError("standard input is empty; pipe a log into rumbo (or give a file)")
+    name = detect_format("-", format) if format is not None else (sniff(data[:4096]) or "csv")
+    with tempfile.TemporaryDirectory(prefix="rumbo-stdin-") as folder:
+        path = os.path.join(folder, "standard input")
+        with open(path, "wb") as stream:
+            stream.write(data)
+        try:
+            log = read_log(path, columns, name, **options)
+        except FileFormatError as exc:
+            raise FileFormatError(str(exc).replace(path, "standard input")) from None
+    notes = tuple(note.replace(path, "standard input") for note in log.notes)
+    return dataclasses.replace(log, source="standard input", notes=notes)

@@ -1,42 +1,67 @@
-"""CSV / TSV logs: a header row naming the columns, or three bare numeric columns.
+"""CSV / TSV logs as instruments write them: header rows naming the columns, or bare numbers.
 
-Columns are found by name, case-insensitively: ``mx, my, mz`` (also ``mag_x`` ...),
-``ax, ay, az`` (also ``acc_x`` ...) and a time column ``t``/``time``/``timestamp``.
-A file without a header must have exactly three numeric columns, read as the
-magnetometer's x, y, z (the layout Magneto's users keep). ``columns`` overrides the
-search with ``{"mx": "MagX", ...}`` or 1-based column numbers ``{"mx": "4", ...}``.
+Columns are found by name (:mod:`rumbo.io.columns`): ``mx, my, mz`` (also ``mag_x``,
+``MagX``, ``Magnetometer X`` ...), ``ax, ay, az``, ``gx, gy, gz``, ``t``/``time``, and the
+other roles there. A file without a header must have exactly three numeric columns, read
+as the magnetometer's x, y, z (the layout Magneto's users keep; the accelerometer's for an
+accelerometer log). ``columns`` overrides the search with ``{"mx": "MagX", ...}`` or
+1-based column numbers ``{"mx": "4", ...}``.
+
+What instruments add is taken as it comes:
+
+- **comment lines** starting with ``#``, ``%`` or ``//``, and blank lines, are skipped;
+- **lines before the header** (a title, ``key: value`` lines) of another width than the
+  data are skipped when a header follows them (a note says so); ``skip_rows`` skips a
+  given number of lines first;
+- **several header rows**: a row of units (``s,uT,uT,uT``) gives each column its unit; a
+  row of axis names under grouped headings (``Time (s);IMU Acceleration;;`` over
+  ``;x;y;z``) is joined to them (``IMU Acceleration x``); ``header_rows`` says how many
+  when they cannot be told from the data;
+- **units** in the header (``Time (s)``, ``mx [uT]``, ``mag_x_ut``) or the units row:
+  the magnetometer's becomes the log's unit, the others are converted (ms to s, m/s² to g,
+  deg/s to rad/s, ...);
+- **a trailing delimiter** at the end of every line.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import io
 import os
 import re
+import sys
 import warnings
+from collections import Counter
 from collections.abc import Mapping, Sequence
 
 import numpy as np
 
 from ..errors import FileFormatError
 from .atomic import open_atomic, read_text
+from .columns import GROUPS, is_unit, resolve_columns
+from .fields import log_from_columns
 from .log import SensorLog
 
-__all__ = ["read_delimited", "parse_delimited", "format_delimited", "write_delimited", "ROLES"]
+__all__ = [
+    "read_delimited",
+    "parse_delimited",
+    "format_delimited",
+    "write_delimited",
+    "log_columns",
+    "STDIN",
+    "NUMBER",
+]
 
-#: Column roles and the header names that fill them by default (lower case).
-ROLES: dict[str, tuple[str, ...]] = {
-    "mx": ("mx", "mag_x", "magx", "m_x"),
-    "my": ("my", "mag_y", "magy", "m_y"),
-    "mz": ("mz", "mag_z", "magz", "m_z"),
-    "ax": ("ax", "acc_x", "accx", "a_x"),
-    "ay": ("ay", "acc_y", "accy", "a_y"),
-    "az": ("az", "acc_z", "accz", "a_z"),
-    "t": ("t", "time", "t_s", "time_s", "timestamp"),
-}
-_VECTOR_ROLES = (("mx", "my", "mz"), ("ax", "ay", "az"))
 #: Parse well-formed files with numpy's C reader first (the tests switch it off to compare).
 _FAST = True
 NUMBER = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$|^[+-]?(nan|inf|infinity)$", re.IGNORECASE)
+#: The path that means standard input.
+STDIN = "-"
+_COMMENTS = ("#", "%", "//")
+#: Most header rows found without ``header_rows``.
+_MOST_HEADER_ROWS = 3
+#: Lines looked at to find the header.
+_HEAD_LINES = 64
 
 
 def read_delimited(
@@ -45,19 +70,30 @@ def read_delimited(
     *,
     magnetometer_units: str = "counts",
     accelerometer_units: str = "counts",
+    gyroscope_units: str | None = None,
+    skip_rows: int = 0,
+    header_rows: int | None = None,
+    sensor: str = "magnetometer",
 ) -> SensorLog:
-    """Read a CSV/TSV log into a :class:`SensorLog`.
+    """Read a CSV/TSV log (``"-"``: standard input) into a :class:`SensorLog`.
 
     Raises :class:`~rumbo.errors.FileFormatError` with one sentence naming the problem
     (missing file, empty, binary, no magnetometer columns, text in a number column).
     """
-    text = read_text(path, what="log")
+    if str(path) == STDIN:
+        text, source = sys.stdin.read(), "standard input"
+    else:
+        text, source = read_text(path, what="log"), str(path)
     return parse_delimited(
         text,
-        source=str(path),
+        source=source,
         columns=columns,
         magnetometer_units=magnetometer_units,
         accelerometer_units=accelerometer_units,
+        gyroscope_units=gyroscope_units,
+        skip_rows=skip_rows,
+        header_rows=header_rows,
+        sensor=sensor,
     )
 
 
@@ -73,60 +109,80 @@ def sniff_delimiter(line: str) -> str | None:
     return None
 
 
-def resolve_columns(
-    header: list[str] | None, width: int, columns: Mapping[str, str] | None, source: str
-) -> dict[str, int]:
-    """Map roles to 0-based column indices."""
-    lowered = [name.lower() for name in header] if header else None
-    found: dict[str, int] = {}
-    for role, spec in (columns or {}).items():
-        if role not in ROLES:
-            raise FileFormatError(f"unknown column role {role!r} in --columns; use {', '.join(ROLES)}")
-        spec = str(spec).strip()
-        if spec.isdigit():
-            index = int(spec) - 1
-            if not 0 <= index < width:
-                raise FileFormatError(f"{source}: column {spec} for {role} does not exist (the file has {width})")
-        elif lowered is not None and spec.lower() in lowered:
-            if lowered.count(spec.lower()) > 1:
-                raise FileFormatError(f"{source}: header has more than one column named {spec!r}; give its number")
-            index = lowered.index(spec.lower())
-        else:
-            raise FileFormatError(f"{source}: no column named {spec!r} for {role}; header is {', '.join(header or [])}")
-        found[role] = index
-    if lowered is not None:
-        for role, names in ROLES.items():
-            if role in found:
-                continue
-            matches = [i for i, name in enumerate(lowered) if name in names]
-            if len(matches) > 1:
-                listed = ", ".join(header[i] for i in matches)  # type: ignore[index]
-                raise FileFormatError(
-                    f"{source}: columns {listed} could all be {role}; choose one with --columns {role}=NAME"
-                )
-            if matches:
-                found[role] = matches[0]
-    elif not columns:
-        if width != 3:
-            raise FileFormatError(
-                f"{source}: no header row and {width} columns; add a header naming mx,my,mz "
-                "or give --columns mx=N,my=N,mz=N (1-based)"
-            )
-        found = {"mx": 0, "my": 1, "mz": 2}
-    missing = [role for role in ("mx", "my", "mz") if role not in found]
-    if missing:
-        header_text = ", ".join(header) if header else "(none)"
+def _is_data(fields: Sequence[str]) -> bool:
+    return any(NUMBER.match(field) for field in fields)
+
+
+def _without_trailing_delimiter(lines: list[tuple[int, str]], delimiter: str | None) -> list[tuple[int, str]]:
+    """The lines without the delimiter most of them end with (an empty last column)."""
+    if delimiter is None:
+        return lines
+    ending = sum(1 for _, line in lines if line.rstrip().endswith(delimiter))
+    if ending * 2 <= len(lines):
+        return lines
+    return [(n, line.rstrip()[: -len(delimiter)] if line.rstrip().endswith(delimiter) else line) for n, line in lines]
+
+
+def _layout(
+    head: list[list[str]], numbers: Sequence[int], header_rows: int | None, source: str
+) -> tuple[int, int, int]:
+    """(lines before the header, header rows, width) of the first lines of a table
+    (``numbers``: their line numbers in the file)."""
+    if header_rows is not None:
+        if header_rows < 0 or header_rows >= len(head):
+            raise FileFormatError(f"{source}: --header-rows {header_rows} leaves no data row")
+        return 0, header_rows, len(head[header_rows])
+    widths = Counter(len(fields) for fields in head if _is_data(fields))
+    if not widths:
+        raise FileFormatError(f"{source} has a header but no data rows; record some samples first")
+    width = widths.most_common(1)[0][0]
+    first = next(k for k, fields in enumerate(head) if len(fields) == width and _is_data(fields))
+    start = first
+    while start > 0 and len(head[start - 1]) == width and not _is_data(head[start - 1]):
+        start -= 1
+    if start and start == first:
+        last = head[first - 1]
         raise FileFormatError(
-            f"{source}: no magnetometer column {', '.join(missing)} (header: {header_text}); "
-            "name them mx,my,mz or map them with --columns mx=COL,my=COL,mz=COL"
+            f"{source}: line {numbers[first - 1]} ({len(last)} field{'s' if len(last) != 1 else ''}: "
+            f"{', '.join(last)[:60]!r}) is not data, and the data rows have {width} fields; if it is the header, "
+            f"make it name {width} columns, else skip the {first} line{'s' if first > 1 else ''} before the data "
+            f"with --skip-rows {numbers[first - 1]}"
         )
-    for group in _VECTOR_ROLES[1:]:
-        present = [role for role in group if role in found]
-        if present and len(present) != 3:
-            raise FileFormatError(
-                f"{source}: accelerometer columns incomplete (found {', '.join(present)}); give all of ax,ay,az or none"
-            )
-    return found
+    if first - start > _MOST_HEADER_ROWS:
+        raise FileFormatError(
+            f"{source}: {first - start} text rows before the data; give --header-rows N (the rows that name the "
+            "columns) and --skip-rows M (lines to skip before them)"
+        )
+    return start, first - start, width
+
+
+def _header(rows: list[list[str]]) -> tuple[list[str], list[str] | None]:
+    """Column names and units (None without a units row) of header rows of equal width.
+
+    Examples
+    --------
+    >>> _header([["Time (s)", "IMU Acceleration", "", ""], ["", "x", "y", "z"]])
+    (['Time (s)', 'IMU Acceleration x', 'IMU Acceleration y', 'IMU Acceleration z'], None)
+    >>> _header([["t", "mx", "my", "mz"], ["s", "uT", "uT", "uT"]])
+    (['t', 'mx', 'my', 'mz'], ['s', 'uT', 'uT', 'uT'])
+    """
+    units = None
+    names_rows = [rows[0]]
+    for row in rows[1:]:
+        cells = [cell for cell in row if cell]
+        if cells and all(is_unit(cell) for cell in cells):
+            units = row
+        else:
+            names_rows.append(row)
+    headings = list(rows[0])
+    if len(names_rows) > 1:  # grouped headings: each spans the empty cells after it
+        for k in range(1, len(headings)):
+            headings[k] = headings[k] or headings[k - 1]
+    names = [
+        " ".join(part for part in (headings[k], *(row[k] for row in names_rows[1:])) if part)
+        for k in range(len(headings))
+    ]
+    return names, units
 
 
 def _first_bad_line(rows: Sequence[tuple[int, list[str]]], indices: Sequence[int], width: int, source: str) -> None:
@@ -160,8 +216,12 @@ def parse_delimited(
     columns: Mapping[str, str] | None = None,
     magnetometer_units: str = "counts",
     accelerometer_units: str = "counts",
+    gyroscope_units: str | None = None,
+    skip_rows: int = 0,
+    header_rows: int | None = None,
+    sensor: str = "magnetometer",
 ) -> SensorLog:
-    """Parse the text of a CSV/TSV log (see :func:`read_delimited`).
+    """Parse the text of a CSV/TSV log (see :func:`read_delimited` and the module notes).
 
     Examples
     --------
@@ -169,23 +229,38 @@ def parse_delimited(
     >>> log.magnetometer
     array([[1., 2., 3.],
            [4., 5., 6.]])
+    >>> parse_delimited("# logger v2\\nt,mx,my,mz,\\nms,uT,uT,uT,\\n0,20,0,40,\\n10,21,0,40,\\n").time
+    array([0.  , 0.01])
     """
+    if skip_rows < 0:
+        raise FileFormatError(f"--skip-rows must be 0 or more; got {skip_rows}")
     numbered = [
         (number, line)
         for number, line in enumerate(text.splitlines(), start=1)
-        if line.strip() and not line.lstrip().startswith("#")
+        if number > skip_rows and line.strip() and not line.lstrip().startswith(_COMMENTS)
     ]
     if not numbered:
         raise FileFormatError(f"{source} has no data lines; record some samples first")
     delimiter = sniff_delimiter(numbered[0][1])
-    first = split_fields(numbered[0][1], delimiter)
-    has_header = not all(NUMBER.match(field) for field in first)
-    header = first if has_header else None
-    data_lines = numbered[1:] if has_header else numbered
+    numbered = _without_trailing_delimiter(numbered, delimiter)
+    head = [split_fields(line, delimiter) for _, line in numbered[:_HEAD_LINES]]
+    preamble, rows_of_header, width = _layout(head, [n for n, _ in numbered[:_HEAD_LINES]], header_rows, source)
+    notes = []
+    if preamble:
+        notes.append(f"skipped {preamble} line{'s' if preamble > 1 else ''} before the header (lines "
+                     f"{numbered[0][0]}-{numbered[preamble - 1][0]})")  # fmt: skip
+    header, units_row = _header(head[preamble : preamble + rows_of_header]) if rows_of_header else (None, None)
+    data_lines = numbered[preamble + rows_of_header :]
     if not data_lines:
         raise FileFormatError(f"{source} has a header but no data rows; record some samples first")
-    width = len(first)
-    roles = resolve_columns(header, width, columns, source)
+    roles, units = resolve_columns(header, width, columns, source, need="ax" if sensor == "accelerometer" else "mx")
+    if units_row is not None:
+        units.update(
+            {role: units_row[index] for role, index in roles.items() if index < len(units_row) and units_row[index]}
+        )
+    if "qw" in roles and "reference_qw" in roles:  # the reference is the attitude; the estimate stays a column
+        for role in GROUPS["attitude"]:
+            del roles[role]
     fast = _fast_table(data_lines, delimiter, width) if _FAST else None
     if fast is not None:  # every column a number on every row: the common case, at C speed
         table, used_columns = fast, list(range(width))
@@ -193,23 +268,17 @@ def parse_delimited(
         rows = [(number, split_fields(line, delimiter)) for number, line in data_lines]
         _first_bad_line(rows, sorted(set(roles.values())), width, source)
         used_columns = sorted(set(roles.values()))
-        table = np.array([[fields[i] for i in used_columns] for _, fields in rows], dtype=np.float64)
+        table = np.array([[fields[i] for i in used_columns] for _, fields in rows], dtype=np.float64).reshape(
+            len(rows), len(used_columns)
+        )
     position = {index: k for k, index in enumerate(used_columns)}
 
     def take(names: Sequence[str]) -> np.ndarray:
         return np.ascontiguousarray(table[:, [position[roles[name]] for name in names]])
 
-    line_numbers = np.array([number for number, _ in data_lines])
-    magnetometer = take(("mx", "my", "mz"))
-    bad = ~np.isfinite(magnetometer).all(axis=1)
-    if bad.any():
-        raise FileFormatError(
-            f"{source}: {int(bad.sum())} rows have NaN or infinite magnetometer values "
-            f"(first at line {line_numbers[bad][0]}); remove or repair them"
-        )
-    accelerometer = take(("ax", "ay", "az")) if "ax" in roles else None
-    time = take(("t",))[:, 0] if "t" in roles else None
     extra: dict[str, np.ndarray] = {}
+    if "reference_qw" in roles:  # also a column, where rumbo evaluate and reports found it before SensorLog.attitude
+        extra.update({role: take((role,))[:, 0] for role in GROUPS["reference attitude"]})
     if header is not None:
         used = set(roles.values())
         for index, name in enumerate(header):
@@ -221,15 +290,45 @@ def parse_delimited(
             values = [fields[index] if index < len(fields) else "" for _, fields in rows]
             if all(NUMBER.match(value) for value in values):
                 extra[name] = np.array([float(value) for value in values])
-    return SensorLog(
-        magnetometer=magnetometer,
-        accelerometer=accelerometer,
-        time=time,
+    log = log_from_columns(
+        take,
+        roles,
+        units,
+        source=source,
         extra=extra,
         magnetometer_units=magnetometer_units,
         accelerometer_units=accelerometer_units,
-        source=source,
+        gyroscope_units=gyroscope_units,
+        rows=len(data_lines),
     )
+    return dataclasses.replace(log, notes=(*notes, *log.notes)) if notes else log
+
+
+def log_columns(log: SensorLog, magnetometer: np.ndarray | None = None) -> dict[str, np.ndarray]:
+    """The log's fields as named CSV columns (what :func:`parse_delimited` reads back):
+    ``t``, ``mx..mz`` (``magnetometer`` instead when given), ``ax..az``, ``gx..gz``, the
+    attitude, position, current, throttle and every extra column."""
+    columns: dict[str, np.ndarray] = {}
+    if log.time is not None:
+        columns["t"] = log.time
+    vectors = {
+        "m": log.magnetometer if magnetometer is None else magnetometer,
+        "a": log.accelerometer,
+        "g": log.gyroscope,
+    }
+    for letter, values in vectors.items():
+        if values is not None and np.isfinite(values).any():
+            columns.update({f"{letter}{axis}": values[:, k] for k, axis in enumerate("xyz")})
+    if log.attitude is not None:
+        names = GROUPS["reference attitude" if log.attitude_reference else "attitude"]
+        columns.update({name: log.attitude[:, k] for k, name in enumerate(names)})
+    if log.position is not None:
+        columns.update({name: log.position[:, k] for k, name in enumerate(("lat", "lon", "alt"))})
+    for name in ("current", "throttle"):
+        if getattr(log, name) is not None:
+            columns[name] = getattr(log, name)
+    columns.update({name: values for name, values in log.extra.items() if name not in columns})
+    return columns
 
 
 def format_delimited(columns: Mapping[str, np.ndarray]) -> str:

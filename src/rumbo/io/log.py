@@ -8,6 +8,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
+from ..conventions import Sensitivity
 from ..errors import InputError
 
 __all__ = ["SensorLog", "join_logs", "SAMPLE_FIELDS"]
@@ -56,6 +57,8 @@ class SensorLog:
         Other numeric columns (e.g. ``yaw_deg``), passed through by ``rumbo apply``.
     magnetometer_units, accelerometer_units : str
         Units of the raw samples (``"counts"`` when unknown).
+    magnetometer_sensitivity : Sensitivity or None
+        For a magnetometer in counts: the field of one count, when stated (``--units counts:0.15uT``).
     source : str
         Where the samples came from (a path), for messages.
     notes : tuple of str
@@ -82,6 +85,7 @@ class SensorLog:
     current: np.ndarray | None = None
     throttle: np.ndarray | None = None
     metadata: Mapping[str, str] = dataclasses.field(default_factory=dict)
+    magnetometer_sensitivity: Sensitivity | None = None
 
     def __len__(self) -> int:
         return int(self.magnetometer.shape[0])
@@ -127,6 +131,8 @@ def join_logs(logs: Sequence[SensorLog]) -> SensorLog:
     if len(units) > 1:
         raise InputError(f"the logs hold the magnetometer in different units ({', '.join(units)}); give --units")
     first = logs[0]
+    if any(log.magnetometer_sensitivity != first.magnetometer_sensitivity for log in logs[1:]):
+        raise InputError("the logs' counts have different stated sensitivities; fit them separately")
 
     def joined(name: str) -> np.ndarray | None:
         parts = [getattr(log, name) for log in logs]
@@ -144,6 +150,7 @@ def join_logs(logs: Sequence[SensorLog]) -> SensorLog:
         extra={name: np.concatenate([log.extra[name] for log in logs]) for name in common},
         magnetometer_units=first.magnetometer_units,
         accelerometer_units=first.accelerometer_units,
+        magnetometer_sensitivity=first.magnetometer_sensitivity,
         source=", ".join(log.source for log in logs),
         notes=tuple(f"{log.source}: {note}" for log in logs for note in log.notes),
         metadata=metadata,

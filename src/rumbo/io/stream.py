@@ -32,7 +32,8 @@ from typing import Protocol
 import numpy as np
 
 from ..errors import FileFormatError, InputError
-from .delimited import NUMBER, read_delimited, resolve_columns, sniff_delimiter, split_fields
+from .columns import resolve_columns
+from .delimited import NUMBER, read_delimited, sniff_delimiter, split_fields
 from .log import SensorLog
 from .units import with_units
 
@@ -204,7 +205,9 @@ def _file_chunks(
 ) -> tuple[dict[str, int], Iterator[np.ndarray], str]:
     """The column roles (as positions in each chunk's table) and the chunk iterator."""
     delimiter, header, width = _header(path)
-    roles = resolve_columns(header, width, columns, path)
+    roles, units = resolve_columns(header, width, columns, path)
+    if units:  # the whole-file reader converts them
+        raise _NotStreamable
     used = sorted(set(roles.values()))
     position = {role: used.index(index) for role, index in roles.items()}
     make = _pyarrow_chunks if _use_pyarrow else _numpy_chunks
