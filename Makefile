@@ -16,7 +16,7 @@ $(STAMP): pyproject.toml setup.py src/rumbo/_kernels.c
 venv: $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/rumbo demo
+	$(BIN)/rumbo demo --force
 
 # With a C compiler on PATH the compiled kernel (rumbo._kernels) must have been built and be in use.
 test: $(STAMP) lint c-test
@@ -96,7 +96,7 @@ data: $(STAMP)
 # Regenerate the README's images from 'rumbo demo' (its report figures).
 README_IMAGES := raw-ellipsoid calibrated-sphere
 images: $(STAMP)
-	$(BIN)/rumbo demo --output-dir build/demo-images --quiet > /dev/null
+	$(BIN)/rumbo demo --output-dir build/demo-images --quiet --force > /dev/null
 	mkdir -p docs/images
 	for name in $(README_IMAGES); do cp build/demo-images/figures/$$name.png docs/images/$$name.png; done
 

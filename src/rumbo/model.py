@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from ._validate import as_matrix, as_vector, as_vectors
+from .conventions import Sensitivity
 from .errors import FileFormatError, InputError
 
 __all__ = ["Calibration", "SCHEMA", "SCHEMA_VERSION", "MODEL_EQUATION"]
@@ -55,6 +56,10 @@ class Calibration:
         What produced this calibration, e.g. ``"ellipsoid/li-griffiths/symmetric"``.
     sensor : str, default "magnetometer"
         ``"magnetometer"`` or ``"accelerometer"``.
+    raw_sensitivity : Sensitivity, optional
+        For raw samples in counts: the field of one count, when it was stated
+        (``--units counts:0.15uT``); exports then write the target's unit. In the JSON
+        document as ``raw_sensitivity`` (absent when unknown; older rumbo versions ignore it).
 
     Examples
     --------
@@ -72,6 +77,7 @@ class Calibration:
     raw_units: str = "counts"
     method: str = ""
     sensor: str = "magnetometer"
+    raw_sensitivity: Sensitivity | None = None
 
     def __post_init__(self) -> None:
         offset = as_vector(self.hard_iron_offset, "hard_iron_offset")
@@ -83,6 +89,12 @@ class Calibration:
             raise InputError(f"field_strength must be a positive number; got {self.field_strength!r}")
         if self.sensor not in ("magnetometer", "accelerometer"):
             raise InputError(f"sensor must be 'magnetometer' or 'accelerometer'; got {self.sensor!r}")
+        sensitivity = self.raw_sensitivity
+        if isinstance(sensitivity, Mapping):
+            sensitivity = Sensitivity.from_dict(sensitivity)
+        if sensitivity is not None and self.raw_units != "counts":
+            raise InputError(f"raw_sensitivity applies to raw samples in counts; raw_units is {self.raw_units!r}")
+        object.__setattr__(self, "raw_sensitivity", sensitivity)
         object.__setattr__(self, "hard_iron_offset", _frozen(offset))
         object.__setattr__(self, "soft_iron_matrix", _frozen(matrix))
         object.__setattr__(self, "field_strength", strength)
@@ -105,6 +117,7 @@ class Calibration:
             field_strength=self.field_strength,
             units=self.raw_units,
             raw_units=self.units,
+            raw_sensitivity=None,
             method=f"inverse of {self.method}" if self.method else "inverse",
         )
 
@@ -128,6 +141,7 @@ class Calibration:
             hard_iron_offset=inner.hard_iron_offset + np.linalg.solve(k_inner, self.hard_iron_offset),
             soft_iron_matrix=self.soft_iron_matrix @ k_inner,
             raw_units=inner.raw_units,
+            raw_sensitivity=inner.raw_sensitivity,
             method=f"{self.method} after {inner.method}".strip(),
         )
 
@@ -186,7 +200,7 @@ class Calibration:
     # ------------------------------------------------------------------ JSON
     def to_dict(self) -> dict[str, Any]:
         """A JSON-ready dictionary with the schema name and version."""
-        return {
+        document = {
             "schema": SCHEMA,
             "schema_version": SCHEMA_VERSION,
             "model": MODEL_EQUATION,
@@ -198,6 +212,9 @@ class Calibration:
             "units": self.units,
             "raw_units": self.raw_units,
         }
+        if self.raw_sensitivity is not None:
+            document["raw_sensitivity"] = self.raw_sensitivity.to_dict()
+        return document
 
     @classmethod
     def from_dict(cls, document: Mapping[str, Any]) -> Calibration:
@@ -226,6 +243,7 @@ class Calibration:
             raw_units=str(document.get("raw_units", "counts")),
             method=str(document.get("method", "")),
             sensor=str(document.get("sensor", "magnetometer")),
+            raw_sensitivity=document.get("raw_sensitivity"),
         )
 
     def to_json(self, **extra: Any) -> str:

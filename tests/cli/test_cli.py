@@ -150,7 +150,7 @@ def test_bad_input_gives_one_line_exit_2_and_no_output(case, tmp_path, capsys):
     make(log)
     output = tmp_path / "cal.json"
     output.write_text("previous good calibration\n")
-    status, out, err = run(["fit", log, "-o", output], capsys)
+    status, out, err = run(["fit", log, "-o", output, "--force"], capsys)  # even when replacing is allowed
     assert status == 2
     assert err.count("\n") == 1 and err.startswith("rumbo: error: ") and message in err
     assert "Traceback" not in err

@@ -148,7 +148,9 @@ def test_accelerometer_calibration_is_applied(files, capsys):
     table.update({"ax": raw_accelerometer[:, 0], "ay": raw_accelerometer[:, 1], "az": raw_accelerometer[:, 2]})
     table.update(columns.extra)
     write_delimited(scaled, table)
-    Calibration(hard_iron_offset=[0.1, -0.2, 0.3], soft_iron_matrix=np.eye(3) * 2 / 9.80665).save(files / "acc.json")
+    Calibration(
+        hard_iron_offset=[0.1, -0.2, 0.3], soft_iron_matrix=np.eye(3) * 2 / 9.80665, units="g", sensor="accelerometer"
+    ).save(files / "acc.json")
     command = [
         "evaluate",
         str(scaled),

@@ -195,7 +195,7 @@ def test_normalised_calibration_is_exported_at_the_raw_radius(recording):
 
 def test_counts_and_mirrors_are_refused():
     counts = Calibration([1.0, 2.0, 3.0], np.eye(3))
-    with pytest.raises(InputError, match="raw unit is 'counts'"):
+    with pytest.raises(InputError, match="counts of unknown size.*--units counts:SIZE"):
         export(counts, "px4")
     assert export(counts, "matlab")  # formats without a unit accept counts
     mirror = Calibration([0.0, 0.0, 0.0], np.diag([1.0, -1.0, 1.0]), raw_units="uT", units="uT")

@@ -136,7 +136,7 @@ def test_custom_name_gives_distinct_symbols(tmp_path):
     assert subprocess.run([program], capture_output=True, text=True).stdout.split() == ["1", "-1", "4", "1"]
 
 
-@pytest.mark.parametrize("name", ["", "1abc", "rumbo_calibration", "a b", None])
+@pytest.mark.parametrize("name", ["", "1abc", "rumbo_calibration", "a b"])
 def test_name_must_be_a_plain_identifier(name):
     with pytest.raises(InputError, match="name must be a C identifier"):
         format_c_header(Calibration([0.0, 0.0, 0.0], np.eye(3)), name=name)

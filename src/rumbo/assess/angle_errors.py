@@ -96,13 +96,16 @@ def angle_error_stats(reference_deg: Any, measured_deg: Any, *, remove_bias: boo
     Errors are wrapped to ``(-180, 180]``; pairs with a NaN angle are skipped and counted
     in ``n_undefined``. With ``remove_bias=True`` the mean is subtracted first (the seed's
     suggestion: "restar a la medida realizada el error promedio"), so ``rms_deg`` and
-    ``max_abs_deg`` describe what remains; ``mean_deg`` still reports the bias removed.
+    ``max_abs_deg`` describe what remains, wrapped to ``(-180, 180]`` again (an error of
+    170° less a bias of −85° is −105°, not 255°); ``mean_deg`` still reports the bias removed.
 
     Examples
     --------
     >>> s = angle_error_stats([0.0, 90.0, 180.0], [-2.0, 87.0, -178.0])
     >>> s.mean_deg, round(s.std_deg, 6), s.n
     (-1.0, 2.645751, 3)
+    >>> angle_error_stats([0.0] * 4, [-170.0, -170.0, -170.0, 170.0], remove_bias=True).max_abs_deg  # 255 unwrapped
+    105.0
     """
     errors = angle_errors(reference_deg, measured_deg)
     defined = ~np.isnan(errors)
@@ -112,7 +115,7 @@ def angle_error_stats(reference_deg: Any, measured_deg: Any, *, remove_bias: boo
         raise InputError("no pair of reference and measured angles is defined (all are NaN or the lists are empty)")
     mean = float(np.mean(errors))
     std = float(np.std(errors, ddof=1)) if n > 1 else float("nan")
-    residual = errors - mean if remove_bias else errors
+    residual = wrap_error(errors - mean) if remove_bias else errors
     return AngleErrorStats(
         mean_deg=mean,
         std_deg=std,

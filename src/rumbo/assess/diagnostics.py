@@ -157,18 +157,18 @@ def _segments(deviation: np.ndarray, floor: float) -> list[tuple[int, int, float
 
 def _segment_findings(kind: str, segments: list, n: int, time: np.ndarray | None, describe) -> list[Finding]:
     """One finding per segment, the :data:`MAX_SEGMENTS`-th and later ones merged into one."""
+
+    def message(a: int, b: int, level: float) -> str:
+        return f"{_where(a, b, time)}: {describe(level)}; leave them out with --exclude {a}:{b - 1}"
+
     findings = [
-        Finding(kind=kind, message=f"{_where(a, b, time)}: {describe(level)}", start=a, stop=b, fraction=(b - a) / n)
+        Finding(kind=kind, message=message(a, b, level), start=a, stop=b, fraction=(b - a) / n)
         for a, b, level in segments[: MAX_SEGMENTS - 1]
     ]
     rest = segments[MAX_SEGMENTS - 1 :]
     if len(rest) == 1:
         a, b, level = rest[0]
-        findings.append(
-            Finding(
-                kind=kind, message=f"{_where(a, b, time)}: {describe(level)}", start=a, stop=b, fraction=(b - a) / n
-            )
-        )
+        findings.append(Finding(kind=kind, message=message(a, b, level), start=a, stop=b, fraction=(b - a) / n))
     elif rest:
         a, b = rest[0][0], rest[-1][1]
         levels = np.array([level for *_, level in rest])
@@ -331,7 +331,7 @@ def repeats(raw: Any, *, time: np.ndarray | None = None) -> list[Finding]:
                 kind="repeats",
                 message=(
                     f"{share:.0%} of the samples repeat the previous one exactly: the driver is polled faster than "
-                    "the sensor updates (sample-and-hold); log at the sensor's own rate or drop the repeats"
+                    "the sensor updates (sample-and-hold); log at the sensor's own rate or drop the repeats (--drop-repeats)"
                 ),
                 fraction=share,
             )
@@ -347,7 +347,8 @@ def repeats(raw: Any, *, time: np.ndarray | None = None) -> list[Finding]:
                     kind="stuck",
                     message=(
                         f"{_where(start, stop, time)}: the output is frozen at one value for {stop - start} samples — "
-                        "the sensor or its driver stopped updating; check the wiring and driver, and record again"
+                        f"the sensor or its driver stopped updating; check the wiring and driver, and record again (or leave "
+                        f"them out with --exclude {start}:{stop - 1})"
                     ),
                     severity="poor",
                     start=start,

@@ -1,7 +1,10 @@
 """A calibration checked against a recording with known orientations.
 
 The reference log carries the true attitude as ``yaw_deg, pitch_deg, roll_deg`` (ZYX,
-body FRD relative to NED, the columns ``rumbo simulate`` writes). From it:
+body FRD relative to NED, the columns ``rumbo simulate`` writes), or as a reference
+orientation quaternion (``SensorLog.attitude`` with ``attitude_reference``, or the
+``reference_qw..qz`` columns: BROAD's optical reference), which :func:`with_reference_angles`
+turns into those columns. From it:
 
 - the **tilt** of each sample (angle between the body z axis and down);
 - the **reference heading** (the yaw) and, when :mod:`rumbo.orientation.heading` and accelerometer
@@ -24,19 +27,26 @@ from ..errors import InputError
 from ..io import SensorLog
 from ..model import Calibration
 from ..orientation.heading import tilt_compensated
+from ..orientation.quaternion import euler_zyx
 from .quality import Quality, assess
 
 __all__ = [
     "ReferenceAnalysis",
     "analyse_reference",
     "reference_attitude",
+    "reference_angles",
+    "with_reference_angles",
     "REFERENCE_COLUMNS",
+    "REFERENCE_QUATERNION_COLUMNS",
     "MAX_POSES",
     "VERTICAL_NOSE_DEG",
 ]
 
 #: Columns holding the true attitude, in degrees.
 REFERENCE_COLUMNS = ("yaw_deg", "pitch_deg", "roll_deg")
+
+#: Columns of a reference orientation quaternion (body FRD to NED), as the HDF5 reader writes BROAD's.
+REFERENCE_QUATERNION_COLUMNS = ("reference_qw", "reference_qx", "reference_qy", "reference_qz")
 
 #: A run with at most this many distinct attitudes is a known-orientation run (per-pose errors).
 MAX_POSES = 60
@@ -76,6 +86,58 @@ def reference_attitude(log: SensorLog) -> Rotation:
     if not np.isfinite(angles).all():
         raise InputError(f"reference log {log.source} has missing or non-numeric attitude values; repair them")
     return Rotation.from_euler("ZYX", angles, degrees=True)
+
+
+def reference_angles(log: SensorLog) -> dict[str, np.ndarray] | None:
+    """ZYX ``yaw_deg``, ``pitch_deg``, ``roll_deg`` of the log's reference orientation
+    quaternion (NaN where it is unknown), or None when the log has none.
+
+    The reference is ``log.attitude`` when ``attitude_reference``, else the
+    ``reference_qw..qz`` columns.
+
+    Examples
+    --------
+    >>> turn = np.array([[np.cos(np.pi / 8), 0.0, 0.0, np.sin(np.pi / 8)], [np.nan] * 4])  # 45° yaw
+    >>> angles = reference_angles(SensorLog(np.ones((2, 3)), attitude=turn, attitude_reference=True))
+    >>> np.round(angles["yaw_deg"], 6).tolist(), bool(np.isnan(angles["roll_deg"][1]))
+    ([45.0, nan], True)
+    """
+    if log.attitude is not None and log.attitude_reference:
+        quaternion = np.asarray(log.attitude, dtype=float)
+    elif all(name in log.extra for name in REFERENCE_QUATERNION_COLUMNS):
+        quaternion = np.column_stack(
+            [np.asarray(log.extra[name], dtype=float) for name in REFERENCE_QUATERNION_COLUMNS]
+        )
+    else:
+        return None
+    angles = {name: np.full(len(quaternion), np.nan) for name in REFERENCE_COLUMNS}
+    norms = np.linalg.norm(quaternion, axis=1)
+    known = np.isfinite(quaternion).all(axis=1) & (norms > 0)
+    if known.any():
+        euler = euler_zyx(quaternion[known] / norms[known, None])
+        for name, values in zip(REFERENCE_COLUMNS, (euler.yaw_deg, euler.pitch_deg, euler.roll_deg)):
+            angles[name][known] = values
+    return angles
+
+
+def with_reference_angles(log: SensorLog) -> tuple[SensorLog, str]:
+    """A log whose reference orientation is a quaternion, as one with ``yaw_deg, pitch_deg,
+    roll_deg`` columns restricted to the samples where it is known, and a note; ``log``
+    unchanged (and ``""``) when it has those columns or no reference orientation."""
+    if all(name in log.extra for name in REFERENCE_COLUMNS):
+        return log, ""
+    angles = reference_angles(log)
+    if angles is None:
+        return log, ""
+    known = np.isfinite(angles["yaw_deg"]) & np.isfinite(angles["pitch_deg"])
+    if not known.any():
+        raise InputError(f"{log.source or 'the log'}: its reference orientation is unknown (NaN) in every sample")
+    restricted = dataclasses.replace(log, extra={**log.extra, **angles}).rows(known)
+    source = log.attitude_source or "reference_qw..qz"
+    return restricted, (
+        f"{log.source}: reference attitude from its reference orientation ({source}), "
+        f"{int(known.sum())} of {len(log)} samples where it is known"
+    )
 
 
 def _poses(log: SensorLog) -> tuple[np.ndarray, int]:

@@ -4,34 +4,46 @@ from __future__ import annotations
 
 import argparse
 
-from ..io import format_delimited
-from ..model import Calibration
 from .commands import add_command
-from .common import add_log_arguments, emit_text, read_log_of
+from .common import add_force_argument, add_log_arguments, check_outputs, emit_text, print_notes, read_log_of
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = add_command(
         subparsers,
         "apply",
-        description="Apply CAL.json to LOG; writes mx,my,mz calibrated, other numeric columns unchanged.",
+        description=(
+            "Apply CAL.json to LOG; writes the calibrated sensor (mx,my,mz for a magnetometer calibration, "
+            "ax,ay,az for an accelerometer's) and every other column of LOG unchanged. The log is put in the "
+            "calibration's raw unit first (converted between field units, or through a stated counts size), "
+            "or refused when that cannot be known."
+        ),
     )
     parser.add_argument("calibration", metavar="CAL.json", help="calibration written by 'rumbo fit -o'")
     add_log_arguments(parser)
     parser.add_argument("-o", "--output", metavar="OUT.csv", default="-", help="output CSV (default: stdout)")
+    add_force_argument(parser)
     parser.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    import dataclasses
+
+    from ..errors import InputError
+    from ..io import format_delimited, in_units_of, log_columns
+    from ..model import Calibration
+
+    check_outputs(args, [args.output], inputs=[args.log, args.calibration])
     calibration = Calibration.load(args.calibration)
+    args.sensor = calibration.sensor  # an accelerometer calibration reads an accelerometer log
     log = read_log_of(args, args.log)
-    calibrated = calibration.apply(log.magnetometer)
-    columns = {}
-    if log.time is not None:
-        columns["t"] = log.time
-    columns.update({"mx": calibrated[:, 0], "my": calibrated[:, 1], "mz": calibrated[:, 2]})
-    if log.accelerometer is not None:
-        columns.update({"ax": log.accelerometer[:, 0], "ay": log.accelerometer[:, 1], "az": log.accelerometer[:, 2]})
-    columns.update(log.extra)
-    emit_text(format_delimited(columns), args.output, inputs=[args.log, args.calibration])
+    log, converted = in_units_of(log, calibration.raw_units, calibration.raw_sensitivity, sensor=calibration.sensor)
+    print_notes(args, [converted])
+    if calibration.sensor == "accelerometer":
+        if log.accelerometer is None:
+            raise InputError(f"{args.log} has no accelerometer columns (ax, ay, az) for the accelerometer calibration")
+        columns = log_columns(dataclasses.replace(log, accelerometer=calibration.apply(log.accelerometer)))
+    else:
+        columns = log_columns(log, magnetometer=calibration.apply(log.magnetometer))
+    emit_text(format_delimited(columns), args.output, inputs=[args.log, args.calibration], force=args.force)
     return 0

@@ -4,16 +4,18 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import re
 import sys
-from collections.abc import Callable, Sequence
+import warnings
+from collections.abc import Callable, Iterable, Sequence
 from typing import Any
 
 import numpy as np
 
-from ..conventions import FIELD_UNITS
-from ..errors import InputError
-from ..io import FORMATS, MAGNETOMETER_UNITS, SensorLog
+from ..conventions import BODY_FRAME_EXAMPLES, FIELD_UNITS
+from ..errors import DataWarning, InputError, OutputError
+from ..io import FORMATS, GYROSCOPE_UNITS, MAGNETOMETER_UNITS, PARTS, SensorLog, parse_units
 from ..io.atomic import check_not_input, write_text_atomic
 from ..pipeline import Loaded, Settings, load_logs
 
@@ -22,9 +24,12 @@ __all__ = [
     "parse_columns",
     "parse_field_strength",
     "add_log_arguments",
+    "add_force_argument",
+    "check_outputs",
     "reading_of",
     "read_logs",
     "read_log_of",
+    "print_notes",
     "emit_text",
     "json_text",
 ]
@@ -101,14 +106,62 @@ def add_log_arguments(parser: argparse.ArgumentParser, *, many: bool = False) ->
     parser.add_argument(
         "--units",
         dest="log_units",
-        choices=MAGNETOMETER_UNITS,
-        help="magnetometer unit: what a text log holds, or the unit to convert a ULog/DataFlash/ROS/HDF5 log to",
+        metavar="UNIT",
+        help=f"magnetometer unit: what a text log holds, or the unit to convert a ULog/DataFlash/ROS/HDF5 log to "
+        f"({', '.join(MAGNETOMETER_UNITS)}); counts of a known size as counts:0.15uT (field per count), "
+        f"counts:1090/gauss (counts per unit) or counts:PART (datasheet gain of {', '.join(PARTS)}; a range as "
+        "counts:LSM9DS1@8gauss), which exports convert to the autopilot's unit",
     )
     parser.add_argument(
         "--accelerometer-units",
         dest="log_accelerometer_units",
         choices=("g", "m/s2"),
         help="accelerometer unit of a text log (converted to g)",
+    )
+    parser.add_argument(
+        "--gyroscope-units",
+        dest="log_gyroscope_units",
+        choices=tuple(GYROSCOPE_UNITS),
+        help="gyroscope unit of a CSV log whose header does not say (default rad/s; converted to rad/s)",
+    )
+    parser.add_argument(
+        "--body-frame",
+        dest="log_body_frame",
+        metavar="FRAME",
+        help=f"body frame of a text log's vectors, turned into FRD: three letters for the x, y, z axes from "
+        f"F/B, R/L, D/U (e.g. {', '.join(BODY_FRAME_EXAMPLES)}; default frd, where a level board's accelerometer "
+        "reads (0, 0, -1 g))",
+    )
+    parser.add_argument(
+        "--skip-rows", dest="log_skip_rows", type=int, metavar="N", help="CSV: skip the first N lines of the file"
+    )
+    parser.add_argument(
+        "--header-rows",
+        dest="log_header_rows",
+        type=int,
+        metavar="N",
+        help="CSV: the header is N rows (names, grouped headings over axis names, units), when not found by itself",
+    )
+    parser.add_argument(
+        "--select",
+        dest="log_select",
+        action="append",
+        metavar="A:B",
+        help="keep only samples A to B (numbers as the warnings print them, counted from 0; 1.5s:20s by time); "
+        "repeat for several ranges",
+    )
+    parser.add_argument(
+        "--exclude",
+        dest="log_exclude",
+        action="append",
+        metavar="A:B",
+        help="leave out samples A to B (as --select); repeat for several ranges",
+    )
+    parser.add_argument(
+        "--drop-repeats",
+        dest="log_drop_repeats",
+        action="store_true",
+        help="drop samples that repeat the previous one exactly (a sample-and-hold driver polled too fast)",
     )
     parser.add_argument(
         "--topic", dest="log_topic", help="ROS 2: the MagneticField topic; ULog: sensor_mag or vehicle_magnetometer"
@@ -129,12 +182,17 @@ def reading_of(args: argparse.Namespace, columns_text: str | None = None) -> dic
         "units": getattr(args, "log_units", None),
         "accelerometer_units": getattr(args, "log_accelerometer_units", None),
     }
+    parse_units(options["units"])  # a bad --units is refused before any log is read
     columns = parse_columns(columns_text if columns_text is not None else getattr(args, "columns", None))
     if columns:
         options["columns"] = columns
-    for name in ("topic", "imu_topic", "instance"):  # reader options: passed only when given
+    if getattr(args, "sensor", "magnetometer") == "accelerometer":
+        options["sensor"] = "accelerometer"
+    names = ("topic", "imu_topic", "instance", "gyroscope_units", "body_frame", "skip_rows", "header_rows")
+    names += ("select", "exclude", "drop_repeats")
+    for name in names:  # passed only when given
         value = getattr(args, f"log_{name}", None)
-        if value is not None:
+        if value not in (None, False, []):
             options[name] = value
     return options
 
@@ -148,11 +206,27 @@ def read_logs(
     progress: Callable[[str, int, int], None] | None = None,
 ) -> Loaded:
     """Read ``paths`` with the command line's LOG options (streamed when ``settings`` allow),
-    printing the readers' notes on stderr."""
-    loaded = load_logs(paths, reading_of(args, columns_text), settings=settings, progress=progress)
-    for note in loaded.notes:
-        print(f"rumbo: note: {note}", file=sys.stderr)
+    printing the readers' warnings, and their notes unless ``--quiet``, on stderr."""
+    reading = reading_of(args, columns_text)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", DataWarning)
+        loaded = load_logs(paths, reading, settings=settings, progress=progress)
+    for warning in caught:
+        if issubclass(warning.category, DataWarning):
+            print(f"rumbo: warning: {warning.message}", file=sys.stderr)
+        else:
+            warnings.warn_explicit(warning.message, warning.category, warning.filename, warning.lineno)
+    print_notes(args, loaded.notes)
     return loaded
+
+
+def print_notes(args: argparse.Namespace, notes: Iterable[str]) -> None:
+    """Print ``notes`` on stderr as ``rumbo: note: ...``, unless ``--quiet``."""
+    if getattr(args, "quiet", False):
+        return
+    for note in notes:
+        if note:
+            print(f"rumbo: note: {note}", file=sys.stderr)
 
 
 def read_log_of(args: argparse.Namespace, path: str, *, columns_text: str | None = None) -> SensorLog:
@@ -160,12 +234,33 @@ def read_log_of(args: argparse.Namespace, path: str, *, columns_text: str | None
     return read_logs(args, [path], columns_text=columns_text).log
 
 
-def emit_text(text: str, output: str | None, inputs: Sequence[str] = ()) -> None:
-    """Write ``text`` to ``output`` atomically, or to stdout when ``output`` is None or ``-``."""
+def add_force_argument(parser: argparse.ArgumentParser) -> None:
+    """``--force``: the one rule for every output file (``rumbo record``'s too): an existing
+    file is replaced only when asked."""
+    parser.add_argument("--force", action="store_true", help="replace output files that exist (refused without it)")
+
+
+def check_outputs(
+    args: argparse.Namespace, outputs: Iterable[str | os.PathLike[str] | None], inputs: Sequence[str] = ()
+) -> None:
+    """Refuse outputs that are inputs, or that exist (unless ``--force``), before any work is done."""
+    for output in outputs:
+        if output in (None, "-"):
+            continue
+        check_not_input(output, inputs)
+        if not getattr(args, "force", False) and os.path.lexists(output):
+            raise OutputError(f"{output} already exists; give --force to replace it, or choose another name")
+
+
+def emit_text(text: str, output: str | None, inputs: Sequence[str] = (), *, force: bool = False) -> None:
+    """Write ``text`` to ``output`` atomically (refused when it exists, unless ``force``),
+    or to stdout when ``output`` is None or ``-``."""
     if output in (None, "-"):
         sys.stdout.write(text)
         return
     check_not_input(output, inputs)
+    if not force and os.path.lexists(output):
+        raise OutputError(f"{output} already exists; give --force to replace it, or choose another name")
     write_text_atomic(output, text)
 
 

@@ -4,10 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from ..assess.comparison import compare
-from ..model import Calibration
 from .commands import add_command
-from .common import add_log_arguments, json_text, read_log_of
+from .common import add_log_arguments, json_text, print_notes, read_log_of
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -28,8 +26,21 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..assess.comparison import compare
+    from ..errors import InputError
+    from ..io import in_units_of
+    from ..model import Calibration
+
     calibrations = [Calibration.load(args.calibration_a), Calibration.load(args.calibration_b)]
+    a_units, b_units = ((c.raw_units, c.raw_sensitivity) for c in calibrations)
+    if a_units != b_units:
+        raise InputError(
+            f"{args.calibration_a} takes raw {a_units[0]} and {args.calibration_b} raw {b_units[0]} (or counts of "
+            "another stated size); compare calibrations of the same raw unit"
+        )
     log = read_log_of(args, args.log)
+    log, converted = in_units_of(log, *a_units)
+    print_notes(args, [converted])
     result = compare(*calibrations, log.magnetometer, log.accelerometer)
     if args.json:
         document = {"a": args.calibration_a, "b": args.calibration_b, "log": log.source, **result.to_dict()}

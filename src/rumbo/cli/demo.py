@@ -16,7 +16,7 @@ from ..io import write_delimited
 from ..io.atomic import open_atomic, write_text_atomic
 from ..pipeline import Result
 from .commands import add_command
-from .common import json_text
+from .common import add_force_argument, check_outputs, json_text
 from .progress import ProgressBar, add_quiet_argument
 from .text import format_calibration, format_quality
 
@@ -52,13 +52,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--output-dir", default="rumbo-demo", metavar="DIR", help="folder for the outputs (default: ./rumbo-demo)"
     )
+    add_force_argument(parser)
     add_quiet_argument(parser)
     parser.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    result = run_demo()
     folder = Path(args.output_dir)
+    fits = ("cholesky", "symmetric", "orientations", "gravity")  # the names of run_demo's fits
+    written = ["summary.txt", "report.html", "sweep-calibrated.csv", *(f"calibration-{name}.json" for name in fits)]
+    check_outputs(args, [folder / name for name in written])
+    result = run_demo()
     try:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:

@@ -6,12 +6,9 @@ import argparse
 
 import numpy as np
 
-from ..assess.angle_errors import angle_error_stats
 from ..errors import InputError
-from ..io.hdf5 import REFERENCE_COLUMNS
-from ..orientation.quaternion import euler_zyx
 from .commands import add_command
-from .common import emit_text, json_text
+from .common import add_force_argument, check_outputs, emit_text, json_text
 from .orientation_options import add_orientation_arguments, log_orientation
 
 DEFAULT_REFERENCE = "yaw=yaw_deg,pitch=pitch_deg,roll=roll_deg"
@@ -27,7 +24,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "errors measured - reference wrapped to (-180, 180], with mean, sample std, RMS, max |error| and n. "
             "Yaw is the forward heading, or the on-end heading where |pitch| > 85 deg; it is compared as true "
             "heading when the declination is known, as magnetic heading otherwise. A log with a reference "
-            "orientation as quaternion columns (reference_qw..qz, e.g. a BROAD HDF5 recording) is compared "
+            "orientation (a BROAD HDF5 recording's optical reference, reference_qw..qz columns) is compared "
             "with that orientation's ZYX angles."
         ),
     )
@@ -45,6 +42,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "-o", "--output", metavar="OUT", default="-", help="write the table (or JSON) here (default: stdout)"
     )
+    add_force_argument(parser)
     parser.set_defaults(run=run)
 
 
@@ -59,30 +57,18 @@ def _reference_columns(text: str) -> dict[str, str]:
     return mapping
 
 
-def _reference_from_quaternions(extra: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """ZYX yaw, pitch, roll of a reference orientation given as body→NED quaternion columns
-    (``reference_qw..qz``, as the HDF5 reader writes BROAD's optical reference); NaN where
-    the reference is missing."""
-    quaternion = np.column_stack([extra[name] for name in REFERENCE_COLUMNS])
-    angles = {f"reference_{angle}_deg": np.full(len(quaternion), np.nan) for angle in ("yaw", "pitch", "roll")}
-    known = np.isfinite(quaternion).all(axis=1) & (np.linalg.norm(quaternion, axis=1) > 0)
-    if known.any():
-        euler = euler_zyx(quaternion[known] / np.linalg.norm(quaternion[known], axis=1, keepdims=True))
-        for angle in ("yaw", "pitch", "roll"):
-            angles[f"reference_{angle}_deg"][known] = getattr(euler, f"{angle}_deg")
-    return angles
-
-
 def run(args: argparse.Namespace) -> int:
+    from ..assess.angle_errors import angle_error_stats
+    from ..assess.reference import reference_angles
+
     wanted = _reference_columns(args.reference)
+    check_outputs(args, [args.output], inputs=[args.log, args.calibration])
     result, log, note, inputs = log_orientation(args)
     extra = {name.lower(): values for name, values in log.extra.items()}
-    if (
-        args.reference == DEFAULT_REFERENCE
-        and not any(column in extra for column in wanted.values())
-        and all(column in extra for column in REFERENCE_COLUMNS)
-    ):
-        extra.update(_reference_from_quaternions(extra))
+    orientation = reference_angles(log)
+    if args.reference == DEFAULT_REFERENCE and not any(column in extra for column in wanted.values()) and orientation:
+        # the log's own reference orientation (BROAD's optical reference): its ZYX angles
+        extra.update({f"reference_{name}": values for name, values in orientation.items()})
         wanted = {angle: f"reference_{angle}_deg" for angle in ("yaw", "pitch", "roll")}
     measured = {"yaw": result.yaw_deg(), "pitch": result.pitch_deg, "roll": result.roll_deg}
     table = {}
@@ -105,7 +91,7 @@ def run(args: argparse.Namespace) -> int:
             "on_end_samples": on_end,
             "angles": {angle: stats.to_dict() for angle, stats in table.items()},
         }
-        emit_text(json_text(document), args.output, inputs=inputs)
+        emit_text(json_text(document), args.output, inputs=inputs, force=args.force)
         return 0
     lines = [f"{'angle':<7}{'n':>6}{'mean':>10}{'std':>10}{'rms':>10}{'max|e|':>10}{'undefined':>11}   (degrees)"]
     for angle, stats in table.items():
@@ -120,5 +106,5 @@ def run(args: argparse.Namespace) -> int:
         )
     if args.remove_bias:
         lines.append("bias removed: rms and max|e| are after subtracting each mean")
-    emit_text("\n".join(lines) + "\n", args.output, inputs=inputs)
+    emit_text("\n".join(lines) + "\n", args.output, inputs=inputs, force=args.force)
     return 0

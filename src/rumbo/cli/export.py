@@ -6,14 +6,12 @@ import argparse
 import inspect
 import sys
 
-from ..errors import InputError
-from ..export import EXPORTERS, SYMMETRIC_ONLY, export
-from ..export._common import symmetric_part
-from ..model import Calibration
 from .commands import add_command
-from .common import emit_text
+from .common import add_force_argument, check_outputs, emit_text
 
 _TARGETS = {"ardupilot": "ArduPilot", "px4": "PX4", "nxp": "NXP"}
+#: Export formats (rumbo.export.EXPORTERS, named here so that the parser imports no exporter).
+_FORMATS = ("json", "c-header", "ardupilot", "px4", "matlab", "nxp", "uquad")
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -23,30 +21,54 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description=(
             "Convert CAL.json (from 'rumbo fit -o') to: json, c-header, ardupilot (COMPASS_* parameters), "
             "px4 (CAL_MAGn_* parameters), matlab (magcal's A, b, expmfs), nxp (V, invW, B; MotionCal's packet), "
-            "uquad (imu_calib.txt magnetometer block). See docs/io.md for each target's formula."
+            "uquad (imu_calib.txt block). ardupilot, px4 and nxp need the raw samples in a field unit or counts of a "
+            "stated size (rumbo fit --units counts:0.15uT). See docs/io.md for each target's formula."
         ),
     )
     parser.add_argument("calibration", metavar="CAL.json", help="calibration written by 'rumbo fit -o'")
-    parser.add_argument("--format", dest="export_format", required=True, choices=tuple(EXPORTERS), help="target format")
+    parser.add_argument("--format", dest="export_format", required=True, choices=_FORMATS, help="target format")
     parser.add_argument(
         "--instance",
         type=int,
         help="compass number in the target's own numbering: ArduPilot 1-3 (default 1), PX4 0-3 (default 0)",
     )
+    parser.add_argument(
+        "--name",
+        help="c-header: the calibration's C name (letters and digits; its macros, include guard and Fusion symbols "
+        "follow it), so that several headers can be included together (default rumboCalibration, "
+        "rumboAccelerometerCalibration for an accelerometer)",
+    )
     parser.add_argument("-o", "--output", metavar="FILE", default="-", help="output file (default: stdout)")
+    add_force_argument(parser)
     parser.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..errors import InputError
+    from ..export import EXPORTERS, SYMMETRIC_ONLY, export
+    from ..export._common import symmetric_part
+    from ..export.uquad import BLOCKS
+    from ..model import Calibration
+
+    check_outputs(args, [args.output], inputs=[args.calibration])
     calibration = Calibration.load(args.calibration)
     exporter = EXPORTERS[args.export_format]
     options = {}
-    if args.instance is not None:
-        if "instance" not in inspect.signature(exporter).parameters:
-            raise InputError(f"--instance applies to the ardupilot and px4 formats, not {args.export_format}")
-        options["instance"] = args.instance
+    for option, value in (("instance", args.instance), ("name", args.name)):
+        if value is not None:
+            if option not in inspect.signature(exporter).parameters:
+                takers = [
+                    name for name, function in EXPORTERS.items() if option in inspect.signature(function).parameters
+                ]
+                raise InputError(f"--{option} applies to the {' and '.join(takers)} formats, not {args.export_format}")
+            options[option] = value
     text = export(calibration, args.export_format, **options)
-    emit_text(text, args.output, inputs=[args.calibration])
+    emit_text(text, args.output, inputs=[args.calibration], force=args.force)
+    if args.export_format == "uquad":
+        block = BLOCKS.get(calibration.sensor, "third")
+        print(
+            f"rumbo: note: this is the {block} block of uQuad's imu_calib.txt ({calibration.sensor})", file=sys.stderr
+        )
     if args.export_format in SYMMETRIC_ONLY:
         _, discarded = symmetric_part(calibration, _TARGETS[args.export_format])
         if discarded.angle_deg >= 0.005:  # below what the note prints (2 decimals) there is nothing to say

@@ -11,7 +11,17 @@ from ..fit.robust import LOSSES
 from ..model import Calibration
 from ..pipeline import METHODS, SENSORS, Result, Settings, calibrate
 from .commands import add_command
-from .common import add_log_arguments, emit_text, json_text, parse_field_strength, read_log_of, read_logs
+from .common import (
+    add_force_argument,
+    add_log_arguments,
+    check_outputs,
+    emit_text,
+    json_text,
+    parse_field_strength,
+    print_notes,
+    read_log_of,
+    read_logs,
+)
 from .earth_field import add_earth_field_arguments, earth_field
 from .progress import ProgressBar, add_quiet_argument
 from .text import format_alignment, format_calibration, format_orientations, format_quality
@@ -35,8 +45,26 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_fit_options(parser)
     parser.add_argument("-o", "--output", metavar="CAL.json", help="write the calibration JSON file here")
     parser.add_argument("--json", action="store_true", help="print the calibration and quality as one JSON object")
+    add_force_argument(parser)
+    add_strict_argument(parser)
     add_quiet_argument(parser)
     parser.set_defaults(run=run)
+
+
+def add_strict_argument(parser: argparse.ArgumentParser) -> None:
+    """``--strict``: a ``poor`` verdict ends with exit status 3 (for scripts)."""
+    parser.add_argument(
+        "--strict",
+        action="store_true",
+        help="exit with status 3 when the verdict is poor (outputs are still written); 2 stays bad input",
+    )
+
+
+def verdict_status(args: argparse.Namespace, verdict: str) -> int:
+    """The exit status of a run that ended with ``verdict``."""
+    from . import POOR_VERDICT_STATUS
+
+    return POOR_VERDICT_STATUS if getattr(args, "strict", False) and verdict == "poor" else 0
 
 
 def add_fit_options(parser: argparse.ArgumentParser) -> None:
@@ -145,6 +173,7 @@ def settings_of(args: argparse.Namespace) -> Settings:
 
 
 def run(args: argparse.Namespace) -> int:
+    check_outputs(args, [args.output], inputs=args.logs + (args.align[1:] if args.align else []))
     settings = settings_of(args)
     settings.check()
     with ProgressBar("reading", quiet=args.quiet, unit="B") as bar:
@@ -155,17 +184,18 @@ def run(args: argparse.Namespace) -> int:
             progress=lambda path, done, total: bar(done, total, path.rsplit("/", 1)[-1]),
         )
     result = calibrate(loaded, settings)
+    print_notes(args, result.notes)
     document = result.to_dict()
     if args.output:
         inputs = args.logs + (args.align[1:] if args.align else [])
-        emit_text(json_text(document), args.output, inputs=inputs)
+        emit_text(json_text(document), args.output, inputs=inputs, force=args.force)
     if args.json:
         emit_text(json_text(document), None)
-        return 0
+        return verdict_status(args, result.verdict)
     print(format_result(result))
     if args.output:
         print(f"written           {args.output}")
-    return 0
+    return verdict_status(args, result.verdict)
 
 
 def format_result(result: Result) -> str:

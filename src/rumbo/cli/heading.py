@@ -6,7 +6,7 @@ import argparse
 
 from ..io import format_delimited
 from .commands import add_command
-from .common import emit_text
+from .common import add_force_argument, check_outputs, emit_text
 from .orientation_options import add_orientation_arguments, log_orientation
 
 
@@ -24,14 +24,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     add_orientation_arguments(parser)
     parser.add_argument("-o", "--output", metavar="OUT.csv", default="-", help="output CSV (default: stdout)")
+    add_force_argument(parser)
     parser.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    check_outputs(args, [args.output], inputs=[args.log, args.calibration])
     result, log, _, inputs = log_orientation(args)
     columns = {}
     if log.time is not None:
         columns["t"] = log.time
     columns.update(result.columns())
-    emit_text(format_delimited(columns), args.output, inputs=inputs)
+    emit_text(format_delimited(columns), args.output, inputs=inputs, force=args.force)
     return 0

@@ -7,10 +7,11 @@ import sys
 import warnings
 
 from ..errors import InputError
+from ..io import in_units_of
 from ..model import Calibration
 from ..orientation.level_frame import DegenerateSampleWarning
 from ..orientation.per_sample import Orientation, orient
-from .common import add_log_arguments, read_log_of
+from .common import add_log_arguments, print_notes, read_log_of
 from .earth_field import add_earth_field_arguments, location_field
 
 __all__ = ["add_orientation_arguments", "log_orientation"]
@@ -65,7 +66,13 @@ def log_orientation(args: argparse.Namespace) -> tuple[Orientation, object, str,
     """
     declination, note = _declination(args)
     calibration = Calibration.load(args.calibration)
+    if calibration.sensor != "magnetometer":
+        raise InputError(
+            f"{args.calibration} is an {calibration.sensor} calibration; --calibration takes the magnetometer's "
+            "(give it to --accelerometer-calibration)"
+        )
     log = read_log_of(args, args.log)
+    log, converted = in_units_of(log, calibration.raw_units, calibration.raw_sensitivity)
     if log.accelerometer is None:
         raise InputError(
             f"{args.log} has no accelerometer columns (ax, ay, az); heading needs gravity: "
@@ -74,8 +81,14 @@ def log_orientation(args: argparse.Namespace) -> tuple[Orientation, object, str,
     accelerometer = log.accelerometer
     inputs = [args.log, args.calibration]
     if args.accelerometer_calibration:
-        accelerometer = Calibration.load(args.accelerometer_calibration).apply(accelerometer)
+        accelerometer_calibration = Calibration.load(args.accelerometer_calibration)
+        if accelerometer_calibration.sensor != "accelerometer":
+            raise InputError(f"{args.accelerometer_calibration} is a {accelerometer_calibration.sensor} calibration, "
+                             "not an accelerometer's")  # fmt: skip
+        log, _ = in_units_of(log, accelerometer_calibration.raw_units, sensor="accelerometer")
+        accelerometer = accelerometer_calibration.apply(log.accelerometer)
         inputs.append(args.accelerometer_calibration)
+    print_notes(args, [converted])
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", DegenerateSampleWarning)
         result = orient(accelerometer, calibration.apply(log.magnetometer), declination, gravity=args.gravity)

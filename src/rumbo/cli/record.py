@@ -34,7 +34,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default="mongoose",
         help="what the board prints (default mongoose)",
     )
-    parser.add_argument("-o", "--output", required=True, metavar="SESSION.csv", help="new CSV file (never overwritten)")
+    parser.add_argument(
+        "-o", "--output", required=True, metavar="SESSION.csv", help="new CSV file (an existing one only with --force)"
+    )
+    parser.add_argument(
+        "--force", action="store_true", help="replace the output file if it exists (refused without it)"
+    )
     parser.add_argument("--samples", type=int, help="stop after this many samples")
     parser.add_argument("--duration", type=float, metavar="SECONDS", help="stop after this long")
     parser.add_argument("--quiet", action="store_true", help="no progress line")
@@ -63,6 +68,7 @@ def run(args: argparse.Namespace) -> int:
         duration_s=args.duration,
         progress=show,
         coverage=coverage_fraction,
+        replace=args.force,
     )
     if interactive and not args.quiet:
         print(file=sys.stderr)

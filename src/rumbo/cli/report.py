@@ -5,13 +5,12 @@ from __future__ import annotations
 import argparse
 import shlex
 
-from ..io.atomic import check_not_input
 from ..model import Calibration
 from ..pipeline import calibrate, judge
 from ..report import build_report
 from .commands import add_command
-from .common import add_log_arguments, read_log_of, read_logs
-from .fit import add_fit_options, settings_of
+from .common import add_force_argument, add_log_arguments, check_outputs, print_notes, read_log_of, read_logs
+from .fit import add_fit_options, add_strict_argument, settings_of, verdict_status
 from .progress import ProgressBar, add_quiet_argument
 
 
@@ -47,13 +46,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "-o", "--output", metavar="REPORT.html", default="report.html", help="output file (default: report.html)"
     )
+    add_force_argument(parser)
+    add_strict_argument(parser)
     add_quiet_argument(parser)
     parser.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
     inputs = [*args.logs, *(p for p in (args.calibration, args.reference) if p)]
-    check_not_input(args.output, inputs)
+    check_outputs(args, [args.output], inputs=inputs)
     with ProgressBar("rumbo report", quiet=args.quiet) as bar:
         bar(0, 0, "reading")
         settings = None if args.calibration else settings_of(args)
@@ -74,6 +75,7 @@ def run(args: argparse.Namespace) -> int:
             progress=bar,
         )
         report.save(args.output)
+    print_notes(args, result.notes)
     print(f"verdict           {report.quality.verdict}")
     print(f"written           {args.output}")
-    return 0
+    return verdict_status(args, report.quality.verdict)

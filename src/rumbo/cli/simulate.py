@@ -13,7 +13,7 @@ from ..sim.simulator import (
     simulate_recording,
 )
 from .commands import add_command
-from .common import emit_text, json_text, parse_vector
+from .common import add_force_argument, check_outputs, emit_text, json_text, parse_vector
 
 ATTITUDES = ("sphere", "vehicle", "cap", "tumble", "table")
 
@@ -51,12 +51,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     parser.add_argument("-o", "--output", metavar="LOG.csv", default="-", help="output CSV (default: stdout)")
     parser.add_argument("--truth", metavar="TRUTH.json", help="also write the true calibration")
+    add_force_argument(parser)
     parser.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
     from ..errors import InputError
 
+    check_outputs(args, [args.output, args.truth])
     if args.samples < 1:
         raise InputError(f"--samples must be a positive integer; got {args.samples}")
     if args.noise < 0 or args.gain <= 0:
@@ -83,7 +85,7 @@ def run(args: argparse.Namespace) -> int:
         max_tilt_deg=args.max_tilt_deg,
         cap_deg=args.cap_deg,
     )
-    emit_text(format_delimited(recording_columns(recording)), args.output)
+    emit_text(format_delimited(recording_columns(recording)), args.output, force=args.force)
     if args.truth:
-        emit_text(json_text(recording.truth.to_dict()), args.truth)
+        emit_text(json_text(recording.truth.to_dict()), args.truth, force=args.force)
     return 0

@@ -1,7 +1,10 @@
 """What every exporter needs: the calibration in the target's units, and its symmetric part.
 
 Targets apply a correction in a physical unit (ArduPilot milligauss, PX4 gauss, NXP µT).
-:func:`in_field_unit` rewrites ``c = K (m - b)`` for raw samples and output in that unit.
+:func:`in_field_unit` rewrites ``c = K (m - b)`` for raw samples and output in that unit;
+a calibration of counts needs their size (``raw_sensitivity``, from ``--units
+counts:0.15uT`` or a part's datasheet gain): the target's driver scales the counts into
+its unit before the correction, and so does the exported offset.
 A calibration whose output is ``normalised`` (unit sphere) is first rescaled by
 ``1 / cbrt(det K)``, so its output keeps the raw ellipsoid's mean radius: the Earth's
 field in the raw unit, which is what the targets' health checks expect.
@@ -68,13 +71,17 @@ def in_field_unit(calibration: Calibration, unit: str, target: str) -> FieldForm
     >>> form.offset, float(form.matrix[0, 0]), form.scale
     (array([0.1, 0. , 0. ]), 2.0, 0.001)
     """
-    if calibration.raw_units not in FIELD_UNITS:
+    if calibration.raw_units == "counts" and calibration.raw_sensitivity is not None:
+        raw_scale = calibration.raw_sensitivity.scale_to(unit)
+    elif calibration.raw_units in FIELD_UNITS:
+        raw_scale = unit_scale(calibration.raw_units, unit)
+    else:
         raise InputError(
-            f"{target} needs the raw samples in a field unit, but this calibration's raw unit is "
-            f"{calibration.raw_units!r}; refit with the log read as e.g. --units mgauss (ArduPilot), "
-            "--units gauss (PX4) or --units uT"
+            f"{target} works in {unit}, but this calibration's raw samples are {calibration.raw_units} of unknown "
+            "size; refit with the counts' size stated: --units counts:SIZE with the sensor's datasheet sensitivity "
+            "(e.g. counts:0.15uT for an ICM-20948, counts:1090/gauss) or its part name (e.g. counts:HMC5883L; "
+            "see rumbo fit --help), or with --units uT if the log is already in a field unit"
         )
-    raw_scale = unit_scale(calibration.raw_units, unit)
     offset = calibration.hard_iron_offset * raw_scale
     matrix = calibration.soft_iron_matrix
     if calibration.units in FIELD_UNITS:
@@ -90,7 +97,13 @@ def in_field_unit(calibration: Calibration, unit: str, target: str) -> FieldForm
 
 
 def symmetric_part(calibration: Calibration, target: str) -> tuple[Calibration, DiscardedRotation]:
-    """``(P, discarded R)`` of ``K = R P``; a mirroring ``K`` (det < 0) cannot be exported."""
+    """``(P, discarded R)`` of ``K = R P``; a mirroring ``K`` (det < 0) cannot be exported,
+    nor an accelerometer calibration (these targets' parameters are the compass's)."""
+    if calibration.sensor != "magnetometer":
+        raise InputError(
+            f"this is an {calibration.sensor} calibration, and {target}'s parameters written here are the compass's; "
+            "export it as json, c-header, matlab or uquad"
+        )
     if calibration.is_reflection:
         raise InputError(
             f"the calibration mirrors the sensor frame (det K < 0), which {target} cannot represent; "
@@ -116,8 +129,11 @@ def number(value: float) -> str:
 
 def header_lines(calibration: Calibration, title: str, comment: str = "#") -> list[str]:
     """Comment lines naming what was exported and from what."""
-    return [
+    lines = [
         f"{comment} {title}",
         f"{comment} written by rumbo from a calibration fitted as {calibration.method or 'unspecified'}",
         f"{comment} rumbo model: calibrated = K (raw - b), raw in {calibration.raw_units}, output in {calibration.units}",
     ]
+    if calibration.raw_sensitivity is not None:
+        lines.append(f"{comment} raw counts of {calibration.raw_sensitivity.label()}")
+    return lines

@@ -12,6 +12,15 @@ ever transposed by hand:
   ``<name>FusionSoftIronMatrix`` for ``FusionCalibrationMagnetic(raw, matrix, offset)``,
   which computes the same ``K (raw - b)``.
 
+An accelerometer calibration is written with the accelerometer's names: macros
+``<PREFIX>_OFFSET``, ``<PREFIX>_MATRIX`` and ``<PREFIX>_GRAVITY``, and for Fusion
+``<name>FusionMisalignment``, ``<name>FusionSensitivity`` (ones) and ``<name>FusionOffset``
+for ``FusionCalibrationInertial(raw, misalignment, sensitivity, offset)``, which computes
+``misalignment · ((raw − offset) ∘ sensitivity)`` = ``K (raw − b)``. Its default name is
+``rumboAccelerometerCalibration``, so it can be included beside a magnetometer's; give each
+header its own ``name`` (``rumbo export --name``) for more: the include guard and every
+symbol follow it.
+
 Numbers are written with 9 significant digits, which round-trip every float32.
 """
 
@@ -25,7 +34,7 @@ from ..errors import InputError
 from ..model import Calibration
 from ._common import header_lines
 
-__all__ = ["format_c_header", "C_FLOAT_DIGITS"]
+__all__ = ["format_c_header", "C_FLOAT_DIGITS", "DEFAULT_NAMES"]
 
 #: Significant digits of each number: enough to round-trip a float32.
 C_FLOAT_DIGITS = 9
@@ -49,16 +58,21 @@ def _macro_prefix(name: str) -> str:
     return re.sub(r"(?<=[a-z0-9])(?=[A-Z])", "_", name).upper()
 
 
-def format_c_header(calibration: Calibration, *, name: str = "rumboCalibration") -> str:
+#: The default ``name`` per sensor.
+DEFAULT_NAMES = {"magnetometer": "rumboCalibration", "accelerometer": "rumboAccelerometerCalibration"}
+
+
+def format_c_header(calibration: Calibration, *, name: str | None = None) -> str:
     """The text of a C header defining ``calibration`` for the Rumbo C library and Fusion.
 
     Parameters
     ----------
     calibration : Calibration
         The calibration to export.
-    name : str, default "rumboCalibration"
+    name : str, optional
         Name of the ``RumboCalibration`` constant (letters and digits, starting with a
-        letter); the macros take its upper-case form as prefix (``RUMBO_CALIBRATION_...``).
+        letter); the macros take its upper-case form as prefix (``RUMBO_CALIBRATION_...``)
+        and the include guard its prefix too. Default: :data:`DEFAULT_NAMES` of the sensor.
 
     Returns
     -------
@@ -77,6 +91,7 @@ def format_c_header(calibration: Calibration, *, name: str = "rumboCalibration")
     >>> print(next(line for line in text.splitlines() if "_SOFT_IRON_MATRIX {" in line))
     #define RUMBO_CALIBRATION_SOFT_IRON_MATRIX {{2.0f, 0.5f, 0.0f}, {0.0f, 2.0f, 0.0f}, {0.0f, 0.0f, 2.0f}}
     """
+    name = DEFAULT_NAMES[calibration.sensor] if name is None else name
     if not isinstance(name, str) or not _IDENTIFIER.match(name):
         raise InputError(f"name must be a C identifier of letters and digits starting with a letter; got {name!r}")
     offset = np.asarray(calibration.hard_iron_offset, dtype=float)
@@ -87,22 +102,44 @@ def format_c_header(calibration: Calibration, *, name: str = "rumboCalibration")
     prefix = _macro_prefix(name)
     offset_text = "{" + ", ".join(_c_float(v) for v in offset) + "}"
     matrix_text = "{" + ", ".join("{" + ", ".join(_c_float(v) for v in row) + "}" for row in matrix) + "}"
+    accelerometer = calibration.sensor == "accelerometer"
+    names = (
+        {"offset": "OFFSET", "matrix": "MATRIX", "strength": "GRAVITY", "what": "accelerometer"}
+        if accelerometer
+        else {"offset": "HARD_IRON_OFFSET", "matrix": "SOFT_IRON_MATRIX", "strength": "FIELD_STRENGTH",
+              "what": "magnetometer"}
+    )  # fmt: skip
     fusion_offset = ", ".join(f".{axis} = {_c_float(v)}" for axis, v in zip("xyz", offset))
     fusion_matrix = ", ".join(
         f".{element} = {_c_float(matrix[i, j])}"
         for i, row in enumerate(_FUSION_ELEMENTS)
         for j, element in enumerate(row)
     )
+    if accelerometer:
+        fusion = [
+            f"/** For FusionCalibrationInertial(raw, {name}FusionMisalignment, {name}FusionSensitivity, "
+            f"{name}FusionOffset). */",
+            f"static const FusionMatrix {name}FusionMisalignment = {{.element = {{{fusion_matrix}}}}};",
+            f"static const FusionVector {name}FusionSensitivity = {{.axis = {{.x = 1.0f, .y = 1.0f, .z = 1.0f}}}};",
+            f"static const FusionVector {name}FusionOffset = {{.axis = {{{fusion_offset}}}}};",
+        ]
+    else:
+        fusion = [
+            f"/** For FusionCalibrationMagnetic(raw, {name}FusionSoftIronMatrix, {name}FusionHardIronOffset). */",
+            f"static const FusionVector {name}FusionHardIronOffset = {{.axis = {{{fusion_offset}}}}};",
+            f"static const FusionMatrix {name}FusionSoftIronMatrix = {{.element = {{{fusion_matrix}}}}};",
+        ]
+    strength_words = "gravity" if accelerometer else "field strength"
     guard = f"{prefix}_EXPORTED_H"
     lines = [
         "/**",
         f" * @file {name}.h",
-        " * @brief Magnetometer calibration exported by rumbo (rumbo export --format c-header).",
+        f" * @brief {names['what'].capitalize()} calibration exported by rumbo (rumbo export --format c-header).",
         " */",
         "",
-        *header_lines(calibration, "magnetometer calibration for the Rumbo C library and Fusion", "//"),
+        *header_lines(calibration, f"{names['what']} calibration for the Rumbo C library and Fusion", "//"),
         "// K is row-major: calibrated[i] = sum over j of K[i][j] * (raw[j] - b[j])",
-        f"// expected |calibrated| (field strength): {_c_float(calibration.field_strength)[:-1]} {calibration.units}",
+        f"// expected |calibrated| ({strength_words}): {_c_float(calibration.field_strength)[:-1]} {calibration.units}",
         "",
         f"#ifndef {guard}",
         f"#define {guard}",
@@ -110,27 +147,27 @@ def format_c_header(calibration: Calibration, *, name: str = "rumboCalibration")
         "//------------------------------------------------------------------------------",
         "// Definitions",
         "",
-        f"/** Hard iron offset b, {calibration.raw_units}. */",
-        f"#define {prefix}_HARD_IRON_OFFSET {offset_text}",
+        f"/** {'Offset' if accelerometer else 'Hard iron offset'} b, {calibration.raw_units}. */",
+        f"#define {prefix}_{names['offset']} {offset_text}",
         "",
-        f"/** Soft iron matrix K, row-major, {calibration.units} per {calibration.raw_units}. */",
-        f"#define {prefix}_SOFT_IRON_MATRIX {matrix_text}",
+        f"/** {'Scale and misalignment' if accelerometer else 'Soft iron'} matrix K, row-major, "
+        f"{calibration.units} per {calibration.raw_units}. */",
+        f"#define {prefix}_{names['matrix']} {matrix_text}",
         "",
-        f"/** Magnitude of a calibrated sample in the calibration field, {calibration.units}. */",
-        f"#define {prefix}_FIELD_STRENGTH ({_c_float(calibration.field_strength)})",
+        f"/** Magnitude of a calibrated sample {'at rest' if accelerometer else 'in the calibration field'}, "
+        f"{calibration.units}. */",
+        f"#define {prefix}_{names['strength']} ({_c_float(calibration.field_strength)})",
         "",
         "#ifndef RUMBO_EXPORT_FUSION_ONLY",
         '#include "RumboCalibration.h"',
         "",
         "/** For RumboCalibrationApply(&" + name + ", raw, &calibrated). */",
-        f"static const RumboCalibration {name} = {{.hardIronOffset = {prefix}_HARD_IRON_OFFSET, "
-        f".softIronMatrix = {prefix}_SOFT_IRON_MATRIX}};",
+        f"static const RumboCalibration {name} = {{.hardIronOffset = {prefix}_{names['offset']}, "
+        f".softIronMatrix = {prefix}_{names['matrix']}}};",
         "#endif",
         "",
         "#if defined(FUSION_H) || defined(FUSION_MATH_H)",
-        f"/** For FusionCalibrationMagnetic(raw, {name}FusionSoftIronMatrix, {name}FusionHardIronOffset). */",
-        f"static const FusionVector {name}FusionHardIronOffset = {{.axis = {{{fusion_offset}}}}};",
-        f"static const FusionMatrix {name}FusionSoftIronMatrix = {{.element = {{{fusion_matrix}}}}};",
+        *fusion,
         "#endif",
         "",
         "#endif",

@@ -3,18 +3,22 @@
 uQuad's ``imu_comm_load_calib`` reads, for the accelerometer, gyroscope and
 magnetometer in turn, a 3×3 matrix ``TK_inv`` (row by row) and a 3×1 offset ``b``,
 whitespace-separated, and corrects as ``conv = TK_inv · (raw - b)``: rumbo's model with
-``TK_inv = K``. Replace the third block of your ``imu_calib.txt`` with this one.
+``TK_inv = K``. Replace the third block of your ``imu_calib.txt`` with a magnetometer
+calibration's, the first with an accelerometer calibration's (:data:`BLOCKS`).
 """
 
 from __future__ import annotations
 
 from ..model import Calibration
 
-__all__ = ["format_uquad"]
+__all__ = ["format_uquad", "BLOCKS"]
+
+#: Which block of ``imu_calib.txt`` holds each sensor's calibration (accelerometer, gyroscope, magnetometer).
+BLOCKS = {"accelerometer": "first", "magnetometer": "third"}
 
 
 def format_uquad(calibration: Calibration) -> str:
-    """The magnetometer block: three rows of ``K``, a blank line, then ``b`` one value a line.
+    """The sensor's block: three rows of ``K``, a blank line, then ``b`` one value a line.
 
     Examples
     --------

@@ -8,16 +8,26 @@
 
 from __future__ import annotations
 
+import dataclasses
 import inspect
 from typing import Any
 
 import numpy as np
 
 from .._validate import as_vectors
+from ..conventions import Sensitivity
 from ..errors import InputError, NotFittedError
 from ..model import Calibration
 
-__all__ = ["BaseCalibrator", "MIN_SAMPLES", "MAX_MAGNITUDE", "MIN_MAGNITUDE", "as_fit_samples"]
+__all__ = [
+    "BaseCalibrator",
+    "MIN_SAMPLES",
+    "MAX_MAGNITUDE",
+    "MIN_MAGNITUDE",
+    "as_fit_samples",
+    "fit_input",
+    "with_sensitivity",
+]
 
 #: Fewest samples any fit accepts (the full ellipsoid has 9 free parameters).
 MIN_SAMPLES = 10
@@ -49,6 +59,29 @@ def as_fit_samples(samples: Any) -> np.ndarray:
             "check the log's columns and units"
         )
     return x
+
+
+def fit_input(samples: Any, raw_units: str) -> tuple[Any, str, Sensitivity | None]:
+    """What a calibrator fits: a log's magnetometer with its unit and stated sensitivity
+    (a :class:`~rumbo.io.SensorLog` or anything with ``magnetometer`` and
+    ``magnetometer_units``), or samples as given with the calibrator's ``raw_units``.
+
+    A calibrator whose ``raw_units`` was set to another unit than the log's is refused.
+    """
+    units = getattr(samples, "magnetometer_units", None)
+    if units is None or not hasattr(samples, "magnetometer"):
+        return samples, raw_units, None
+    if raw_units not in ("counts", units):
+        raise InputError(
+            f"the calibrator's raw_units is {raw_units!r}, but the log holds the magnetometer in {units}; "
+            "leave raw_units out (the log's unit is used) or read the log in that unit"
+        )
+    return samples.magnetometer, units, getattr(samples, "magnetometer_sensitivity", None)
+
+
+def with_sensitivity(calibration: Calibration, sensitivity: Sensitivity | None) -> Calibration:
+    """``calibration`` with the raw counts' stated size (unchanged when None)."""
+    return calibration if sensitivity is None else dataclasses.replace(calibration, raw_sensitivity=sensitivity)
 
 
 class BaseCalibrator:

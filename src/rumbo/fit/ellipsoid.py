@@ -8,7 +8,7 @@ import numpy as np
 
 from ..errors import InputError, NotAnEllipsoidError
 from .accumulate import sample_moments
-from .base import MIN_SAMPLES, BaseCalibrator, as_fit_samples
+from .base import MIN_SAMPLES, BaseCalibrator, as_fit_samples, fit_input, with_sensitivity
 from .forms import MATRIX_FORMS, calibration_from_ellipsoid, resolve_units
 from .known_radius import check_known_radius, fit_known_radius
 from .moments import DIAGONAL_TERMS, DesignMoments
@@ -152,6 +152,7 @@ class EllipsoidCalibrator(BaseCalibrator):
         the reported inliers use ``samples``.
         """
         self._forget()
+        samples, raw_units, sensitivity = fit_input(samples, self.raw_units)
         self._check_settings()
         plain = self.outlier_rejection is None and self.robust is None
         if moments is not None and not plain:
@@ -161,7 +162,7 @@ class EllipsoidCalibrator(BaseCalibrator):
             x, moments = sample_moments(samples) if plain else (as_fit_samples(samples), None)
         else:
             x = as_fit_samples(samples)
-        strength, units = resolve_units(self.field_strength, self.units, self.raw_units)
+        strength, units = resolve_units(self.field_strength, self.units, raw_units)
         inliers = np.ones(x.shape[0], dtype=bool)
         if self.outlier_rejection == "magneto":
             inliers = magneto_inliers(x, float(self.rejection_sigma))
@@ -199,8 +200,9 @@ class EllipsoidCalibrator(BaseCalibrator):
             method += f"/{self.outlier_rejection}-{self.rejection_sigma:g}sigma"
         method += f"/{self.matrix}"
         self.calibration_ = calibration_from_ellipsoid(
-            ellipsoid, form=self.matrix, field_strength=strength, units=units, raw_units=self.raw_units, method=method
+            ellipsoid, form=self.matrix, field_strength=strength, units=units, raw_units=raw_units, method=method
         )
+        self.calibration_ = with_sensitivity(self.calibration_, sensitivity)
         centred = moments.centred().scatter
         terms = np.array(DIAGONAL_TERMS) if diagonal else np.arange(10)
         self.centre_ = ellipsoid.centre

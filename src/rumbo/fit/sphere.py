@@ -8,7 +8,7 @@ import numpy as np
 
 from ..errors import InputError
 from .accumulate import sample_moments
-from .base import MIN_SAMPLES, BaseCalibrator, as_fit_samples
+from .base import MIN_SAMPLES, BaseCalibrator, as_fit_samples, fit_input, with_sensitivity
 from .forms import calibration_from_ellipsoid, resolve_units
 from .known_radius import check_known_radius, fit_known_radius
 from .moments import DesignMoments
@@ -90,6 +90,7 @@ class SphereCalibrator(BaseCalibrator):
         :meth:`EllipsoidCalibrator.fit <rumbo.fit.ellipsoid.EllipsoidCalibrator.fit>`.
         """
         self._forget()
+        samples, raw_units, sensitivity = fit_input(samples, self.raw_units)
         if self.known_radius is not None:
             check_known_radius(self.known_radius)
         if moments is not None and self.robust is not None:
@@ -99,7 +100,7 @@ class SphereCalibrator(BaseCalibrator):
             x, moments = sample_moments(samples) if self.robust is None else (as_fit_samples(samples), None)
         else:
             x = as_fit_samples(samples)
-        strength, units = resolve_units(self.field_strength, self.units, self.raw_units)
+        strength, units = resolve_units(self.field_strength, self.units, raw_units)
         inliers = np.ones(x.shape[0], dtype=bool)
         method = "sphere/least-squares"
         if self.robust is not None:
@@ -115,8 +116,9 @@ class SphereCalibrator(BaseCalibrator):
             ellipsoid = refine_ellipsoid(x[inliers], ellipsoid, sphere=True)
             method += "+geometric"
         self.calibration_ = calibration_from_ellipsoid(
-            ellipsoid, form="symmetric", field_strength=strength, units=units, raw_units=self.raw_units, method=method
+            ellipsoid, form="symmetric", field_strength=strength, units=units, raw_units=raw_units, method=method
         )
+        self.calibration_ = with_sensitivity(self.calibration_, sensitivity)
         self.radius_ = float(1.0 / np.sqrt(ellipsoid.shape[0, 0]))
         self.n_samples_ = int(np.count_nonzero(inliers)) if moments is None else int(moments.count)
         self.inlier_mask_ = inliers

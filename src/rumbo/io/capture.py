@@ -64,8 +64,9 @@ class CaptureStatus:
 class _Rows:
     """The output CSV, created on the first sample, one flushed row per sample."""
 
-    def __init__(self, path: Path) -> None:
+    def __init__(self, path: Path, replace: bool = False) -> None:
         self.path = path
+        self.replace = replace
         self.stream: IO[str] | None = None
         self.columns: tuple[bool, bool, tuple[str, ...]] | None = None
         self.magnetometer: list[tuple[float, float, float]] = []
@@ -75,10 +76,10 @@ class _Rows:
         shape = (sample.accelerometer is not None, sample.gyroscope is not None, names)
         if self.stream is None:
             try:
-                self.stream = open(self.path, "x", encoding="utf-8", newline="")
+                self.stream = open(self.path, "w" if self.replace else "x", encoding="utf-8", newline="")
             except FileExistsError:
                 raise OutputError(
-                    f"{self.path} already exists; choose a new file name (a recording is never overwritten)"
+                    f"{self.path} already exists; choose a new file name (or give --force to replace it)"
                 ) from None
             except OSError as exc:
                 raise OutputError(f"cannot create {self.path}: {exc.strerror}") from None
@@ -112,9 +113,9 @@ class _Rows:
             self.stream.close()
 
 
-def _check_output(path: Path) -> None:
-    if path.exists():
-        raise OutputError(f"{path} already exists; choose a new file name (a recording is never overwritten)")
+def _check_output(path: Path, replace: bool) -> None:
+    if path.exists() and not replace:
+        raise OutputError(f"{path} already exists; choose a new file name (or give --force to replace it)")
     folder = path.parent if str(path.parent) else Path(".")
     if not folder.is_dir():
         raise OutputError(f"cannot write {path}: folder {folder} does not exist; create it first")
@@ -133,8 +134,10 @@ def capture(
     progress: Callable[[CaptureStatus], None] | None = None,
     progress_every_s: float = 0.5,
     coverage: Callable[[np.ndarray], float] | None = None,
+    replace: bool = False,
 ) -> CaptureStatus:
-    """Record a board's serial stream to ``output`` (see the module notes).
+    """Record a board's serial stream to ``output`` (see the module notes); an existing
+    ``output`` is refused unless ``replace``.
 
     ``coverage(directions)``, e.g. :func:`rumbo.assess.coverage.coverage_fraction`, measures
     how much of the sphere the samples cover so far, for ``status.coverage``.
@@ -146,14 +149,14 @@ def capture(
         raise InputError(f"baud rate must be positive; got {baud}")
     parse = LINE_FORMATS[line_format]
     path = Path(output)
-    _check_output(path)
+    _check_output(path, replace)
     try:
         connection = serial.Serial(port, baud, timeout=0.1)
     except (serial.SerialException, OSError, ValueError) as exc:
         raise InputError(
             f"cannot open serial port {port}: {exc}; check the port name and that nothing else uses it"
         ) from None
-    rows = _Rows(path)
+    rows = _Rows(path, replace)
     status = CaptureStatus()
     start = last_report = time.monotonic()
     pending = b""

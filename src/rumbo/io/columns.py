@@ -60,7 +60,7 @@ ROLES: dict[str, tuple[str, ...]] = {
     "current": ("current", "battery_current", "curr", "current_a"),
     "throttle": ("throttle", "thr", "rc_throttle", "throttle_out"),
     **{f"q{part}": _quaternion_names(("",), part) for part in "wxyz"},
-    **{f"reference_q{part}": _quaternion_names(("reference_", "ref_", "truth_", "true_"), part) for part in "wxyz"},
+    **{f"reference_q{part}": _quaternion_names(("reference_", "ref_", "truth_"), part) for part in "wxyz"},
     "lat": ("lat", "latitude", "lat_deg", "gps_lat"),
     "lon": ("lon", "lng", "long", "longitude", "lon_deg", "gps_lon"),
     "alt": ("alt", "altitude", "height", "alt_m", "gps_alt"),
@@ -181,6 +181,12 @@ def normalise(name: str) -> tuple[str, str]:
     >>> normalise("Time (s)"), normalise("IMU Acceleration x"), normalise("MagX [uT]"), normalise("mag_x_ut")
     (('time', 's'), ('imu_acceleration_x', ''), ('magx', 'uT'), ('mag_x', 'ut'))
     """
+    text, unit, _ = _split_unit(name)
+    return text, unit
+
+
+def _split_unit(name: str) -> tuple[str, str, bool]:
+    """(name compared as a role name, unit, whether the unit was in brackets)."""
     unit = ""
     match = _BRACKETS.search(name)
     if match:
@@ -190,8 +196,16 @@ def normalise(name: str) -> tuple[str, str]:
     if not unit and "_" in text and not any(text in names for names in ROLES.values()):
         stem, _, last = text.rpartition("_")
         if last in _ANY_UNIT:
-            text, unit = stem, last
-    return text, unit
+            return stem, last, False
+    return text, unit, bool(unit)
+
+
+def _unit_for(role: str, unit: str, bracketed: bool) -> str:
+    """The unit a header gives ``role``: one in brackets always (a wrong one is an error later),
+    a last word (``_deg``) only when it is a unit of the role's quantity."""
+    if not unit or bracketed:
+        return unit
+    return unit if _unit_text(unit) in _UNITS.get(QUANTITY.get(role, ""), {}) else ""
 
 
 def _matches(names: Sequence[str], role: str) -> list[int]:
@@ -213,8 +227,8 @@ def resolve_columns(
     ``"ax"`` (an accelerometer log, e.g. for ``--sensor accelerometer``); a header-less file
     must then have exactly three columns, read as that sensor's x, y, z.
     """
-    normalised = [normalise(name) for name in header] if header is not None else None
-    names = [name for name, _ in normalised] if normalised is not None else None
+    normalised = [_split_unit(name) for name in header] if header is not None else None
+    names = [name for name, _, _ in normalised] if normalised is not None else None
     lowered = [name.strip().lower() for name in header] if header is not None else None
     found: dict[str, int] = {}
     for role, spec in (columns or {}).items():
@@ -254,11 +268,17 @@ def resolve_columns(
                 "or give --columns mx=N,my=N,mz=N (1-based)"
             )
         found = dict(zip(("mx", "my", "mz") if need == "mx" else ("ax", "ay", "az"), range(3)))
+    if columns:  # a group partly taken by --columns is not the file's: its other columns stay columns
+        for roles in GROUPS.values():
+            present = [role for role in roles if role in found]
+            if present and len(present) != len(roles) and not any(role in columns for role in roles):
+                for role in present:
+                    del found[role]
     _check_groups(found, header, source, need)
     units = {}
     if normalised is not None:
-        units = {role: normalised[index][1] for role, index in found.items() if normalised[index][1]}
-    return found, units
+        units = {role: _unit_for(role, *normalised[index][1:]) for role, index in found.items()}
+    return found, {role: unit for role, unit in units.items() if unit}
 
 
 def _check_groups(found: Mapping[str, int], header: Sequence[str] | None, source: str, need: str) -> None:
@@ -273,7 +293,8 @@ def _check_groups(found: Mapping[str, int], header: Sequence[str] | None, source
         else:
             advice = f"; name them {','.join(sensor)} or map them with --columns {'=COL,'.join(sensor)}=COL"
         raise FileFormatError(
-            f"{source}: no {'magnetometer' if need == 'mx' else 'accelerometer'} column {', '.join(missing)} "
+            f"{source}: no {'magnetometer' if need == 'mx' else 'accelerometer'} column{'s' if len(missing) > 1 else ''} "
+            f"{', '.join(missing)} "
             f"(header: {header_text}){advice}"
         )
     for group, roles in GROUPS.items():

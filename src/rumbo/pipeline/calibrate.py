@@ -18,13 +18,13 @@ from ..assess.trust import assess_calibration, assess_fit, needs_advice, with_sa
 from ..conventions import FIELD_UNITS, unit_scale
 from ..errors import InputError, RumboError
 from ..fit.alignment import Alignment, align_to_gravity, align_to_poses
-from ..fit.base import BaseCalibrator
+from ..fit.base import BaseCalibrator, with_sensitivity
 from ..fit.known_poses import OrientationCalibrator
 from ..fit.models import MODELS, model
 from ..fit.moments import DesignMoments
 from ..fit.select import MethodChoice, choose_method, simplicity
 from ..fit.static import check_accelerometer
-from ..io import SensorLog
+from ..io import SensorLog, in_units_of
 from ..model import Calibration
 from .load import Loaded
 from .settings import EarthField, Settings
@@ -144,14 +144,16 @@ def calibrate(
 
 def judge(log: SensorLog, calibration: Calibration, *, condition_number: float | None = None) -> Result:
     """A calibration made earlier, assessed on ``log`` (disturbances, defects, missing
-    directions; no fit uncertainty, which only the fit's own samples have)."""
+    directions; no fit uncertainty, which only the fit's own samples have). The log is put
+    in the calibration's raw unit first (:func:`rumbo.io.in_units_of`: converted, or refused)."""
+    log, converted = in_units_of(log, calibration.raw_units, calibration.raw_sensitivity, sensor=calibration.sensor)
     samples = log.magnetometer if calibration.sensor == "magnetometer" else _accelerometer_of(log)
     accelerometer = log.accelerometer if calibration.sensor == "magnetometer" else None
     with np.errstate(all="ignore"):
         quality = assess_calibration(
             calibration, samples, accelerometer=accelerometer, time=log.time, condition_number=condition_number
         )
-    return Result(calibration=calibration, quality=quality, source=log.source)
+    return Result(calibration=calibration, quality=quality, source=log.source, notes=(converted,) if converted else ())
 
 
 def poses_of(log: SensorLog) -> np.ndarray:
@@ -191,7 +193,7 @@ def _known_orientations(log: SensorLog, settings: Settings) -> Result:
         "heading_offset_std_deg": calibrator.heading_offset_std_deg_ if settings.heading_offset else None,
         "downweighted_rows": int(np.count_nonzero(calibrator.weights_ < 0.5)),
     }
-    calibration = calibrator.calibration_
+    calibration = with_sensitivity(calibrator.calibration_, log.magnetometer_sensitivity)
     return Result(
         calibration=calibration,
         quality=assess(calibration, log.magnetometer),
@@ -309,6 +311,8 @@ def _fit(log: SensorLog, settings: Settings, moments: DesignMoments | None) -> R
         calibration = alignment.calibration
         inliers = getattr(calibrator, "inlier_mask_", np.ones(len(samples), dtype=bool))
         quality = with_numbers_of(quality, assess(calibration, samples[inliers]))
+    if magnetic:
+        calibration = with_sensitivity(calibration, log.magnetometer_sensitivity)
     return Result(
         calibration=calibration,
         quality=quality,

@@ -18,6 +18,7 @@ from typing import Any
 from ..fit.accumulate import MomentAccumulator
 from ..fit.moments import DesignMoments
 from ..io import SensorLog, detect_format, join_logs, read_log
+from ..io.selection import select_rows
 from ..io.stream import stream_csv
 from .settings import Settings
 
@@ -28,6 +29,8 @@ STREAM_BYTES = 32 << 20
 
 #: Options of :func:`rumbo.io.read_log` the streamed reader also takes.
 _STREAM_OPTIONS = {"columns", "format", "units", "accelerometer_units"}
+#: Options of :func:`rumbo.io.selection.select_rows`, applied to the logs joined.
+_SELECTION_OPTIONS = ("select", "exclude", "drop_repeats")
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -72,7 +75,9 @@ def load_logs(
     progress: Callable[[str, int, int], None] | None = None,
 ) -> Loaded:
     """Read ``paths`` with ``reading`` (the options of :func:`rumbo.io.read_log`: columns,
-    format, units, ...), streamed when :func:`streamable` for ``settings``.
+    format, units, ...; and ``select``, ``exclude``, ``drop_repeats`` of
+    :func:`rumbo.io.selection.select_rows`, applied to the logs joined), streamed when
+    :func:`streamable` for ``settings``.
 
     ``progress(path, bytes_done, bytes_total)`` is called while a streamed log is read.
     """
@@ -99,7 +104,10 @@ def load_logs(
             notes=tuple(notes),
             streamed={"rows": streamed.rows, "assessed_every": streamed.stride, "reader": streamed.backend},
         )
-    options = {key: value for key, value in reading.items() if key != "columns"}
+    options = {key: value for key, value in reading.items() if key != "columns" and key not in _SELECTION_OPTIONS}
     logs = [read_log(path, reading.get("columns"), **options) for path in paths]
-    notes = tuple(f"{log.source}: {note}" for log in logs for note in log.notes)
-    return Loaded(log=join_logs(logs), notes=notes)
+    notes = [f"{log.source}: {note}" for log in logs for note in log.notes]
+    log, selected = select_rows(
+        join_logs(logs), **{key: reading[key] for key in _SELECTION_OPTIONS if reading.get(key)}
+    )
+    return Loaded(log=log, notes=(*notes, *selected))
