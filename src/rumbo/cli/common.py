@@ -204,10 +204,15 @@ def read_logs(
     columns_text: str | None = None,
     settings: Settings | None = None,
     progress: Callable[[str, int, int], None] | None = None,
+    selection: bool = True,
 ) -> Loaded:
     """Read ``paths`` with the command line's LOG options (streamed when ``settings`` allow),
-    printing the readers' warnings, and their notes unless ``--quiet``, on stderr."""
+    printing the readers' warnings, and their notes unless ``--quiet``, on stderr.
+    ``selection=False`` leaves out --select, --exclude and --drop-repeats (they count LOG's
+    samples, not another recording's)."""
     reading = reading_of(args, columns_text)
+    if not selection:
+        reading = {key: value for key, value in reading.items() if key not in ("select", "exclude", "drop_repeats")}
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", DataWarning)
         loaded = load_logs(paths, reading, settings=settings, progress=progress)
@@ -229,9 +234,11 @@ def print_notes(args: argparse.Namespace, notes: Iterable[str]) -> None:
             print(f"rumbo: note: {note}", file=sys.stderr)
 
 
-def read_log_of(args: argparse.Namespace, path: str, *, columns_text: str | None = None) -> SensorLog:
+def read_log_of(
+    args: argparse.Namespace, path: str, *, columns_text: str | None = None, selection: bool = True
+) -> SensorLog:
     """One log read with the command line's LOG options (notes printed)."""
-    return read_logs(args, [path], columns_text=columns_text).log
+    return read_logs(args, [path], columns_text=columns_text, selection=selection).log
 
 
 def add_force_argument(parser: argparse.ArgumentParser) -> None:

@@ -146,7 +146,7 @@ def settings_of(args: argparse.Namespace) -> Settings:
         if align == "poses":
             if len(rest) != 1:
                 raise InputError("--align poses takes one log of known poses: --align poses LOG2")
-            poses = read_log_of(args, rest[0])
+            poses = read_log_of(args, rest[0], selection=False)
         elif align != "gravity":
             raise InputError(f"--align must be 'gravity' or 'poses LOG2'; got {align!r}")
     return Settings(

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import shlex
 
+from ..assess.reference import reference_angles, with_reference_angles
+from ..io import SensorLog, in_units_of
 from ..model import Calibration
 from ..pipeline import calibrate, judge
 from ..report import build_report
@@ -30,7 +32,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--reference",
         metavar="REF.csv",
-        help="recording with the true attitude (yaw_deg, pitch_deg, roll_deg columns): heading and per-pose errors",
+        help="recording with the true attitude (yaw_deg, pitch_deg, roll_deg columns, or a reference orientation "
+        "such as a BROAD recording's): heading and per-pose errors (default: LOG itself when it has a reference "
+        "orientation)",
     )
     parser.add_argument(
         "--reference-columns", metavar="ROLE=COL,...", help="column mapping of the reference recording (as --columns)"
@@ -52,6 +56,18 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(run=run)
 
 
+def _reference(reference: SensorLog | None, log: SensorLog, calibration: Calibration) -> tuple[SensorLog | None, str]:
+    """The reference recording with yaw/pitch/roll columns, in the calibration's raw unit (LOG
+    itself when no --reference is given and it has a reference orientation), and a note."""
+    if reference is None:
+        if reference_angles(log) is None:
+            return None, ""
+        reference = log
+    reference, note = with_reference_angles(reference)
+    reference, converted = in_units_of(reference, calibration.raw_units, calibration.raw_sensitivity)
+    return reference, "; ".join(part for part in (note, converted) if part)
+
+
 def run(args: argparse.Namespace) -> int:
     inputs = [*args.logs, *(p for p in (args.calibration, args.reference) if p)]
     check_outputs(args, [args.output], inputs=inputs)
@@ -59,12 +75,16 @@ def run(args: argparse.Namespace) -> int:
         bar(0, 0, "reading")
         settings = None if args.calibration else settings_of(args)
         log = read_logs(args, args.logs).log
-        reference = read_log_of(args, args.reference, columns_text=args.reference_columns) if args.reference else None
+        reference = None
+        if args.reference:
+            reference = read_log_of(args, args.reference, columns_text=args.reference_columns, selection=False)
         bar(0, 0, "fitting" if args.calibration is None else "assessing")
         if args.calibration:
             result = judge(log, Calibration.load(args.calibration))
         else:
             result = calibrate(log, settings)
+        reference, note = _reference(reference, log, result.calibration)
+        print_notes(args, [note])
         report = build_report(
             log,
             result,
