@@ -99,6 +99,15 @@ def _samples(quality: Any) -> str:
     return f"{quality.n_samples} ({used} used by the fit, {quality.n_samples - used} set aside)"
 
 
+def _magnetometer(quality: Any) -> bool:
+    return getattr(quality, "sensor", "magnetometer") == "magnetometer"
+
+
+def _field(quality: Any) -> str:
+    """What the calibrated magnitude is, in words."""
+    return "the field" if _magnetometer(quality) else "gravity"
+
+
 def _heading_error(quality: Any, raw_units: str) -> str:
     trust = quality.trust
     if trust.heading_error_deg is None:
@@ -112,7 +121,7 @@ def _heading_error(quality: Any, raw_units: str) -> str:
 def _offset_std(quality: Any, raw_units: str) -> str:
     uncertainty = quality.trust.uncertainty
     return (
-        f"{_vector(uncertainty.offset_std)}   [{raw_units}] ({uncertainty.offset_std_percent:.2g}% of the field, "
+        f"{_vector(uncertainty.offset_std)}   [{raw_units}] ({uncertainty.offset_std_percent:.2g}% of {_field(quality)}, "
         f"{uncertainty.method})"
     )
 
@@ -175,7 +184,7 @@ NUMBERS: tuple[Number, ...] = (
         "radial_spread_percent",
         "radial spread",
         lambda q: q.radial_spread_percent,
-        lambda q, u: f"{q.radial_spread_percent:.2f} % of the field",
+        lambda q, u: f"{q.radial_spread_percent:.2f} % of {_field(q)}",
         "noise and what the model could not remove",
         "Standard deviation of the calibrated field magnitude in percent of its mean: sensor noise plus "
         "whatever the model could not remove (nearby iron, currents, a wrong model).",
@@ -318,7 +327,7 @@ NUMBERS: tuple[Number, ...] = (
         "RMS heading error the calibration's own uncertainty causes on a level board.",
         limit="heading_error_deg",
         needs="trust",
-        shown=lambda q: q.trust.uncertainty is not None,
+        shown=lambda q: q.trust.uncertainty is not None and _magnetometer(q),  # a heading needs a magnetometer
     ),
     Number(
         "missing_directions",

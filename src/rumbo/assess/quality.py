@@ -91,6 +91,8 @@ class Quality:
     #: Robustness, disturbance, uncertainty and coverage findings (a
     #: :class:`rumbo.assess.trust.TrustReport`, set by :func:`rumbo.assess.trust.assess_fit`).
     trust: Any = None
+    #: The sensor calibrated (:func:`rumbo.assess.wording.in_words_of` sets an accelerometer's).
+    sensor: str = "magnetometer"
 
     def to_dict(self) -> dict[str, Any]:
         """Every number (:data:`rumbo.assess.numbers.NUMBERS`), the verdict and warnings, and

@@ -20,15 +20,19 @@ def _row(values: np.ndarray, width: int = 11, digits: int = 5) -> str:
 def format_calibration(calibration: Calibration) -> str:
     """The parameters, with the model equation."""
     k = calibration.soft_iron_matrix
+    magnetometer = calibration.sensor == "magnetometer"
     lines = [
         f"method            {calibration.method}",
         "model             calibrated = K (raw - b)",
-        f"b (hard iron)     {_row(calibration.hard_iron_offset)}   [{calibration.raw_units}]",
-        f"K (soft iron)     {_row(k[0])}",
+        f"{'b (hard iron)' if magnetometer else 'b (offset)':18s}{_row(calibration.hard_iron_offset)}   "
+        f"[{calibration.raw_units}]",
+        f"{'K (soft iron)' if magnetometer else 'K (scale, axes)':18s}{_row(k[0])}",
         f"                  {_row(k[1])}",
         f"                  {_row(k[2])}",
-        f"field strength    {calibration.field_strength:g} {calibration.units}",
+        f"{'field strength' if magnetometer else 'gravity':18s}{calibration.field_strength:g} {calibration.units}",
     ]
+    if calibration.raw_sensitivity is not None:
+        lines.append(f"raw counts        {calibration.raw_sensitivity.label()}")
     return "\n".join(lines)
 
 

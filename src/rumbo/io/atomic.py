@@ -18,6 +18,8 @@ from ..errors import FileFormatError, OutputError
 
 __all__ = ["open_atomic", "write_text_atomic", "read_text", "check_not_input"]
 
+_FORMAT_NAMES = {"hdf5": "an HDF5", "ulog": "a PX4 ULog", "dataflash": "an ArduPilot DataFlash", "ros2": "a ROS 2 bag"}
+
 
 @contextlib.contextmanager
 def open_atomic(path: str | os.PathLike[str], mode: str = "w") -> Iterator[IO]:
@@ -90,6 +92,14 @@ def read_text(path: str | os.PathLike[str], *, what: str = "file") -> str:
     if not data.strip():
         raise FileFormatError(f"{what} {source} is empty; record some samples first")
     if b"\x00" in data[:65536]:
+        from .formats import sniff  # the format it looks like, for the message
+
+        looks = sniff(data[:4096])
+        if looks is not None:
+            raise FileFormatError(
+                f"{what} {source} looks like {_FORMAT_NAMES.get(looks, 'a ' + looks)} file (binary), not text; read it "
+                f"with --format {looks}, or leave out --format"
+            )
         raise FileFormatError(f"{what} {source} looks binary, not text; give a CSV or text file")
     try:
         return data.decode("utf-8-sig")

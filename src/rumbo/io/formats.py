@@ -95,8 +95,13 @@ def detect_format(path: str | os.PathLike[str], format: str | None = None) -> st
             raise FileFormatError(f"unknown log format {format!r}; use one of {', '.join(FORMATS)}")
         return name
     source = Path(path)
-    if source.is_dir():
-        return "ros2"  # a rosbag2 folder (metadata.yaml + storage files)
+    if source.is_dir():  # a rosbag2 folder (metadata.yaml + storage files)
+        if not any(source.glob("metadata.yaml")) and not any(source.glob("*.mcap")) and not any(source.glob("*.db3")):
+            contents = "is empty" if not any(source.iterdir()) else "holds no metadata.yaml, .mcap or .db3 file"
+            raise FileFormatError(
+                f"{source} is a folder and {contents}: give a log file, or a rosbag2 bag's folder (ros2 bag record)"
+            )
+        return "ros2"
     sniffed = _sniff_text(source)
     if sniffed is not None:
         return sniffed

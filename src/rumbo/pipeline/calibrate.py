@@ -15,6 +15,7 @@ import numpy as np
 
 from ..assess.quality import Quality, assess, with_numbers_of
 from ..assess.trust import assess_calibration, assess_fit, needs_advice, with_safer_method
+from ..assess.wording import in_words_of
 from ..conventions import FIELD_UNITS, unit_scale
 from ..errors import InputError, RumboError
 from ..fit.alignment import Alignment, align_to_gravity, align_to_poses
@@ -153,6 +154,7 @@ def judge(log: SensorLog, calibration: Calibration, *, condition_number: float |
         quality = assess_calibration(
             calibration, samples, accelerometer=accelerometer, time=log.time, condition_number=condition_number
         )
+    quality = in_words_of(quality, calibration.sensor)
     return Result(calibration=calibration, quality=quality, source=log.source, notes=(converted,) if converted else ())
 
 
@@ -305,6 +307,7 @@ def _fit(log: SensorLog, settings: Settings, moments: DesignMoments | None) -> R
     calibration = calibrator.calibration_
     if not magnetic:
         calibration = dataclasses.replace(calibration, sensor="accelerometer")
+        quality = in_words_of(quality, "accelerometer")
     alignment = None
     if settings.align:
         alignment = _align(log, calibration, settings)
