@@ -1,7 +1,8 @@
 """Open a report in a real headless browser (Debian's chromium) and check it renders.
 
-Skipped when chromium is not installed (``apt-get install chromium``); docs/report.md
-describes the same check by hand.
+Skipped when chromium is not installed (``apt-get install chromium``), and fails instead
+under ``RUMBO_REQUIRE_TOOLCHAINS=1`` (CI, after ``tools/install_toolchains.sh`` installed
+it), so the check cannot go missing there; docs/report.md describes the same check by hand.
 """
 
 from __future__ import annotations
@@ -19,9 +20,14 @@ from report_helpers import reference_report  # noqa: E402
 CHROMIUM = shutil.which("chromium") or ("/usr/bin/chromium" if os.path.exists("/usr/bin/chromium") else None)
 
 
-@pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (apt-get install -y chromium)")
 def test_report_renders_in_headless_chromium(tmp_path):
     import matplotlib.image
+
+    if CHROMIUM is None:
+        reason = "chromium is not installed (apt-get install -y chromium, or tools/install_toolchains.sh)"
+        if os.environ.get("RUMBO_REQUIRE_TOOLCHAINS") == "1":
+            pytest.fail(reason + " (RUMBO_REQUIRE_TOOLCHAINS=1)")
+        pytest.skip(reason)
 
     page = tmp_path / "report.html"
     reference_report().save(page)
