@@ -62,6 +62,8 @@ _COMMENTS = ("#", "%", "//")
 _MOST_HEADER_ROWS = 3
 #: Lines looked at to find the header.
 _HEAD_LINES = 64
+#: Lines looked at to find the delimiter.
+_SNIFF_LINES = 8
 
 
 def read_delimited(
@@ -102,11 +104,18 @@ def split_fields(line: str, delimiter: str | None) -> list[str]:
     return [part.strip().strip('"').strip("'").strip() for part in parts]
 
 
-def sniff_delimiter(line: str) -> str | None:
-    for candidate in (",", "\t", ";"):
-        if candidate in line:
-            return candidate
-    return None
+def sniff_delimiter(line: str, *more: str) -> str | None:
+    """The delimiter of ``line`` (and of ``more`` lines: the one most of them hold), else None (blanks).
+
+    Examples
+    --------
+    >>> sniff_delimiter("Logger v2 export", "t;mx;my;mz", "0;1,5;2;3"), sniff_delimiter("1 2 3")
+    (';', None)
+    """
+    lines = (line, *more)
+    counts = [(sum(candidate in text for text in lines), candidate) for candidate in (",", "\t", ";")]
+    best = max(counts, key=lambda item: item[0])  # the first of the most common
+    return best[1] if best[0] else None
 
 
 def _is_data(fields: Sequence[str]) -> bool:
@@ -169,8 +178,8 @@ def _header(rows: list[list[str]]) -> tuple[list[str], list[str] | None]:
     units = None
     names_rows = [rows[0]]
     for row in rows[1:]:
-        cells = [cell for cell in row if cell]
-        if cells and all(is_unit(cell) for cell in cells):
+        cells = [cell for cell in row[1:] if cell]  # the first cell may label the row ("unit", "[s]")
+        if units is None and cells and all(is_unit(cell) for cell in cells):
             units = row
         else:
             names_rows.append(row)
@@ -241,7 +250,7 @@ def parse_delimited(
     ]
     if not numbered:
         raise FileFormatError(f"{source} has no data lines; record some samples first")
-    delimiter = sniff_delimiter(numbered[0][1])
+    delimiter = sniff_delimiter(*(line for _, line in numbered[:_SNIFF_LINES]))
     numbered = _without_trailing_delimiter(numbered, delimiter)
     head = [split_fields(line, delimiter) for _, line in numbered[:_HEAD_LINES]]
     preamble, rows_of_header, width = _layout(head, [n for n, _ in numbered[:_HEAD_LINES]], header_rows, source)

@@ -25,9 +25,9 @@ PARTS: dict[str, tuple[str, dict[str, float]]] = {
     "HMC5843": ("gauss", {"1gauss": 1 / 1300, "0.7gauss": 1 / 1620, "1.5gauss": 1 / 970, "2gauss": 1 / 780}),
     "QMC5883L": ("gauss", {"2gauss": 1 / 12000, "8gauss": 1 / 3000}),
     "AK09916": ("uT", {"4900uT": 0.15}),  # the ICM-20948's magnetometer
-    "ICM20948": ("uT", {"4900uT": 0.15}),
+    "ICM-20948": ("uT", {"4900uT": 0.15}),
     "AK8963": ("uT", {"16bit": 0.15, "14bit": 0.6}),  # the MPU-9250's magnetometer
-    "MPU9250": ("uT", {"16bit": 0.15, "14bit": 0.6}),
+    "MPU-9250": ("uT", {"16bit": 0.15, "14bit": 0.6}),
     "LSM9DS1": ("mgauss", {"4gauss": 0.14, "8gauss": 0.29, "12gauss": 0.43, "16gauss": 0.58}),
     "LIS3MDL": ("gauss", {"4gauss": 1 / 6842, "8gauss": 1 / 3421, "12gauss": 1 / 2281, "16gauss": 1 / 1711}),
     "LSM303AGR": ("mgauss", {"50gauss": 1.5}),
