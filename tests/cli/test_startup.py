@@ -50,3 +50,10 @@ def test_every_command_is_listed_and_registers_under_its_name():
     assert list(choices) == list(COMMANDS)
     for name in COMMANDS:
         assert build_parser(name)._subparsers._group_actions[0].choices[name].get_default("run") is not None
+
+
+def test_the_export_command_names_every_exporter():
+    from rumbo.cli.export import _FORMATS
+    from rumbo.export import EXPORTERS
+
+    assert _FORMATS == tuple(EXPORTERS)  # named in the command so that its parser imports no exporter

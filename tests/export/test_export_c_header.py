@@ -153,3 +153,68 @@ def test_cli_error_is_one_line(tmp_path, capsys):
     assert main(["export", str(path), "--format", "c-header"]) == 2
     error = capsys.readouterr().err
     assert error.startswith("rumbo: error: ") and error.count("\n") == 1
+
+
+INERTIAL_STUB = FUSION_STUB.replace(
+    "#endif\n",
+    """static inline FusionVector FusionCalibrationInertial(const FusionVector uncalibrated, const FusionMatrix misalignment,
+                                                     const FusionVector sensitivity, const FusionVector offset) {
+    const FusionVector scaled = {.axis = {.x = (uncalibrated.axis.x - offset.axis.x) * sensitivity.axis.x,
+        .y = (uncalibrated.axis.y - offset.axis.y) * sensitivity.axis.y,
+        .z = (uncalibrated.axis.z - offset.axis.z) * sensitivity.axis.z}};
+    return FusionCalibrationMagnetic(scaled, misalignment, (FusionVector) {.axis = {0.0f, 0.0f, 0.0f}});
+}
+#endif
+""",
+    1,
+)
+
+
+def test_an_accelerometer_header_beside_a_magnetometer_header(tmp_path, capsys):
+    """Issue 14, item 8: accelerometer names, and both headers (default names) in one program."""
+    magnetometer = Calibration([10.0, -4.0, 2.0], np.diag([0.5, 0.25, 0.5]), units="uT")
+    accelerometer = Calibration(
+        [12.0, -30.0, 8.0],
+        [[0.004, 0.0001, 0.0], [0.0, 0.0039, 0.0], [0.0, 0.0, 0.0041]],
+        units="g",
+        sensor="accelerometer",
+    )
+    header = format_c_header(accelerometer)
+    assert (
+        "Accelerometer calibration" in header
+        and "hard iron" not in header.lower()
+        and "soft iron" not in header.lower()
+    )
+    assert (
+        "RUMBO_ACCELEROMETER_CALIBRATION_OFFSET" in header
+        and "#ifndef RUMBO_ACCELEROMETER_CALIBRATION_EXPORTED_H" in header
+    )
+    (tmp_path / "mag.h").write_text(format_c_header(magnetometer))
+    (tmp_path / "acc.h").write_text(header)
+    (tmp_path / "Fusion.h").write_text(INERTIAL_STUB)
+    (tmp_path / "program.c").write_text(
+        '#include <stdio.h>\n#include "Fusion.h"\n#include "Rumbo.h"\n#include "mag.h"\n#include "acc.h"\n'
+        "int main(void) {\n    const RumboVector raw = {.axis = {.x = 262.0f, .y = -20.0f, .z = 252.0f}};\n"
+        "    RumboVector m, a;\n    RumboCalibrationApply(&rumboCalibration, raw, &m);\n"
+        "    RumboCalibrationApply(&rumboAccelerometerCalibration, raw, &a);\n"
+        "    const FusionVector f = FusionCalibrationInertial((FusionVector) {.axis = {262.0f, -20.0f, 252.0f}},\n"
+        "        rumboAccelerometerCalibrationFusionMisalignment, rumboAccelerometerCalibrationFusionSensitivity,\n"
+        "        rumboAccelerometerCalibrationFusionOffset);\n"
+        '    printf("%.9g %.9g %.9g %.9g %.9g %.9g %.9g %.9g %.9g\\n", (double) m.axis.x, (double) m.axis.y, (double) m.axis.z,\n'
+        "        (double) a.axis.x, (double) a.axis.y, (double) a.axis.z, (double) f.axis.x, (double) f.axis.y, (double) f.axis.z);\n"
+        "    return 0;\n}\n"
+    )
+    program = build([tmp_path / "program.c"], tmp_path / "program", include=[tmp_path])
+    values = np.array(subprocess.run([program], capture_output=True, text=True, check=True).stdout.split(), dtype=float)
+    raw = np.array([[262.0, -20.0, 252.0]])
+    np.testing.assert_allclose(values[0:3], magnetometer.apply(raw)[0], rtol=RELATIVE_TOLERANCE)
+    np.testing.assert_allclose(values[3:6], accelerometer.apply(raw)[0], rtol=RELATIVE_TOLERANCE)
+    np.testing.assert_allclose(values[6:9], accelerometer.apply(raw)[0], rtol=RELATIVE_TOLERANCE)  # Fusion's formula
+    path = tmp_path / "acc.json"
+    accelerometer.save(path)
+    assert main(["export", str(path), "--format", "c-header", "--name", "imuAccel", "-o", str(tmp_path / "a.h")]) == 0
+    assert "#define IMU_ACCEL_EXPORTED_H" in (tmp_path / "a.h").read_text()
+    assert main(["export", str(path), "--format", "ardupilot"]) == 2
+    assert "export it as json, c-header, matlab or uquad" in capsys.readouterr().err
+    assert main(["export", str(path), "--format", "uquad", "--name", "x"]) == 2
+    assert "--name applies to the c-header format, not uquad" in capsys.readouterr().err

@@ -60,7 +60,10 @@ def run(args: argparse.Namespace) -> int:
                 takers = [
                     name for name, function in EXPORTERS.items() if option in inspect.signature(function).parameters
                 ]
-                raise InputError(f"--{option} applies to the {' and '.join(takers)} formats, not {args.export_format}")
+                raise InputError(
+                    f"--{option} applies to the {' and '.join(takers)} format{'s' if len(takers) > 1 else ''}, "
+                    f"not {args.export_format}"
+                )
             options[option] = value
     text = export(calibration, args.export_format, **options)
     emit_text(text, args.output, inputs=[args.calibration], force=args.force)

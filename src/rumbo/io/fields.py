@@ -120,8 +120,6 @@ def log_from_columns(
                 f"{source}: {int(bad.sum())} rows have NaN or infinite magnetometer values "
                 f"(first at data row {int(np.flatnonzero(bad)[0]) + 1}); remove or repair them"
             )
-    else:
-        notes.append("no magnetometer columns: an accelerometer log")
     accelerometer = None
     if "ax" in roles:
         accelerometer, accelerometer_units = scaled(GROUPS["accelerometer"], (accelerometer_units, 1.0))
