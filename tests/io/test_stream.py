@@ -74,6 +74,17 @@ def test_units_are_converted(tmp_path):
     assert streamed.thinned.magnetometer_units == "uT"
 
 
+def test_a_stated_counts_size_is_kept(tmp_path, backend):
+    path = write_log(tmp_path / "log.csv", 500)
+    streamed = stream_csv(summary=MomentAccumulator, paths=[str(path)], units="counts:0.15uT")
+    assert streamed.thinned.magnetometer_units == "counts"
+    assert streamed.thinned.magnetometer_sensitivity.per_count == 0.15
+    united = tmp_path / "united.csv"
+    united.write_text("time,MX (uT),my (uT),mz (uT),ax,ay,az\n" + path.read_text().split("\n", 1)[1])
+    streamed = stream_csv(summary=MomentAccumulator, paths=[str(united)])  # units in the header: read whole
+    assert streamed.backend == "read_delimited" and streamed.thinned.magnetometer_units == "uT"
+
+
 @pytest.mark.parametrize(
     "text",
     [

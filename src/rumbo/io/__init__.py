@@ -47,9 +47,6 @@ __all__ = [
     "STDIN",
 ]
 
-#: Options only the CSV reader takes.
-_CSV_OPTIONS = ("skip_rows", "header_rows", "gyroscope_units")
-
 
 def read_log(
     path: str | os.PathLike[str],

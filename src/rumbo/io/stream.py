@@ -354,6 +354,7 @@ def stream_csv(
         accelerometer=np.ascontiguousarray(table[:, 3:6]) if with_accelerometer else None,
         time=table[:, 6].copy() if with_time else None,
         magnetometer_units=samples[0].magnetometer_units,
+        magnetometer_sensitivity=samples[0].magnetometer_sensitivity,
         accelerometer_units=samples[0].accelerometer_units,
         source=", ".join(str(path) for path in paths),
     )
