@@ -1,4 +1,5 @@
-"""Start-up: ``rumbo --version`` and ``rumbo fit`` on 300 samples beside ``python -c pass``.
+"""Start-up: ``rumbo --version`` and ``rumbo fit`` on 300 samples beside ``python -c pass``
+(and ``import numpy``, the floor of any command that computes).
 
 Each command is a fresh interpreter (a subprocess), run round-robin, best of ``REPEATS``,
 so the three are timed under the same machine load; the table gives each time and its
@@ -47,7 +48,10 @@ def _seconds(command: list[str]) -> float:
 def main(repeats: int = REPEATS, baseline: str | None = None) -> None:
     with tempfile.TemporaryDirectory() as folder:
         log = _log(Path(folder))
-        commands = {"`python -c pass`": [sys.executable, "-c", "pass"]}
+        commands = {
+            "`python -c pass`": [sys.executable, "-c", "pass"],
+            "`python -c 'import numpy'`": [sys.executable, "-c", "import numpy"],  # what any computing command costs
+        }
         for python, label in ((sys.executable, ""), (baseline, " (baseline)")):
             if python is not None:
                 commands[f"`rumbo --version`{label}"] = [python, "-m", "rumbo.cli", "--version"]

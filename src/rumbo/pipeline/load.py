@@ -19,7 +19,6 @@ from ..fit.accumulate import MomentAccumulator
 from ..fit.moments import DesignMoments
 from ..io import SensorLog, detect_format, join_logs, read_log
 from ..io.selection import select_rows
-from ..io.stream import stream_csv
 from .settings import Settings
 
 __all__ = ["Loaded", "load_logs", "streamable", "STREAM_BYTES"]
@@ -84,6 +83,8 @@ def load_logs(
     reading = dict(reading or {})
     settings = Settings() if settings is None else settings
     if streamable(paths, reading, settings):
+        from ..io.stream import stream_csv  # only for long logs (it starts a reader thread's machinery)
+
         streamed = stream_csv(
             [str(path) for path in paths],
             reading.get("columns"),
