@@ -37,16 +37,12 @@ __all__ = [
     "reference_angles",
     "with_reference_angles",
     "REFERENCE_COLUMNS",
-    "REFERENCE_QUATERNION_COLUMNS",
     "MAX_POSES",
     "VERTICAL_NOSE_DEG",
 ]
 
 #: Columns holding the true attitude, in degrees.
 REFERENCE_COLUMNS = ("yaw_deg", "pitch_deg", "roll_deg")
-
-#: Columns of a reference orientation quaternion (body FRD to NED), as the HDF5 reader writes BROAD's.
-REFERENCE_QUATERNION_COLUMNS = ("reference_qw", "reference_qx", "reference_qy", "reference_qz")
 
 #: A run with at most this many distinct attitudes is a known-orientation run (per-pose errors).
 MAX_POSES = 60
@@ -102,14 +98,10 @@ def reference_angles(log: SensorLog) -> dict[str, np.ndarray] | None:
     >>> np.round(angles["yaw_deg"], 6).tolist(), bool(np.isnan(angles["roll_deg"][1]))
     ([45.0, nan], True)
     """
-    if log.attitude is not None and log.attitude_reference:
-        quaternion = np.asarray(log.attitude, dtype=float)
-    elif all(name in log.extra for name in REFERENCE_QUATERNION_COLUMNS):
-        quaternion = np.column_stack(
-            [np.asarray(log.extra[name], dtype=float) for name in REFERENCE_QUATERNION_COLUMNS]
-        )
-    else:
+    reference = log.reference_attitude
+    if reference is None:
         return None
+    quaternion = np.asarray(reference, dtype=float)
     angles = {name: np.full(len(quaternion), np.nan) for name in REFERENCE_COLUMNS}
     norms = np.linalg.norm(quaternion, axis=1)
     known = np.isfinite(quaternion).all(axis=1) & (norms > 0)

@@ -20,6 +20,7 @@ COMMANDS: dict[str, str] = {
     "report": "write an HTML report: parameters, quality numbers with verdicts, plots, exports",
     "export": "write a calibration in an autopilot's or firmware's format",
     "record": "record a board's serial output to a CSV log",
+    "live": "live calibration in the browser: watch the sphere fill, fit as you turn, save and export",
     "heading": "tilt-compensated heading, pitch, roll and attitude quaternion of a log",
     "evaluate": "error statistics of heading, pitch and roll against reference angles in the log",
     "bearing": "grid bearing, meridian convergence and true bearing between two map points",

@@ -60,15 +60,20 @@ def _reference_columns(text: str) -> dict[str, str]:
 def run(args: argparse.Namespace) -> int:
     from ..assess.angle_errors import angle_error_stats
     from ..assess.reference import reference_angles
+    from ..assess.world_field import world_field
+    from ..model import Calibration
 
     wanted = _reference_columns(args.reference)
     check_outputs(args, [args.output], inputs=[args.log, args.calibration])
     result, log, note, inputs = log_orientation(args)
     extra = {name.lower(): values for name, values in log.extra.items()}
-    orientation = reference_angles(log)
-    if args.reference == DEFAULT_REFERENCE and not any(column in extra for column in wanted.values()) and orientation:
-        # the log's own reference orientation (BROAD's optical reference): its ZYX angles
-        extra.update({f"reference_{name}": values for name, values in orientation.items()})
+    reference = log.reference_attitude
+    if (
+        args.reference == DEFAULT_REFERENCE
+        and not any(column in extra for column in wanted.values())
+        and reference is not None
+    ):
+        extra.update({f"reference_{name}": values for name, values in reference_angles(log).items()})
         wanted = {angle: f"reference_{angle}_deg" for angle in ("yaw", "pitch", "roll")}
     measured = {"yaw": result.yaw_deg(), "pitch": result.pitch_deg, "roll": result.roll_deg}
     table = {}
@@ -84,6 +89,10 @@ def run(args: argparse.Namespace) -> int:
             f"{args.log} has none of the reference columns {', '.join(wanted.values())}; name them with --reference"
         )
     on_end = int(np.count_nonzero(np.isfinite(result.on_end_heading_deg)))
+    world = None
+    if reference is not None:  # the field in the reference's world frame: raw beside calibrated
+        calibrated = Calibration.load(args.calibration).apply(log.magnetometer)
+        world = {"raw": world_field(log.magnetometer, reference), "calibrated": world_field(calibrated, reference)}
     if args.json:
         document = {
             "declination_deg": result.declination_deg,
@@ -91,6 +100,8 @@ def run(args: argparse.Namespace) -> int:
             "on_end_samples": on_end,
             "angles": {angle: stats.to_dict() for angle, stats in table.items()},
         }
+        if world is not None:
+            document["world_field"] = {name: value.to_dict() for name, value in world.items()}
         emit_text(json_text(document), args.output, inputs=inputs, force=args.force)
         return 0
     lines = [f"{'angle':<7}{'n':>6}{'mean':>10}{'std':>10}{'rms':>10}{'max|e|':>10}{'undefined':>11}   (degrees)"]
@@ -106,5 +117,17 @@ def run(args: argparse.Namespace) -> int:
         )
     if args.remove_bias:
         lines.append("bias removed: rms and max|e| are after subtracting each mean")
+    if world is not None:
+        lines += [
+            "",
+            f"{'field':<12}{'n':>7}{'heading spread':>16}{'dip':>9}{'dip spread':>12}   (degrees, in the reference's world frame)",
+        ]
+        for name, value in world.items():
+            lines.append(
+                f"{name:<12}{value.n_samples:>7}{value.heading_spread_deg:>16.2f}{value.dip_deg:>9.2f}{value.dip_spread_deg:>12.2f}"
+            )
+        lines.append(
+            "a perfect calibration of an undisturbed field has no spread: the field is one vector in the world"
+        )
     emit_text("\n".join(lines) + "\n", args.output, inputs=inputs, force=args.force)
     return 0

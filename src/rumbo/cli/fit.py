@@ -96,8 +96,9 @@ def add_fit_options(parser: argparse.ArgumentParser) -> None:
     )  # fmt: skip
     parser.add_argument(
         "--align", nargs="+", metavar="MODE",
-        help="align the ellipsoid to the body: 'gravity' (needs ax,ay,az) or 'poses LOG2' (a log of known poses); "
-        "give it after LOG",
+        help="align the ellipsoid to the body: 'gravity' (needs ax,ay,az; refused with the reason when it does not "
+        "make the dip steadier on held-out data), 'auto' (gravity only when it helps) or 'poses LOG2' (a log of "
+        "known poses); give it after LOG",
     )  # fmt: skip
     parser.add_argument(
         "--accelerometer-calibration", metavar="ACAL.json",
@@ -141,14 +142,14 @@ def settings_of(args: argparse.Namespace) -> Settings:
     align = poses = None
     if args.align:
         align, rest = args.align[0], args.align[1:]
-        if align == "gravity" and rest:
-            raise InputError(f"--align gravity takes no file; got {' '.join(rest)}")
+        if align in ("gravity", "auto") and rest:
+            raise InputError(f"--align {align} takes no file; got {' '.join(rest)}")
         if align == "poses":
             if len(rest) != 1:
                 raise InputError("--align poses takes one log of known poses: --align poses LOG2")
             poses = read_log_of(args, rest[0], selection=False)
-        elif align != "gravity":
-            raise InputError(f"--align must be 'gravity' or 'poses LOG2'; got {align!r}")
+        elif align not in ("gravity", "auto"):
+            raise InputError(f"--align must be 'gravity', 'auto' or 'poses LOG2'; got {align!r}")
     return Settings(
         method=args.method,
         matrix=args.matrix,
@@ -206,5 +207,8 @@ def format_result(result: Result) -> str:
         parts.append(format_orientations(result.orientations, calibration.units))
     if result.alignment is not None:
         parts.append(format_alignment(result.alignment.to_dict()))
+    if result.alignment_check is not None:
+        verdict = "applied" if result.alignment_check.applied else "not applied"
+        parts.append(f"alignment check   {verdict}: {result.alignment_check.reason}")
     parts.append(format_quality(result.quality, calibration.raw_units))
     return "\n".join(parts)

@@ -17,8 +17,9 @@ from ..assess.quality import Quality, assess, with_numbers_of
 from ..assess.trust import assess_calibration, assess_fit, needs_advice, with_safer_method
 from ..assess.wording import in_words_of
 from ..conventions import FIELD_UNITS, unit_scale
-from ..errors import InputError, RumboError
-from ..fit.alignment import Alignment, align_to_gravity, align_to_poses
+from ..errors import DegenerateDataError, InputError, RumboError
+from ..fit.alignment import Alignment, align_to_poses
+from ..fit.alignment_check import AlignmentCheck, check_gravity_alignment
 from ..fit.base import BaseCalibrator, with_sensitivity
 from ..fit.known_poses import OrientationCalibrator
 from ..fit.models import MODELS, model
@@ -65,6 +66,8 @@ class Result:
         those are in ``quality.warnings``).
     streamed : dict or None
         For a log fitted from its moments: rows, the stride of the assessed copy, the reader.
+    alignment_check : AlignmentCheck or None
+        For a gravity alignment: whether it helped on held-out data, and why.
     """
 
     calibration: Calibration
@@ -76,6 +79,7 @@ class Result:
     earth_field: EarthField | None = None
     notes: tuple[str, ...] = ()
     streamed: dict[str, Any] | None = None
+    alignment_check: AlignmentCheck | None = None
 
     @property
     def verdict(self) -> str:
@@ -97,6 +101,8 @@ class Result:
             document["streamed"] = self.streamed
         if self.alignment is not None:
             document["alignment"] = self.alignment.to_dict()
+        if self.alignment_check is not None:
+            document["alignment_check"] = self.alignment_check.to_dict()
         document["source"] = self.source
         if self.earth_field is not None and self.earth_field.geomagnetic is not None:
             document["reference_field"] = self.earth_field.geomagnetic.to_dict(self.earth_field.units)
@@ -259,6 +265,8 @@ def _calibrator_settings(name: str, settings: Settings, base: dict[str, Any]) ->
     chosen = dict(base)
     if settings.matrix is not None and "matrix" in model(name).settings:
         chosen["matrix"] = settings.matrix  # a sphere's K is a scale: symmetric and triangular alike
+    if settings.refine:
+        chosen["refine"] = True
     if settings.reject is not None:
         chosen["outlier_rejection"] = settings.reject
     if settings.robust is not None:
@@ -266,11 +274,22 @@ def _calibrator_settings(name: str, settings: Settings, base: dict[str, Any]) ->
     return chosen
 
 
-def _choose(samples: np.ndarray, settings: Settings, magnitude: float | None) -> MethodChoice:
-    # Models that cannot take a requested setting (the sphere and Magneto's rule) are no candidates.
-    candidates = [m.name for m in MODELS if not (settings.reject and "outlier_rejection" not in m.settings)]
-    robust = {"robust": settings.robust} if settings.robust else {}
-    return choose_method(samples, known_radius=magnitude, models=candidates, **robust)
+def _choose(log: SensorLog, samples: np.ndarray, settings: Settings, magnitude: float | None) -> MethodChoice:
+    """``--method auto`` over the models that take every requested setting (Magneto's rule and
+    re-weighting need a fit to apply to: the identity and, for Magneto's, the sphere take none)."""
+    wanted = {"outlier_rejection": settings.reject, "robust": settings.robust, "refine": settings.refine or None}
+    asked = [name for name, value in wanted.items() if value is not None]
+    candidates = [m.name for m in MODELS if all(name in m.settings for name in asked)]
+    given = {name: value for name, value in wanted.items() if value is not None}
+    magnetic = settings.sensor == "magnetometer"
+    return choose_method(
+        samples,
+        accelerometer=log.accelerometer if magnetic else None,
+        time=log.time,
+        known_radius=magnitude,
+        models=candidates,
+        **given,
+    )
 
 
 def _fit(log: SensorLog, settings: Settings, moments: DesignMoments | None) -> Result:
@@ -278,12 +297,12 @@ def _fit(log: SensorLog, settings: Settings, moments: DesignMoments | None) -> R
     samples = log.magnetometer if magnetic else _accelerometer_of(log)
     raw_units = log.magnetometer_units if magnetic else log.accelerometer_units
     strength, units = _output_scale(settings, raw_units)
-    base: dict[str, Any] = dict(field_strength=strength, units=units, raw_units=raw_units, refine=settings.refine)
+    base: dict[str, Any] = dict(field_strength=strength, units=units, raw_units=raw_units)
     fixed_radius, magnitude = _known_magnitude(settings, raw_units) if magnetic else (None, None)
     choice = None
     name = settings.method
     if name == "auto":
-        choice = _choose(samples, settings, magnitude)
+        choice = _choose(log, samples, settings, magnitude)
         name, fixed_radius = choice.method, choice.known_radius
     if fixed_radius is not None:
         base["known_radius"] = fixed_radius
@@ -301,16 +320,28 @@ def _fit(log: SensorLog, settings: Settings, moments: DesignMoments | None) -> R
     )
     rank = simplicity(name, fixed_radius is not None)
     if choice is None and rank > 0 and len(samples) >= ADVICE_MIN_SAMPLES and needs_advice(quality):
-        safer = _safer_model(samples, settings, magnitude, rank)
+        safer = _safer_model(log, samples, settings, magnitude, rank)
         if safer is not None:
             quality = with_safer_method(quality, safer, name)
     calibration = calibrator.calibration_
     if not magnetic:
         calibration = dataclasses.replace(calibration, sensor="accelerometer")
         quality = in_words_of(quality, "accelerometer")
-    alignment = None
-    if settings.align:
-        alignment = _align(log, calibration, settings)
+    alignment, check, notes = None, None, ()
+    if settings.align == "poses":
+        alignment = _align_to_poses(calibration, settings)
+    elif settings.align:
+        check = _check_gravity(log, calibration, settings)
+        if check.applied:
+            alignment = check.alignment
+        elif settings.align == "gravity":
+            raise DegenerateDataError(
+                f"--align gravity refused: {check.reason}; fit without --align to keep the unaligned calibration, "
+                "or give --align auto to apply the alignment only when it helps"
+            )
+        else:
+            notes = (f"no alignment applied: {check.reason}",)
+    if alignment is not None:
         calibration = alignment.calibration
         inliers = getattr(calibrator, "inlier_mask_", np.ones(len(samples), dtype=bool))
         quality = with_numbers_of(quality, assess(calibration, samples[inliers]))
@@ -323,6 +354,8 @@ def _fit(log: SensorLog, settings: Settings, moments: DesignMoments | None) -> R
         calibrator=calibrator,
         alignment=alignment,
         earth_field=settings.earth_field,
+        notes=notes,
+        alignment_check=check,
     )
 
 
@@ -333,36 +366,40 @@ def _site_inclination(settings: Settings) -> float | None:
     return None if settings.earth_field is None else settings.earth_field.inclination_deg
 
 
-def _safer_model(samples: np.ndarray, settings: Settings, magnitude: float | None, rank: int) -> MethodChoice | None:
+def _safer_model(
+    log: SensorLog, samples: np.ndarray, settings: Settings, magnitude: float | None, rank: int
+) -> MethodChoice | None:
     """The simpler model :func:`choose_method` prefers for these samples, if any."""
     try:
-        choice = _choose(samples, settings, magnitude)
+        choice = _choose(log, samples, settings, magnitude)
     except RumboError:
         return None
     return choice if simplicity(choice.method, choice.known_radius is not None) < rank else None
 
 
-def _align(log: SensorLog, calibration: Calibration, settings: Settings) -> Alignment:
-    if settings.align == "gravity":
-        if log.accelerometer is None:
-            raise InputError(
-                f"{log.source} has no accelerometer columns: --align gravity needs ax,ay,az recorded with the "
-                "magnetometer (or map them with --columns)"
-            )
-        accelerometer_calibration = settings.accelerometer_calibration
-        if accelerometer_calibration is not None and accelerometer_calibration.sensor != "accelerometer":
-            raise InputError(
-                f"the accelerometer calibration is a {accelerometer_calibration.sensor} calibration, not an accelerometer's"
-            )
-        return align_to_gravity(
-            calibration,
-            log.magnetometer,
-            log.accelerometer,
-            inclination_deg=_site_inclination(settings),
-            accelerometer_calibration=accelerometer_calibration,
-            time=log.time,
-            max_rate_dps=settings.max_rate_dps,
+def _check_gravity(log: SensorLog, calibration: Calibration, settings: Settings) -> AlignmentCheck:
+    if log.accelerometer is None:
+        raise InputError(
+            f"{log.source} has no accelerometer columns: --align gravity needs ax,ay,az recorded with the "
+            "magnetometer (or map them with --columns)"
         )
+    accelerometer_calibration = settings.accelerometer_calibration
+    if accelerometer_calibration is not None and accelerometer_calibration.sensor != "accelerometer":
+        raise InputError(
+            f"the accelerometer calibration is a {accelerometer_calibration.sensor} calibration, not an accelerometer's"
+        )
+    return check_gravity_alignment(
+        calibration,
+        log.magnetometer,
+        log.accelerometer,
+        time=log.time,
+        max_rate_dps=settings.max_rate_dps,
+        inclination_deg=_site_inclination(settings),
+        accelerometer_calibration=accelerometer_calibration,
+    )
+
+
+def _align_to_poses(calibration: Calibration, settings: Settings) -> Alignment:
     field = _required_field(settings, "--align poses")
     poses = settings.poses
     return align_to_poses(calibration, poses.magnetometer, poses_of(poses), field.ned, units=field.units)
