@@ -118,6 +118,7 @@ def check_gravity_alignment(
     (True, 5.0)
     """
     from scipy.spatial.transform import Rotation
+
     m = np.asarray(magnetometer, dtype=float)
     a = np.asarray(accelerometer, dtype=float)
     t = None if time is None else np.asarray(time, dtype=float)
