@@ -77,7 +77,7 @@ def in_field_unit(calibration: Calibration, unit: str, target: str) -> FieldForm
         raw_scale = unit_scale(calibration.raw_units, unit)
     else:
         raise InputError(
-            f"{target} works in {unit}, but this calibration's raw samples are {calibration.raw_units} of unknown "
+            f"{target} works in a field unit ({unit}), but this calibration's raw samples are {calibration.raw_units} of unknown "
             "size; refit with the counts' size stated: --units counts:SIZE with the sensor's datasheet sensitivity "
             "(e.g. counts:0.15uT for an ICM-20948, counts:1090/gauss) or its part name (e.g. counts:HMC5883L; "
             "see rumbo fit --help), or with --units uT if the log is already in a field unit"
