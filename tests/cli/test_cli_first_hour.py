@@ -155,7 +155,7 @@ def test_an_accelerometer_calibration_end_to_end(tmp_path, capsys):
     assert json.loads(cal.read_text())["sensor"] == "accelerometer"
     status, out, _ = run(["apply", cal, path], capsys)
     calibrated = np.loadtxt(out.splitlines()[1:], delimiter=",")
-    assert out.splitlines()[0] == "ax,ay,az"
+    assert out.splitlines()[0] == "ax (g),ay (g),az (g)"  # the calibrated columns name their unit
     # 1 g, but for the shaken tenth of the samples, which pulls the fit by a few percent
     assert np.median(np.linalg.norm(calibrated, axis=1)) == pytest.approx(1.0, abs=0.03)
 

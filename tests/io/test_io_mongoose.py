@@ -17,7 +17,8 @@ import pytest
 from rumbo.errors import FileFormatError
 from rumbo.io import read_log, write_delimited
 from rumbo.io.formats import detect_format
-from rumbo.io.mongoose import ITG3200_COUNTS_PER_DPS, parse_mongoose_line
+from rumbo.io.mongoose import parse_mongoose_line
+from rumbo.io.uquad import GYROSCOPE_LSB_PER_DPS
 from rumbo.pipeline import calibrate
 from rumbo.sim import Accelerometer, Magnetometer, simulate_recording
 
@@ -35,7 +36,7 @@ def _float(value: float) -> str:
 def printdata(switches: dict[str, bool], accel_raw, gyro_raw, mag_raw, angles_rad, dcm) -> str:
     """One line of the firmware's printdata() for these sensor registers."""
     accel = -(accel_raw - ACCEL_OFFSET)  # Read_Accel: subtract the offset, *= -1 * SENSOR_SIGN
-    gyro = gyro_raw / ITG3200_COUNTS_PER_DPS - GYRO_OFFSET
+    gyro = gyro_raw / GYROSCOPE_LSB_PER_DPS - GYRO_OFFSET
     mag = mag_raw - MAG_OFFSET  # getValues (x_scale = 1) minus the hard-iron offset
     line = "!"
     if switches["PRINT_EULER"]:
@@ -92,12 +93,12 @@ def test_every_switch_combination_fits_as_the_same_samples_in_csv(tmp_path, boar
     log = read_log(path, format="mongoose")
     if switches["PRINT_SENSOR_DATA_RAW"]:  # preferred: the registers before the firmware's corrections
         same_mag, same_accel = mag, accel
-        same_gyro = np.radians(gyro / ITG3200_COUNTS_PER_DPS)
+        same_gyro = np.radians(gyro / GYROSCOPE_LSB_PER_DPS)
         assert "RAW: words" in log.notes[0]
     else:  # SEN: the firmware's corrected values, the accelerometer's sign turned back to specific force
         same_mag = np.trunc(mag - MAG_OFFSET)
         same_accel = np.round(accel - ACCEL_OFFSET, 2)
-        same_gyro = np.radians(np.round(gyro / ITG3200_COUNTS_PER_DPS - GYRO_OFFSET, 2))
+        same_gyro = np.radians(np.round(gyro / GYROSCOPE_LSB_PER_DPS - GYRO_OFFSET, 2))
         assert "SEN: words" in log.notes[0] and "mongooseCalibrate" in log.notes[0]
     np.testing.assert_array_equal(log.magnetometer, same_mag)
     np.testing.assert_allclose(log.accelerometer, same_accel, rtol=0, atol=1e-9)

@@ -14,7 +14,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "apply",
         description=(
             "Apply CAL.json to LOG; writes the calibrated sensor (mx,my,mz for a magnetometer calibration, "
-            "ax,ay,az for an accelerometer's) and every other column of LOG unchanged. The log is put in the "
+            "ax,ay,az for an accelerometer's), the log's other signals (gx..gz in rad/s, the attitude as quaternion "
+            "columns, position, current, throttle) and other numeric columns unchanged; the calibrated columns "
+            "name their unit (mx (uT)) unless it is normalised. The log is put in the "
             "calibration's raw unit first (converted between field units, or through a stated counts size), "
             "or refused when that cannot be known."
         ),
@@ -43,7 +45,11 @@ def run(args: argparse.Namespace) -> int:
         if log.accelerometer is None:
             raise InputError(f"{args.log} has no accelerometer columns (ax, ay, az) for the accelerometer calibration")
         columns = log_columns(dataclasses.replace(log, accelerometer=calibration.apply(log.accelerometer)))
+        calibrated = ("ax", "ay", "az")
     else:
         columns = log_columns(log, magnetometer=calibration.apply(log.magnetometer))
+        calibrated = ("mx", "my", "mz")
+    if calibration.units != "normalised":  # the output says its unit, so rumbo reads it back in that unit
+        columns = {f"{name} ({calibration.units})" if name in calibrated else name: v for name, v in columns.items()}
     emit_text(format_delimited(columns), args.output, inputs=[args.log, args.calibration], force=args.force)
     return 0

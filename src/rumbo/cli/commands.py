@@ -26,6 +26,7 @@ COMMANDS: dict[str, str] = {
     "bearing": "grid bearing, meridian convergence and true bearing between two map points",
     "field": "the Earth's magnetic field at a place and date (World Magnetic Model)",
     "simulate": "write a log of a simulated magnetometer (and accelerometer)",
+    "batch": "calibrate a fleet's logs on Dask and follow each vehicle's compasses over time",
     "demo": "calibrate the bundled recording and explain the numbers",
 }
 

@@ -24,8 +24,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "errors measured - reference wrapped to (-180, 180], with mean, sample std, RMS, max |error| and n. "
             "Yaw is the forward heading, or the on-end heading where |pitch| > 85 deg; it is compared as true "
             "heading when the declination is known, as magnetic heading otherwise. A log with a reference "
-            "orientation (a BROAD HDF5 recording's optical reference, reference_qw..qz columns) is compared "
-            "with that orientation's ZYX angles."
+            "attitude (a BROAD HDF5 recording's optical reference, or the reference_qw..qz columns 'rumbo apply' "
+            "writes of it) is compared with that attitude's ZYX angles."
         ),
     )
     add_orientation_arguments(parser)

@@ -8,9 +8,10 @@ dropped when nothing matches without them). The roles:
 
 - ``mx, my, mz`` magnetometer; ``ax, ay, az`` accelerometer; ``gx, gy, gz`` gyroscope;
 - ``t`` time; ``current`` (A); ``throttle`` (0–1, % or PWM µs);
-- ``qw, qx, qy, qz`` an attitude quaternion (body FRD → NED, the vehicle's estimate) and
+- ``qw, qx, qy, qz`` (``attitude_qw`` ..., as ``rumbo apply`` writes it) an attitude quaternion
+  (body FRD → NED, the vehicle's estimate) and
   ``reference_qw`` … ``reference_qz`` a reference (ground-truth) attitude;
-- ``lat, lon, alt`` GNSS position (degrees, metres).
+- ``lat, lon, alt`` (``latitude_deg, longitude_deg, altitude_m``) GNSS position (degrees, metres).
 
 ``yaw_deg, pitch_deg, roll_deg`` stay ordinary (extra) columns: known-orientation fits and
 ``rumbo evaluate`` read them there.
@@ -59,11 +60,11 @@ ROLES: dict[str, tuple[str, ...]] = {
     "t": ("t", "time", "timestamp", "seconds", "elapsed", "t_s", "time_s", "timestamp_s"),
     "current": ("current", "battery_current", "curr", "current_a"),
     "throttle": ("throttle", "thr", "rc_throttle", "throttle_out"),
-    **{f"q{part}": _quaternion_names(("",), part) for part in "wxyz"},
+    **{f"q{part}": _quaternion_names(("", "attitude_"), part) for part in "wxyz"},
     **{f"reference_q{part}": _quaternion_names(("reference_", "ref_", "truth_"), part) for part in "wxyz"},
-    "lat": ("lat", "latitude", "lat_deg", "gps_lat"),
-    "lon": ("lon", "lng", "long", "longitude", "lon_deg", "gps_lon"),
-    "alt": ("alt", "altitude", "height", "alt_m", "gps_alt"),
+    "lat": ("lat", "latitude", "lat_deg", "latitude_deg", "gps_lat"),
+    "lon": ("lon", "lng", "long", "longitude", "lon_deg", "longitude_deg", "gps_lon"),
+    "alt": ("alt", "altitude", "height", "alt_m", "altitude_m", "gps_alt"),
 }
 
 #: Roles that come together (all or none); ``alt`` may be missing from a position.

@@ -40,7 +40,7 @@ from ..errors import FileFormatError
 from .atomic import open_atomic, read_text
 from .columns import GROUPS, is_unit, resolve_columns
 from .fields import log_from_columns
-from .log import SensorLog
+from .log import SensorLog, signal_columns
 
 __all__ = [
     "read_delimited",
@@ -315,27 +315,16 @@ def parse_delimited(
 
 def log_columns(log: SensorLog, magnetometer: np.ndarray | None = None) -> dict[str, np.ndarray]:
     """The log's fields as named CSV columns (what :func:`parse_delimited` reads back):
-    ``t``, ``mx..mz`` (``magnetometer`` instead when given), ``ax..az``, ``gx..gz``, the
-    attitude, position, current, throttle and every extra column."""
+    ``t``, ``mx..mz`` (``magnetometer`` instead when given), ``ax..az``, the other signals
+    (:func:`rumbo.io.log.signal_columns`: gyroscope, attitude, position, current, throttle) and
+    every extra column."""
     columns: dict[str, np.ndarray] = {}
     if log.time is not None:
         columns["t"] = log.time
-    vectors = {
-        "m": log.magnetometer if magnetometer is None else magnetometer,
-        "a": log.accelerometer,
-        "g": log.gyroscope,
-    }
-    for letter, values in vectors.items():
+    for letter, values in (("m", log.magnetometer if magnetometer is None else magnetometer), ("a", log.accelerometer)):
         if values is not None and np.isfinite(values).any():
             columns.update({f"{letter}{axis}": values[:, k] for k, axis in enumerate("xyz")})
-    if log.attitude is not None:
-        names = GROUPS["reference attitude" if log.attitude_reference else "attitude"]
-        columns.update({name: log.attitude[:, k] for k, name in enumerate(names)})
-    if log.position is not None:
-        columns.update({name: log.position[:, k] for k, name in enumerate(("lat", "lon", "alt"))})
-    for name in ("current", "throttle"):
-        if getattr(log, name) is not None:
-            columns[name] = getattr(log, name)
+    columns.update(signal_columns(log))
     columns.update({name: values for name, values in log.extra.items() if name not in columns})
     return columns
 

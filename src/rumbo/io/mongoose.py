@@ -30,8 +30,8 @@ code says about their units and frame (the body frame is FRD, as rumbo's):
   ``GRAVITY``). RAW reads specific force, as rumbo's convention wants (a level board:
   about (0, 0, −256)); SEN is the *negated* vector the DCM uses as gravity's direction,
   so the reader turns its sign back;
-- gyroscope: ITG-3200 counts at ±2000 °/s, :data:`ITG3200_COUNTS_PER_DPS` per °/s (the
-  firmware's ``Gyro_Gain``) in RAW, degrees per second in SEN; both read into rad/s.
+- gyroscope: ITG-3200 counts at ±2000 °/s, :data:`rumbo.io.uquad.GYROSCOPE_LSB_PER_DPS` per °/s
+  (the firmware's ``Gyro_Gain``) in RAW, degrees per second in SEN; both read into rad/s.
   Razor ``AN`` gyroscope words depend on the board (analog gyros) and are kept as
   ``gyro_x_counts``... extra columns.
 
@@ -49,8 +49,9 @@ from collections.abc import Sequence
 from .atomic import read_text
 from .lines import Sample, parse_lines, parse_numbers, samples_to_log
 from .log import SensorLog
+from .uquad import GYROSCOPE_LSB_PER_DPS
 
-__all__ = ["parse_mongoose_line", "read_mongoose", "EXAMPLE", "SECTIONS", "ITG3200_COUNTS_PER_DPS"]
+__all__ = ["parse_mongoose_line", "read_mongoose", "EXAMPLE", "SECTIONS"]
 
 #: A line of the seed firmware with PRINT_EULER, PRINT_SENSOR_DATA and PRINT_SENSOR_DATA_RAW on.
 EXAMPLE = (
@@ -60,9 +61,6 @@ EXAMPLE = (
 
 #: Section label → how many numbers it holds.
 SECTIONS = {"ANG": 3, "SEN": 12, "RAW": 9, "AN": 9, "DCM": 9}
-
-#: ITG-3200 sensitivity at its ±2000 °/s range (datasheet; the Mongoose and uQuad firmware's Gyro_Gain).
-ITG3200_COUNTS_PER_DPS = 14.375
 
 #: Where the sensors are read from, in order of preference.
 _SENSOR_WORDS = ("RAW", "SEN", "AN")
@@ -129,7 +127,7 @@ def parse_mongoose_line(line: str) -> Sample:
     values = parse_numbers(sections[words], SECTIONS[words], words)
     extra = _board_angles(sections)
     if words == "RAW":
-        accelerometer, gyroscope = _vector(values[0:3]), _vector(values[3:6], math.radians(1 / ITG3200_COUNTS_PER_DPS))
+        accelerometer, gyroscope = _vector(values[0:3]), _vector(values[3:6], math.radians(1 / GYROSCOPE_LSB_PER_DPS))
         magnetometer = _vector(values[6:9])
     elif words == "SEN":
         accelerometer = _vector(values[0:3], -1.0)  # SEN holds gravity's direction; rumbo reads specific force
@@ -147,7 +145,7 @@ def parse_mongoose_line(line: str) -> Sample:
 
 _NOTES = {
     "RAW": "sensors read from the RAW: words (registers before the firmware's offsets); gyroscope at the ITG-3200's "
-    f"{ITG3200_COUNTS_PER_DPS} counts per deg/s",
+    f"{GYROSCOPE_LSB_PER_DPS} counts per deg/s",
     "SEN": "no RAW: words: sensors read from the SEN: words, which the firmware already corrected with its own "
     "offsets (mongooseCalibrate), so a calibration fitted to them applies to SEN: output only; turn on "
     "PRINT_SENSOR_DATA_RAW for the raw registers",
