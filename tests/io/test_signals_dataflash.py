@@ -145,11 +145,11 @@ def test_rumbo_apply_writes_the_signals(tmp_path, flight):
     out = tmp_path / "out.csv"
     assert main(["apply", str(cal), str(path), "-o", str(out)]) == 0
     table, log = read_delimited(out), read_log(path)
-    for name, values in {
-        "gx": log.gyroscope[:, 0],
-        "attitude_qz": log.attitude[:, 3],
-        "latitude_deg": log.position[:, 0],
-        "current": log.current,
-        "throttle": log.throttle,
-    }.items():
-        np.testing.assert_allclose(table.extra[name], values, rtol=1e-9, atol=1e-12)
+    header = out.read_text().splitlines()[0].split(",")
+    assert {"gx", "attitude_qz", "latitude_deg", "current", "throttle"} <= set(header)
+    # the CSV reader reads the columns back into the same signals (issue 14: CSV column roles)
+    np.testing.assert_allclose(table.gyroscope, log.gyroscope, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(table.attitude, log.attitude, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(table.position, log.position, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(table.current, log.current, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(table.throttle, log.throttle, rtol=1e-9, atol=1e-12)

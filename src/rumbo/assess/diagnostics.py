@@ -25,7 +25,6 @@ import dataclasses
 from typing import Any
 
 import numpy as np
-import scipy.ndimage
 
 __all__ = [
     "Finding",
@@ -123,6 +122,20 @@ def _where(start: int, stop: int, time: np.ndarray | None) -> str:
     return f"samples {start}–{stop - 1}"
 
 
+def _running_median(values: np.ndarray, size: int) -> np.ndarray:
+    """The median of each odd ``size`` window centred on each value, the ends repeated
+    (``scipy.ndimage.median_filter(values, size, mode="nearest")``, without importing scipy).
+
+    Examples
+    --------
+    >>> _running_median(np.array([0.0, 9.0, 0.0, 0.0, 5.0, 5.0]), 3).tolist()
+    [0.0, 0.0, 0.0, 0.0, 5.0, 5.0]
+    """
+    half = size // 2
+    windows = np.lib.stride_tricks.sliding_window_view(np.pad(values, half, mode="edge"), size)
+    return np.median(windows, axis=1)
+
+
 def _segments(deviation: np.ndarray, floor: float) -> list[tuple[int, int, float]]:
     """Segments ``(start, stop, median deviation)`` where ``deviation`` (about 0) departs from 0.
 
@@ -132,7 +145,7 @@ def _segments(deviation: np.ndarray, floor: float) -> list[tuple[int, int, float
     n = deviation.size
     if n < 2 * _SMOOTHING:
         return []
-    smooth = scipy.ndimage.median_filter(deviation, size=_SMOOTHING, mode="nearest")
+    smooth = _running_median(deviation, _SMOOTHING)
     limit = max(SEGMENT_SIGMAS * _robust_sigma(deviation), floor)
     flagged = np.abs(smooth) > limit
     found = []
@@ -144,18 +157,18 @@ def _segments(deviation: np.ndarray, floor: float) -> list[tuple[int, int, float
 
 def _segment_findings(kind: str, segments: list, n: int, time: np.ndarray | None, describe) -> list[Finding]:
     """One finding per segment, the :data:`MAX_SEGMENTS`-th and later ones merged into one."""
+
+    def message(a: int, b: int, level: float) -> str:
+        return f"{_where(a, b, time)}: {describe(level)}; leave them out with --exclude {a}:{b - 1}"
+
     findings = [
-        Finding(kind=kind, message=f"{_where(a, b, time)}: {describe(level)}", start=a, stop=b, fraction=(b - a) / n)
+        Finding(kind=kind, message=message(a, b, level), start=a, stop=b, fraction=(b - a) / n)
         for a, b, level in segments[: MAX_SEGMENTS - 1]
     ]
     rest = segments[MAX_SEGMENTS - 1 :]
     if len(rest) == 1:
         a, b, level = rest[0]
-        findings.append(
-            Finding(
-                kind=kind, message=f"{_where(a, b, time)}: {describe(level)}", start=a, stop=b, fraction=(b - a) / n
-            )
-        )
+        findings.append(Finding(kind=kind, message=message(a, b, level), start=a, stop=b, fraction=(b - a) / n))
     elif rest:
         a, b = rest[0][0], rest[-1][1]
         levels = np.array([level for *_, level in rest])
@@ -318,7 +331,7 @@ def repeats(raw: Any, *, time: np.ndarray | None = None) -> list[Finding]:
                 kind="repeats",
                 message=(
                     f"{share:.0%} of the samples repeat the previous one exactly: the driver is polled faster than "
-                    "the sensor updates (sample-and-hold); log at the sensor's own rate or drop the repeats"
+                    "the sensor updates (sample-and-hold); log at the sensor's own rate or drop the repeats (--drop-repeats)"
                 ),
                 fraction=share,
             )
@@ -334,7 +347,8 @@ def repeats(raw: Any, *, time: np.ndarray | None = None) -> list[Finding]:
                     kind="stuck",
                     message=(
                         f"{_where(start, stop, time)}: the output is frozen at one value for {stop - start} samples — "
-                        "the sensor or its driver stopped updating; check the wiring and driver, and record again"
+                        f"the sensor or its driver stopped updating; check the wiring and driver, and record again (or leave "
+                        f"them out with --exclude {start}:{stop - 1})"
                     ),
                     severity="poor",
                     start=start,

@@ -14,6 +14,7 @@ from ..batch.work import KEEP_SAMPLES
 from ..errors import InputError
 from ..io.atomic import check_not_input, open_atomic, write_text_atomic
 from .batch_text import format_health, format_run, format_steps, format_table
+from .commands import add_command
 from .common import add_log_arguments, json_text, reading_of
 from .fit import add_fit_options, settings_of
 from .progress import ProgressBar, add_quiet_argument
@@ -22,9 +23,9 @@ __all__ = ["register", "run"]
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser(
+    parser = add_command(
+        subparsers,
         "batch",
-        help="calibrate a fleet's logs on Dask and follow each vehicle's compasses over time",
         description=(
             "Calibrate every log (files, folders, patterns; any format rumbo reads) with the pipeline of "
             "'rumbo fit', on a local Dask cluster (--workers) or a running one (--scheduler), and write one "

@@ -6,21 +6,18 @@ import argparse
 
 import numpy as np
 
-from ..assess.angle_errors import angle_error_stats
-from ..assess.world_field import world_field
 from ..errors import InputError
-from ..model import Calibration
-from ..orientation.quaternion import euler_zyx
-from .common import emit_text, json_text
+from .commands import add_command
+from .common import add_force_argument, check_outputs, emit_text, json_text
 from .orientation_options import add_orientation_arguments, log_orientation
 
 DEFAULT_REFERENCE = "yaw=yaw_deg,pitch=pitch_deg,roll=roll_deg"
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser(
+    parser = add_command(
+        subparsers,
         "evaluate",
-        help="error statistics of heading, pitch and roll against reference angles in the log",
         description=(
             "Compute heading, pitch and roll as 'rumbo heading' does and compare them with reference "
             "columns of LOG (by default yaw_deg, pitch_deg, roll_deg, as 'rumbo simulate' writes them): "
@@ -45,6 +42,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "-o", "--output", metavar="OUT", default="-", help="write the table (or JSON) here (default: stdout)"
     )
+    add_force_argument(parser)
     parser.set_defaults(run=run)
 
 
@@ -59,20 +57,14 @@ def _reference_columns(text: str) -> dict[str, str]:
     return mapping
 
 
-def _reference_from_quaternions(quaternion: np.ndarray) -> dict[str, np.ndarray]:
-    """ZYX yaw, pitch, roll of a reference attitude given as body→NED quaternions; NaN where
-    the reference is missing."""
-    angles = {f"reference_{angle}_deg": np.full(len(quaternion), np.nan) for angle in ("yaw", "pitch", "roll")}
-    known = np.isfinite(quaternion).all(axis=1) & (np.linalg.norm(quaternion, axis=1) > 0)
-    if known.any():
-        euler = euler_zyx(quaternion[known] / np.linalg.norm(quaternion[known], axis=1, keepdims=True))
-        for angle in ("yaw", "pitch", "roll"):
-            angles[f"reference_{angle}_deg"][known] = getattr(euler, f"{angle}_deg")
-    return angles
-
-
 def run(args: argparse.Namespace) -> int:
+    from ..assess.angle_errors import angle_error_stats
+    from ..assess.reference import reference_angles
+    from ..assess.world_field import world_field
+    from ..model import Calibration
+
     wanted = _reference_columns(args.reference)
+    check_outputs(args, [args.output], inputs=[args.log, args.calibration])
     result, log, note, inputs = log_orientation(args)
     extra = {name.lower(): values for name, values in log.extra.items()}
     reference = log.reference_attitude
@@ -81,7 +73,7 @@ def run(args: argparse.Namespace) -> int:
         and not any(column in extra for column in wanted.values())
         and reference is not None
     ):
-        extra.update(_reference_from_quaternions(reference))
+        extra.update({f"reference_{name}": values for name, values in reference_angles(log).items()})
         wanted = {angle: f"reference_{angle}_deg" for angle in ("yaw", "pitch", "roll")}
     measured = {"yaw": result.yaw_deg(), "pitch": result.pitch_deg, "roll": result.roll_deg}
     table = {}
@@ -110,7 +102,7 @@ def run(args: argparse.Namespace) -> int:
         }
         if world is not None:
             document["world_field"] = {name: value.to_dict() for name, value in world.items()}
-        emit_text(json_text(document), args.output, inputs=inputs)
+        emit_text(json_text(document), args.output, inputs=inputs, force=args.force)
         return 0
     lines = [f"{'angle':<7}{'n':>6}{'mean':>10}{'std':>10}{'rms':>10}{'max|e|':>10}{'undefined':>11}   (degrees)"]
     for angle, stats in table.items():
@@ -137,5 +129,5 @@ def run(args: argparse.Namespace) -> int:
         lines.append(
             "a perfect calibration of an undisturbed field has no spread: the field is one vector in the world"
         )
-    emit_text("\n".join(lines) + "\n", args.output, inputs=inputs)
+    emit_text("\n".join(lines) + "\n", args.output, inputs=inputs, force=args.force)
     return 0

@@ -5,14 +5,15 @@ from __future__ import annotations
 import argparse
 
 from ..io import format_delimited
-from .common import emit_text
+from .commands import add_command
+from .common import add_force_argument, check_outputs, emit_text
 from .orientation_options import add_orientation_arguments, log_orientation
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser(
+    parser = add_command(
+        subparsers,
         "heading",
-        help="tilt-compensated heading, pitch, roll and attitude quaternion of a log",
         description=(
             "Calibrate LOG's magnetometer with CAL.json and write, per sample: heading_deg (magnetic, "
             "clockwise from north, [0, 360)), pitch_deg, roll_deg (ZYX), quaternion_w,x,y,z (body FRD to NED, "
@@ -23,14 +24,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     add_orientation_arguments(parser)
     parser.add_argument("-o", "--output", metavar="OUT.csv", default="-", help="output CSV (default: stdout)")
+    add_force_argument(parser)
     parser.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    check_outputs(args, [args.output], inputs=[args.log, args.calibration])
     result, log, _, inputs = log_orientation(args)
     columns = {}
     if log.time is not None:
         columns["t"] = log.time
     columns.update(result.columns())
-    emit_text(format_delimited(columns), args.output, inputs=inputs)
+    emit_text(format_delimited(columns), args.output, inputs=inputs, force=args.force)
     return 0

@@ -9,6 +9,7 @@ import webbrowser
 
 from ..errors import InputError
 from ..io.capture import LINE_FORMATS
+from .commands import add_command
 from .common import read_log_of
 from .fit import add_fit_options, settings_of
 
@@ -17,9 +18,9 @@ _FIT_OPTIONS: list[argparse.Action] = []
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser(
+    parser = add_command(
+        subparsers,
         "live",
-        help="live calibration in the browser: watch the sphere fill, fit as you turn, save and export",
         description=(
             "Start a local web page that shows the samples of a board (--port), a log replayed in real time "
             "(--replay) or the simulator's hand tumble (--simulate) as they arrive: raw samples and the fitted "

@@ -6,6 +6,7 @@ import argparse
 import sys
 
 from ..io.capture import LINE_FORMATS, CaptureStatus, capture
+from .commands import add_command
 
 _ENDINGS = {
     "interrupted": "stopped (Ctrl-C)",
@@ -16,9 +17,9 @@ _ENDINGS = {
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser(
+    parser = add_command(
+        subparsers,
         "record",
-        help="record a board's serial output to a CSV log",
         description=(
             "Read mongoose, uquad or csv lines from a serial port and write t,mx,my,mz[,ax,ay,az],... rows to "
             "a new CSV file, flushed line by line. Ctrl-C ends the recording; every complete line is kept."
@@ -33,7 +34,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default="mongoose",
         help="what the board prints (default mongoose)",
     )
-    parser.add_argument("-o", "--output", required=True, metavar="SESSION.csv", help="new CSV file (never overwritten)")
+    parser.add_argument(
+        "-o", "--output", required=True, metavar="SESSION.csv", help="new CSV file (an existing one only with --force)"
+    )
+    parser.add_argument(
+        "--force", action="store_true", help="replace the output file if it exists (refused without it)"
+    )
     parser.add_argument("--samples", type=int, help="stop after this many samples")
     parser.add_argument("--duration", type=float, metavar="SECONDS", help="stop after this long")
     parser.add_argument("--quiet", action="store_true", help="no progress line")
@@ -62,6 +68,7 @@ def run(args: argparse.Namespace) -> int:
         duration_s=args.duration,
         progress=show,
         coverage=coverage_fraction,
+        replace=args.force,
     )
     if interactive and not args.quiet:
         print(file=sys.stderr)

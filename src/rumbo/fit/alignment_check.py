@@ -25,7 +25,6 @@ import math
 from typing import Any
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from ..errors import DegenerateDataError
 from ..model import Calibration
@@ -118,6 +117,8 @@ def check_gravity_alignment(
     >>> check.applied, round(check.alignment.angle_deg, 0)
     (True, 5.0)
     """
+    from scipy.spatial.transform import Rotation
+
     m = np.asarray(magnetometer, dtype=float)
     a = np.asarray(accelerometer, dtype=float)
     t = None if time is None else np.asarray(time, dtype=float)

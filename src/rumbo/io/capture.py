@@ -2,7 +2,7 @@
 
 :func:`capture` reads a line format (``mongoose``, ``uquad``, ``motioncal`` or ``csv``) from a serial
 port and writes each complete, well-formed line as a CSV row ``t, mx, my, mz[, ax, ay,
-az], ...`` (``t`` in seconds on the host clock), flushed as it goes, so an unplugged
+az][, gx, gy, gz], ...`` (``t`` in seconds on the host clock, the gyroscope in rad/s), flushed as it goes, so an unplugged
 board or a killed process loses nothing already received. Garbage bytes, partial lines
 and lines that do not parse are counted, not written. It ends on Ctrl-C, after
 ``max_samples`` or ``duration_s``, or when the port disconnects. A stream with no valid
@@ -67,34 +67,37 @@ class CaptureStatus:
 
 
 class SampleWriter:
-    """A new CSV of samples ``t, mx, my, mz[, ax, ay, az], extra...``: created (never
-    overwritten) on the first sample, whose layout fixes the header; one row per sample,
-    flushed as it is written. ``rumbo fit`` reads it."""
+    """A new CSV of samples ``t, mx, my, mz[, ax, ay, az][, gx, gy, gz], extra...``: created
+    (an existing file only replaced when ``replace``) on the first sample, whose layout fixes
+    the header; one row per sample, flushed as it is written. ``rumbo fit`` reads it."""
 
-    def __init__(self, path: str | os.PathLike[str]) -> None:
+    def __init__(self, path: str | os.PathLike[str], replace: bool = False) -> None:
         self.path = Path(path)
+        self.replace = replace
         self.stream: IO[str] | None = None
-        self.columns: tuple[bool, tuple[str, ...]] | None = None
+        self.columns: tuple[bool, bool, tuple[str, ...]] | None = None
 
     def write(self, t: float, sample: Sample) -> bool:
         """Write one sample at time ``t`` (s); False (nothing written) for a sample of another layout."""
         names = tuple(name for name, _ in sample.extra)
-        shape = (sample.accelerometer is not None, names)
+        shape = (sample.accelerometer is not None, sample.gyroscope is not None, names)
         if self.stream is None:
             try:
-                self.stream = open(self.path, "x", encoding="utf-8", newline="")
+                self.stream = open(self.path, "w" if self.replace else "x", encoding="utf-8", newline="")
             except FileExistsError:
                 raise OutputError(
-                    f"{self.path} already exists; choose a new file name (a recording is never overwritten)"
+                    f"{self.path} already exists; choose a new file name (or give --force to replace it)"
                 ) from None
             except OSError as exc:
                 raise OutputError(f"cannot create {self.path}: {exc.strerror}") from None
-            header = ["t", "mx", "my", "mz"] + (["ax", "ay", "az"] if shape[0] else []) + list(names)
+            header = ["t", "mx", "my", "mz"] + (["ax", "ay", "az"] if shape[0] else [])
+            header += (["gx", "gy", "gz"] if shape[1] else []) + list(names)
             self.stream.write(",".join(header) + "\n")
             self.columns = shape
         elif shape != self.columns:
             return False  # a line of another layout (e.g. 3 numbers after 6): not this stream's sample
-        values = [t, *sample.magnetometer, *(sample.accelerometer or ()), *(value for _, value in sample.extra)]
+        values = [t, *sample.magnetometer, *(sample.accelerometer or ()), *(sample.gyroscope or ())]
+        values += [value for _, value in sample.extra]
         self.stream.write(",".join(f"{value:.10g}" for value in values) + "\n")
         self.stream.flush()
         return True
@@ -119,9 +122,9 @@ def _coverage(magnetometer: list[tuple[float, float, float]], measure: Callable[
     return measure(directions) if len(directions) else 0.0
 
 
-def _check_output(path: Path) -> None:
-    if path.exists():
-        raise OutputError(f"{path} already exists; choose a new file name (a recording is never overwritten)")
+def _check_output(path: Path, replace: bool) -> None:
+    if path.exists() and not replace:
+        raise OutputError(f"{path} already exists; choose a new file name (or give --force to replace it)")
     folder = path.parent if str(path.parent) else Path(".")
     if not folder.is_dir():
         raise OutputError(f"cannot write {path}: folder {folder} does not exist; create it first")
@@ -140,8 +143,10 @@ def capture(
     progress: Callable[[CaptureStatus], None] | None = None,
     progress_every_s: float = 0.5,
     coverage: Callable[[np.ndarray], float] | None = None,
+    replace: bool = False,
 ) -> CaptureStatus:
-    """Record a board's serial stream to ``output`` (see the module notes).
+    """Record a board's serial stream to ``output`` (see the module notes); an existing
+    ``output`` is refused unless ``replace``.
 
     ``coverage(directions)``, e.g. :func:`rumbo.assess.coverage.coverage_fraction`, measures
     how much of the sphere the samples cover so far, for ``status.coverage``.
@@ -153,14 +158,14 @@ def capture(
         raise InputError(f"baud rate must be positive; got {baud}")
     parse = LINE_FORMATS[line_format]
     path = Path(output)
-    _check_output(path)
+    _check_output(path, replace)
     try:
         connection = serial.Serial(port, baud, timeout=0.1)
     except (serial.SerialException, OSError, ValueError) as exc:
         raise InputError(
             f"cannot open serial port {port}: {exc}; check the port name and that nothing else uses it"
         ) from None
-    rows = SampleWriter(path)
+    rows = SampleWriter(path, replace)
     received: list[tuple[float, float, float]] = []
     status = CaptureStatus()
     start = last_report = time.monotonic()

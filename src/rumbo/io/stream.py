@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import concurrent.futures
 import dataclasses
+import importlib.util
 import io
 import os
 import warnings
@@ -31,20 +32,18 @@ from typing import Protocol
 import numpy as np
 
 from ..errors import FileFormatError, InputError
-from .delimited import NUMBER, read_delimited, resolve_columns, sniff_delimiter, split_fields
+from .columns import resolve_columns
+from .delimited import NUMBER, read_delimited, sniff_delimiter, split_fields
 from .log import SensorLog
 from .units import with_units
 
 __all__ = ["Summary", "StreamedLog", "stream_csv", "BACKEND", "KEEP_ROWS"]
 
-try:
-    import pyarrow as _pa
-    import pyarrow.csv as _pacsv
-except ImportError:  # pragma: no cover - depends on the installation
-    _pa = _pacsv = None
-
-#: The chunk reader in use: ``"pyarrow"`` or ``"numpy"`` (``pip install 'rumbo[stream]'``).
-BACKEND = "numpy" if _pacsv is None else "pyarrow"
+#: Whether pyarrow reads the chunks (installed: ``pip install 'rumbo[stream]'``); it is
+#: imported only when a log is streamed.
+_use_pyarrow = importlib.util.find_spec("pyarrow") is not None
+#: The chunk reader in use: ``"pyarrow"`` or ``"numpy"``.
+BACKEND = "pyarrow" if _use_pyarrow else "numpy"
 #: Most rows of the thinned copy kept for the assessment.
 KEEP_ROWS = 200_000
 #: Text per chunk.
@@ -142,6 +141,9 @@ def _header(path: str) -> tuple[str, list[str] | None, int]:
 def _pyarrow_chunks(
     path: str, delimiter: str, header: bool, width: int, used: list[int], block: int
 ) -> Iterator[tuple[np.ndarray, int]]:
+    import pyarrow as _pa
+    import pyarrow.csv as _pacsv
+
     names = [f"c{i}" for i in range(width)]
     wanted = [names[i] for i in used]
     source = _pa.OSFile(path)
@@ -203,10 +205,12 @@ def _file_chunks(
 ) -> tuple[dict[str, int], Iterator[np.ndarray], str]:
     """The column roles (as positions in each chunk's table) and the chunk iterator."""
     delimiter, header, width = _header(path)
-    roles = resolve_columns(header, width, columns, path)
+    roles, units = resolve_columns(header, width, columns, path)
+    if units:  # the whole-file reader converts them
+        raise _NotStreamable
     used = sorted(set(roles.values()))
     position = {role: used.index(index) for role, index in roles.items()}
-    make = _pyarrow_chunks if _pacsv is not None else _numpy_chunks
+    make = _pyarrow_chunks if _use_pyarrow else _numpy_chunks
     size = os.path.getsize(path)
 
     def chunks() -> Iterator[np.ndarray]:
@@ -217,7 +221,7 @@ def _file_chunks(
                 progress(min(done, size), size)
             yield table
 
-    return position, chunks(), "numpy" if _pacsv is None else "pyarrow"
+    return position, chunks(), "pyarrow" if _use_pyarrow else "numpy"
 
 
 def _take(table: np.ndarray, position: Mapping[str, int], names: Sequence[str]) -> np.ndarray:
@@ -350,6 +354,7 @@ def stream_csv(
         accelerometer=np.ascontiguousarray(table[:, 3:6]) if with_accelerometer else None,
         time=table[:, 6].copy() if with_time else None,
         magnetometer_units=samples[0].magnetometer_units,
+        magnetometer_sensitivity=samples[0].magnetometer_sensitivity,
         accelerometer_units=samples[0].accelerometer_units,
         source=", ".join(str(path) for path in paths),
     )

@@ -51,10 +51,8 @@ def parse_uquad_line(line: str) -> Sample:
         magnetometer=(values[7], values[8], values[9]),
         accelerometer=(values[1], values[2], values[3]),
         dt=values[0] * 1e-6,
+        gyroscope=tuple(np.radians(np.array(values[4:7]) / GYROSCOPE_LSB_PER_DPS).tolist()),  # type: ignore[arg-type]
         extra=(
-            ("gx", values[4]),
-            ("gy", values[5]),
-            ("gz", values[6]),
             ("temperature", values[10]),
             ("pressure", values[11]),
         ),
@@ -77,18 +75,12 @@ def read_uquad(path: str | os.PathLike[str]) -> SensorLog:
     ([[0.0, 0.0, 1000.0]], False)
     """
     log = read_lines(path, parse_uquad_line, "uQuad", EXAMPLE.replace("\t", "\\t"))
-    if not all(name in log.extra for name in ("gx", "gy", "gz")):
-        return log
-    counts = np.column_stack([log.extra[name] for name in ("gx", "gy", "gz")])
-    extra = {name: values for name, values in log.extra.items() if name not in ("gx", "gy", "gz")}
     note = (
         f"gyroscope: ITG-3200 counts at {GYROSCOPE_LSB_PER_DPS} per °/s (the Mongoose's, full scale ±2000 °/s) "
         "converted to rad/s; zero-rate offset not removed"
     )
-    return dataclasses.replace(
+    return dataclasses.replace(  # the gyroscope is in rad/s from parse_uquad_line (rumbo record writes it so too)
         log,
-        gyroscope=np.radians(counts / GYROSCOPE_LSB_PER_DPS),
-        extra=extra,
         notes=(*log.notes, note),
         metadata={**log.metadata, "format": "uquad"},
     )
