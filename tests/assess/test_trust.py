@@ -7,6 +7,7 @@ import json
 import numpy as np
 import pytest
 
+from rumbo.assess.numbers import rows
 from rumbo.assess.trust import assess_calibration, assess_fit
 from rumbo.cli import main
 from rumbo.errors import InputError
@@ -168,3 +169,20 @@ def test_a_stored_calibration_judged_on_a_new_flight(sweep, disturbed):
     document = quality.to_dict()
     assert "offset_std" not in document["uncertainty"] and document["uncertainty"]["heading_error_deg"] is None
     json.dumps(document)
+
+
+def test_no_reassuring_numbers_on_a_fit_that_does_not_fit():
+    # Issue 14: a fit with a radial spread of tens of percent printed "heading error 0.60 deg"
+    # from its noise alone. A model that does not fit has no meaningful error estimate.
+    from rumbo.sim import Magnetometer
+
+    sensor = Magnetometer(hard_iron=[30.0, -12.0, 4.0], noise=0.3)
+    rec = simulate_recording(sensor, n=2000, attitude="tumble", accelerometer=Accelerometer(), seed=21)
+    raw = rec.magnetometer.copy()
+    raw[:600] *= 1.3  # a third of the log beside a magnet: the samples lie on no one ellipsoid
+    quality = calibrate(SensorLog(raw, accelerometer=rec.accelerometer, source="disturbed")).quality
+    assert quality.verdict == "poor" and quality.radial_spread_percent > 5.0
+    assert quality.trust.heading_error_deg is None and "do not lie on one ellipsoid" in quality.trust.withheld
+    text = dict((row[0], row[1]) for row in rows(quality))
+    assert text["heading error"].startswith("not given: ") and text["offset std"].startswith("not given")
+    assert quality.to_dict()["uncertainty"]["withheld"] == quality.trust.withheld

@@ -110,8 +110,8 @@ def _field(quality: Any) -> str:
 
 def _heading_error(quality: Any, raw_units: str) -> str:
     trust = quality.trust
-    if not trust.uncertainty.trusted:
-        return "not determined: these samples do not determine the model (see the warnings)"
+    if trust.withheld is not None:
+        return f"not given: {trust.withheld}"
     if trust.heading_error_deg is None:
         return "unknown: give --inclination DEG (or log an accelerometer)"
     return (
@@ -122,8 +122,8 @@ def _heading_error(quality: Any, raw_units: str) -> str:
 
 def _offset_std(quality: Any, raw_units: str) -> str:
     uncertainty = quality.trust.uncertainty
-    if not uncertainty.trusted:
-        return f"not determined: beyond ±{uncertainty.offset_std_percent:.2g}% of the field no estimate holds"
+    if quality.trust.withheld is not None:
+        return "not given (see heading error)"
     return (
         f"{_vector(uncertainty.offset_std)}   [{raw_units}] ({uncertainty.offset_std_percent:.2g}% of {_field(quality)}, "
         f"{uncertainty.method})"
@@ -333,6 +333,16 @@ NUMBERS: tuple[Number, ...] = (
         limit="heading_error_deg",
         needs="trust",
         shown=lambda q: q.trust.uncertainty is not None and _magnetometer(q),  # a heading needs a magnetometer
+    ),
+    Number(
+        "uncertainty.withheld",
+        "uncertainty withheld",
+        lambda q: q.trust.withheld,
+        lambda q, u: f"{q.trust.withheld}",
+        "",
+        "Why no error estimate is given, when none is.",
+        needs="trust",
+        shown=False,
     ),
     Number(
         "uncertainty.heading_error_95_deg",

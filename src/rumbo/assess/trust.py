@@ -64,6 +64,9 @@ class TrustReport:
         None without an inclination, or when the uncertainty is not trusted.
     heading_error_95_deg : float or None
         Its 95.4 % bound.
+    withheld : str or None
+        Why the uncertainty's numbers are not given (the data do not determine the model,
+        or do not lie on one ellipsoid); None when they are.
     missing_directions : tuple of MissingDirection
         Field directions never visited, each with which way to turn the board.
     method_choice : MethodChoice or None
@@ -83,6 +86,7 @@ class TrustReport:
     method_choice: MethodChoice | None = None
     safer_method: MethodChoice | None = None
     heading_error_95_deg: float | None = None
+    withheld: str | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """What is not a number of :data:`rumbo.assess.numbers.NUMBERS`: the findings and the choices."""
@@ -265,8 +269,9 @@ def assess_fit(
         source = "given"
     else:
         inclination_deg, source = _measured_inclination(calibrated, acc, inliers)
+    withheld = _withheld(spread, base)
     heading_error = None
-    if inclination_deg is not None and spread.trusted:
+    if inclination_deg is not None and withheld is None:
         heading_error = expected_heading_error(calibration, spread, inclination_deg)
     missing = missing_directions(calibrated[inliers], inclination_deg=inclination_deg)
     report = TrustReport(
@@ -277,11 +282,24 @@ def assess_fit(
         inclination_source=source,
         heading_error_deg=None if heading_error is None else heading_error.deg,
         heading_error_95_deg=None if heading_error is None else heading_error.deg_95,
+        withheld=withheld,
         missing_directions=missing,
         method_choice=method_choice,
         safer_method=safer_method,
     )
     return dataclasses.replace(_graded(base, report, model), n_samples=int(x.shape[0]))
+
+
+def _withheld(spread: Uncertainty, base: Quality) -> str | None:
+    """Why no error estimate should be printed for this fit, or None."""
+    if not spread.trusted:
+        return f"these samples do not determine the model (its offset is known only to ±{spread.offset_std_percent:.2g}% of the field)"
+    if grade("radial_spread_percent", base.radial_spread_percent) == 2:
+        return (
+            f"the samples do not lie on one ellipsoid (radial spread {base.radial_spread_percent:.1f}% of the field): "
+            "a model that does not fit has no meaningful error estimate"
+        )
+    return None
 
 
 def needs_advice(quality: Quality) -> bool:
