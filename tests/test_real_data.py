@@ -105,3 +105,35 @@ def test_broad_attached_magnet_offset_shrinks_heading_error(shared_data, trial, 
     assert error_before > 30.0
     assert error_after < 10.0
     assert np.linalg.norm(fit.calibration_.hard_iron_offset) > 10.0  # tens of µT, as the data README says
+
+
+BROAD_TRIALS = (
+    "02_undisturbed_slow_rotation_B",
+    "05_undisturbed_slow_rotation_with_breaks_B",
+    "07_undisturbed_fast_rotation_B",
+    "31_disturbed_stationary_magnet_D",
+    "32_disturbed_attached_magnet_1cm",
+    "33_disturbed_attached_magnet_2cm",
+)
+
+
+@pytest.mark.parametrize("trial", BROAD_TRIALS)
+def test_the_recommended_calibration_is_never_worse_than_the_raw_readings(shared_data, trial):
+    """Issue 13: on every real recording with a reference orientation, the calibration that
+    ``rumbo fit LOG --method auto --align gravity`` produces (or, where the alignment is refused,
+    ``--method auto``) spreads the field's world-frame heading no more than the raw readings + 0.3°.
+    The fit sees every 4th sample (the test stays quick); the spread is measured on all."""
+    from rumbo.assess.world_field import world_field
+    from rumbo.errors import DegenerateDataError
+    from rumbo.pipeline import Settings, calibrate
+
+    log = read_log(shared_data("broad", f"{trial}.hdf5"))
+    part = log.rows(slice(None, None, 4))
+    try:
+        result = calibrate(part, Settings(method="auto", align="gravity"))
+    except DegenerateDataError as refused:
+        assert "--align gravity refused" in str(refused) or "cannot be fitted" in str(refused)
+        result = calibrate(part, Settings(method="auto"))
+    raw = world_field(log.magnetometer, log.reference_attitude)
+    calibrated = world_field(result.calibration.apply(log.magnetometer), log.reference_attitude)
+    assert calibrated.heading_spread_deg <= raw.heading_spread_deg + 0.3

@@ -47,7 +47,7 @@ def cases():
     error, its reported 68 % and 95 % bounds)."""
     out = []
     names = list(DISTORTIONS)
-    for k, (coverage, noise, n, seed) in enumerate(itertools.product(COVERAGES, NOISES, SIZES, range(SEEDS))):
+    for k, (coverage, noise, n, _) in enumerate(itertools.product(COVERAGES, NOISES, SIZES, range(SEEDS))):
         case = make_case(names[k % len(names)], coverage, noise, n, seed=1000 + k)
         try:
             fit = EllipsoidCalibrator().fit(case.samples)
@@ -63,7 +63,8 @@ def cases():
         root = np.linalg.cholesky((spread.covariance + spread.covariance.T) / 2 + 1e-300 * np.eye(9))
         draws = spread.parameters + np.random.default_rng(k).standard_normal((DRAWS, 9)) @ root.T
         uppers = np.zeros((DRAWS, 3, 3))
-        uppers[:, *np.triu_indices(3)] = draws[:, 3:]
+        rows, columns = np.triu_indices(3)
+        uppers[:, rows, columns] = draws[:, 3:]
         shapes = np.swapaxes(uppers, 1, 2) @ uppers
         k_draws = np.array([symmetric_root(a) for a in shapes if np.linalg.eigvalsh(a)[0] > 0])
         k_fit, k_true = symmetric_root(fit.shape_matrix_), symmetric_root(case.shape)
