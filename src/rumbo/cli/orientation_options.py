@@ -12,6 +12,7 @@ from ..orientation.level_frame import DegenerateSampleWarning
 from ..orientation.per_sample import Orientation, orient
 from .common import add_log_arguments, read_log_of
 from .earth_field import add_earth_field_arguments, location_field
+from .filter_options import add_filter_arguments, filter_of, fused_orientation
 
 __all__ = ["add_orientation_arguments", "log_orientation"]
 
@@ -39,6 +40,7 @@ def add_orientation_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="DEG",
         help="magnetic declination in degrees, east positive (true = magnetic + declination)",
     )
+    add_filter_arguments(parser)
     add_earth_field_arguments(parser, field_option=False)
     for action in parser._actions:
         if action.dest in ("location", "date"):
@@ -76,9 +78,14 @@ def log_orientation(args: argparse.Namespace) -> tuple[Orientation, object, str,
     if args.accelerometer_calibration:
         accelerometer = Calibration.load(args.accelerometer_calibration).apply(accelerometer)
         inputs.append(args.accelerometer_calibration)
+    method = filter_of(args, log)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", DegenerateSampleWarning)
-        result = orient(accelerometer, calibration.apply(log.magnetometer), declination, gravity=args.gravity)
+        if method == "none":
+            result = orient(accelerometer, calibration.apply(log.magnetometer), declination, gravity=args.gravity)
+        else:
+            magnetometer = calibration.apply(log.magnetometer)
+            result = fused_orientation(args, log, accelerometer, magnetometer, method, declination)
     for warning in caught:
         if issubclass(warning.category, DegenerateSampleWarning):
             print(f"rumbo: warning: {warning.message}", file=sys.stderr)

@@ -13,15 +13,16 @@ from __future__ import annotations
 
 import dataclasses
 import warnings
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 
-from .attitude import euler_zyx, triad
+from .attitude import euler_zyx, quaternion_axis_heading, triad
 from .heading import on_end_heading, tilt_compensated, true_heading
 from .level_frame import DEFAULT_GRAVITY_TOLERANCE, DegenerateSampleWarning
 
-__all__ = ["Orientation", "orient"]
+__all__ = ["Orientation", "orient", "from_attitude"]
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -40,6 +41,9 @@ class Orientation:
         Body→NED attitude (w, x, y, z) relative to magnetic north (TRIAD).
     declination_deg : float or None
         East-positive declination, when known.
+    signals : mapping of str to ndarray
+        Per-sample signals of the estimator that made the attitude (a fusion filter's rest
+        and disturbance flags, its gyroscope bias), written after the other columns.
     """
 
     heading_deg: np.ndarray
@@ -48,6 +52,7 @@ class Orientation:
     roll_deg: np.ndarray
     quaternion: np.ndarray
     declination_deg: float | None = None
+    signals: Mapping[str, np.ndarray] = dataclasses.field(default_factory=dict)
 
     @property
     def true_heading_deg(self) -> np.ndarray | None:
@@ -109,6 +114,7 @@ class Orientation:
             columns["true_on_end_heading_deg"] = self.true_on_end_heading_deg
             for name, values in zip("wxyz", self.true_quaternion.T):
                 columns[f"true_quaternion_{name}"] = values
+        columns.update(self.signals)
         return columns
 
 
@@ -150,4 +156,42 @@ def orient(
         roll_deg=np.atleast_1d(angles.roll_deg),
         quaternion=quaternion,
         declination_deg=None if declination_deg is None else float(declination_deg),
+    )
+
+
+def from_attitude(
+    quaternion: Any, declination_deg: float | None = None, *, signals: Mapping[str, np.ndarray] | None = None
+) -> Orientation:
+    """The :class:`Orientation` of body→NED attitudes (N×4, w x y z; NaN rows stay NaN), with the
+    same columns as :func:`orient`: heading and roll are NaN where |pitch| > 85°, and the on-end
+    heading there is the heading of the body axis ``sign(pitch) · z`` (the nose pitched back to level).
+
+    Examples
+    --------
+    Level facing magnetic east, then standing on its nose with its top face east:
+
+    >>> from rumbo.orientation.quaternion import from_euler_zyx
+    >>> o = from_attitude(from_euler_zyx([90.0, 90.0], [0.0, -90.0], [0.0, 0.0]))
+    >>> o.heading_deg.round(6).tolist(), o.on_end_heading_deg.round(6).tolist(), o.pitch_deg.round(6).tolist()
+    ([90.0, nan], [nan, 90.0], [0.0, -90.0])
+    """
+    q = np.array(quaternion, dtype=float, copy=True).reshape(-1, 4)
+    n = q.shape[0]
+    known = np.isfinite(q).all(axis=1)
+    heading, on_end, pitch, roll = (np.full(n, np.nan) for _ in range(4))
+    if known.any():
+        angles = euler_zyx(q[known])
+        heading[known], pitch[known], roll[known] = angles.yaw_deg, angles.pitch_deg, angles.roll_deg
+        belly, top = quaternion_axis_heading(q[known], (0, 0, 1)), quaternion_axis_heading(q[known], (0, 0, -1))
+        on_end[known] = np.where(angles.gimbal_lock, np.where(angles.pitch_deg > 0, belly, top), np.nan)
+    if declination_deg is not None:
+        true_heading(0.0, declination_deg)  # validates it
+    return Orientation(
+        heading_deg=heading,
+        on_end_heading_deg=on_end,
+        pitch_deg=pitch,
+        roll_deg=roll,
+        quaternion=q,
+        declination_deg=None if declination_deg is None else float(declination_deg),
+        signals=dict(signals or {}),
     )
