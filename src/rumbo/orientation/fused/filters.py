@@ -12,12 +12,20 @@ Every conversion between rumbo's frames and units and a filter's is made here, o
   whole log) for a log; its ``VQF`` class, sample by sample, for what a vehicle would
   have computed in flight.
 - **Fusion** (x-io Technologies' revised AHRS, the ``imufusion`` package), run as in x-io's
-  own example: its ``Bias`` (gyroscope offset from stationary periods) then its ``Ahrs``
-  with the NED convention, which takes a z-down body (a level board reads (0, 0, −1 g):
-  rumbo's FRD as it is), the gyroscope in °/s and the accelerometer in g, and returns the
-  body → NED quaternion (w, x, y, z) directly. Settings are x-io's recommendations
-  (gain 0.5, rejection thresholds 10°, rejection timeout 5 s); the gyroscope's range is
-  unknown to rumbo, so overrange recovery is off. It computes in float32.
+  own example: its ``Bias`` (gyroscope offset from stationary periods) then its ``Ahrs``,
+  gyroscope in °/s, accelerometer in g. It runs with the NWU convention on the z-up FLU body
+  (a level board reads +1 g on z, as in x-io's examples; imufusion 1.3's NED convention takes
+  the accelerometer with the opposite sign of specific force), and its FLU → NWU quaternion
+  becomes FRD → NED by the same 180° turn about x at both ends (``NWU_TO_NED = FLU_TO_FRD``):
+  (w, x, y, z) → (w, x, −y, −z). Each Fusion update corrects its estimate with the
+  accelerometer and magnetometer, then integrates the rate it is given: so update k gets
+  sample k's accelerometer and magnetometer with the rate over the *next* step (sample k+1's),
+  and rumbo reports its quaternion turned back by that step, ``q_k ⊗ exp(−ω_{k+1} Δt_{k+1})``:
+  the estimate at ``t_k`` corrected by sample k. (Fed sample k's rate, as its examples do,
+  Fusion's output leads the motion by up to a step, |ω|·Δt: 0.9° at 90°/s and 100 Hz.)
+  Settings are x-io's recommendations (gain 0.5, rejection thresholds 10°, rejection timeout
+  5 s); the gyroscope's range is unknown to rumbo, so overrange recovery is off. It computes
+  in float32.
 """
 
 from __future__ import annotations
@@ -25,6 +33,7 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from ..._optional import require
 from ...conventions import STANDARD_GRAVITY, flu_enu_to_frd_ned, flu_to_frd
@@ -104,7 +113,7 @@ def run_fusion(
     ahrs.set_settings(
         imufusion.AhrsSettings(
             sample_rate=1.0 / period,
-            convention=imufusion.CONVENTION_NED,
+            convention=imufusion.CONVENTION_NWU,
             gain=FUSION_GAIN,
             gyroscope_range=0.0,
             acceleration_rejection=FUSION_REJECTION_DEG,
@@ -116,14 +125,21 @@ def run_fusion(
     quaternion = np.empty((n, 4))
     ignored = np.zeros(n, dtype=bool)
     offset = np.empty((n, 3))
-    gyroscope_dps = np.degrees(gyroscope)
+    following = np.r_[1:n, n - 1]  # the next step's rate and length (the last sample's own for the last)
+    rate_dps = np.degrees(flu_to_frd(gyroscope))[following]  # FRD → FLU
+    next_steps = np.asarray(steps, dtype=float)[following]
+    accelerometer = flu_to_frd(accelerometer_g)
+    field = flu_to_frd(magnetometer)
     for k in range(n):
-        corrected = bias.update(gyroscope_dps[k])
-        ahrs.set_sample_period(float(steps[k]))
-        ahrs.update(corrected, accelerometer_g[k], magnetometer[k])
+        corrected = bias.update(rate_dps[k])
+        ahrs.set_sample_period(float(next_steps[k]))
+        ahrs.update(corrected, accelerometer[k], field[k])
         quaternion[k] = ahrs.get_quaternion()
         ignored[k] = ahrs.get_internal_states().magnetometer_ignored
         offset[k] = bias.get_offset()
-    quaternion /= np.linalg.norm(quaternion, axis=1, keepdims=True)  # float32 inside: back to unit norm
-    quaternion *= np.where(quaternion[:, :1] < 0, -1.0, 1.0)
-    return FilterOutput(quaternion=quaternion, magnetic_disturbance=ignored, gyroscope_bias=np.radians(offset))
+    step_back = Rotation.from_rotvec(-np.radians(rate_dps - offset) * next_steps[:, None])
+    attitude = Rotation.from_quat(quaternion[:, [1, 2, 3, 0]]) * step_back  # normalised: float32 inside
+    flu_nwu = attitude.as_quat()[:, [3, 0, 1, 2]]
+    frd_ned = flu_nwu * np.array([1.0, 1.0, -1.0, -1.0])  # F R F with F = diag(1, -1, -1)
+    frd_ned *= np.where(frd_ned[:, :1] < 0, -1.0, 1.0)
+    return FilterOutput(quaternion=frd_ned, magnetic_disturbance=ignored, gyroscope_bias=np.radians(flu_to_frd(offset)))
