@@ -7,11 +7,13 @@ import argparse
 import numpy as np
 
 from ..assess.angle_errors import angle_error_stats
+from ..assess.in_motion import MotionComparison, compare_in_motion
 from ..assess.world_field import world_field
 from ..errors import InputError
 from ..model import Calibration
 from ..orientation.quaternion import euler_zyx
 from .common import emit_text, json_text
+from .filter_options import filter_of
 from .orientation_options import add_orientation_arguments, log_orientation
 
 DEFAULT_REFERENCE = "yaw=yaw_deg,pitch=pitch_deg,roll=roll_deg"
@@ -28,7 +30,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "Yaw is the forward heading, or the on-end heading where |pitch| > 85 deg; it is compared as true "
             "heading when the declination is known, as magnetic heading otherwise. A log with a reference "
             "attitude (a BROAD HDF5 recording's optical reference, or the reference_qw..qz columns 'rumbo apply' "
-            "writes of it) is compared with that attitude's ZYX angles."
+            "writes of it) is compared with that attitude's ZYX angles, and its orientation errors are given as "
+            "BROAD gives them (heading error 2 atan|z/w| and inclination error 2 acos sqrt(w^2 + z^2) of "
+            "q_est * q_ref^-1, RMS, with the constant heading offset between the reference's frame and magnetic "
+            "north removed) for the filter and for none, on the raw and the calibrated field."
         ),
     )
     add_orientation_arguments(parser)
@@ -101,6 +106,7 @@ def run(args: argparse.Namespace) -> int:
     if reference is not None:  # the field in the reference's world frame: raw beside calibrated
         calibrated = Calibration.load(args.calibration).apply(log.magnetometer)
         world = {"raw": world_field(log.magnetometer, reference), "calibrated": world_field(calibrated, reference)}
+        motion = _in_motion(args, log)
     if args.json:
         document = {
             "declination_deg": result.declination_deg,
@@ -110,6 +116,7 @@ def run(args: argparse.Namespace) -> int:
         }
         if world is not None:
             document["world_field"] = {name: value.to_dict() for name, value in world.items()}
+            document["orientation_errors"] = motion.to_dict()
         emit_text(json_text(document), args.output, inputs=inputs)
         return 0
     lines = [f"{'angle':<7}{'n':>6}{'mean':>10}{'std':>10}{'rms':>10}{'max|e|':>10}{'undefined':>11}   (degrees)"]
@@ -137,5 +144,39 @@ def run(args: argparse.Namespace) -> int:
         lines.append(
             "a perfect calibration of an undisturbed field has no spread: the field is one vector in the world"
         )
+        lines += ["", *_motion_lines(motion)]
     emit_text("\n".join(lines) + "\n", args.output, inputs=inputs)
     return 0
+
+
+def _in_motion(args: argparse.Namespace, log) -> MotionComparison:
+    """BROAD's orientation errors of the filter and of none, raw and calibrated."""
+    accelerometer = log.accelerometer
+    if args.accelerometer_calibration:
+        accelerometer = Calibration.load(args.accelerometer_calibration).apply(accelerometer)
+    return compare_in_motion(
+        log,
+        Calibration.load(args.calibration),
+        method=filter_of(args, log),
+        accelerometer=accelerometer,
+        gravity=args.gravity,
+        causal=args.causal,
+    )
+
+
+def _motion_lines(motion: MotionComparison) -> list[str]:
+    lines = [
+        f"{'filter':<8}{'field':<12}{'n':>7}{'heading rms':>13}{'max':>8}{'offset':>9}{'inclination rms':>17}{'max':>8}"
+        "   (degrees, BROAD's errors against the reference orientation)"
+    ]
+    for name, fields in motion.errors.items():
+        for field, e in fields.items():
+            lines.append(
+                f"{name:<8}{field:<12}{e.n:>7}{e.heading_rms_deg:>13.2f}{e.heading_max_deg:>8.2f}"
+                f"{e.heading_offset_deg:>9.2f}{e.inclination_rms_deg:>17.2f}{e.inclination_max_deg:>8.2f}"
+            )
+    lines.append(
+        "heading errors after removing each row's offset (the reference frame's turn from magnetic north); "
+        "none: each sample's accelerometer and magnetometer alone"
+    )
+    return lines

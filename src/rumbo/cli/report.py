@@ -5,11 +5,13 @@ from __future__ import annotations
 import argparse
 import shlex
 
+from ..assess.in_motion import compare_in_motion
 from ..io.atomic import check_not_input
 from ..model import Calibration
 from ..pipeline import calibrate, judge
 from ..report import build_report
 from .common import add_log_arguments, read_log_of, read_logs
+from .filter_options import add_filter_arguments, filter_of
 from .fit import add_fit_options, settings_of
 from .progress import ProgressBar, add_quiet_argument
 
@@ -42,6 +44,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         metavar="DEG",
         help="east-positive declination added to the measured heading before comparing it with the reference (default 0)",
     )
+    parser.add_argument(
+        "--reference-orientation",
+        action="store_true",
+        help="compare the heading in motion with LOG's own reference orientation (BROAD's optical reference, or "
+        "reference_qw..qz columns): BROAD's errors of the fused and the per-sample heading, raw and calibrated, "
+        "and the heading error over time",
+    )
+    add_filter_arguments(parser)
+    parser.add_argument(
+        "--gravity", type=float, metavar="G", help="size of 1 g in accelerometer units (default: from the log)"
+    )
     parser.add_argument("--title", default="rumbo calibration report", help="title of the page")
     parser.add_argument(
         "-o", "--output", metavar="REPORT.html", default="report.html", help="output file (default: report.html)"
@@ -63,11 +76,18 @@ def run(args: argparse.Namespace) -> int:
             result = judge(log, Calibration.load(args.calibration))
         else:
             result = calibrate(log, settings)
+        motion = None
+        if args.reference_orientation:
+            bar(0, 0, "orientation in motion")
+            motion = compare_in_motion(
+                log, result.calibration, method=filter_of(args, log), gravity=args.gravity, causal=args.causal
+            )
         report = build_report(
             log,
             result,
             reference=reference,
             declination_deg=args.declination_deg,
+            motion=motion,
             command=shlex.join(getattr(args, "command_line", ["rumbo", "report", *args.logs])),
             title=args.title,
             progress=bar,

@@ -13,6 +13,7 @@ import dataclasses
 import os
 from collections.abc import Callable
 
+from ..assess.in_motion import MotionComparison
 from ..assess.quality import Quality
 from ..assess.reference import ReferenceAnalysis, analyse_reference
 from ..io import SensorLog
@@ -25,6 +26,7 @@ from .sections import (
     SECTIONS,
     command_section,
     exports_section,
+    motion_section,
     parameters_section,
     plots_section,
     quality_section,
@@ -38,6 +40,7 @@ __all__ = ["Report", "ReportFigure", "build_report", "SECTIONS", "Progress"]
 Progress = Callable[[int, int, str], None]
 
 _REFERENCE_FIGURES = ("cross-application", "heading-error", "heading-error-tilt", "pose-field-error")
+_MOTION_FIGURES = ("heading-error-over-time",)
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -49,6 +52,7 @@ class Report:
     quality: Quality
     figures: tuple[ReportFigure, ...]
     reference: ReferenceAnalysis | None
+    motion: MotionComparison | None = None
 
     def save(self, path: str | os.PathLike[str]) -> None:
         """Write the HTML file atomically."""
@@ -61,6 +65,7 @@ def build_report(
     *,
     reference: SensorLog | None = None,
     declination_deg: float = 0.0,
+    motion: MotionComparison | None = None,
     command: str = "",
     title: str = "rumbo calibration report",
     progress: Progress | None = None,
@@ -80,6 +85,9 @@ def build_report(
     declination_deg : float
         East-positive declination added to the measured magnetic heading before it is
         compared with the reference heading.
+    motion : MotionComparison, optional
+        The orientation errors in motion against the log's reference orientation
+        (:func:`rumbo.assess.in_motion.compare_in_motion`): a table and the heading error over time.
     command : str
         The command line that produced the report, shown in it.
     progress : callable, optional
@@ -103,12 +111,15 @@ def build_report(
     if reference is not None:
         report_progress(0, 0, "reference")
         analysis = analyse_reference(reference, calibration, declination_deg=declination_deg)
-    plan = figure_plan(log.magnetometer, calibration, None if reference is None else reference.magnetometer, analysis)
+    plan = figure_plan(
+        log.magnetometer, calibration, None if reference is None else reference.magnetometer, analysis, motion
+    )
     total = len(plan) + 2  # the numbers, each figure, the page
     figures = tuple(render(plan, lambda position, name: report_progress(1 + position, total, name)))
     report_progress(total - 1, total, "page")
-    main = [item for item in figures if item.name not in _REFERENCE_FIGURES]
+    main = [item for item in figures if item.name not in _REFERENCE_FIGURES + _MOTION_FIGURES]
     beside_reference = [item for item in figures if item.name in _REFERENCE_FIGURES]
+    beside_motion = [item for item in figures if item.name in _MOTION_FIGURES]
     body = [
         f"<header><h1>{html.escape(title)}</h1>",
         html.paragraph(f"Calibration of {log.source or 'the samples'}, {len(log)} samples, by rumbo {__version__}."),
@@ -120,10 +131,13 @@ def build_report(
         quality_section(quality, calibration.raw_units),
         plots_section(main),
         reference_section(analysis, beside_reference),
+        motion_section(motion, beside_motion),
         exports_section(calibration),
         command_section(command, __version__),
         "</main>",
     ]
     page = html.page(title, body)
     report_progress(total, total, "done")
-    return Report(html=page, calibration=calibration, quality=quality, figures=figures, reference=analysis)
+    return Report(
+        html=page, calibration=calibration, quality=quality, figures=figures, reference=analysis, motion=motion
+    )

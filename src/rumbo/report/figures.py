@@ -8,6 +8,7 @@ from collections.abc import Callable, Iterator
 import numpy as np
 
 from .. import plot
+from ..assess.in_motion import MotionComparison
 from ..assess.reference import ReferenceAnalysis
 from ..model import Calibration
 
@@ -28,6 +29,7 @@ def figure_plan(
     calibration: Calibration,
     reference_raw: np.ndarray | None,
     reference: ReferenceAnalysis | None,
+    motion: MotionComparison | None = None,
 ) -> list[tuple[str, str, Callable[[], object]]]:
     """``(name, caption, draw)`` for every figure this report can show; ``draw()`` returns axes."""
     plan: list[tuple[str, str, Callable[[], object]]] = [
@@ -90,7 +92,27 @@ def figure_plan(
                 ),
             )
         )
+    if motion is not None:
+        plan.append(
+            (
+                "heading-error-over-time",
+                f"Heading error against the log's reference orientation over time, offset removed: {motion.method} "
+                "and the per-sample heading (none), on the raw and the calibrated field.",
+                lambda: plot.heading_error_over_time(
+                    motion.time if motion.time is not None else np.arange(len(_first(motion))),
+                    {
+                        f"{name}, {field}": errors.heading_error_deg
+                        for name, fields in motion.errors.items()
+                        for field, errors in fields.items()
+                    },
+                ),
+            )
+        )
     return plan
+
+
+def _first(motion: MotionComparison) -> np.ndarray:
+    return next(iter(next(iter(motion.errors.values())).values())).heading_error_deg
 
 
 def render(

@@ -6,6 +6,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from ..assess.in_motion import MotionComparison
 from ..assess.numbers import rows as number_rows
 from ..assess.quality import Quality
 from ..assess.reference import ReferenceAnalysis
@@ -23,6 +24,7 @@ __all__ = [
     "quality_section",
     "plots_section",
     "reference_section",
+    "motion_section",
     "exports_section",
     "command_section",
     "what_to_do",
@@ -35,6 +37,7 @@ SECTIONS = (
     ("quality", "Quality numbers"),
     ("plots", "Plots"),
     ("reference", "Against the reference orientations"),
+    ("motion", "Heading in motion"),
     ("exports", "Exports for autopilots and firmware"),
     ("command", "Command"),
 )
@@ -172,6 +175,49 @@ def reference_section(reference: ReferenceAnalysis | None, figures: Sequence[Rep
         body.append(html.table(("pose", "direction error [deg]", "magnitude error [%]"), rows, numeric=(1, 2)))
     body += [html.figure(item.png, item.name, item.caption) for item in figures]
     return html.section("reference", _HEADINGS["reference"], body)
+
+
+def motion_section(motion: MotionComparison | None, figures: Sequence[ReportFigure]) -> str:
+    """The orientation errors of the fused and the per-sample heading against the log's reference orientation."""
+    if motion is None:
+        body = [
+            html.paragraph(
+                "No orientation in motion was compared. For a log with a gyroscope and a reference orientation "
+                "(a BROAD recording's optical reference, or reference_qw..qz columns), pass --reference-orientation "
+                "to see the heading a moving vehicle gets from this calibration: a fusion filter's and the "
+                "per-sample one, on the raw and the calibrated field."
+            )
+        ]
+        return html.section("motion", _HEADINGS["motion"], body)
+    rows = [
+        (
+            name,
+            field,
+            str(errors.n),
+            f"{errors.heading_rms_deg:.2f}",
+            f"{errors.heading_max_deg:.2f}",
+            f"{errors.heading_offset_deg:+.2f}",
+            f"{errors.inclination_rms_deg:.2f}",
+        )
+        for name, fields in motion.errors.items()
+        for field, errors in fields.items()
+    ]
+    body = [
+        html.paragraph(
+            f"Orientation of every sample by {motion.method} (gyroscope, accelerometer and magnetometer fused) and by "
+            "none (each sample's accelerometer and magnetometer alone, right only at rest), against the log's "
+            "reference orientation, as BROAD reports it: the error quaternion q_est ⊗ q_ref⁻¹ in the world frame "
+            "gives the heading error 2·atan|z/w| and the inclination error 2·acos√(w² + z²). The constant heading "
+            "offset between the reference's frame and magnetic north is removed from each row first."
+        ),
+        html.table(
+            ("filter", "field", "n", "heading RMS [deg]", "heading max [deg]", "offset [deg]", "inclination RMS [deg]"),
+            rows,
+            numeric=(2, 3, 4, 5, 6),
+        ),
+    ]
+    body += [html.figure(item.png, item.name, item.caption) for item in figures]
+    return html.section("motion", _HEADINGS["motion"], body)
 
 
 def exports_section(calibration: Calibration) -> str:
