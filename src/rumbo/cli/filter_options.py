@@ -12,6 +12,7 @@ import numpy as np
 from ..assess.in_motion import default_filter, log_estimate, log_gravity
 from ..errors import InputError
 from ..io import SensorLog
+from ..orientation.fused.sampling import sampling
 from ..orientation.per_sample import Orientation
 
 __all__ = ["add_filter_arguments", "filter_of", "fused_orientation"]
@@ -49,8 +50,11 @@ def fused_orientation(
 ) -> Orientation:
     """The fused orientation of ``log`` with its calibrated ``magnetometer`` (notes printed on stderr)."""
     gravity, note = log_gravity(dataclasses.replace(log, accelerometer=accelerometer), args.gravity)
-    if note:
-        print(f"rumbo: note: {note}", file=sys.stderr)
+    notes = [note] if note else []
+    if log.time is not None:
+        notes += sampling(len(log), time=log.time).notes
+    for text in notes:
+        print(f"rumbo: note: {text}", file=sys.stderr)
     return log_estimate(
         log,
         magnetometer,

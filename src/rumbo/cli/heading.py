@@ -12,13 +12,17 @@ from .orientation_options import add_orientation_arguments, log_orientation
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "heading",
-        help="tilt-compensated heading, pitch, roll and attitude quaternion of a log",
+        help="heading, pitch, roll and attitude quaternion of a log, fused with its gyroscope or per sample",
         description=(
-            "Calibrate LOG's magnetometer with CAL.json and write, per sample: heading_deg (magnetic, "
+            "Calibrate LOG's magnetometer with CAL.json and write, per sample, the orientation fused from the "
+            "gyroscope, accelerometer and magnetometer (--filter vqf or fusion; vqf is the default for a log with a "
+            "gyroscope and sample times) or tilt-compensated from each sample alone (--filter none): heading_deg (magnetic, "
             "clockwise from north, [0, 360)), pitch_deg, roll_deg (ZYX), quaternion_w,x,y,z (body FRD to NED, "
             "magnetic north), on_end_heading_deg (only where |pitch| > 85 deg, where heading and roll are "
             "undefined and written as nan), and true_heading_deg, true_on_end_heading_deg and "
-            "true_quaternion_w,x,y,z (relative to true north) when the declination is known. See docs/conventions.md."
+            "true_quaternion_w,x,y,z (relative to true north) when the declination is known; fused, also "
+            "magnetic_disturbance, rest_detected (vqf) and gyroscope_bias_x,y,z_dps. See docs/heading.md and "
+            "docs/conventions.md."
         ),
     )
     add_orientation_arguments(parser)
