@@ -211,3 +211,20 @@ def test_a_missing_filter_is_named(monkeypatch, module, method):
     run = recording(noisy=False, n=100)
     with pytest.raises(MissingExtraError, match=rf"needs the {module} package.*rumbo\[fusion\]"):
         fuse(run.gyroscope, run.accelerometer, run.magnetometer, time=run.time, method=method)
+
+
+@pytest.mark.parametrize("method", ["vqf", "fusion"])
+def test_each_sample_is_integrated_over_its_own_step(method):
+    # a level board turning at 30°/s about down, sampled with steps of 10 and 15 ms at random: the angle turned
+    # over each step is 30°/s times that step, whatever the filter's fixed rate (VQF runs at the median step)
+    steps = np.random.default_rng(5).choice([0.010, 0.015], 3000)
+    time = np.concatenate([[0.0], np.cumsum(steps[1:])])
+    rate = np.radians(30.0)
+    turn = Rotation.from_euler("z", rate * time[:, None])
+    field = turn.inv().apply([np.cos(0.7), 0.0, np.sin(0.7)])
+    gyroscope = np.tile([0.0, 0.0, rate], (len(time), 1))
+    fused = fuse(gyroscope, np.tile([0.0, 0.0, -1.0], (len(time), 1)), field, time=time, method=method)
+    error = (fused.heading_deg - np.degrees(rate * time) + 180.0) % 360.0 - 180.0
+    settled = time > SETTLED_S["fusion"]
+    # exact up to Fusion's float32 (2⁻²⁴ a step through its 2 s time constant: 2⁻²⁴ · 200 rad = 7e-4°)
+    assert np.abs(error[settled]).max() < 1e-3

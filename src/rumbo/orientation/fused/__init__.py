@@ -95,8 +95,8 @@ def fuse(
     >>> gyroscope = np.tile([0.0, 0.0, np.radians(18.0)], (1000, 1))
     >>> accelerometer = np.tile([0.0, 0.0, -1.0], (1000, 1))
     >>> magnetometer = turn.inv().apply([np.cos(0.7), 0.0, np.sin(0.7)])
-    >>> o = fuse(gyroscope, accelerometer, magnetometer, time=t)  # doctest: +SKIP
-    >>> bool(np.abs((o.heading_deg - 18.0 * t + 180) % 360 - 180).max() < 0.1)  # doctest: +SKIP
+    >>> o = fuse(gyroscope, accelerometer, magnetometer, time=t)
+    >>> bool(np.abs((o.heading_deg - 18.0 * t + 180) % 360 - 180).max() < 1e-6)
     True
     """
     if method not in FILTERS:
