@@ -187,8 +187,12 @@ def test_missing_samples_and_gaps_restart_the_filter():
         fused = fuse(gyroscope, run.accelerometer, magnetometer, time=time, method=method)
         assert np.isnan(fused.heading_deg[1000]) and np.isnan(fused.signals["magnetic_disturbance"][1000])
         assert np.isfinite(fused.quaternion[np.r_[:1000, 1001:3000]]).all()
-    with pytest.raises(InputError, match="increase"):
+    with pytest.raises(InputError, match="never increase"):
         fuse(gyroscope, run.accelerometer, run.magnetometer, time=run.time[::-1], method="vqf")
+    repeated = run.time.copy()
+    repeated[1500] = repeated[1499]  # a repeated stamp: the filter starts again there
+    fused = fuse(gyroscope, run.accelerometer, run.magnetometer, time=repeated, method="vqf")
+    assert np.isfinite(fused.quaternion).all()
     with pytest.raises(InputError, match="needs the samples. times"):
         fuse(gyroscope, run.accelerometer, run.magnetometer, method="vqf")
 
@@ -203,6 +207,8 @@ def test_inputs_are_not_changed_and_other_units_are_scaled():
     for before, after in zip(copies, (gyroscope, accelerometer, run.magnetometer)):
         assert np.array_equal(before, after)
     assert np.nanmax(np.abs((in_ms2.heading_deg - in_g.heading_deg + 180) % 360 - 180)) < 1e-6  # scale-free field
+    # VQF judges a disturbance by the field's size and dip relative to the ones it learned: the scale does not matter
+    assert np.array_equal(in_ms2.signals["magnetic_disturbance"], in_g.signals["magnetic_disturbance"])
 
 
 @pytest.mark.parametrize(("module", "method"), [("vqf", "vqf"), ("imufusion", "fusion")])

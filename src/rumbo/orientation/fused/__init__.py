@@ -66,7 +66,7 @@ def fuse(
     magnetometer : array_like, shape (N, 3)
         The calibrated field, body FRD, any unit.
     time : array_like, shape (N,), optional
-        Sample times in seconds, increasing; or give ``rate_hz``.
+        Sample times in seconds (the filter starts again after a gap or a step back); or give ``rate_hz``.
     rate_hz : float, optional
         A fixed sample rate, when there are no times.
     method : {"vqf", "fusion"}
@@ -102,7 +102,7 @@ def fuse(
     if method not in FILTERS:
         raise InputError(f"unknown filter {method!r}; use one of {', '.join(FILTERS)} (or none for per-sample)")
     if causal and method != "vqf":
-        raise InputError(f"--causal applies to vqf; {method} is always causal")
+        raise InputError(f"causal applies to the vqf filter; {method} is always causal")
     if not (np.isfinite(gravity) and gravity > 0):
         raise InputError(f"gravity (the size of 1 g in accelerometer units) must be positive; got {gravity!r}")
     m = vectors_or_nan(magnetometer, "magnetometer")
@@ -114,7 +114,7 @@ def fuse(
     usable &= (np.linalg.norm(a, axis=1) > 0) & (np.linalg.norm(m, axis=1) > 0)
     quaternion = np.full((n, 4), np.nan)
     signals = {name: np.full(n, np.nan) for name in SIGNAL_COLUMNS}
-    for part in segments(usable, clock.gaps):
+    for part in segments(usable, clock.breaks):
         if part.stop - part.start < 2:
             continue
         output = _run(method, causal, w[part], a[part], m[part], clock, part)

@@ -4,8 +4,8 @@ stretches it can run over without a break, and the size of 1 g.
 A gyroscope sample at ``t_k`` is taken as the body rate over the interval that ends there,
 ``t_k − t_{k−1}`` (how VQF and Fusion integrate it); the first sample's step is the median.
 A step more than :data:`GAP_FACTOR` times the median is a dropout: nothing is known of the
-motion across it, so the filter starts again after it, as it does after a sample with a
-missing (NaN) or zero reading.
+motion across it, so the filter starts again after it, as it does after a sample that is not
+later than the one before it and after a sample with a missing (NaN) or zero reading.
 """
 
 from __future__ import annotations
@@ -30,21 +30,20 @@ class Sampling:
     Attributes
     ----------
     steps : ndarray, shape (N,)
-        Seconds covered by each sample (``t_k − t_{k−1}``; the median for the first).
+        Seconds covered by each sample (``t_k − t_{k−1}``; the median for the first and after a break).
     period : float
         The median step, seconds (a fixed-rate filter's sampling time).
+    breaks : ndarray of bool, shape (N,)
+        Where the filter must start again: after a gap longer than :data:`GAP_FACTOR` median
+        steps, or at a sample not later than the one before.
     notes : tuple of str
         What is irregular about the clock, for the user.
     """
 
     steps: np.ndarray
     period: float
+    breaks: np.ndarray
     notes: tuple[str, ...] = ()
-
-    @property
-    def gaps(self) -> np.ndarray:
-        """Where a step is longer than :data:`GAP_FACTOR` median steps (a dropout before that sample)."""
-        return self.steps > GAP_FACTOR * self.period
 
 
 def sampling(n: int, *, time: Any = None, rate_hz: float | None = None) -> Sampling:
@@ -52,9 +51,9 @@ def sampling(n: int, *, time: Any = None, rate_hz: float | None = None) -> Sampl
 
     Examples
     --------
-    >>> s = sampling(4, time=[0.0, 0.01, 0.02, 0.1])
-    >>> s.steps.round(6).tolist(), s.period, s.gaps.tolist()
-    ([0.01, 0.01, 0.01, 0.08], 0.01, [False, False, False, True])
+    >>> s = sampling(5, time=[0.0, 0.01, 0.02, 0.1, 0.1])
+    >>> s.steps.round(6).tolist(), s.period, s.breaks.tolist()
+    ([0.01, 0.01, 0.01, 0.08, 0.01], 0.01, [False, False, False, True, True])
     >>> sampling(3, rate_hz=50.0).steps.tolist()
     [0.02, 0.02, 0.02]
     """
@@ -66,7 +65,7 @@ def sampling(n: int, *, time: Any = None, rate_hz: float | None = None) -> Sampl
             )
         if not (np.isfinite(rate_hz) and rate_hz > 0):
             raise InputError(f"the sample rate must be a positive number of Hz; got {rate_hz!r}")
-        return Sampling(steps=np.full(n, 1.0 / rate_hz), period=1.0 / float(rate_hz))
+        return Sampling(steps=np.full(n, 1.0 / rate_hz), period=1.0 / float(rate_hz), breaks=np.zeros(n, dtype=bool))
     t = np.array(time, dtype=float, copy=True).reshape(-1)
     if t.shape != (n,):
         raise InputError(f"time has {t.size} values for {n} samples; give one per sample")
@@ -75,27 +74,30 @@ def sampling(n: int, *, time: Any = None, rate_hz: float | None = None) -> Sampl
     if not np.isfinite(t).all():
         raise InputError(f"time has {int(np.count_nonzero(~np.isfinite(t)))} missing (NaN) values; repair them")
     differences = np.diff(t)
-    if np.any(differences <= 0):
-        first = int(np.flatnonzero(differences <= 0)[0]) + 1
-        raise InputError(
-            f"sample times must increase; sample {first} is at {t[first]:.6g} s after {t[first - 1]:.6g} s"
-        )
-    period = float(np.median(differences))
-    steps = np.concatenate([[period], differences])
+    forward = differences > 0
+    if not forward.any():
+        raise InputError("the sample times never increase; check the log's time column")
+    period = float(np.median(differences[forward]))
+    steps = np.concatenate([[period], np.where(forward, differences, period)])
+    backwards = np.concatenate([[False], ~forward])
+    regular = (steps <= GAP_FACTOR * period) & ~backwards
     notes = []
-    regular = steps <= GAP_FACTOR * period
     spread = float(np.max(np.abs(steps[regular] / period - 1.0)))
     if spread > 0.01:
         notes.append(
             f"sample steps vary by up to {100 * spread:.0f} % of the median {1e3 * period:.4g} ms: each gyroscope "
             "sample is integrated over its own step"
         )
-    if not regular.all():
+    gaps = int(np.count_nonzero(~regular & ~backwards))
+    if gaps:
+        notes.append(f"{gaps} gaps longer than {GAP_FACTOR:g} sample steps: the filter starts again after each")
+    if backwards.any():
+        first = int(np.flatnonzero(backwards)[0])
         notes.append(
-            f"{int(np.count_nonzero(~regular))} gaps longer than {GAP_FACTOR:g} sample steps: the filter starts "
-            "again after each"
+            f"{int(np.count_nonzero(backwards))} samples are not later than the one before (the first: sample "
+            f"{first} at {t[first]:.6g} s): the filter starts again at each"
         )
-    return Sampling(steps=steps, period=period, notes=tuple(notes))
+    return Sampling(steps=steps, period=period, breaks=~regular, notes=tuple(notes))
 
 
 def segments(usable: np.ndarray, breaks: np.ndarray) -> list[slice]:
