@@ -123,7 +123,7 @@ def _heading_error(quality: Any, raw_units: str) -> str:
 def _offset_std(quality: Any, raw_units: str) -> str:
     uncertainty = quality.trust.uncertainty
     if quality.trust.withheld is not None:
-        return "not given (see heading error)"
+        return f"not given: {quality.trust.withheld}"
     return (
         f"{_vector(uncertainty.offset_std)}   [{raw_units}] ({uncertainty.offset_std_percent:.2g}% of {_field(quality)}, "
         f"{uncertainty.method})"

@@ -59,6 +59,12 @@ def in_words_of(quality: Quality, sensor: str) -> Quality:
     """``quality`` marked with ``sensor``, its warnings in that sensor's words."""
     if sensor == "magnetometer":
         return dataclasses.replace(quality, sensor=sensor)
+    trust = quality.trust
+    if trust is not None and trust.withheld is not None:
+        trust = dataclasses.replace(trust, withheld=accelerometer_words(trust.withheld))
     return dataclasses.replace(
-        quality, sensor=sensor, warnings=tuple(accelerometer_words(warning) for warning in quality.warnings)
+        quality,
+        sensor=sensor,
+        trust=trust,
+        warnings=tuple(accelerometer_words(warning) for warning in quality.warnings),
     )

@@ -21,7 +21,7 @@ COMMANDS: dict[str, str] = {
     "export": "write a calibration in an autopilot's or firmware's format",
     "record": "record a board's serial output to a CSV log",
     "live": "live calibration in the browser: watch the sphere fill, fit as you turn, save and export",
-    "heading": "tilt-compensated heading, pitch, roll and attitude quaternion of a log",
+    "heading": "heading, pitch, roll and attitude quaternion of a log, fused with its gyroscope or per sample",
     "evaluate": "error statistics of heading, pitch and roll against reference angles in the log",
     "bearing": "grid bearing, meridian convergence and true bearing between two map points",
     "field": "the Earth's magnetic field at a place and date (World Magnetic Model)",

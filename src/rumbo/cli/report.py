@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import shlex
 
+from ..assess.in_motion import compare_in_motion
 from ..assess.reference import reference_angles, with_reference_angles
 from ..io import SensorLog, in_units_of
 from ..model import Calibration
@@ -12,6 +13,7 @@ from ..pipeline import calibrate, judge
 from ..report import build_report
 from .commands import add_command
 from .common import add_force_argument, add_log_arguments, check_outputs, print_notes, read_log_of, read_logs
+from .filter_options import add_filter_arguments, filter_of
 from .fit import add_fit_options, add_strict_argument, settings_of, verdict_status
 from .progress import ProgressBar, add_quiet_argument
 
@@ -45,6 +47,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default=0.0,
         metavar="DEG",
         help="east-positive declination added to the measured heading before comparing it with the reference (default 0)",
+    )
+    parser.add_argument(
+        "--reference-orientation",
+        action="store_true",
+        help="compare the heading in motion with LOG's own reference orientation (BROAD's optical reference, or "
+        "reference_qw..qz columns): BROAD's errors of the fused and the per-sample heading, raw and calibrated, "
+        "and the heading error over time",
+    )
+    add_filter_arguments(parser)
+    parser.add_argument(
+        "--gravity", type=float, metavar="G", help="size of 1 g in accelerometer units (default: from the log)"
     )
     parser.add_argument("--title", default="rumbo calibration report", help="title of the page")
     parser.add_argument(
@@ -85,11 +98,18 @@ def run(args: argparse.Namespace) -> int:
             result = calibrate(log, settings)
         reference, note = _reference(reference, log, result.calibration)
         print_notes(args, [note])
+        motion = None
+        if args.reference_orientation:
+            bar(0, 0, "orientation in motion")
+            motion = compare_in_motion(
+                log, result.calibration, method=filter_of(args, log), gravity=args.gravity, causal=args.causal
+            )
         report = build_report(
             log,
             result,
             reference=reference,
             declination_deg=args.declination_deg,
+            motion=motion,
             command=shlex.join(getattr(args, "command_line", ["rumbo", "report", *args.logs])),
             title=args.title,
             progress=bar,
