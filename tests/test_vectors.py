@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from rumbo.assess.coverage import SphereCells
-from rumbo.errors import DegenerateDataError, InputError
+from rumbo.errors import DegenerateDataError, InputError, NotAnEllipsoidError
 from rumbo.fit import EllipsoidCalibrator
 from rumbo.model import Calibration
 from rumbo.orientation.attitude import triad
@@ -144,8 +144,10 @@ _DEGENERATE_ONLINE = {
     "SamplesOnAPoint": DegenerateDataError,
     "SamplesOnALine": DegenerateDataError,
     "SamplesOnAPlane": DegenerateDataError,
+    "NotAnEllipsoid": NotAnEllipsoidError,
 }
 _ONLINE_MESSAGES = {
+    "NotAnEllipsoid": "hyperboloid",
     "NotEnoughSamples": "at least 10",
     "SamplesOnAPoint": "same vector",
     "SamplesOnALine": "line",
@@ -153,23 +155,31 @@ _ONLINE_MESSAGES = {
 }
 
 
+def _online_expected(case: dict, estimator: str) -> dict:
+    """The vector's result, offset and matrix for ``estimator`` (Solve's or SolveLiGriffiths')."""
+    return case if estimator == "als" else case["li_griffiths"]
+
+
+@pytest.mark.parametrize("estimator", ["als", "li-griffiths"])
 @pytest.mark.parametrize("case", ONLINE["cases"], ids=_ids(ONLINE))
-def test_online_vector(case):
+def test_online_vector(case, estimator):
     samples = _array(case["samples"])
     finite = samples[np.all(np.isfinite(samples), axis=1)]
-    calibrator = EllipsoidCalibrator(estimator="li-griffiths", field_strength=case["field_strength"])
-    if case["result"] != "Ok":
-        with pytest.raises(_DEGENERATE_ONLINE[case["result"]], match=_ONLINE_MESSAGES[case["result"]]):
+    expected = _online_expected(case, estimator)
+    calibrator = EllipsoidCalibrator(estimator=estimator, field_strength=case["field_strength"])
+    if expected["result"] != "Ok":
+        with pytest.raises(_DEGENERATE_ONLINE[expected["result"]], match=_ONLINE_MESSAGES[expected["result"]]):
             calibrator.fit(finite)
         return
     calibration = calibrator.fit(finite).calibration_
     tolerance = ONLINE["tolerance"]
-    offset_error = np.abs(calibration.hard_iron_offset - case["hard_iron_offset"]).max()
+    offset_error = np.abs(calibration.hard_iron_offset - expected["hard_iron_offset"]).max()
     assert offset_error <= tolerance["offset_relative_to_field"] * case["field_magnitude"]
-    matrix = np.array(case["soft_iron_matrix"])
+    matrix = np.array(expected["soft_iron_matrix"])
     assert np.abs(calibration.soft_iron_matrix - matrix).max() <= tolerance["matrix_relative"] * np.abs(matrix).max()
     directions = finite - _array(case["coverage_centre"])
     assert np.count_nonzero(SphereCells(100).occupancy(directions)) == case["coverage_cells"]
-    assert math.isclose(
-        case["field_magnitude"], np.linalg.norm(finite - calibration.hard_iron_offset, axis=1).mean(), rel_tol=1e-9
-    )
+    if estimator == "als" or case["result"] != "Ok":  # the magnitude is that of the fit that succeeded
+        assert math.isclose(
+            case["field_magnitude"], np.linalg.norm(finite - calibration.hard_iron_offset, axis=1).mean(), rel_tol=1e-9
+        )

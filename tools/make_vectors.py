@@ -29,7 +29,7 @@ from rumbo.fit import EllipsoidCalibrator
 from rumbo.model import Calibration
 from rumbo.orientation.attitude import triad
 from rumbo.orientation.heading import tilt_compensated
-from rumbo.sim import Magnetometer, simulate_recording
+from rumbo.sim import MONTEVIDEO_2012_FIELD_NED_UT, Magnetometer, simulate_recording
 
 __all__ = ["build_vectors", "write_vectors", "main", "VECTOR_FILES", "HEADER_PATH", "SCHEMA_VERSION"]
 
@@ -287,6 +287,22 @@ _RESULTS = {
     "line": "SamplesOnALine",
     "plane": "SamplesOnAPlane",
 }
+# The C library's Solve and SolveLiGriffiths, and the Python estimator each one ports.
+_ESTIMATORS = {"als": "adjusted least squares", "li-griffiths": "Li-Griffiths"}
+
+
+def _online_fit(samples: np.ndarray, field_strength: float, estimator: str) -> tuple[str, Calibration | None]:
+    """(result, calibration) of EllipsoidCalibrator with this estimator, the result as the C status."""
+    try:
+        fit = EllipsoidCalibrator(estimator=estimator, field_strength=field_strength).fit(samples)
+    except NotAnEllipsoidError:
+        return "NotAnEllipsoid", None
+    except DegenerateDataError as error:
+        text = str(error)
+        return next(code for key, code in _RESULTS.items() if key in text.replace("same vector", "point")), None
+    except InputError:
+        return "NotEnoughSamples", None
+    return "Ok", fit.calibration_
 
 
 def _stream(
@@ -295,8 +311,10 @@ def _stream(
     field_strength: float,
     *,
     designed: str = "Ok",
+    designed_li_griffiths: str | None = None,
     coverage_centre: Any = (0.0, 0.0, 0.0),
 ) -> dict:
+    """One online vector: the adjusted least squares fit (Solve) and Li-Griffiths' (SolveLiGriffiths)."""
     samples = _f32(samples)
     finite = np.all(np.isfinite(samples), axis=1)
     case: dict[str, Any] = {
@@ -305,29 +323,38 @@ def _stream(
         "coverage_centre": _input(coverage_centre),
         "samples": _input(samples),
     }
-    try:
-        fit = EllipsoidCalibrator(estimator="li-griffiths", field_strength=field_strength).fit(samples[finite])
-        result = "Ok"
-    except NotAnEllipsoidError:
-        result = "NotAnEllipsoid"
-    except DegenerateDataError as error:
-        text = str(error)
-        result = next(code for key, code in _RESULTS.items() if key in text.replace("same vector", "point"))
-    except InputError:
-        result = "NotEnoughSamples"
-    if result != designed:
-        raise AssertionError(f"online case {name!r}: designed {designed} but Python gives {result}")
-    case["result"] = result
-    if result == "Ok":
-        calibration = fit.calibration_
+    designs = {"als": designed, "li-griffiths": designed_li_griffiths or designed}
+    fits = {estimator: _online_fit(samples[finite], field_strength, estimator) for estimator in _ESTIMATORS}
+    for estimator, (result, _) in fits.items():
+        if result != designs[estimator]:
+            raise AssertionError(
+                f"online case {name!r}: designed {designs[estimator]} but Python's {estimator} gives {result}"
+            )
+    case["result"] = fits["als"][0]
+    fitted = fits["als"][1] or fits["li-griffiths"][1]
+    if fits["als"][0] == "Ok":
+        case["hard_iron_offset"] = _output(fits["als"][1].hard_iron_offset)
+        case["soft_iron_matrix"] = _output(fits["als"][1].soft_iron_matrix)
+    if fitted is not None:
         direction = samples[finite] - np.asarray(coverage_centre)
-        case["hard_iron_offset"] = _output(calibration.hard_iron_offset)
-        case["soft_iron_matrix"] = _output(calibration.soft_iron_matrix)
-        case["field_magnitude"] = _output(
-            np.mean(np.linalg.norm(samples[finite] - calibration.hard_iron_offset, axis=1))
-        )
+        case["field_magnitude"] = _output(np.mean(np.linalg.norm(samples[finite] - fitted.hard_iron_offset, axis=1)))
         case["coverage_cells"] = int(np.count_nonzero(SphereCells(100).occupancy(direction)))
+    result, calibration = fits["li-griffiths"]
+    case["li_griffiths"] = {"result": result}
+    if calibration is not None:
+        case["li_griffiths"]["hard_iron_offset"] = _output(calibration.hard_iron_offset)
+        case["li_griffiths"]["soft_iron_matrix"] = _output(calibration.soft_iron_matrix)
     return case
+
+
+def _noisy_sensor(noise_share: float) -> Magnetometer:
+    """The tumble's sensor with white noise of ``noise_share`` of Montevideo's field (23.06 µT)."""
+    return Magnetometer(
+        hard_iron=[12.0, -30.0, 7.5],
+        scale=[1.1, 0.95, 1.02],
+        nonorthogonality_deg=[2.0, -1.0, 1.5],
+        noise=noise_share * float(np.linalg.norm(MONTEVIDEO_2012_FIELD_NED_UT)),
+    )
 
 
 def _online_vectors(rng: np.random.Generator) -> dict:
@@ -347,6 +374,34 @@ def _online_vectors(rng: np.random.Generator) -> dict:
     streams.append(
         _stream("simulated, offset 100x the field", simulate_recording(far, n=1200, seed=12).magnetometer, 1.0)
     )
+    # A vehicle's sweep (tilts within ±30°, every heading) at three noise levels, and a rover's (±10°):
+    # the noise biases Li-Griffiths' fit by percents of the field there, adjusted least squares not.
+    for noise_share, seed in ((0.01, 21), (0.02, 22), (0.03, 23)):
+        vehicle = simulate_recording(
+            _noisy_sensor(noise_share), n=1000, attitude="vehicle", max_tilt_deg=30.0, seed=seed
+        )
+        streams.append(
+            _stream(
+                f"vehicle tilting ±30°, noise {100 * noise_share:g} % of the field",
+                vehicle.magnetometer,
+                23.0,
+                coverage_centre=[12.0, -30.0, 7.5],
+            )
+        )
+    rover = simulate_recording(_noisy_sensor(0.01), n=1000, attitude="vehicle", max_tilt_deg=10.0, seed=24)
+    streams.append(_stream("rover tilting ±10°, noise 1 % of the field", rover.magnetometer, 23.0))
+    # Too few samples on too narrow a band for their noise: the adjusted fit is a hyperboloid
+    # (its shape's eigenvalues -4 : 1), which Solve refuses; Li-Griffiths forces an ellipsoid.
+    narrow = simulate_recording(_noisy_sensor(0.03), n=300, attitude="vehicle", max_tilt_deg=10.0, seed=12)
+    streams.append(
+        _stream(
+            "not an ellipsoid: rover ±10°, 300 samples, noise 3 % of the field",
+            narrow.magnetometer,
+            1.0,
+            designed="NotAnEllipsoid",
+            designed_li_griffiths="Ok",
+        )
+    )
     with_nan = simulate_recording(sensor, n=300, seed=13).magnetometer
     with_nan[[5, 77, 150]] = np.nan
     with_nan[200, 1] = np.inf
@@ -362,16 +417,23 @@ def _online_vectors(rng: np.random.Generator) -> dict:
     streams.append(_stream("plane (turned about one axis only)", plane, 1.0, designed="SamplesOnAPlane"))
     return {
         "description": "RumboOnlineCalibrator fed the samples in order (non-finite ones are rejected), then "
-        "Solve(field_strength) == rumbo.EllipsoidCalibrator(estimator='li-griffiths', field_strength=...).fit(finite samples) "
-        "(Li-Griffiths, symmetric K); coverage cells of samples - coverage_centre",
+        "Solve(field_strength) == rumbo.EllipsoidCalibrator(field_strength=...).fit(finite samples) (adjusted "
+        "least squares, symmetric K) and SolveLiGriffiths(field_strength) == the same with "
+        "estimator='li-griffiths' (li_griffiths); coverage cells of samples - coverage_centre",
         "tolerance": {
             "offset_relative_to_field": 1e-4,
             "matrix_relative": 1e-4,
             "coverage_cells": 1,
-            "why": "float32 moments (rounding ~1e-7 per sum, amplified by re-centring and by the fit's "
-            "conditioning) measured below 1e-5; the issue's acceptance bound is 1e-3. The offset is compared "
-            "relative to the field magnitude (mean |raw - b|), K relative to max|K|. A sample within float32 "
-            "rounding of a cell edge may fall on either side: one cell of slack",
+            "why": "float32: the C library sums the 35 moments in float (unit roundoff 6e-8; two-level sums, "
+            "about 1e-7 relative for these sample counts) and solves in float; the fit amplifies that rounding by "
+            "its conditioning, most on narrow bands (the rover's ±10°) and in the adjusted fit's correction, a "
+            "difference of terms the noise's relative size apart. Measured, C against this file: below 2e-5 of "
+            "the field (tests and targets report the largest error as a fraction of the tolerance); a float32 "
+            "emulation of the adjusted fit moves the offset by at most 0.014 of its standard error below "
+            "30 000 samples. The bound stays at least 30 times below the difference between the two fits "
+            "on the vehicle and rover cases (tests/test_vectors.py checks it), so passing means C runs adjusted "
+            "least squares. The offset is compared relative to the field magnitude (mean |raw - b|), K relative "
+            "to max|K|. A sample within float32 rounding of a cell edge may fall on either side: one cell of slack",
         },
         "cases": streams,
     }
@@ -506,17 +568,20 @@ def _header_text(documents: dict[str, dict]) -> str:
     lines += [
         "typedef struct { const char *name; const float (*samples)[3]; int numberOfSamples; float fieldStrength; "
         "float coverageCentre[3]; RumboResult result; float hardIronOffset[3]; float softIronMatrix[3][3]; "
-        "float fieldMagnitude; int coverageCells; } OnlineVector;",
+        "float fieldMagnitude; int coverageCells; RumboResult liGriffithsResult; float liGriffithsHardIronOffset[3]; "
+        "float liGriffithsSoftIronMatrix[3][3]; } OnlineVector;",
         "static const OnlineVector onlineVectors[] = {",
     ]
     for index, case in enumerate(online["cases"]):
-        ok = case["result"] == "Ok"
+        li_griffiths = case["li_griffiths"]
         lines.append(
             f'    {{"{case["name"]}", onlineSamples{index}, {len(case["samples"])}, {_c_float(case["field_strength"])}, '
             f"{_c_array(case['coverage_centre'])}, RumboResult{case['result']}, "
-            f"{_c_array(case['hard_iron_offset'] if ok else _zeros((3,)))}, "
-            f"{_c_array(case['soft_iron_matrix'] if ok else _zeros((3, 3)))}, "
-            f"{_c_float(case['field_magnitude'] if ok else 0.0)}, {case.get('coverage_cells', 0)}}},"
+            f"{_c_array(case.get('hard_iron_offset', _zeros((3,))))}, "
+            f"{_c_array(case.get('soft_iron_matrix', _zeros((3, 3))))}, "
+            f"{_c_float(case.get('field_magnitude', 0.0))}, {case.get('coverage_cells', 0)}, "
+            f"RumboResult{li_griffiths['result']}, {_c_array(li_griffiths.get('hard_iron_offset', _zeros((3,))))}, "
+            f"{_c_array(li_griffiths.get('soft_iron_matrix', _zeros((3, 3))))}}},"
         )
     lines += [
         "};",

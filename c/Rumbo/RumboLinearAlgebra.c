@@ -1,6 +1,6 @@
 /**
  * @file RumboLinearAlgebra.c
- * @brief Small dense linear algebra (up to 6×6, row-major) used by the on-board fit:
+ * @brief Small dense linear algebra (up to 10×10, row-major) used by the on-board fit:
  * Cholesky factorisation, triangular solves, a 3×3 solve and the cyclic Jacobi
  * eigen-decomposition of a symmetric matrix.
  */
@@ -14,7 +14,7 @@
 // Definitions
 
 /**
- * @brief Jacobi sweeps before giving up (convergence is quadratic: 6×6 takes about 6).
+ * @brief Jacobi sweeps before giving up (convergence is quadratic: 6×6 takes about 6, 10×10 about 8).
  */
 #define MAXIMUM_SWEEPS (30)
 
@@ -125,12 +125,15 @@ int RumboLinearAlgebraSolve3(const float matrix[3][3], const float vector[3], fl
  * @param matrix Symmetric size×size matrix, row-major; destroyed.
  * @param size Dimension (≤ RUMBO_LINEAR_ALGEBRA_MAXIMUM_SIZE).
  * @param eigenvalues The size eigenvalues (unsorted).
- * @param eigenvectors size×size, column k the unit eigenvector of eigenvalue k.
+ * @param eigenvectors size×size, column k the unit eigenvector of eigenvalue k; NULL for
+ * the eigenvalues alone (a third less work).
  */
 void RumboLinearAlgebraEigenSymmetric(float *const matrix, const int size, float *const eigenvalues, float *const eigenvectors) {
-    for (int i = 0; i < size; i++) {
-        for (int j = 0; j < size; j++) {
-            eigenvectors[i * size + j] = (i == j) ? 1.0f : 0.0f;
+    if (eigenvectors != NULL) {
+        for (int i = 0; i < size; i++) {
+            for (int j = 0; j < size; j++) {
+                eigenvectors[i * size + j] = (i == j) ? 1.0f : 0.0f;
+            }
         }
     }
     for (int sweep = 0; sweep < MAXIMUM_SWEEPS; sweep++) {
@@ -167,6 +170,9 @@ void RumboLinearAlgebraEigenSymmetric(float *const matrix, const int size, float
                     const float aqk = matrix[q * size + k];
                     matrix[p * size + k] = c * apk - s * aqk;
                     matrix[q * size + k] = s * apk + c * aqk;
+                }
+                if (eigenvectors == NULL) {
+                    continue;
                 }
                 for (int k = 0; k < size; k++) {
                     const float vkp = eigenvectors[k * size + p];

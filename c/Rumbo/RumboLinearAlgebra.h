@@ -1,6 +1,6 @@
 /**
  * @file RumboLinearAlgebra.h
- * @brief Small dense linear algebra (up to 6×6, row-major) used by the on-board fit:
+ * @brief Small dense linear algebra (up to 10×10, row-major) used by the on-board fit:
  * Cholesky factorisation, triangular solves, a 3×3 solve and the cyclic Jacobi
  * eigen-decomposition of a symmetric matrix.
  */
@@ -19,7 +19,7 @@
 /**
  * @brief Largest matrix dimension these functions accept.
  */
-#define RUMBO_LINEAR_ALGEBRA_MAXIMUM_SIZE (6)
+#define RUMBO_LINEAR_ALGEBRA_MAXIMUM_SIZE (10)
 
 //------------------------------------------------------------------------------
 // Function declarations

@@ -1,8 +1,10 @@
 /**
  * @file RumboOnlineCalibrator.c
- * @brief On-board hard- and soft-iron calibration: every sample updates the fourth-order
- * moments of the Li–Griffiths ellipsoid fit in fixed memory; Solve runs the same fit as
- * Python's rumbo.EllipsoidCalibrator (shape "full", matrix "symmetric") on demand.
+ * @brief On-board hard- and soft-iron calibration: every sample updates the 35 fourth-order
+ * moments of the ellipsoid fit in fixed memory; Solve runs the fit of Python's
+ * rumbo.EllipsoidCalibrator (shape "full", matrix "symmetric") on demand: adjusted least
+ * squares (the default estimator, rumbo.fit.als), or Li–Griffiths' fit with
+ * SolveLiGriffiths (estimator="li-griffiths").
  */
 
 //------------------------------------------------------------------------------
@@ -76,6 +78,17 @@ typedef char BlockLengthIsWholeLanes[((BLOCK_LENGTH % LANES) == 0) && (BLOCK_LEN
 #define FLATNESS_LIMIT (1e-3f)
 
 /**
+ * @brief Fixed-point iterations of the noise variance in the adjusted least squares fit
+ * (s ← 1 / μ_max(L⁻¹ (N1 − s N2) L⁻ᵀ) from s = 0). Each one multiplies the distance to the
+ * root by about s, the noise variance over the squared spread of the samples (below 1e-2
+ * for noise up to 3 % of the field, even on a ±10° band), so 3 leave s within 2e-4 of the
+ * root (1e-5 on a ±30° band) and the fit within float rounding of the converged one
+ * (benchmarks/c_accuracy.py: within 0.009 offset standard errors of Python's float64
+ * ALS). A fixed number: Solve always takes the same time.
+ */
+#define NOISE_ITERATIONS (3)
+
+/**
  * @brief Exponents (i, j, k) of each moment Σ y1^i y2^j y3^k: by degree, then i and j descending.
  */
 static const unsigned char exponents[MOMENTS][3] = {
@@ -107,6 +120,19 @@ static const unsigned char designExponents[DESIGN_TERMS][3] = {
     {2, 0, 0}, {0, 2, 0}, {0, 0, 2}, {0, 1, 1}, {1, 0, 1}, {1, 1, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0, 0, 0},
 };
 static const float designCoefficients[DESIGN_TERMS] = {1.0f, 1.0f, 1.0f, 2.0f, 2.0f, 2.0f, 2.0f, 2.0f, 2.0f, 1.0f};
+
+/**
+ * @brief hermite[k][j]: the coefficient of y^j in the Hermite polynomial He_k(y; s), whose
+ * expectation over y = y₀ + e, e ~ N(0, s), is y₀^k; that term carries s^((k − j) / 2):
+ * He₂ = y² − s, He₃ = y³ − 3 s y, He₄ = y⁴ − 6 s y² + 3 s² (rumbo.fit.als).
+ */
+static const float hermite[5][5] = {
+    {1.0f, 0.0f, 0.0f, 0.0f, 0.0f},
+    {0.0f, 1.0f, 0.0f, 0.0f, 0.0f},
+    {-1.0f, 0.0f, 1.0f, 0.0f, 0.0f},
+    {0.0f, -3.0f, 0.0f, 1.0f, 0.0f},
+    {3.0f, 0.0f, -6.0f, 0.0f, 1.0f},
+};
 
 /**
  * @brief Frame of the sums: y = (raw - shift) · inverseScale.
@@ -146,6 +172,13 @@ typedef struct {
     float shape[3][3];
 } Ellipsoid;
 
+/**
+ * @brief The step of Solve that fits the quadric to the centred moments: adjusted least
+ * squares or Li–Griffiths. largestNoiseVariance, the smallest variance of the samples in
+ * the centred frame, bounds the noise variance.
+ */
+typedef RumboResult (*QuadricFit)(const float moments[MOMENTS], const float largestNoiseVariance, float quadric[DESIGN_TERMS]);
+
 //------------------------------------------------------------------------------
 // Function declarations
 
@@ -164,17 +197,23 @@ static Frame FirstSampleFrame(const RumboOnlineCalibrator *const calibrator);
 static Frame SolveFrame(const RumboOnlineCalibrator *const calibrator);
 static void GatherMoments(const RumboOnlineCalibrator *const calibrator, const Frame *const frame, float moments[MOMENTS]);
 static RumboResult CentreMoments(const float moments[MOMENTS], CentredMoments *const centred);
-static RumboResult CheckSpread(const float covariance[9]);
-static void ScatterMatrix(const float moments[MOMENTS], float scatter[DESIGN_TERMS][DESIGN_TERMS]);
+static RumboResult CheckSpread(const float covariance[9], float *const smallestVariance);
+static void ScatterMatrix(const float moments[MOMENTS], float scatter[DESIGN_TERMS * DESIGN_TERMS]);
+static void CorrectionTerms(const float moments[MOMENTS], float first[MOMENTS], float second[MOMENTS]);
+static void Congruence(const float lower[DESIGN_TERMS * DESIGN_TERMS], float matrix[DESIGN_TERMS * DESIGN_TERMS]);
+static float LargestEigenpair(float matrix[DESIGN_TERMS * DESIGN_TERMS], float vector[DESIGN_TERMS]);
+static RumboResult NullVector(const float moments[MOMENTS], float quadric[DESIGN_TERMS]);
+static RumboResult FitQuadricAdjusted(const float moments[MOMENTS], const float largestNoiseVariance, float quadric[DESIGN_TERMS]);
 static int ReduceScatter(const float moments[MOMENTS], ReducedScatter *const reduced);
 static void ConstraintMatrix(float constraint[36]);
 static int FactorShifted(const ReducedScatter *const reduced, const float constraint[36], float lower[36]);
 static int LargestEigenvector(const float lower[36], const float constraint[36], float quadratic[6]);
-static RumboResult FitQuadric(const float moments[MOMENTS], float quadric[DESIGN_TERMS]);
+static RumboResult FitQuadricLiGriffiths(const float moments[MOMENTS], const float largestNoiseVariance, float quadric[DESIGN_TERMS]);
 static RumboResult QuadricToEllipsoid(const float quadric[DESIGN_TERMS], Ellipsoid *const ellipsoid);
 static RumboResult CalibrationFromEllipsoid(const Frame *const frame, const CentredMoments *const centred, const Ellipsoid *const ellipsoid,
                                             const float fieldStrength, RumboCalibration *const calibration);
 static int CalibrationIsFinite(const RumboCalibration *const calibration);
+static RumboResult SolveWith(const RumboOnlineCalibrator *const calibrator, const float fieldStrength, const QuadricFit fit, RumboCalibration *const calibration);
 
 //------------------------------------------------------------------------------
 // Functions
@@ -570,10 +609,10 @@ static RumboResult CentreMoments(const float moments[MOMENTS], CentredMoments *c
 
 /**
  * @brief Refuses a point, a line or a plane from the eigenvalues of the covariance
- * (rumbo.fit.quadric.check_spread).
+ * (rumbo.fit.quadric.check_spread), and gives the smallest of them.
  * @return RumboResultOk, RumboResultSamplesOnAPoint, ...OnALine or ...OnAPlane.
  */
-static RumboResult CheckSpread(const float covariance[9]) {
+static RumboResult CheckSpread(const float covariance[9], float *const smallestVariance) {
     float matrix[9];
     for (int index = 0; index < 9; index++) {
         matrix[index] = covariance[index];
@@ -597,6 +636,7 @@ static RumboResult CheckSpread(const float covariance[9]) {
         smallest = middle;
         middle = swap;
     }
+    *smallestVariance = smallest;
     if ((largest > 0.0f) == 0) {
         return RumboResultSamplesOnAPoint;
     }
@@ -610,17 +650,161 @@ static RumboResult CheckSpread(const float covariance[9]) {
 }
 
 /**
- * @brief The 10×10 scatter matrix Σ v vᵀ of the design vector v (divided by the count):
- * each entry is one of the moments.
+ * @brief The 10×10 scatter matrix Σ v vᵀ of the design vector v (divided by the count),
+ * row-major: each entry is one of the moments.
  */
-static void ScatterMatrix(const float moments[MOMENTS], float scatter[DESIGN_TERMS][DESIGN_TERMS]) {
+static void ScatterMatrix(const float moments[MOMENTS], float scatter[DESIGN_TERMS * DESIGN_TERMS]) {
     for (int i = 0; i < DESIGN_TERMS; i++) {
         for (int j = 0; j < DESIGN_TERMS; j++) {
             const int index = MonomialIndex(designExponents[i][0] + designExponents[j][0], designExponents[i][1] + designExponents[j][1],
                                             designExponents[i][2] + designExponents[j][2]);
-            scatter[i][j] = designCoefficients[i] * designCoefficients[j] * moments[index];
+            scatter[i * DESIGN_TERMS + j] = designCoefficients[i] * designCoefficients[j] * moments[index];
         }
     }
+}
+
+/**
+ * @brief The corrected moments of adjusted least squares are C(s) = M + s·first + s²·second:
+ * each moment Σ y1^a y2^b y3^c becomes Σ He_a(y1) He_b(y2) He_c(y3) (rumbo.fit.als), whose
+ * expectation is the noise-free moment when s is the noise variance. Reads only the
+ * uncorrected moments: first and second are separate arrays.
+ */
+static void CorrectionTerms(const float moments[MOMENTS], float first[MOMENTS], float second[MOMENTS]) {
+    for (int index = 0; index < MOMENTS; index++) {
+        const int p = exponents[index][0];
+        const int q = exponents[index][1];
+        const int r = exponents[index][2];
+        float terms[3] = {0.0f, 0.0f, 0.0f}; // coefficients of s⁰ (the moment itself), s¹ and s²
+        for (int i = 0; i <= p; i++) {
+            for (int j = 0; j <= q; j++) {
+                for (int k = 0; k <= r; k++) {
+                    const float weight = hermite[p][i] * hermite[q][j] * hermite[r][k];
+                    if (weight != 0.0f) { // then p − i, q − j and r − k are even
+                        terms[(p + q + r - i - j - k) / 2] += weight * moments[MonomialIndex(i, j, k)];
+                    }
+                }
+            }
+        }
+        first[index] = terms[1];
+        second[index] = terms[2];
+    }
+}
+
+/**
+ * @brief matrix ← L⁻¹ matrix L⁻ᵀ (symmetric 10×10, row-major; L from Cholesky), then
+ * symmetrised against rounding.
+ */
+static void Congruence(const float lower[DESIGN_TERMS * DESIGN_TERMS], float matrix[DESIGN_TERMS * DESIGN_TERMS]) {
+    for (int column = 0; column < DESIGN_TERMS; column++) { // L⁻¹ X, column by column
+        float vector[DESIGN_TERMS];
+        for (int i = 0; i < DESIGN_TERMS; i++) {
+            vector[i] = matrix[i * DESIGN_TERMS + column];
+        }
+        RumboLinearAlgebraSolveLower(lower, DESIGN_TERMS, vector);
+        for (int i = 0; i < DESIGN_TERMS; i++) {
+            matrix[i * DESIGN_TERMS + column] = vector[i];
+        }
+    }
+    for (int row = 0; row < DESIGN_TERMS; row++) { // (L⁻¹ X) L⁻ᵀ, row by row
+        RumboLinearAlgebraSolveLower(lower, DESIGN_TERMS, &matrix[row * DESIGN_TERMS]);
+    }
+    for (int i = 0; i < DESIGN_TERMS; i++) {
+        for (int j = i + 1; j < DESIGN_TERMS; j++) {
+            const float mean = 0.5f * (matrix[i * DESIGN_TERMS + j] + matrix[j * DESIGN_TERMS + i]);
+            matrix[i * DESIGN_TERMS + j] = mean;
+            matrix[j * DESIGN_TERMS + i] = mean;
+        }
+    }
+}
+
+/**
+ * @brief The largest eigenvalue of a symmetric 10×10 matrix (destroyed) and, if vector is
+ * not NULL, its unit eigenvector (Jacobi rotations).
+ */
+static float LargestEigenpair(float matrix[DESIGN_TERMS * DESIGN_TERMS], float vector[DESIGN_TERMS]) {
+    float eigenvalues[DESIGN_TERMS];
+    float eigenvectors[DESIGN_TERMS * DESIGN_TERMS];
+    RumboLinearAlgebraEigenSymmetric(matrix, DESIGN_TERMS, eigenvalues, (vector != NULL) ? eigenvectors : NULL);
+    int best = 0;
+    for (int i = 1; i < DESIGN_TERMS; i++) {
+        if (eigenvalues[i] > eigenvalues[best]) {
+            best = i;
+        }
+    }
+    if (vector != NULL) {
+        for (int i = 0; i < DESIGN_TERMS; i++) {
+            vector[i] = eigenvectors[i * DESIGN_TERMS + best];
+        }
+    }
+    return eigenvalues[best];
+}
+
+/**
+ * @brief Samples without noise (to float's resolution): the scatter matrix is singular and
+ * the quadric is its null vector, the eigenvector of its smallest eigenvalue (s = 0).
+ * @return RumboResultOk.
+ */
+static RumboResult NullVector(const float moments[MOMENTS], float quadric[DESIGN_TERMS]) {
+    float scatter[DESIGN_TERMS * DESIGN_TERMS];
+    ScatterMatrix(moments, scatter);
+    for (int i = 0; i < DESIGN_TERMS * DESIGN_TERMS; i++) {
+        scatter[i] = -scatter[i]; // the smallest eigenvalue as the largest
+    }
+    (void) LargestEigenpair(scatter, quadric);
+    return RumboResultOk;
+}
+
+/**
+ * @brief Adjusted least squares on centred moments (rumbo.fit.als.fit_als, shape "full"):
+ * the corrected scatter S_als(s) = S − s N1 + s² N2 (S the scatter matrix of the moments,
+ * −N1 and N2 that of their correction terms) is singular at the noise variance s, the
+ * smallest root of λ_min(S_als(s)) = 0, approached from s = 0 by NOISE_ITERATIONS steps
+ * of s ← 1 / μ_max(L⁻¹ (N1 − s N2) L⁻ᵀ) with S = L Lᵀ; the quadric is the null vector
+ * L⁻ᵀ w (w the eigenvector of μ_max). Unlike Li–Griffiths' fit it does not force an
+ * ellipsoid: the quadric may be none (refused after this step).
+ * @param largestNoiseVariance The smallest variance of the samples: the root is below it.
+ * @return RumboResultOk, or RumboResultNotAnEllipsoid (no root below it).
+ */
+static RumboResult FitQuadricAdjusted(const float moments[MOMENTS], const float largestNoiseVariance, float quadric[DESIGN_TERMS]) {
+    float lower[DESIGN_TERMS * DESIGN_TERMS];
+    ScatterMatrix(moments, lower);
+    if (RumboLinearAlgebraCholesky(lower, DESIGN_TERMS) == 0) {
+        return NullVector(moments, quadric);
+    }
+    float linear[DESIGN_TERMS * DESIGN_TERMS]; // L⁻¹ N1 L⁻ᵀ
+    float quadratic[DESIGN_TERMS * DESIGN_TERMS]; // L⁻¹ N2 L⁻ᵀ
+    {
+        float first[MOMENTS], second[MOMENTS];
+        CorrectionTerms(moments, first, second);
+        ScatterMatrix(first, linear);
+        ScatterMatrix(second, quadratic);
+    }
+    for (int i = 0; i < DESIGN_TERMS * DESIGN_TERMS; i++) {
+        linear[i] = -linear[i];
+    }
+    Congruence(lower, linear);
+    Congruence(lower, quadratic);
+    float noise = 0.0f;
+    float vector[DESIGN_TERMS];
+    for (int iteration = 0; iteration < NOISE_ITERATIONS; iteration++) {
+        float matrix[DESIGN_TERMS * DESIGN_TERMS];
+        for (int i = 0; i < DESIGN_TERMS * DESIGN_TERMS; i++) {
+            matrix[i] = linear[i] - noise * quadratic[i];
+        }
+        const float largest = LargestEigenpair(matrix, (iteration == (NOISE_ITERATIONS - 1)) ? vector : NULL);
+        if ((largest > 0.0f) == 0) {
+            return RumboResultNotAnEllipsoid;
+        }
+        noise = 1.0f / largest;
+    }
+    if ((noise <= largestNoiseVariance) == 0) {
+        return RumboResultNotAnEllipsoid;
+    }
+    RumboLinearAlgebraSolveLowerTransposed(lower, DESIGN_TERMS, vector);
+    for (int i = 0; i < DESIGN_TERMS; i++) {
+        quadric[i] = vector[i];
+    }
+    return RumboResultOk;
 }
 
 /**
@@ -629,12 +813,12 @@ static void ScatterMatrix(const float moments[MOMENTS], float scatter[DESIGN_TER
  * @return 1, or 0 if S22 (the linear terms and the constant) is not positive definite.
  */
 static int ReduceScatter(const float moments[MOMENTS], ReducedScatter *const reduced) {
-    float scatter[DESIGN_TERMS][DESIGN_TERMS];
+    float scatter[DESIGN_TERMS * DESIGN_TERMS];
     ScatterMatrix(moments, scatter);
     float s22[16];
     for (int i = 0; i < 4; i++) {
         for (int j = 0; j < 4; j++) {
-            s22[i * 4 + j] = scatter[6 + i][6 + j];
+            s22[i * 4 + j] = scatter[(6 + i) * DESIGN_TERMS + 6 + j];
         }
     }
     if (RumboLinearAlgebraCholesky(s22, 4) == 0) {
@@ -643,7 +827,7 @@ static int ReduceScatter(const float moments[MOMENTS], ReducedScatter *const red
     float (*const x)[4] = reduced->linear;
     for (int column = 0; column < 6; column++) {
         for (int i = 0; i < 4; i++) {
-            x[column][i] = scatter[6 + i][column];
+            x[column][i] = scatter[(6 + i) * DESIGN_TERMS + column];
         }
         RumboLinearAlgebraSolveLower(s22, 4, x[column]);
         RumboLinearAlgebraSolveLowerTransposed(s22, 4, x[column]);
@@ -651,9 +835,9 @@ static int ReduceScatter(const float moments[MOMENTS], ReducedScatter *const red
     reduced->trace = 0.0f;
     for (int i = 0; i < 6; i++) {
         for (int j = 0; j < 6; j++) {
-            float value = scatter[i][j];
+            float value = scatter[i * DESIGN_TERMS + j];
             for (int k = 0; k < 4; k++) {
-                value -= 0.5f * (scatter[i][6 + k] * x[j][k] + scatter[j][6 + k] * x[i][k]);
+                value -= 0.5f * (scatter[i * DESIGN_TERMS + 6 + k] * x[j][k] + scatter[j * DESIGN_TERMS + 6 + k] * x[i][k]);
             }
             reduced->matrix[i * 6 + j] = value;
         }
@@ -748,7 +932,8 @@ static int LargestEigenvector(const float lower[36], const float constraint[36],
  * from the constrained eigenproblem, the linear ones and the constant from them (-X p).
  * @return RumboResultOk, or RumboResultNotAnEllipsoid.
  */
-static RumboResult FitQuadric(const float moments[MOMENTS], float quadric[DESIGN_TERMS]) {
+static RumboResult FitQuadricLiGriffiths(const float moments[MOMENTS], const float largestNoiseVariance, float quadric[DESIGN_TERMS]) {
+    (void) largestNoiseVariance;
     ReducedScatter reduced;
     if (ReduceScatter(moments, &reduced) == 0) {
         return RumboResultNotAnEllipsoid;
@@ -858,23 +1043,11 @@ static int CalibrationIsFinite(const RumboCalibration *const calibration) {
 }
 
 /**
- * @brief Fits the ellipsoid to every sample added so far and maps it onto a sphere of
- * radius fieldStrength: the calibration Python's
- * EllipsoidCalibrator(field_strength=fieldStrength).fit(samples) returns (symmetric K).
- *
- * The steps: moments of every sample → centred moments (and the refusal of a point, a
- * line or a plane) → the quadric of the algebraic fit (an eigenproblem on the 10×10
- * scatter matrix built from the moments) → centre and shape → calibration.
- *
- * @param calibrator Calibrator (not modified: Solve may be called any number of times).
- * @param fieldStrength Radius of the calibrated sphere (1 for unit output, or the local
- * field strength in the output unit).
- * @param calibration Result, written only on success.
- * @return RumboResultOk; RumboResultNullPointer; RumboResultInvalidFieldStrength;
- * RumboResultNotEnoughSamples (fewer than 10); RumboResultSamplesOnAPoint, ...OnALine,
- * ...OnAPlane (rotate the sensor through more orientations); RumboResultNotAnEllipsoid.
+ * @brief Solve's steps with the quadric fit given: moments of every sample → centred
+ * moments (and the refusal of a point, a line or a plane) → the quadric (fit) → centre
+ * and shape (refused unless an ellipsoid) → calibration, written only on success.
  */
-RumboResult RumboOnlineCalibratorSolve(const RumboOnlineCalibrator *const calibrator, const float fieldStrength, RumboCalibration *const calibration) {
+static RumboResult SolveWith(const RumboOnlineCalibrator *const calibrator, const float fieldStrength, const QuadricFit fit, RumboCalibration *const calibration) {
     if ((calibrator == NULL) || (calibration == NULL)) {
         return RumboResultNullPointer;
     }
@@ -894,14 +1067,15 @@ RumboResult RumboOnlineCalibratorSolve(const RumboOnlineCalibrator *const calibr
             return result;
         }
     }
-    RumboResult result = CheckSpread(centred.covariance);
+    float smallestVariance;
+    RumboResult result = CheckSpread(centred.covariance, &smallestVariance);
     if (result != RumboResultOk) {
         return result;
     }
-    // A fit that corrects the moments for the noise variance (adjusted least squares)
-    // changes centred.moments here; every step from here on takes any 35 moments.
+    // Every step from here on takes any 35 moments, centred: the fit corrects them for the
+    // noise (adjusted least squares) or not (Li–Griffiths).
     float quadric[DESIGN_TERMS];
-    result = FitQuadric(centred.moments, quadric);
+    result = fit(centred.moments, smallestVariance / (centred.spread * centred.spread), quadric);
     if (result != RumboResultOk) {
         return result;
     }
@@ -917,6 +1091,41 @@ RumboResult RumboOnlineCalibratorSolve(const RumboOnlineCalibrator *const calibr
     }
     *calibration = fitted;
     return RumboResultOk;
+}
+
+/**
+ * @brief Fits the ellipsoid to every sample added so far and maps it onto a sphere of
+ * radius fieldStrength: the calibration Python's
+ * EllipsoidCalibrator(field_strength=fieldStrength).fit(samples) returns (adjusted least
+ * squares, symmetric K).
+ *
+ * Adjusted least squares removes the bias the noise gives every algebraic fit (percents
+ * of the field when the samples cover a band, as on a vehicle that tilts ±30°): it
+ * estimates the noise variance from the same moments (a fixed number of 10×10
+ * eigenproblems) and does not force an ellipsoid, so samples that determine none give
+ * RumboResultNotAnEllipsoid.
+ *
+ * @param calibrator Calibrator (not modified: Solve may be called any number of times).
+ * @param fieldStrength Radius of the calibrated sphere (1 for unit output, or the local
+ * field strength in the output unit).
+ * @param calibration Result, written only on success.
+ * @return RumboResultOk; RumboResultNullPointer; RumboResultInvalidFieldStrength;
+ * RumboResultNotEnoughSamples (fewer than 10); RumboResultSamplesOnAPoint, ...OnALine,
+ * ...OnAPlane (rotate the sensor through more orientations); RumboResultNotAnEllipsoid
+ * (no ellipsoid fits: a disturbance, or too narrow a band of directions for the noise).
+ */
+RumboResult RumboOnlineCalibratorSolve(const RumboOnlineCalibrator *const calibrator, const float fieldStrength, RumboCalibration *const calibration) {
+    return SolveWith(calibrator, fieldStrength, FitQuadricAdjusted, calibration);
+}
+
+/**
+ * @brief Solve with Li–Griffiths' ellipsoid-specific fit instead: Python's
+ * EllipsoidCalibrator(estimator="li-griffiths", field_strength=fieldStrength). Biased by
+ * the noise (see Solve), but an ellipsoid whenever the samples span three dimensions.
+ * Linked only if called. Same parameters and results as Solve.
+ */
+RumboResult RumboOnlineCalibratorSolveLiGriffiths(const RumboOnlineCalibrator *const calibrator, const float fieldStrength, RumboCalibration *const calibration) {
+    return SolveWith(calibrator, fieldStrength, FitQuadricLiGriffiths, calibration);
 }
 
 /**

@@ -1,8 +1,10 @@
 /**
  * @file RumboOnlineCalibrator.h
- * @brief On-board hard- and soft-iron calibration: every sample updates the fourth-order
- * moments of the Li–Griffiths ellipsoid fit in fixed memory; Solve runs the same fit as
- * Python's rumbo.EllipsoidCalibrator (shape "full", matrix "symmetric") on demand.
+ * @brief On-board hard- and soft-iron calibration: every sample updates the 35 fourth-order
+ * moments of the ellipsoid fit in fixed memory; Solve runs the fit of Python's
+ * rumbo.EllipsoidCalibrator (shape "full", matrix "symmetric") on demand: adjusted least
+ * squares (the default estimator, rumbo.fit.als), or Li–Griffiths' fit with
+ * SolveLiGriffiths (estimator="li-griffiths").
  */
 
 #ifndef RUMBO_ONLINE_CALIBRATOR_H
@@ -85,6 +87,8 @@ void RumboOnlineCalibratorInitialise(RumboOnlineCalibrator *const calibrator, co
 RumboResult RumboOnlineCalibratorAddSample(RumboOnlineCalibrator *const calibrator, const RumboVector magnetometer);
 
 RumboResult RumboOnlineCalibratorSolve(const RumboOnlineCalibrator *const calibrator, const float fieldStrength, RumboCalibration *const calibration);
+
+RumboResult RumboOnlineCalibratorSolveLiGriffiths(const RumboOnlineCalibrator *const calibrator, const float fieldStrength, RumboCalibration *const calibration);
 
 uint32_t RumboOnlineCalibratorSampleCount(const RumboOnlineCalibrator *const calibrator);
 

@@ -4,7 +4,8 @@
  * line, whitespace or comma separated) from standard input, feeds them to the online
  * calibrator and prints the calibration and the coverage.
  *
- * Usage: OnlineCalibration [fieldStrength] < samples.txt
+ * Usage: OnlineCalibration [fieldStrength [li-griffiths]] < samples.txt
+ * (adjusted least squares, Python's default estimator, unless li-griffiths is given).
  */
 
 //------------------------------------------------------------------------------
@@ -13,6 +14,7 @@
 #include "../Rumbo/Rumbo.h"
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 //------------------------------------------------------------------------------
 // Functions
@@ -30,7 +32,9 @@ int main(int argc, char *argv[]) {
         }
     }
     RumboCalibration calibration;
-    const RumboResult result = RumboOnlineCalibratorSolve(&calibrator, fieldStrength, &calibration);
+    const int liGriffiths = (argc > 2) && (strcmp(argv[2], "li-griffiths") == 0);
+    const RumboResult result = liGriffiths ? RumboOnlineCalibratorSolveLiGriffiths(&calibrator, fieldStrength, &calibration)
+                                           : RumboOnlineCalibratorSolve(&calibrator, fieldStrength, &calibration);
     if (result != RumboResultOk) {
         fprintf(stderr, "OnlineCalibration: error: %s\n", RumboResultToString(result));
         return 2;

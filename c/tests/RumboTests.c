@@ -239,6 +239,42 @@ static void TestOnline(RumboChecks *const checks) {
     }
 }
 
+/**
+ * @brief SolveLiGriffiths on every online vector against Python's estimator="li-griffiths"
+ * fit of the same samples (the host only: the firmware checks run Solve).
+ */
+static void TestOnlineLiGriffiths(RumboChecks *const checks) {
+    for (int index = 0; index < COUNT(onlineVectors); index++) {
+        const OnlineVector *const vector = &onlineVectors[index];
+        RumboOnlineCalibrator calibrator;
+        RumboOnlineCalibratorInitialise(&calibrator, Vector(vector->coverageCentre));
+        for (int sample = 0; sample < vector->numberOfSamples; sample++) {
+            (void) RumboOnlineCalibratorAddSample(&calibrator, Vector(vector->samples[sample]));
+        }
+        RumboCalibration calibration;
+        const RumboResult result = RumboOnlineCalibratorSolveLiGriffiths(&calibrator, vector->fieldStrength, &calibration);
+        Check(checks, result == vector->liGriffithsResult, "SolveLiGriffiths result", vector->name);
+        if ((result != RumboResultOk) || (vector->liGriffithsResult != RumboResultOk)) {
+            continue;
+        }
+        float largest = 0.0f;
+        for (int i = 0; i < 3; i++) {
+            for (int j = 0; j < 3; j++) {
+                const float size = fabsf(vector->liGriffithsSoftIronMatrix[i][j]);
+                largest = (size > largest) ? size : largest;
+            }
+        }
+        for (int i = 0; i < 3; i++) {
+            Check(checks, fabsf(calibration.hardIronOffset[i] - vector->liGriffithsHardIronOffset[i]) <= ONLINE_OFFSET_TOLERANCE * vector->fieldMagnitude,
+                  "Li-Griffiths offset", vector->name);
+            for (int j = 0; j < 3; j++) {
+                Check(checks, fabsf(calibration.softIronMatrix[i][j] - vector->liGriffithsSoftIronMatrix[i][j]) <= ONLINE_MATRIX_TOLERANCE * largest,
+                      "Li-Griffiths soft iron", vector->name);
+            }
+        }
+    }
+}
+
 static void TestResultStrings(RumboChecks *const checks) {
     for (int result = RumboResultOk; result <= RumboResultInvalidFieldStrength; result++) {
         Check(checks, strcmp(RumboResultToString((RumboResult) result), "unknown result") != 0, "every result has a message", "RumboResultToString");
@@ -255,6 +291,7 @@ int main(void) {
     TestTriad(&checks);
     TestCoverage(&checks);
     TestOnline(&checks);
+    TestOnlineLiGriffiths(&checks);
     TestOnlineBuffer(&checks);
     TestResultStrings(&checks);
     printf("RumboTests: %d checks, %d failures (%d apply, %d heading, %d TRIAD, %d coverage, %d online vectors)\n", checks.checks, checks.failures,
