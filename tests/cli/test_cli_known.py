@@ -157,7 +157,7 @@ def test_accelerometer_fit_reproduces_magneto(shared_data, capsys):
         (["--align", "sideways"], "'gravity', 'auto' or 'poses LOG2'"),
         (["--align", "poses"], "one log of known poses"),
         (["--heading-offset"], "orientations only"),
-        (["--sensor", "accelerometer", "--align", "gravity"], "no --method orientations, --align"),
+        (["--sensor", "accelerometer", "--align", "gravity"], "no --method orientations or deviation, --align"),
         (["--sensor", "accelerometer", *SITE], "magnetic field"),
         (["--align", "poses", TABLE, *SITE, "--field-strength", "23uT"], "drop --field-strength"),
         (["--field", "1,2,3", *SITE], "not both"),

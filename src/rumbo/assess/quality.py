@@ -105,11 +105,14 @@ class Quality:
         return out
 
 
-def assess(calibration: Calibration, raw: Any, *, condition_number: float | None = None) -> Quality:
+def assess(
+    calibration: Calibration, raw: Any, *, condition_number: float | None = None, coverage_needed: bool = True
+) -> Quality:
     """Evaluate ``calibration`` on raw samples and say whether it can be trusted.
 
     The verdict is ``"good"``, ``"marginal"`` or ``"poor"``; each warning says what is
-    wrong and what to do.
+    wrong and what to do. ``coverage_needed=False`` leaves the coverage out of the verdict
+    (known orientations fix K in the directions they visit whatever the coverage).
     """
     calibrated = calibration.apply(raw) / calibration.field_strength
     sphere = fit_sphere(calibrated)
@@ -120,7 +123,7 @@ def assess(calibration: Calibration, raw: Any, *, condition_number: float | None
     offset = float(np.linalg.norm(sphere.centre))
     grades: list[int] = []
     warnings: list[str] = []
-    grades.append(grade("coverage_fraction", coverage))
+    grades.append(grade("coverage_fraction", coverage) if coverage_needed else 0)
     if grades[-1]:
         warnings.append(
             f"the samples cover only {coverage:.0%} of the sphere of directions: rotate the sensor through "

@@ -4,11 +4,14 @@ from __future__ import annotations
 
 import argparse
 import inspect
+import json
 import sys
 
-from ..errors import InputError
+from ..errors import FileFormatError, InputError
 from ..export import EXPORTERS, SYMMETRIC_ONLY, export
 from ..export._common import symmetric_part
+from ..export.deviation_card import CARD_EXPORTERS, is_card
+from ..io.atomic import read_text
 from ..model import Calibration
 from .common import emit_text
 
@@ -22,11 +25,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description=(
             "Convert CAL.json (from 'rumbo fit -o') to: json, c-header, ardupilot (COMPASS_* parameters), "
             "px4 (CAL_MAGn_* parameters), matlab (magcal's A, b, expmfs), nxp (V, invW, B; MotionCal's packet), "
-            "uquad (imu_calib.txt magnetometer block). See docs/io.md for each target's formula."
+            "uquad (imu_calib.txt magnetometer block). See docs/io.md for each target's formula. A deviation card "
+            "(from 'rumbo fit --method deviation -o') exports to text, csv or json."
         ),
     )
-    parser.add_argument("calibration", metavar="CAL.json", help="calibration written by 'rumbo fit -o'")
-    parser.add_argument("--format", dest="export_format", required=True, choices=tuple(EXPORTERS), help="target format")
+    parser.add_argument(
+        "calibration", metavar="CAL.json", help="calibration (or deviation card) written by 'rumbo fit -o'"
+    )
+    parser.add_argument(
+        "--format", dest="export_format", required=True, choices=tuple(dict.fromkeys([*EXPORTERS, *CARD_EXPORTERS])),
+        help="target format (a deviation card: text, csv or json)",
+    )  # fmt: skip
     parser.add_argument(
         "--instance",
         type=int,
@@ -37,7 +46,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    calibration = Calibration.load(args.calibration)
+    text = read_text(args.calibration, what="calibration file")
+    try:
+        document = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise FileFormatError(f"calibration is not valid JSON ({exc.msg} at line {exc.lineno})") from None
+    if is_card(document):
+        return _export_card(args, document)
+    if args.export_format not in EXPORTERS:
+        raise InputError(f"--format {args.export_format} is for deviation cards; {args.calibration} is a calibration")
+    calibration = Calibration.from_dict(document)
     exporter = EXPORTERS[args.export_format]
     options = {}
     if args.instance is not None:
@@ -50,4 +68,17 @@ def run(args: argparse.Namespace) -> int:
         _, discarded = symmetric_part(calibration, _TARGETS[args.export_format])
         if discarded.angle_deg >= 0.005:  # below what the note prints (2 decimals) there is nothing to say
             print(f"rumbo: note: {discarded.message(_TARGETS[args.export_format])}", file=sys.stderr)
+    return 0
+
+
+def _export_card(args: argparse.Namespace, document: dict) -> int:
+    """A deviation card as a text table, CSV or JSON."""
+    if args.export_format not in CARD_EXPORTERS:
+        raise InputError(
+            f"{args.calibration} is a deviation card: it exports to {', '.join(CARD_EXPORTERS)}, not "
+            f"{args.export_format} (a card corrects headings; firmware formats hold a calibration)"
+        )
+    if args.instance is not None:
+        raise InputError("--instance applies to the ardupilot and px4 formats, not to a deviation card")
+    emit_text(CARD_EXPORTERS[args.export_format](document), args.output, inputs=[args.calibration])
     return 0

@@ -7,10 +7,11 @@ import sys
 
 from ..assess.trust import UNCERTAINTY_METHODS
 from ..errors import InputError
+from ..export.deviation_card import format_card_text
 from ..fit.forms import MATRIX_FORMS
 from ..fit.robust import LOSSES
 from ..model import Calibration
-from ..pipeline import METHODS, SENSORS, Result, Settings, calibrate
+from ..pipeline import HEADING_REFERENCES, METHODS, SENSORS, CardResult, Result, Settings, calibrate, deviation_card
 from .common import add_log_arguments, emit_text, json_text, parse_field_strength, read_log_of, read_logs
 from .earth_field import add_earth_field_arguments, earth_field
 from .progress import ProgressBar, add_quiet_argument
@@ -27,13 +28,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description=(
             "Fit hard- and soft-iron calibration parameters to raw magnetometer samples: an ellipsoid "
             "(the seed's second method), optionally aligned to the body by gravity or known poses, or "
-            "a full K from known orientations (the seed's first method). --sensor accelerometer fits "
-            "the accelerometer's gravity sphere with the same model."
+            "a full K from known orientations (the seed's first method: stated poses, or the attitude a "
+            "vehicle logged, against the WMM field at its logged position and date), or a 2-D compass's "
+            "deviation card (--method deviation). --sensor accelerometer fits the accelerometer's gravity "
+            "sphere with the same model."
         ),
     )
     add_log_arguments(parser, many=True)
     add_fit_options(parser)
-    parser.add_argument("-o", "--output", metavar="CAL.json", help="write the calibration JSON file here")
+    parser.add_argument(
+        "-o", "--output", metavar="CAL.json", help="write the calibration JSON file (or the deviation card) here"
+    )
     parser.add_argument("--json", action="store_true", help="print the calibration and quality as one JSON object")
     add_quiet_argument(parser)
     parser.set_defaults(run=run)
@@ -44,7 +49,9 @@ def add_fit_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--method", choices=METHODS, default="ellipsoid",
         help="model to fit (default: ellipsoid; auto: the richest model the data determine, and why); "
-        "orientations needs yaw_deg,pitch_deg,roll_deg columns",
+        "orientations: known poses, from yaw_deg,pitch_deg,roll_deg columns or the log's own attitude (ArduPilot, "
+        "PX4, ROS 2, BROAD), against the WMM field at the log's GPS position and date unless --field/--location "
+        "say otherwise; deviation: a 2-D compass's deviation card every 15 deg (boats, rovers)",
     )  # fmt: skip
     parser.add_argument("--matrix", choices=MATRIX_FORMS, help="form of K (default: symmetric)")
     parser.add_argument(
@@ -64,7 +71,17 @@ def add_fit_options(parser: argparse.ArgumentParser) -> None:
     )  # fmt: skip
     parser.add_argument(
         "--heading-offset", action="store_true",
-        help="orientations: also estimate a yaw offset common to all poses (table aligned to a rough landmark)",
+        help="orientations: also estimate a yaw offset common to all poses (a table aligned to a rough landmark, "
+        "a logged yaw with a constant bias)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--heading-reference", choices=HEADING_REFERENCES, default="auto",
+        help="deviation: the reference headings: poses (a yaw_deg column), attitude (the log's yaw), course (GPS "
+        "course over ground), or auto (the first of those the log has)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--min-speed", type=float, default=1.5, metavar="M/S",
+        help="deviation with the GPS course: the slowest ground speed whose course is the heading (default 1.5)",
     )  # fmt: skip
     parser.add_argument(
         "--align", nargs="+", metavar="MODE",
@@ -142,6 +159,9 @@ def settings_of(args: argparse.Namespace) -> Settings:
         ),
         max_rate_dps=args.max_rate_dps if args.max_rate_dps > 0 else None,
         heading_offset=args.heading_offset,
+        field_units=args.units,
+        heading_reference=args.heading_reference,
+        min_speed=args.min_speed,
     )
 
 
@@ -155,6 +175,8 @@ def run(args: argparse.Namespace) -> int:
             settings=settings,
             progress=lambda path, done, total: bar(done, total, path.rsplit("/", 1)[-1]),
         )
+    if settings.method == "deviation":
+        return _run_deviation(args, loaded)
     result = calibrate(loaded, settings)
     for note in result.notes:
         print(f"rumbo: note: {note}", file=sys.stderr)
@@ -169,6 +191,45 @@ def run(args: argparse.Namespace) -> int:
     if args.output:
         print(f"written           {args.output}")
     return 0
+
+
+def _run_deviation(args: argparse.Namespace, loaded) -> int:
+    """``rumbo fit --method deviation``: the card, printed and written."""
+    result = deviation_card(loaded, settings_of(args))
+    for note in result.notes:
+        print(f"rumbo: note: {note}", file=sys.stderr)
+    document = result.to_dict()
+    if args.output:
+        emit_text(json_text(document), args.output, inputs=args.logs)
+    if args.json:
+        emit_text(json_text(document), None)
+        return 0
+    print(format_card_result(result, document))
+    if args.output:
+        print(f"written           {args.output}")
+    return 0
+
+
+def format_card_result(result: CardResult, document: dict) -> str:
+    """What ``rumbo fit --method deviation`` prints: the card's table, its fit and its tilt."""
+    fit, tilt = result.fit, result.tilt
+    lines = [
+        format_card_text(document).rstrip("\n"),
+        f"reference         {result.reference}",
+        f"residual          {fit.residual_rms_deg:.2f} deg RMS; largest heading gap {fit.largest_gap_deg:.0f} deg"
+        + (f"; {document['fit']['outliers']} samples down-weighted as outliers" if document["fit"]["outliers"] else ""),
+    ]
+    if "rms_deg" in tilt:
+        lines.append(
+            f"tilt              {tilt['rms_deg']:.1f} deg RMS ({tilt['max_deg']:.1f} max, from {tilt['known_from']}): "
+            f"a level compass errs {tilt['heeling_error_rms_deg']:.1f} deg RMS from it (removed from the fit)"
+        )
+    lines.append(
+        f"tilt limit        {tilt['limit_deg']:.1f} deg (a level compass errs 1 deg there at the dip of "
+        f"{result.inclination_deg:+.1f} deg)"
+    )
+    lines += [f"warning           {warning}" for warning in result.warnings]
+    return "\n".join(lines)
 
 
 def format_result(result: Result) -> str:

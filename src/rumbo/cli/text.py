@@ -46,11 +46,20 @@ def format_quality(quality: Quality, raw_units: str = "counts") -> str:
 
 
 def format_orientations(summary: dict[str, Any], units: str) -> str:
-    """The seed's field-error numbers and the heading offset, for the terminal."""
+    """The seed's field-error numbers, the heading offset and, for a log's own attitude, how far
+    it can be trusted, for the terminal."""
     error = summary["field_error"]
+    attitude = summary.get("attitude") or {"logged": False}
+    outliers = (
+        f", {summary['downweighted_rows']} rows down-weighted as outliers" if summary["downweighted_rows"] else ""
+    )
+    if attitude["logged"]:
+        whose = "a reference" if attitude["reference"] else "the vehicle's estimate"
+        first = f"attitude          {attitude['source']} ({whose}), {attitude['rows']} samples{outliers}"
+    else:
+        first = f"poses             {summary['n_poses']} distinct{outliers}"
     lines = [
-        f"poses             {summary['n_poses']} distinct"
-        + (f", {summary['downweighted_rows']} rows down-weighted as outliers" if summary["downweighted_rows"] else ""),
+        first,
         f"field error       mean {error['mean']:+.2e} {units}, std {error['std']:.3g} {units}   (the seed's numbers)",
         f"angle error       {error['angle_rms_deg']:.2f} deg RMS, {error['angle_max_deg']:.2f} deg max "
         "(calibrated vs expected field)",
@@ -60,7 +69,27 @@ def format_orientations(summary: dict[str, Any], units: str) -> str:
             f"heading offset    {summary['heading_offset_deg']:+.2f} ± {summary['heading_offset_std_deg']:.2f} deg "
             "(true yaw = stated yaw + offset)"
         )
+    if attitude["logged"]:
+        lines += _logged_attitude_lines(attitude)
     return "\n".join(lines)
+
+
+def _logged_attitude_lines(attitude: dict[str, Any]) -> list[str]:
+    """Where a log's attitudes came from and how far its residuals say they can be trusted."""
+    lag = "lag assumed none"
+    if attitude["lag_estimate_s"] is not None:
+        lag += f"; the residuals show {1000 * attitude['lag_estimate_s']:+.0f} ± {1000 * attitude['lag_std_s']:.0f} ms"
+    lines = [
+        f"attitude trust    {attitude['residual_angle_rms_deg']:.2f} deg RMS, {attitude['residual_angle_p95_deg']:.2f} "
+        f"deg at the 95th percentile (calibrated field vs the field the attitude predicts; {lag})",
+    ]
+    weights = attitude.get("weights")
+    if weights and (weights["halved_by_turning"] or weights["halved_by_acceleration"]):
+        lines.append(
+            f"down-weighted     {weights['halved_by_turning']} samples turning fast, "
+            f"{weights['halved_by_acceleration']} accelerating (weight halved or less)"
+        )
+    return lines
 
 
 def format_alignment(alignment: dict[str, Any]) -> str:

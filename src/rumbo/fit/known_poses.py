@@ -19,7 +19,11 @@ Options:
 - **robust weights** (``robust=True``): Huber weights on each row's residual, so a pose
   stated wrongly (a typo, a board that slipped) cannot drag the fit. Small errors in the
   stated poses (tenths of a degree) act as noise on the targets and average out over the
-  poses; the fit stays linear and well conditioned.
+  poses; the fit stays linear and well conditioned;
+- **prior weights** (``fit(..., sample_weight=w)``): rows whose pose is known less well
+  (an attitude logged while the vehicle accelerated or turned fast) count less: weight
+  ``w`` is the inverse of the row's variance relative to the others'. The Huber weights
+  act on the residuals standardised by it, and the final weight is their product.
 """
 
 from __future__ import annotations
@@ -150,7 +154,12 @@ class OrientationCalibrator(BaseCalibrator):
     residuals_ : ndarray, shape (N, 3)
         ``K (m - b) - h`` per row.
     weights_ : ndarray, shape (N,)
-        Final robust weights (all 1 when ``robust=False``).
+        Final weights: the prior ``sample_weight`` times the robust weights (the prior
+        weights alone when ``robust=False``).
+    robust_weights_ : ndarray, shape (N,)
+        The Huber weights alone (all 1 when ``robust=False``).
+    expected_ : ndarray, shape (N, 3)
+        The field expected in each pose, ``Rᵀ F`` (``F`` turned by the heading offset), in ``units``.
     n_samples_, n_poses_ : int
         Rows used and distinct poses among them.
 
@@ -191,9 +200,10 @@ class OrientationCalibrator(BaseCalibrator):
             raise InputError("field_ned has zero length; give the Earth's field (north, east, down), not zeros")
         return reference
 
-    def fit(self, samples: Any, attitudes: Any) -> OrientationCalibrator:
+    def fit(self, samples: Any, attitudes: Any, sample_weight: Any = None) -> OrientationCalibrator:
         """Fit to raw samples (N×3) and their attitudes (N×3 ZYX yaw, pitch, roll in
-        degrees, or a scipy ``Rotation``); returns ``self``."""
+        degrees, or a scipy ``Rotation``), each row weighted by ``sample_weight`` (N
+        non-negative numbers, default all 1); returns ``self``."""
         self._forget()
         reference = self._reference()
         x = as_vectors(samples, "samples", min_samples=MIN_SAMPLES)
@@ -202,7 +212,8 @@ class OrientationCalibrator(BaseCalibrator):
             raise InputError(
                 f"samples has {x.shape[0]} rows but attitudes has {len(rotation)}; give one pose per sample"
             )
-        check_spread(DesignMoments.from_samples(x))
+        prior = _prior_weights(sample_weight, x.shape[0])
+        check_spread(DesignMoments.from_samples(x[prior > 0]))
         # Body-frame images of the NED unit axes, scaled: h(β) = cosβ·north + sinβ·east + down.
         horizontal = float(np.hypot(reference[0], reference[1]))
         inverse = rotation.inv()
@@ -216,18 +227,19 @@ class OrientationCalibrator(BaseCalibrator):
         if estimate and horizontal == 0:
             raise InputError("the field has no horizontal part (at a magnetic pole): a heading offset is undefined")
         design = np.column_stack([x, np.ones(len(x))])
-        weights = np.ones(len(x))
-        solution = _solve(design, basis, weights, declination, estimate)
+        robust = np.ones(len(x))
+        solution = _solve(design, basis, prior, declination, estimate)
         for _ in range(_ROBUST_PASSES if self.robust else 0):
-            residual_norm = np.linalg.norm(solution.residuals, axis=1)
-            scale = 1.4826 * np.median(residual_norm)
+            standardised = np.linalg.norm(solution.residuals, axis=1) * np.sqrt(prior)
+            scale = 1.4826 * np.median(standardised[prior > 0])
             if not scale > 0:
                 break
-            updated = np.minimum(1.0, _HUBER_K * scale / np.maximum(residual_norm, 1e-300))
-            if np.allclose(updated, weights, atol=1e-6):
+            updated = np.minimum(1.0, _HUBER_K * scale / np.maximum(standardised, 1e-300))
+            if np.allclose(updated, robust, atol=1e-6):
                 break
-            weights = updated
-            solution = _solve(design, basis, weights, declination, estimate)
+            robust = updated
+            solution = _solve(design, basis, prior * robust, declination, estimate)
+        weights = prior * robust
         matrix, constant = solution.parameters[:, :3], solution.parameters[:, 3]
         if not np.isfinite(np.linalg.cond(matrix)) or abs(np.linalg.det(matrix)) == 0:
             raise InputError("the poses do not determine K (singular solution); record more, different poses")
@@ -250,10 +262,24 @@ class OrientationCalibrator(BaseCalibrator):
         self.residuals_ = solution.residuals
         self.field_error_ = FieldError.of(target + solution.residuals, target)
         self.weights_ = weights
+        self.robust_weights_ = robust
+        self.expected_ = target
         self.n_samples_ = int(len(x))
         self.n_poses_ = int(len(np.unique(np.round(rotation.as_quat(canonical=True), 9), axis=0)))
         self.condition_number_ = float(np.linalg.cond(design * np.sqrt(weights)[:, None]))
         return self
+
+
+def _prior_weights(sample_weight: Any, n: int) -> np.ndarray:
+    """``sample_weight`` as N finite non-negative numbers, enough of them above zero (all 1 when None)."""
+    if sample_weight is None:
+        return np.ones(n)
+    weights = as_vector(sample_weight, "sample_weight", size=n)
+    if weights.min(initial=0.0) < 0:
+        raise InputError("sample_weight must be non-negative")
+    if np.count_nonzero(weights) < MIN_SAMPLES:
+        raise InputError(f"sample_weight leaves fewer than {MIN_SAMPLES} samples with a weight above zero")
+    return weights
 
 
 @dataclasses.dataclass(frozen=True)

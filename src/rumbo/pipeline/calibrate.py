@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from ..assess.grading import grade
 from ..assess.quality import Quality, assess, with_numbers_of
 from ..assess.trust import assess_calibration, assess_fit, needs_advice, with_safer_method
 from ..conventions import FIELD_UNITS, unit_scale
@@ -27,13 +28,15 @@ from ..fit.select import MethodChoice, choose_method, simplicity
 from ..fit.static import check_accelerometer
 from ..io import SensorLog
 from ..model import Calibration
+from .flight_log import POSE_COLUMNS, attitude_weights, body_rates, estimate_lag, field_of_log, logged_poses
 from .load import Loaded
 from .settings import EarthField, Settings
 
 __all__ = ["Result", "calibrate", "judge", "poses_of", "POSE_COLUMNS", "ADVICE_MIN_SAMPLES"]
 
-#: Columns that carry the known attitude of each row (ZYX degrees, body FRD relative to NED).
-POSE_COLUMNS = ("yaw_deg", "pitch_deg", "roll_deg")
+#: Known orientations whose residual angle (calibrated vs expected field) is above this RMS, in
+#: degrees, get a note: several times an estimator's attitude error plus a sensor's noise.
+POSE_DISAGREEMENT_DEG = 5.0
 
 #: Fewest samples for which poor coverage triggers the comparison with simpler models (five
 #: cross-validation blocks of at least 20 samples).
@@ -144,6 +147,11 @@ def calibrate(
     with np.errstate(all="ignore"):
         if settings.method == "orientations":
             return _known_orientations(log, settings)
+        if settings.method == "deviation":
+            raise InputError(
+                "--method deviation makes a deviation card, not a calibration: rumbo fit writes it "
+                "(rumbo.pipeline.deviation_card from Python)"
+            )
         result = _fit(log, settings, moments)
     return result if streamed is None else dataclasses.replace(result, streamed=streamed)
 
@@ -181,31 +189,82 @@ def _required_field(settings: Settings, what: str) -> EarthField:
 
 
 def _known_orientations(log: SensorLog, settings: Settings) -> Result:
-    """The seed's first method: K and b from samples at known orientations."""
-    field = _required_field(settings, "--method orientations")
+    """The seed's first method: K and b from samples at known orientations — stated in
+    pose columns, or the log's own attitude against the WMM field where it was recorded
+    (:mod:`rumbo.pipeline.flight_log`)."""
+    poses = logged_poses(log)
+    field, field_note = field_of_log(log, settings, "--method orientations")
+    samples = log.magnetometer[poses.rows]
+    rates = body_rates(log, poses) if poses.logged else None
+    prior = attitude_weights(log, poses, rates) if poses.logged else None
     calibrator = OrientationCalibrator(
         field_ned=field.ned,
         units=field.units,
         raw_units=log.magnetometer_units,
         estimate_heading_offset=settings.heading_offset,
-    ).fit(log.magnetometer, poses_of(log))
+    ).fit(samples, poses.rotation, sample_weight=None if prior is None else prior.weights)
     summary = {
         "field_ned": np.asarray(field.ned, dtype=float).tolist(),
         "field_error": calibrator.field_error_.to_dict(),
         "n_poses": calibrator.n_poses_,
         "heading_offset_deg": calibrator.heading_offset_deg_ if settings.heading_offset else None,
         "heading_offset_std_deg": calibrator.heading_offset_std_deg_ if settings.heading_offset else None,
-        "downweighted_rows": int(np.count_nonzero(calibrator.weights_ < 0.5)),
+        "downweighted_rows": int(np.count_nonzero(calibrator.robust_weights_ < 0.5)),
+        "attitude": _attitude_summary(log, samples, poses, calibrator, rates, prior),
     }
+    notes = tuple(note for note in (field_note,) if note)
+    disagreement = summary["attitude"]["residual_angle_rms_deg"]
+    if disagreement > POSE_DISAGREEMENT_DEG:
+        notes += (
+            f"the calibrated field and the field the poses predict differ by {disagreement:.1f} deg RMS: check the field "
+            "(the site and date, or --field), the poses' frame (body FRD relative to NED, yaw from true north) and iron "
+            "or magnets near the sensor",
+        )
+    if poses.missing:
+        notes += (f"{poses.missing} of {len(log)} samples have no attitude in the log: left out",)
     calibration = calibrator.calibration_
+    quality = assess(calibration, samples, coverage_needed=False)
+    if grade("coverage_fraction", quality.coverage_fraction):
+        notes += (
+            f"the poses cover {quality.coverage_fraction:.0%} of the sphere of directions: the calibration is fitted "
+            "in the attitudes they visit and extrapolated beyond them (a vehicle that only tilts never sees the field "
+            "upside down)",
+        )
     return Result(
         calibration=calibration,
-        quality=assess(calibration, log.magnetometer),
+        quality=quality,
         source=log.source,
         calibrator=calibrator,
         orientations=summary,
         earth_field=field,
+        notes=notes,
     )
+
+
+def _attitude_summary(log, samples, poses, calibrator, rates, prior) -> dict[str, Any]:
+    """Where the poses came from and how far the residuals say they can be trusted."""
+    expected, residuals, weights = calibrator.expected_, calibrator.residuals_, calibrator.weights_
+    calibrated = expected + residuals
+    cosine = np.einsum("ij,ij->i", calibrated, expected) / (
+        np.linalg.norm(calibrated, axis=1) * np.linalg.norm(expected, axis=1)
+    )
+    angle = np.degrees(np.arccos(np.clip(cosine, -1.0, 1.0)))
+    summary: dict[str, Any] = {
+        "source": poses.source,
+        "logged": poses.logged,
+        "reference": poses.reference,
+        "rows": int(len(angle)),
+        "rows_without_attitude": poses.missing,
+        "residual_angle_rms_deg": float(np.sqrt(np.sum(weights * angle**2) / np.sum(weights))),
+        "residual_angle_p95_deg": float(np.percentile(angle, 95)),
+        "lag_assumed_s": 0.0,
+    }
+    if prior is not None:
+        summary["weights"] = prior.to_dict()
+    time = None if log.time is None else np.asarray(log.time, dtype=float)[poses.rows]
+    lag = None if rates is None or time is None else estimate_lag(samples, time, rates, expected, residuals, weights)
+    summary["lag_estimate_s"], summary["lag_std_s"] = (None, None) if lag is None else lag
+    return summary
 
 
 def _accelerometer_of(log: SensorLog) -> np.ndarray:

@@ -14,11 +14,16 @@ from ..fit.models import MODEL_NAMES
 from ..io import SensorLog
 from ..model import Calibration
 
-__all__ = ["EarthField", "Settings", "METHODS", "SENSORS", "ALIGNMENTS"]
+__all__ = ["EarthField", "Settings", "METHODS", "SENSORS", "ALIGNMENTS", "HEADING_REFERENCES"]
 
 #: What ``Settings.method`` takes: a model of the table, ``"auto"`` (the model the data
-#: support) or ``"orientations"`` (known poses against the Earth's field, the seed's first method).
-METHODS = (*MODEL_NAMES, "auto", "orientations")
+#: support), ``"orientations"`` (known poses — stated, or the log's own attitude — against the
+#: Earth's field, the seed's first method) or ``"deviation"`` (a 2-D compass's deviation card,
+#: :func:`rumbo.pipeline.deviation_card`).
+METHODS = (*MODEL_NAMES, "auto", "orientations", "deviation")
+#: Where a deviation card's reference headings come from: the pose columns' yaw, the log's
+#: attitude, the GPS course over ground, or the first of those the log has (``"auto"``).
+HEADING_REFERENCES = ("auto", "poses", "attitude", "course")
 #: Which sensor a run calibrates.
 SENSORS = ("magnetometer", "accelerometer")
 #: How an ellipsoid is turned onto the body: by gravity (refused, with the reason, when it
@@ -110,6 +115,15 @@ class Settings:
         (None: every sample whose |a| is near 1 g).
     heading_offset : bool
         For ``method="orientations"``: also estimate a yaw offset common to all poses.
+    field_units : str
+        Unit of the Earth's field when it is looked up from the log's position and date
+        (the output unit of ``"orientations"``).
+    heading_reference : {"auto", "poses", "attitude", "course"}
+        For ``method="deviation"``: where the reference headings come from (see
+        :data:`HEADING_REFERENCES`).
+    min_speed : float
+        For a deviation card from the GPS course: the slowest ground speed (m/s) whose
+        course is taken as the heading.
     """
 
     method: str = "ellipsoid"
@@ -129,6 +143,9 @@ class Settings:
     accelerometer_calibration: Calibration | None = None
     max_rate_dps: float | None = 10.0
     heading_offset: bool = False
+    field_units: str = "uT"
+    heading_reference: str = "auto"
+    min_speed: float = 1.5
 
     def replace(self, **changes: Any) -> Settings:
         """A copy with ``changes``."""
@@ -151,28 +168,45 @@ class Settings:
         _choice("sensor", self.sensor, SENSORS)
         if self.align is not None:
             _choice("align", self.align, ALIGNMENTS)
+        _choice("heading reference", self.heading_reference, HEADING_REFERENCES)
         if self.sensor == "accelerometer" and (
-            self.method == "orientations" or self.align or self.earth_field is not None or self.fix_radius
+            self.method in ("orientations", "deviation")
+            or self.align
+            or self.earth_field is not None
+            or self.fix_radius
         ):
             raise InputError(
-                "--sensor accelerometer fits gravity's sphere: it takes no --method orientations, --align, "
-                "--fix-radius or magnetic field"
+                "--sensor accelerometer fits gravity's sphere: it takes no --method orientations or deviation, "
+                "--align, --fix-radius or magnetic field"
             )
-        if self.method == "orientations":
+        if self.method in ("orientations", "deviation"):
+            method = self.method
             if self.align:
-                raise InputError("--method orientations is already aligned to the body by its poses; drop --align")
+                what = (
+                    "is already aligned to the body by its poses" if method == "orientations" else "corrects headings"
+                )
+                raise InputError(f"--method {method} {what}; drop --align")
             if self.field_strength is not None:
                 raise InputError(
-                    "with --method orientations the field strength comes from --field or --location; drop --field-strength"
+                    f"with --method {method} the field comes from --field, --location or the log's GPS; drop "
+                    "--field-strength"
                 )
             if self.fix_radius:
                 raise InputError("--fix-radius applies to a magnetometer fit by sphere, diagonal, ellipsoid or auto")
             for name in ("matrix", "robust", "reject"):
                 if getattr(self, name) is not None:
-                    raise InputError(f"--{name} applies to the ellipsoid models; --method orientations takes none")
+                    raise InputError(f"--{name} applies to the ellipsoid models; --method {method} takes none")
             if self.refine:
-                raise InputError("--refine applies to the ellipsoid models; --method orientations takes none")
-        if self.heading_offset and self.method != "orientations":
+                raise InputError(f"--refine applies to the ellipsoid models; --method {method} takes none")
+        if self.method == "deviation" and self.heading_offset:
+            raise InputError(
+                "--heading-offset applies to --method orientations: a deviation card's constant term A is the offset"
+            )
+        if self.heading_reference != "auto" and self.method != "deviation":
+            raise InputError("--heading-reference applies to --method deviation only")
+        if not (np.isfinite(self.min_speed) and self.min_speed > 0):
+            raise InputError(f"--min-speed must be a positive speed in m/s; got {self.min_speed:g}")
+        if self.heading_offset and self.method not in ("orientations", "deviation"):
             raise InputError("--heading-offset applies to --method orientations only")
         if self.align == "poses":
             if self.field_strength is not None:

@@ -1,0 +1,148 @@
+"""``rumbo fit LOG --method orientations`` on a vehicle's own log (issue 16): the logged attitude
+as the known orientations, the WMM field at the logged position and date, a yaw bias, a lag.
+
+The flight (``tests/vehicle_flight.py``) tilts within ±30° at Montevideo on 2012-07-01; its
+logged attitude has 0.5° of noise about each axis, a 2° yaw bias and a 20 ms lag. The test
+of a calibration is the issue's: the tilt-compensated heading of 2000 static poses in that
+envelope against the truth.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from rumbo.cli import main
+from rumbo.earth.geomag import field as geomagnetic_field
+from rumbo.io import read_log
+from rumbo.model import Calibration
+from rumbo.pipeline import EarthField, Settings, calibrate
+from rumbo.sim import MONTEVIDEO_2012_FIELD_NED_UT
+
+pytest.importorskip("pymavlink")
+pytest.importorskip("pyulog")
+pytest.importorskip("rosbags")
+from dataflash_writer import flight_messages, write_text  # noqa: E402
+from ros2_writer import write_flight_bag  # noqa: E402
+from ulog_writer import INFO, flight_topics, write_ulog  # noqa: E402
+from vehicle_flight import GPS_MINUS_UTC, heading_error_deg, simulate_vehicle_flight  # noqa: E402
+
+#: The issue's bar: heading on static poses in the envelope within 0.2° RMS of the truth.
+HEADING_RMS_DEG = 0.2
+YAW_BIAS_DEG, LAG_S = 2.0, 0.02
+#: Each format's magnetometer unit, in gauss (the simulation's): milligauss, gauss, microtesla.
+RAW_SCALE = {"dataflash": 1000.0, "ulog": 1.0, "ros2": 100.0}
+
+
+@pytest.fixture(scope="module")
+def flight():
+    return simulate_vehicle_flight(60.0, yaw_bias_deg=YAW_BIAS_DEG, lag_s=LAG_S)
+
+
+@pytest.fixture(scope="module")
+def logs(flight, tmp_path_factory):
+    """The flight as an ArduPilot text log, a PX4 ULog and a ROS 2 bag."""
+    folder = tmp_path_factory.mktemp("flight")
+    paths = {"dataflash": folder / "flight.log", "ulog": folder / "flight.ulg", "ros2": folder / "bag"}
+    write_text(paths["dataflash"], flight_messages(flight.flight, gps_minus_utc=GPS_MINUS_UTC))
+    write_ulog(paths["ulog"], flight_topics(flight.flight), info=INFO)
+    write_flight_bag(paths["ros2"], flight.flight)
+    return paths
+
+
+def rms(values) -> float:
+    return float(np.sqrt(np.mean(np.square(values))))
+
+
+@pytest.mark.parametrize("kind", ["dataflash", "ulog", "ros2"])
+def test_done_when_the_log_alone_gives_the_heading(kind, logs, tmp_path, capsys):
+    output = tmp_path / "cal.json"
+    assert main(["fit", str(logs[kind]), "--method", "orientations", "--heading-offset", "-o", str(output)]) == 0
+    captured = capsys.readouterr()
+    assert "WMM-2010's at the log's median GPS position" in captured.err
+    error = heading_error_deg(Calibration.load(output), raw_scale=RAW_SCALE[kind])
+    assert rms(error) < HEADING_RMS_DEG, (kind, rms(error))
+    document = json.loads(output.read_text())
+    # The WMM at the logged position and date is the simulation's field (WMM2010, Montevideo, 2012-07-01).
+    field = document["reference_field"]
+    assert field["model"] == "WMM-2010" and field["units"] == "uT"
+    np.testing.assert_allclose([field["north"], field["east"], field["down"]], MONTEVIDEO_2012_FIELD_NED_UT, atol=0.005)
+    # The yaw bias: true yaw = logged yaw + offset, to within 4 standard deviations (and 0.2°: the
+    # attitude noise and the lag's yaw share, 20 ms at the path's mean yaw rate of 9°/s).
+    orientations = document["orientations"]
+    offset, std = orientations["heading_offset_deg"], orientations["heading_offset_std_deg"]
+    assert abs(offset + YAW_BIAS_DEG) < max(4 * std, 0.2), (offset, std)
+    attitude = orientations["attitude"]
+    assert attitude["logged"] and not attitude["reference"] and attitude["rows"] == 3000
+    assert attitude["lag_assumed_s"] == 0.0
+    # How far the attitudes are trusted: their 0.5° of noise about each axis shows as about
+    # 0.5·√2 = 0.71° across the field, with the magnetometer's 2 mG (0.5°) on top: 0.87°.
+    assert 0.7 < attitude["residual_angle_rms_deg"] < 1.2
+    # The residuals find the 20 ms lag the log has (within 4 jackknife standard errors).
+    assert abs(attitude["lag_estimate_s"] - LAG_S) < 4 * attitude["lag_std_s"] + 0.002
+    assert "attitude trust" in captured.out and "lag assumed none" in captured.out
+
+
+@pytest.fixture(scope="module")
+def ulog(logs):
+    return read_log(logs["ulog"])
+
+
+def test_without_the_heading_offset_the_yaw_bias_stays_in_the_heading(ulog):
+    result = calibrate(ulog, Settings(method="orientations"))
+    error = heading_error_deg(result.calibration)
+    # A logged yaw 2° east of the truth turns the calibrated frame back: the heading errs by most
+    # of the bias (a turn about the world's vertical is a body-fixed turn only when level, so K
+    # absorbs a part of it at the tilts of the flight).
+    assert YAW_BIAS_DEG / 2 < np.mean(error) < YAW_BIAS_DEG and rms(error) > 5 * HEADING_RMS_DEG
+
+
+def test_an_explicit_field_overrides_the_log_and_the_residuals_say_when_it_is_wrong(ulog):
+    berlin = EarthField.from_model(geomagnetic_field(52.51, 13.32, 0.0, "2012-07-01"))  # dip +68°, not -40°
+    result = calibrate(ulog, Settings(method="orientations", heading_offset=True, earth_field=berlin))
+    assert result.earth_field is berlin
+    assert result.orientations["field_ned"] == pytest.approx(list(berlin.ned))
+    # A full K absorbs much of the wrong field, not all: the residual angle is over ten times the
+    # right field's (0.9°), and a note says what to check.
+    assert result.orientations["attitude"]["residual_angle_rms_deg"] > 10.0
+    assert any("check the field" in note for note in result.notes)
+    assert not any("the log's median GPS position" in note for note in result.notes)
+
+
+def error_line(argv: list[str], capsys) -> str:
+    """The one error line of a run that exits 2 (after the reader's notes)."""
+    assert main(argv) == 2
+    lines = capsys.readouterr().err.splitlines()
+    errors = [line for line in lines if line.startswith("rumbo: error: ")]
+    assert len(errors) == 1 and lines[-1] == errors[0], lines
+    return errors[0]
+
+
+def test_a_log_without_gps_gets_one_line_and_exit_2(flight, tmp_path, capsys):
+    path = tmp_path / "no_gps.log"
+    write_text(path, [message for message in flight_messages(flight.flight) if message[0] != "GPS"])
+    error = error_line(["fit", str(path), "--method", "orientations"], capsys)
+    assert "has no GPS position or date" in error and "--field N,E,D" in error and "--location" in error
+
+
+def test_without_gps_the_field_or_the_site_is_enough(flight, tmp_path, capsys):
+    path = tmp_path / "no_gps.ulg"
+    write_ulog(path, [topic for topic in flight_topics(flight.flight) if topic[0] != "sensor_gps"], info=INFO)
+    field = ",".join(f"{value:.4f}" for value in MONTEVIDEO_2012_FIELD_NED_UT)
+    assert main(["fit", str(path), "--method", "orientations", "--heading-offset", "--field", field, "--json"]) == 0
+    document = json.loads(capsys.readouterr().out)
+    assert document["units"] == "uT" and "reference_field" not in document
+    assert rms(heading_error_deg(Calibration.from_dict(document))) < HEADING_RMS_DEG
+    site = ["--location", "-34.90,-56.16", "--date", "2012-07-01", "--heading-offset", "--json"]
+    assert main(["fit", str(path), "--method", "orientations", *site]) == 0
+    document = json.loads(capsys.readouterr().out)
+    assert document["reference_field"]["model"] == "WMM-2010"
+    assert rms(heading_error_deg(Calibration.from_dict(document))) < HEADING_RMS_DEG
+
+
+def test_field_units_apply_to_the_field_from_the_log(ulog):
+    result = calibrate(ulog, Settings(method="orientations", heading_offset=True, field_units="gauss"))
+    assert result.calibration.units == "gauss"
+    assert result.calibration.field_strength == pytest.approx(np.linalg.norm(MONTEVIDEO_2012_FIELD_NED_UT) / 100, 1e-4)
