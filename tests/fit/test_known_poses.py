@@ -203,3 +203,58 @@ def test_attitudes_from_euler_matches_scipy():
     assert np.allclose(attitudes_from_euler(angles).as_matrix(), expected)
     single = attitudes_from_euler(Rotation.from_euler("z", 10, degrees=True))
     assert len(single) == 1
+
+
+def test_sample_weights_of_zero_leave_rows_out_exactly():
+    recording = table(sensor(noise=1.0), per_pose=10)
+    weights = np.ones(len(recording.magnetometer))
+    weights[::3] = 0.0
+    kept = weights > 0
+    weighted = OrientationCalibrator(field_ned=FIELD, robust=False, estimate_heading_offset=True).fit(
+        recording.magnetometer, recording.attitude, sample_weight=weights
+    )
+    dropped = OrientationCalibrator(field_ned=FIELD, robust=False, estimate_heading_offset=True).fit(
+        recording.magnetometer[kept], recording.attitude[kept]
+    )
+    assert weighted.calibration_.allclose(dropped.calibration_, atol=1e-10)
+    assert weighted.heading_offset_deg_ == pytest.approx(dropped.heading_offset_deg_, abs=1e-7)  # the minimiser's tolerance
+    # A common scale of the weights changes nothing, robust or not.
+    for robust in (False, True):
+        one = OrientationCalibrator(field_ned=FIELD, robust=robust).fit(
+            recording.magnetometer, recording.attitude, sample_weight=weights
+        )
+        ten = OrientationCalibrator(field_ned=FIELD, robust=robust).fit(
+            recording.magnetometer, recording.attitude, sample_weight=10.0 * weights
+        )
+        assert one.calibration_.allclose(ten.calibration_, atol=1e-10)
+        assert np.allclose(one.robust_weights_, ten.robust_weights_)
+    # The expected field is Rᵀ F of each pose (F turned by the offset when one is estimated).
+    assert np.allclose(one.expected_, recording.attitude.inv().apply(FIELD), atol=1e-12)
+
+
+def test_a_down_weighted_wrong_pose_is_outweighed_without_robust_weights():
+    recording = table(sensor(noise=0.5), per_pose=10)
+    angles = np.repeat(np.array(SEED_TABLE_POSES_DEG), 10, axis=0)
+    angles[:10, 0] += 20.0  # the first pose's yaw written wrongly
+    weights = np.ones(len(angles))
+    weights[:10] = 1e-6
+    plain = OrientationCalibrator(field_ned=FIELD, robust=False).fit(recording.magnetometer, angles)
+    weighted = OrientationCalibrator(field_ned=FIELD, robust=False).fit(recording.magnetometer, angles, weights)
+    expected = truth(sensor())
+    assert not plain.calibration_.allclose(expected, atol=0.02)
+    assert np.allclose(weighted.calibration_.hard_iron_offset, expected.hard_iron_offset, atol=0.5)
+
+
+@pytest.mark.parametrize(
+    "weights, message",
+    [
+        (np.ones(5), "must be 180 numbers"),
+        (-np.ones(180), "non-negative"),
+        (np.full(180, np.nan), "must be finite"),
+        (np.r_[np.ones(3), np.zeros(177)], "fewer than"),
+    ],
+)
+def test_bad_sample_weights(weights, message):
+    recording = table(sensor(), per_pose=10)
+    with pytest.raises(InputError, match=message):
+        OrientationCalibrator(field_ned=FIELD).fit(recording.magnetometer, recording.attitude, sample_weight=weights)

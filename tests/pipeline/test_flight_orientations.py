@@ -9,17 +9,22 @@ envelope against the truth.
 
 from __future__ import annotations
 
+import datetime
 import json
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
+from rumbo.assess.world_field import world_field
 from rumbo.cli import main
 from rumbo.earth.geomag import field as geomagnetic_field
-from rumbo.io import read_log
+from rumbo.errors import InputError
+from rumbo.fit.known_poses import OrientationCalibrator
+from rumbo.io import SensorLog, read_log
 from rumbo.model import Calibration
 from rumbo.pipeline import EarthField, Settings, calibrate
-from rumbo.sim import MONTEVIDEO_2012_FIELD_NED_UT
+from rumbo.sim import MONTEVIDEO_2012_FIELD_NED_UT, Accelerometer, Gyroscope, simulate_recording
 
 pytest.importorskip("pymavlink")
 pytest.importorskip("pyulog")
@@ -27,7 +32,14 @@ pytest.importorskip("rosbags")
 from dataflash_writer import flight_messages, write_text  # noqa: E402
 from ros2_writer import write_flight_bag  # noqa: E402
 from ulog_writer import INFO, flight_topics, write_ulog  # noqa: E402
-from vehicle_flight import GPS_MINUS_UTC, heading_error_deg, simulate_vehicle_flight  # noqa: E402
+from vehicle_flight import (  # noqa: E402
+    FIELD_GAUSS,
+    GPS_MINUS_UTC,
+    SENSOR,
+    heading_error_deg,
+    simulate_vehicle_flight,
+    vehicle_path,
+)
 
 #: The issue's bar: heading on static poses in the envelope within 0.2° RMS of the truth.
 HEADING_RMS_DEG = 0.2
@@ -146,3 +158,86 @@ def test_field_units_apply_to_the_field_from_the_log(ulog):
     result = calibrate(ulog, Settings(method="orientations", heading_offset=True, field_units="gauss"))
     assert result.calibration.units == "gauss"
     assert result.calibration.field_strength == pytest.approx(np.linalg.norm(MONTEVIDEO_2012_FIELD_NED_UT) / 100, 1e-4)
+
+
+def accelerating_log(seed: int = 3):
+    """A flight at 50 Hz whose vehicle accelerates at 0.5 g a third of the time, while its
+    estimator takes a part of that for tilt (3° nose up); 0.5° of attitude noise elsewhere."""
+    rate, n = 50.0, 3000
+    t = np.arange(n) / rate
+    rng = np.random.default_rng(seed)
+    attitude = vehicle_path(int(60 * 400))[::8]
+    accelerating = np.sin(2 * np.pi * t / 15.0) > 0.5
+    forward = attitude.apply([1.0, 0.0, 0.0]) * [1.0, 1.0, 0.0]
+    linear = 0.5 * forward / np.linalg.norm(forward, axis=1)[:, None] * accelerating[:, None]
+    recording = simulate_recording(
+        SENSOR, attitude=attitude, field_ned=FIELD_GAUSS, gyroscope=Gyroscope(noise=0.002), rate_hz=rate, seed=seed
+    )
+    specific_force = Accelerometer(noise=0.01).read(attitude, rng, linear_acceleration=linear)
+    fooled = Rotation.from_rotvec(np.outer(np.where(accelerating, np.radians(3.0), 0.0), [0.0, 1.0, 0.0]))
+    logged = attitude * fooled * Rotation.from_rotvec(rng.normal(0.0, np.radians(0.5), (n, 3)))
+    log = SensorLog(
+        recording.magnetometer,
+        accelerometer=specific_force,
+        accelerometer_units="g",
+        gyroscope=recording.gyroscope,
+        time=t,
+        attitude=logged.as_quat()[:, [3, 0, 1, 2]],
+        attitude_source="a simple AHRS",
+        magnetometer_units="gauss",
+    )
+    return log, logged, accelerating
+
+
+def test_an_accelerating_vehicle_is_down_weighted():
+    log, logged, accelerating = accelerating_log()
+    field = EarthField(np.array(MONTEVIDEO_2012_FIELD_NED_UT))
+    result = calibrate(log, Settings(method="orientations", earth_field=field))
+    weights = result.orientations["attitude"]["weights"]
+    assert weights["halved_by_acceleration"] == int(accelerating.sum()) and weights["halved_by_turning"] == 0
+    # The same fit without the weights (Huber only) keeps a third of the log's 3° tilt error.
+    plain = OrientationCalibrator(field_ned=field.ned).fit(log.magnetometer, logged)
+    steady = OrientationCalibrator(field_ned=field.ned).fit(log.magnetometer[~accelerating], logged[~accelerating])
+    weighted, unweighted, ideal = (rms(heading_error_deg(c)) for c in (result.calibration, plain.calibration_,
+                                                                         steady.calibration_))  # fmt: skip
+    assert weighted < HEADING_RMS_DEG < unweighted
+    # Each accelerating row keeps a weight of 0.25 / (0.25 + (5 x 0.45)^2) = 0.047: a residue of the error.
+    assert ideal < weighted < unweighted / 4
+
+
+def test_field_of_log_takes_the_median_position_and_the_first_date():
+    from rumbo.pipeline.flight_log import field_of_log
+
+    start = datetime.datetime(2020, 3, 1, 23, 59, 50, tzinfo=datetime.timezone.utc)
+    position = np.array([[-16.5, 179.999, 10.0], [np.nan] * 3, [-16.5, -179.999, 30.0], [-16.5, 179.998, np.nan]])
+    log = SensorLog(np.zeros((4, 3)), position=position, start_utc=start, source="fiji.bin")
+    field, note = field_of_log(log, Settings(method="orientations"), "--method orientations")
+    expected = geomagnetic_field(-16.5, 179.999, 20.0, start)
+    assert field.geomagnetic.longitude_deg == pytest.approx(179.999)  # across the antimeridian, not 0
+    np.testing.assert_allclose(field.ned, expected.vector("uT"))
+    assert "2020-03-01" in note and "WMM-2020" in note
+    dated = SensorLog(np.zeros((4, 3)), position=position, source="x.bin")
+    with pytest.raises(InputError, match="x.bin has no date: give --field"):
+        field_of_log(dated, Settings(method="orientations"), "--method orientations")
+
+
+def test_broad_with_the_optical_reference_as_the_logged_attitude(shared_data):
+    # BROAD (Berlin): opt_quat as the log's attitude, the WMM field at TU Berlin in 2020, the
+    # optical frame's heading left to --heading-offset. The IMU's magnetometer is factory
+    # calibrated, so the fit can only align it: it must not make the world-frame heading spread
+    # worse than raw. The reference frame is aligned with magnetic north (within ±1.5°, BROAD's
+    # README), so the offset is the declination there (+4.4°) within that. The magnetometer lags
+    # the optical reference by about 14 ms (BROAD's README): the residuals show the attitude early.
+    berlin = EarthField.from_model(geomagnetic_field(52.512, 13.327, 50.0, "2020-06-01"))
+    for trial in ("02_undisturbed_slow_rotation_B", "05_undisturbed_slow_rotation_with_breaks_B"):
+        log = read_log(shared_data("broad", f"{trial}.hdf5"))
+        result = calibrate(log, Settings(method="orientations", earth_field=berlin, heading_offset=True))
+        attitude = result.orientations["attitude"]
+        assert attitude["reference"] and attitude["source"] == "optical reference (BROAD opt_quat)"
+        known = np.isfinite(log.attitude).all(axis=1)
+        raw = world_field(log.magnetometer[known], log.attitude[known])
+        calibrated = world_field(result.calibration.apply(log.magnetometer[known]), log.attitude[known])
+        assert calibrated.heading_spread_deg <= raw.heading_spread_deg, trial
+        assert calibrated.dip_deg == pytest.approx(berlin.inclination_deg, abs=0.5)
+        assert abs(result.orientations["heading_offset_deg"] - berlin.geomagnetic.declination_deg) < 1.5
+        assert -0.020 < attitude["lag_estimate_s"] < -0.010 and attitude["lag_std_s"] < 0.002

@@ -17,9 +17,10 @@ estimates.
 taken as ``σ² = σ0² + (τ ω)² + (β Δa)²``: the estimator's own error :data:`ATTITUDE_ERROR_DEG`,
 a timing error :data:`TIMING_ERROR_S` between the attitude's and the magnetometer's stamps
 times the turn rate ``ω`` (gyroscope, else the attitude's own rate), and the tilt error
-:data:`TILT_ERROR_PER_G_DEG` per g by which the accelerometer's magnitude departs from 1 g
-(an accelerating vehicle, whose estimator mistakes acceleration for tilt). The row's weight
-is ``σ0² / σ²``.
+:data:`TILT_ERROR_PER_G_DEG` per g of specific force the attitude does not explain,
+``Δa = |a − Rᵀ(0, 0, −1 g)|`` (an accelerating vehicle, whose estimator may take the
+acceleration for tilt, or an attitude whose tilt is simply wrong; at rest with a right
+attitude it is the accelerometer's noise). The row's weight is ``σ0² / σ²``.
 
 **Lag** (:func:`estimate_lag`). The fit assumes none. An attitude that is ``τ`` late predicts
 ``h(t − τ) ≈ h + τ (h × ω)`` for the body field ``h`` turning at body rate ``ω``, so the
@@ -229,7 +230,7 @@ class AttitudeWeights:
     def to_dict(self) -> dict[str, object]:
         return {
             "model": f"sigma^2 = {ATTITUDE_ERROR_DEG:g}^2 + ({TIMING_ERROR_S:g} s * rate)^2 + "
-            f"({TILT_ERROR_PER_G_DEG:g} deg/g * ||a| - 1 g|)^2 deg^2",
+            f"({TILT_ERROR_PER_G_DEG:g} deg/g * |a - R^T g|)^2 deg^2",
             "halved_by_turning": self.turning,
             "halved_by_acceleration": self.accelerating,
             "rate_from": self.rate_source,
@@ -237,18 +238,22 @@ class AttitudeWeights:
         }
 
 
-def _acceleration_excess_g(log: SensorLog, rows: np.ndarray) -> np.ndarray | None:
-    """``| |a| - 1 g |`` in g of the rows (|a| scaled by its median when not in g)."""
+def _acceleration_g(log: SensorLog, poses: LoggedPoses) -> np.ndarray | None:
+    """``|a − Rᵀ(0, 0, −1 g)|`` in g per row of ``poses``: the specific force the attitude does
+    not explain (a linear acceleration, or an attitude whose tilt is wrong); the accelerometer
+    is scaled by its median magnitude when it is not in g."""
     if log.accelerometer is None:
         return None
-    magnitude = np.linalg.norm(np.asarray(log.accelerometer, dtype=float)[rows], axis=1)
+    measured = np.asarray(log.accelerometer, dtype=float)[poses.rows]
+    magnitude = np.linalg.norm(measured, axis=1)
     finite = np.isfinite(magnitude)
     if not finite.any():
         return None
     one_g = 1.0 if log.accelerometer_units == "g" else float(np.median(magnitude[finite]))
     if not one_g > 0:
         return None
-    return np.where(finite, np.abs(magnitude / one_g - 1.0), 0.0)
+    expected = poses.rotation.inv().apply([0.0, 0.0, -1.0])
+    return np.where(finite, np.linalg.norm(measured / one_g - expected, axis=1), 0.0)
 
 
 def attitude_weights(log: SensorLog, poses: LoggedPoses, rates: np.ndarray | None) -> AttitudeWeights:
@@ -258,7 +263,7 @@ def attitude_weights(log: SensorLog, poses: LoggedPoses, rates: np.ndarray | Non
     turning_part = np.zeros(n)
     if rates is not None:
         turning_part = (TIMING_ERROR_S * np.degrees(np.linalg.norm(rates, axis=1))) ** 2
-    excess = _acceleration_excess_g(log, poses.rows)
+    excess = _acceleration_g(log, poses)
     accelerating_part = np.zeros(n) if excess is None else (TILT_ERROR_PER_G_DEG * excess) ** 2
     weights = base / (base + turning_part + accelerating_part)
     return AttitudeWeights(
