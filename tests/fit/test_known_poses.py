@@ -217,7 +217,9 @@ def test_sample_weights_of_zero_leave_rows_out_exactly():
         recording.magnetometer[kept], recording.attitude[kept]
     )
     assert weighted.calibration_.allclose(dropped.calibration_, atol=1e-10)
-    assert weighted.heading_offset_deg_ == pytest.approx(dropped.heading_offset_deg_, abs=1e-7)  # the minimiser's tolerance
+    assert weighted.heading_offset_deg_ == pytest.approx(
+        dropped.heading_offset_deg_, abs=1e-7
+    )  # the minimiser's tolerance
     # A common scale of the weights changes nothing, robust or not.
     for robust in (False, True):
         one = OrientationCalibrator(field_ned=FIELD, robust=robust).fit(

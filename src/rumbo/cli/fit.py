@@ -222,7 +222,7 @@ def format_card_result(result: CardResult, document: dict) -> str:
     if "rms_deg" in tilt:
         lines.append(
             f"tilt              {tilt['rms_deg']:.1f} deg RMS ({tilt['max_deg']:.1f} max, from {tilt['known_from']}): "
-            f"a level compass errs {tilt['heeling_error_rms_deg']:.1f} deg RMS from it (removed from the fit)"
+            f"a level compass errs {tilt['heeling_error_rms_deg']:.1f} deg RMS from it (levelled before the fit)"
         )
     lines.append(
         f"tilt limit        {tilt['limit_deg']:.1f} deg (a level compass errs 1 deg there at the dip of "

@@ -17,10 +17,12 @@ which holds exactly for any linear distortion of the horizontal field, ``m = P f
 ``𝔄 = (P21 − P12)/2λ``, ``𝔅 = q_x/λH``, ``ℭ = q_y/λH``, ``𝔇 = (P11 − P22)/2λ``,
 ``𝔈 = (P21 + P12)/2λ`` (body x forward, y right). It is linear in the five coefficients,
 so one least-squares solve fits it; rumbo fits the exact equation, so the card stays right
-when the deviation is tens of degrees, and reports ``A = asin 𝔄`` ... in degrees, the
-classic coefficients. Given ``h`` the deviation is closed-form:
-``α sin d − β cos d = γ`` with ``α = 1 − 𝔇 cos 2h + 𝔈 sin 2h``, ``β = 𝔄 + 𝔇 sin 2h + 𝔈 cos 2h``,
-``γ = 𝔅 sin h + ℭ cos h``.
+when the deviation is tens of degrees, and reports 𝔄..𝔈 in degrees (× 180/π) as the classic
+A..E. Given ``h`` the deviation is closed-form: ``α sin d − β cos d = γ`` with
+``α = 1 − 𝔇 cos 2h + 𝔈 sin 2h``, ``β = 𝔄 + 𝔇 sin 2h + 𝔈 cos 2h``, ``γ = 𝔅 sin h + ℭ cos h``;
+of its two roots the one whose field points along the compass counts (Smith's denominator
+``cos d + 𝔄 sin d + 𝔅 cos h − ℭ sin h + 𝔇 cos(2h + d) − 𝔈 sin(2h + d)`` positive), and a
+heading with none is one the compass never shows (hard iron stronger than the horizontal field).
 
 The fit weighs each equation by ``1/R²`` (``R = |(α, β)|``, the equation's slope in ``d``), so
 it minimises the deviations' own residuals, with Huber weights against outlying references;
@@ -63,7 +65,7 @@ class DeviationCard:
     Attributes
     ----------
     coefficients : tuple of 5 floats
-        𝔄, 𝔅, ℭ, 𝔇, 𝔈 (dimensionless: sines of the classic A..E).
+        𝔄, 𝔅, ℭ, 𝔇, 𝔈 (dimensionless: the classic A..E in radians, for small deviations).
     compass : str
         Which compass heading the card corrects.
 
@@ -83,11 +85,9 @@ class DeviationCard:
 
     @property
     def coefficients_deg(self) -> dict[str, float]:
-        """The classic A..E in degrees (``asin`` of the exact ones), rounded to 0.001°."""
-        return {
-            name: round(float(np.degrees(np.arcsin(np.clip(value, -1.0, 1.0)))), 3)
-            for name, value in zip(COEFFICIENT_NAMES, self.coefficients)
-        }
+        """The classic A..E in degrees: the exact coefficients as radians (the small-deviation
+        form ``d ≈ 𝔄 + 𝔅 sin h + ...``), rounded to 0.001°."""
+        return {name: round(float(np.degrees(value)), 3) for name, value in zip(COEFFICIENT_NAMES, self.coefficients)}
 
     def deviation_deg(self, compass_heading_deg: Any) -> np.ndarray:
         """The deviation (degrees, east positive) to add to each compass heading; NaN where
@@ -100,8 +100,23 @@ class DeviationCard:
         radius = np.hypot(alpha, beta)
         with np.errstate(invalid="ignore", divide="ignore"):
             ratio = gamma / radius
-        solution = np.arctan2(beta, alpha) + np.arcsin(np.where(np.abs(ratio) <= 1.0, ratio, np.nan))
-        return _wrap180(np.degrees(solution))
+        angle = np.arcsin(np.where(np.abs(ratio) <= 1.0, ratio, np.nan))
+        phase = np.arctan2(beta, alpha)
+        # The equation says the measured field is parallel to the compass's direction, or opposite to
+        # it: a solution counts where it points along (Smith's denominator is positive).
+        candidates = np.stack([phase + angle, phase + np.pi - angle])
+        along = (
+            np.cos(candidates)
+            + d * np.cos(2 * h + candidates)
+            - e * np.sin(2 * h + candidates)
+            + a * np.sin(candidates)
+            + b * np.cos(h)
+            - c * np.sin(h)
+        )
+        wrapped = np.degrees(np.arctan2(np.sin(candidates), np.cos(candidates)))
+        ranked = np.where(along > 0, np.abs(wrapped), np.inf)
+        best = np.take_along_axis(wrapped, np.argmin(ranked, axis=0)[None], axis=0)[0]
+        return np.where(np.isfinite(ranked.min(axis=0)), best, np.nan)
 
     def magnetic_heading_deg(self, compass_heading_deg: Any) -> np.ndarray:
         """Compass heading + deviation, in ``[0, 360)``."""
@@ -134,7 +149,7 @@ class DeviationCard:
         if not isinstance(document, dict) or document.get("kind") != CARD_KIND:
             raise InputError('not a deviation card: its JSON has no "kind": "deviation_card"')
         try:
-            values = as_vector([document["coefficients"][name] for name in COEFFICIENT_NAMES], "coefficients")
+            values = as_vector([document["coefficients"][name] for name in COEFFICIENT_NAMES], "coefficients", size=5)
         except (KeyError, TypeError) as exc:
             raise InputError(f"the deviation card's coefficients A..E are incomplete: {exc}") from None
         return cls(tuple(float(v) for v in values), str(document.get("compass", cls.compass)))  # type: ignore[arg-type]

@@ -11,9 +11,11 @@ median GPS position and date), and fits the card of :mod:`rumbo.fit.deviation` t
 horizontal axes: heading north and rolled ``θ``, it errs by ``atan(tan|I| sin θ)`` at
 inclination ``I`` — 1° already at 1.2° of tilt at Montevideo's 40° of dip, 8.6° at 5° of
 tilt at 60°. Where the log knows each sample's tilt (its attitude, the pose columns, else
-the accelerometer with the reference heading) rumbo removes that error of a perfect
-compass from each observed deviation, so a rolling hull leaves the card right; the error
-stays in every reading a 2-D compass makes in use, which no card can remove. The run
+the accelerometer with the reference heading) rumbo levels each sample first
+(:func:`levelled`: it takes away the change the tilt makes in the body field, in raw units
+by the horizontal scale of the swing's circle, then by the soft iron a first card implies), so
+a rolling or heeling hull leaves the card right; the error stays in every
+reading a 2-D compass makes in use, which no card can remove. The run
 states the limit ``θ₁ = asin(tan 1° / tan|I|)`` (the tilt at which the heeling error alone
 reaches 1°), warns when the log's heeling error is above 1° RMS, and refuses above
 :data:`MAX_HEELING_ERROR_DEG` RMS: then calibrate in 3-D (``--method orientations``) and
@@ -45,6 +47,8 @@ __all__ = [
     "deviation_card",
     "course_over_ground",
     "level_heading",
+    "levelled",
+    "horizontal_scale",
     "heeling_error_deg",
     "tilt_limit_deg",
     "HEELING_ERROR_LIMIT_DEG",
@@ -106,6 +110,61 @@ def heeling_error_deg(attitude: Rotation, field_ned: Any) -> np.ndarray:
     nose = attitude.apply([1.0, 0.0, 0.0])
     magnetic = np.degrees(np.arctan2(nose[:, 1], nose[:, 0]) - np.arctan2(field[1], field[0]))
     return _wrap180(shown - magnetic)
+
+
+def horizontal_scale(samples: Any, field_ned: Any) -> float:
+    """Raw units per field unit of a compass's horizontal axes: the radius of the circle its
+    horizontal readings trace over a swing (a least-squares circle, so hard iron does not
+    count) over the horizontal field; the median reading's when the circle is undetermined.
+
+    Examples
+    --------
+    >>> angle = np.radians(np.arange(0.0, 360.0, 10.0))
+    >>> readings = np.column_stack([5 + 30 * np.cos(angle), -8 - 30 * np.sin(angle), np.zeros(36)])
+    >>> round(horizontal_scale(readings, [3.0, 4.0, 10.0]), 9)
+    6.0
+    """
+    horizontal = np.asarray(samples, dtype=float)[:, :2]
+    horizontal = horizontal[np.isfinite(horizontal).all(axis=1)]
+    field = float(np.hypot(*np.asarray(field_ned, dtype=float)[:2]))
+    design = np.column_stack([2 * horizontal, np.ones(len(horizontal))])
+    solution, _, rank, _ = np.linalg.lstsq(design, np.sum(horizontal**2, axis=1), rcond=None)
+    radius_squared = solution[2] + solution[0] ** 2 + solution[1] ** 2
+    if rank == 3 and radius_squared > 0:
+        return float(np.sqrt(radius_squared)) / field
+    return float(np.median(np.hypot(horizontal[:, 0], horizontal[:, 1]))) / field
+
+
+def levelled(samples: Any, attitude: Rotation, field_ned: Any, matrix: Any) -> np.ndarray:
+    """Raw samples as the compass would read them level at the same heading: each minus
+    ``P (Rᵀ F − R_levelᵀ F)``, the change its tilt makes in the body field, turned into raw units
+    by ``matrix`` ``P`` (2×2 on the horizontal axes, or a number: ``P = λ I``).
+
+    Examples
+    --------
+    A compass with a gain of 10 rolled 10° at heading north reads the vertical field on its y
+    axis; levelled, it reads the level field:
+
+    >>> field = np.array([17.4, -3.0, -14.8])
+    >>> rolled = Rotation.from_euler("ZYX", [[0.0, 0.0, 10.0]], degrees=True)
+    >>> np.round(levelled(10 * rolled.inv().apply(field), rolled, field, 10.0), 6) + 0.0
+    array([[ 174.,  -30., -148.]])
+    """
+    samples = np.array(samples, dtype=float)
+    field = np.asarray(field_ned, dtype=float)
+    nose = attitude.apply([1.0, 0.0, 0.0])
+    level = Rotation.from_euler("z", np.arctan2(nose[:, 1], nose[:, 0])[:, None])
+    change = attitude.inv().apply(field) - level.inv().apply(field)
+    scale = np.asarray(matrix, dtype=float) * (np.eye(2) if np.ndim(matrix) == 0 else 1.0)
+    samples[:, :2] -= change[:, :2] @ scale.T
+    samples[:, 2] -= change[:, 2] * float(np.sqrt(abs(np.linalg.det(scale))))
+    return samples
+
+
+def _soft_iron(card: DeviationCard, scale: float) -> np.ndarray:
+    """The horizontal soft iron ``P`` a card implies, at ``scale`` raw units per field unit."""
+    a, _, _, d, e = card.coefficients
+    return scale * np.array([[1.0 + d, e - a], [e + a, 1.0 - d]])
 
 
 def course_over_ground(
@@ -334,7 +393,7 @@ def _tilt_summary(
             "beyond_limit_fraction": float(np.mean(tilt > limit)),
             "heeling_error_rms_deg": float(np.sqrt(np.mean(heeling**2))),
             "heeling_error_max_deg": float(np.abs(heeling).max()),
-            "removed_from_the_fit": True,
+            "levelled_before_the_fit": True,
         }
     )
     return summary
@@ -346,8 +405,8 @@ def deviation_card(log: SensorLog | Loaded, settings: Settings | None = None) ->
     Examples
     --------
     A level compass with hard iron swung through every heading, its yaw known: ``B`` and
-    ``C`` are the hard iron's forward and right parts over the horizontal field (17.7 µT),
-    as angles (``asin(3 / 17.7)``, ``asin(−2 / 17.7)``):
+    ``C`` are the hard iron's forward and right parts over the horizontal field (17.70 µT),
+    in degrees (3 / 17.70 and −2 / 17.70 radians):
 
     >>> from rumbo.sim import Magnetometer, simulate_recording
     >>> yaw = np.arange(0.0, 360.0, 2.0)
@@ -357,7 +416,7 @@ def deviation_card(log: SensorLog | Loaded, settings: Settings | None = None) ->
     >>> field = EarthField(rec.field_ned)
     >>> result = deviation_card(log, Settings(method="deviation", earth_field=field))
     >>> result.card.coefficients_deg["B"], result.card.coefficients_deg["C"], result.fit.residual_rms_deg < 1e-9
-    (9.76, -6.489, True)
+    (9.713, -6.475, True)
     """
     settings = Settings(method="deviation") if settings is None else settings
     settings.check()
@@ -376,17 +435,26 @@ def deviation_card(log: SensorLog | Loaded, settings: Settings | None = None) ->
     )
     inclination = field.inclination_deg
     reference = _reference(log, settings)
-    compass = level_heading(log.magnetometer)
+    raw = np.asarray(log.magnetometer, dtype=float)
     heeling_all = None if reference.attitude is None else heeling_error_deg(reference.attitude, field.ned)
-    rows = np.isfinite(reference.heading_deg) & np.isfinite(compass)
+    rows = np.isfinite(reference.heading_deg) & np.isfinite(raw).all(axis=1)
     if heeling_all is not None:
         rows &= np.isfinite(heeling_all)
     if np.count_nonzero(rows) == 0:
         raise InputError(f"{log.source}: no sample has a reference heading ({reference.source})")
     heeling = None if heeling_all is None else heeling_all[rows]
-    observed = _wrap180(reference.heading_deg[rows] - declination - compass[rows])
-    if heeling is not None:
-        observed = _wrap180(observed + heeling)
+    scale = horizontal_scale(raw[rows], field.ned)
+    attitude = None if reference.attitude is None else reference.attitude[np.flatnonzero(rows)]
+
+    def swing(matrix: Any) -> tuple[np.ndarray, np.ndarray]:
+        """Compass headings (levelled by ``matrix`` when the tilt is known) and their deviations."""
+        samples = raw[rows] if attitude is None else levelled(raw[rows], attitude, field.ned, matrix)
+        compass = level_heading(samples)
+        return compass, _wrap180(reference.heading_deg[rows] - declination - compass)
+
+    compass, observed = swing(scale)
+    if attitude is not None:  # level again with the soft iron the first card implies
+        compass, observed = swing(_soft_iron(fit_deviation(compass, observed).card, scale))
     tilt = _tilt_summary(reference, rows, heeling, inclination)
     warnings: list[str] = []
     if heeling is not None:
@@ -402,11 +470,11 @@ def deviation_card(log: SensorLog | Loaded, settings: Settings | None = None) ->
             )
         if error > HEELING_ERROR_LIMIT_DEG:
             warnings.append(
-                f"{words}, whatever its card (the card itself is corrected for it); the card holds within "
+                f"{words}, whatever its card (the card is fitted to the samples levelled); the card holds within "
                 f"{HEELING_ERROR_LIMIT_DEG:g} deg below {tilt['limit_deg']:.1f} deg of tilt: tilt-compensate with "
                 "--method orientations"
             )
-    fit = fit_deviation(compass[rows], observed)
+    fit = fit_deviation(compass, observed)
     if fit.largest_gap_deg > MAX_GAP_DEG:
         raise DegenerateDataError(
             f"the swing leaves {fit.largest_gap_deg:.0f} deg of compass headings without a sample (more than "
