@@ -17,6 +17,7 @@ import numpy as np
 from flight_support import BASE_HZ, BOOT_US, METRES_PER_DEGREE, Flight
 from scipy.spatial.transform import Rotation
 
+from rumbo.io import SensorLog
 from rumbo.model import Calibration
 from rumbo.orientation.heading import tilt_compensated
 from rumbo.sim import MONTEVIDEO_2012_FIELD_NED_UT, Accelerometer, Gyroscope, Magnetometer, simulate_recording
@@ -203,3 +204,32 @@ def true_deviation_deg(compass_heading_deg: np.ndarray, sensor: Magnetometer = R
     deviation = (yaw - declination - shown + 180.0) % 360.0 - 180.0
     order = np.argsort(shown)
     return np.interp(np.mod(compass_heading_deg, 360.0), shown[order], deviation[order], period=360.0)
+
+
+def accelerating_log(seed: int = 3):
+    """A flight at 50 Hz whose vehicle accelerates at 0.5 g a third of the time, while its
+    estimator takes a part of that for tilt (3° nose up); 0.5° of attitude noise elsewhere."""
+    rate, n = 50.0, 3000
+    t = np.arange(n) / rate
+    rng = np.random.default_rng(seed)
+    attitude = vehicle_path(int(60 * 400))[::8]
+    accelerating = np.sin(2 * np.pi * t / 15.0) > 0.5
+    forward = attitude.apply([1.0, 0.0, 0.0]) * [1.0, 1.0, 0.0]
+    linear = 0.5 * forward / np.linalg.norm(forward, axis=1)[:, None] * accelerating[:, None]
+    recording = simulate_recording(
+        SENSOR, attitude=attitude, field_ned=FIELD_GAUSS, gyroscope=Gyroscope(noise=0.002), rate_hz=rate, seed=seed
+    )
+    specific_force = Accelerometer(noise=0.01).read(attitude, rng, linear_acceleration=linear)
+    fooled = Rotation.from_rotvec(np.outer(np.where(accelerating, np.radians(3.0), 0.0), [0.0, 1.0, 0.0]))
+    logged = attitude * fooled * Rotation.from_rotvec(rng.normal(0.0, np.radians(0.5), (n, 3)))
+    log = SensorLog(
+        recording.magnetometer,
+        accelerometer=specific_force,
+        accelerometer_units="g",
+        gyroscope=recording.gyroscope,
+        time=t,
+        attitude=logged.as_quat()[:, [3, 0, 1, 2]],
+        attitude_source="a simple AHRS",
+        magnetometer_units="gauss",
+    )
+    return log, logged, accelerating

@@ -14,7 +14,6 @@ import json
 
 import numpy as np
 import pytest
-from scipy.spatial.transform import Rotation
 
 from rumbo.assess.world_field import world_field
 from rumbo.cli import main
@@ -24,7 +23,7 @@ from rumbo.fit.known_poses import OrientationCalibrator
 from rumbo.io import SensorLog, read_log
 from rumbo.model import Calibration
 from rumbo.pipeline import EarthField, Settings, calibrate
-from rumbo.sim import MONTEVIDEO_2012_FIELD_NED_UT, Accelerometer, Gyroscope, simulate_recording
+from rumbo.sim import MONTEVIDEO_2012_FIELD_NED_UT
 
 pytest.importorskip("pymavlink")
 pytest.importorskip("pyulog")
@@ -32,14 +31,7 @@ pytest.importorskip("rosbags")
 from dataflash_writer import flight_messages, write_text  # noqa: E402
 from ros2_writer import write_flight_bag  # noqa: E402
 from ulog_writer import INFO, flight_topics, write_ulog  # noqa: E402
-from vehicle_flight import (  # noqa: E402
-    FIELD_GAUSS,
-    GPS_MINUS_UTC,
-    SENSOR,
-    heading_error_deg,
-    simulate_vehicle_flight,
-    vehicle_path,
-)
+from vehicle_flight import GPS_MINUS_UTC, accelerating_log, heading_error_deg, simulate_vehicle_flight  # noqa: E402
 
 #: The issue's bar: heading on static poses in the envelope within 0.2° RMS of the truth.
 HEADING_RMS_DEG = 0.2
@@ -158,35 +150,6 @@ def test_field_units_apply_to_the_field_from_the_log(ulog):
     result = calibrate(ulog, Settings(method="orientations", heading_offset=True, field_units="gauss"))
     assert result.calibration.units == "gauss"
     assert result.calibration.field_strength == pytest.approx(np.linalg.norm(MONTEVIDEO_2012_FIELD_NED_UT) / 100, 1e-4)
-
-
-def accelerating_log(seed: int = 3):
-    """A flight at 50 Hz whose vehicle accelerates at 0.5 g a third of the time, while its
-    estimator takes a part of that for tilt (3° nose up); 0.5° of attitude noise elsewhere."""
-    rate, n = 50.0, 3000
-    t = np.arange(n) / rate
-    rng = np.random.default_rng(seed)
-    attitude = vehicle_path(int(60 * 400))[::8]
-    accelerating = np.sin(2 * np.pi * t / 15.0) > 0.5
-    forward = attitude.apply([1.0, 0.0, 0.0]) * [1.0, 1.0, 0.0]
-    linear = 0.5 * forward / np.linalg.norm(forward, axis=1)[:, None] * accelerating[:, None]
-    recording = simulate_recording(
-        SENSOR, attitude=attitude, field_ned=FIELD_GAUSS, gyroscope=Gyroscope(noise=0.002), rate_hz=rate, seed=seed
-    )
-    specific_force = Accelerometer(noise=0.01).read(attitude, rng, linear_acceleration=linear)
-    fooled = Rotation.from_rotvec(np.outer(np.where(accelerating, np.radians(3.0), 0.0), [0.0, 1.0, 0.0]))
-    logged = attitude * fooled * Rotation.from_rotvec(rng.normal(0.0, np.radians(0.5), (n, 3)))
-    log = SensorLog(
-        recording.magnetometer,
-        accelerometer=specific_force,
-        accelerometer_units="g",
-        gyroscope=recording.gyroscope,
-        time=t,
-        attitude=logged.as_quat()[:, [3, 0, 1, 2]],
-        attitude_source="a simple AHRS",
-        magnetometer_units="gauss",
-    )
-    return log, logged, accelerating
 
 
 def test_an_accelerating_vehicle_is_down_weighted():
