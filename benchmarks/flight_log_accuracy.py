@@ -47,7 +47,7 @@ from rumbo.fit.deviation import fit_deviation  # noqa: E402
 from rumbo.fit.known_poses import OrientationCalibrator  # noqa: E402
 from rumbo.io import SensorLog, read_log  # noqa: E402
 from rumbo.pipeline import EarthField, Settings, calibrate, deviation_card  # noqa: E402
-from rumbo.pipeline.deviation import level_heading  # noqa: E402
+from rumbo.pipeline.level_compass import level_heading  # noqa: E402
 from rumbo.sim import Accelerometer, simulate_recording  # noqa: E402
 
 HEADINGS = np.arange(0.0, 360.0, 1.0)

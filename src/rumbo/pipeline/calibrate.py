@@ -28,7 +28,7 @@ from ..fit.select import MethodChoice, choose_method, simplicity
 from ..fit.static import check_accelerometer
 from ..io import SensorLog
 from ..model import Calibration
-from .flight_log import POSE_COLUMNS, attitude_weights, body_rates, estimate_lag, field_of_log, logged_poses
+from .flight_log import POSE_COLUMNS, attitude_summary, attitude_weights, body_rates, field_of_log, logged_poses
 from .load import Loaded
 from .settings import EarthField, Settings
 
@@ -210,7 +210,7 @@ def _known_orientations(log: SensorLog, settings: Settings) -> Result:
         "heading_offset_deg": calibrator.heading_offset_deg_ if settings.heading_offset else None,
         "heading_offset_std_deg": calibrator.heading_offset_std_deg_ if settings.heading_offset else None,
         "downweighted_rows": int(np.count_nonzero(calibrator.robust_weights_ < 0.5)),
-        "attitude": _attitude_summary(log, samples, poses, calibrator, rates, prior),
+        "attitude": attitude_summary(log, samples, poses, calibrator, rates, prior),
     }
     notes = tuple(note for note in (field_note,) if note)
     disagreement = summary["attitude"]["residual_angle_rms_deg"]
@@ -239,32 +239,6 @@ def _known_orientations(log: SensorLog, settings: Settings) -> Result:
         earth_field=field,
         notes=notes,
     )
-
-
-def _attitude_summary(log, samples, poses, calibrator, rates, prior) -> dict[str, Any]:
-    """Where the poses came from and how far the residuals say they can be trusted."""
-    expected, residuals, weights = calibrator.expected_, calibrator.residuals_, calibrator.weights_
-    calibrated = expected + residuals
-    cosine = np.einsum("ij,ij->i", calibrated, expected) / (
-        np.linalg.norm(calibrated, axis=1) * np.linalg.norm(expected, axis=1)
-    )
-    angle = np.degrees(np.arccos(np.clip(cosine, -1.0, 1.0)))
-    summary: dict[str, Any] = {
-        "source": poses.source,
-        "logged": poses.logged,
-        "reference": poses.reference,
-        "rows": int(len(angle)),
-        "rows_without_attitude": poses.missing,
-        "residual_angle_rms_deg": float(np.sqrt(np.sum(weights * angle**2) / np.sum(weights))),
-        "residual_angle_p95_deg": float(np.percentile(angle, 95)),
-        "lag_assumed_s": 0.0,
-    }
-    if prior is not None:
-        summary["weights"] = prior.to_dict()
-    time = None if log.time is None else np.asarray(log.time, dtype=float)[poses.rows]
-    lag = None if rates is None or time is None else estimate_lag(samples, time, rates, expected, residuals, weights)
-    summary["lag_estimate_s"], summary["lag_std_s"] = (None, None) if lag is None else lag
-    return summary
 
 
 def _accelerometer_of(log: SensorLog) -> np.ndarray:

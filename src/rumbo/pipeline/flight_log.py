@@ -32,13 +32,14 @@ from __future__ import annotations
 
 import dataclasses
 import datetime
+from typing import Any
 
 import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..earth.geomag import field as geomagnetic_field
 from ..errors import InputError
-from ..fit.known_poses import attitudes_from_euler
+from ..fit.known_poses import OrientationCalibrator, attitudes_from_euler
 from ..io import SensorLog
 from ..io.log import REFERENCE_ATTITUDE_COLUMNS
 from .settings import EarthField, Settings
@@ -48,6 +49,7 @@ __all__ = [
     "logged_poses",
     "field_of_log",
     "attitude_weights",
+    "attitude_summary",
     "AttitudeWeights",
     "body_rates",
     "estimate_lag",
@@ -330,3 +332,39 @@ def estimate_lag(
     partial_lags = np.array([total_products - products[block].sum() for block in blocks]) / partial
     std = float(np.sqrt((_BLOCKS - 1) / _BLOCKS * np.sum((partial_lags - partial_lags.mean()) ** 2)))
     return lag, std
+
+
+def attitude_summary(
+    log: SensorLog,
+    samples: np.ndarray,
+    poses: LoggedPoses,
+    calibrator: OrientationCalibrator,
+    rates: np.ndarray | None,
+    prior: AttitudeWeights | None,
+) -> dict[str, Any]:
+    """Where a known-orientation fit's poses came from and how far its residuals say they can
+    be trusted: the residual angle between the calibrated and the expected field (RMS weighted
+    as fitted, and its 95th percentile), the lag assumed (none) and the one the residuals show,
+    and the weights' model and counts."""
+    expected, residuals, weights = calibrator.expected_, calibrator.residuals_, calibrator.weights_
+    calibrated = expected + residuals
+    cosine = np.einsum("ij,ij->i", calibrated, expected) / (
+        np.linalg.norm(calibrated, axis=1) * np.linalg.norm(expected, axis=1)
+    )
+    angle = np.degrees(np.arccos(np.clip(cosine, -1.0, 1.0)))
+    summary: dict[str, Any] = {
+        "source": poses.source,
+        "logged": poses.logged,
+        "reference": poses.reference,
+        "rows": int(len(angle)),
+        "rows_without_attitude": poses.missing,
+        "residual_angle_rms_deg": float(np.sqrt(np.sum(weights * angle**2) / np.sum(weights))),
+        "residual_angle_p95_deg": float(np.percentile(angle, 95)),
+        "lag_assumed_s": 0.0,
+    }
+    if prior is not None:
+        summary["weights"] = prior.to_dict()
+    time = None if log.time is None else np.asarray(log.time, dtype=float)[poses.rows]
+    lag = None if rates is None or time is None else estimate_lag(samples, time, rates, expected, residuals, weights)
+    summary["lag_estimate_s"], summary["lag_std_s"] = (None, None) if lag is None else lag
+    return summary
