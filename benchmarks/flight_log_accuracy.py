@@ -16,6 +16,7 @@ Run: ``.venv/bin/python benchmarks/flight_log_accuracy.py`` (about a minute).
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import sys
 import tempfile
@@ -35,6 +36,7 @@ from vehicle_flight import (  # noqa: E402
     GPS_MINUS_UTC,
     ROVER_SENSOR,
     accelerating_log,
+    glitch_topics,
     heading_error_deg,
     simulate_rover,
     simulate_vehicle_flight,
@@ -84,6 +86,16 @@ def orientations(folder: Path) -> None:
             f"| {attitude['residual_angle_rms_deg']:.2f}° "
             f"| {1000 * attitude['lag_estimate_s']:+.1f} ± {1000 * attitude['lag_std_s']:.1f} ms |"
         )
+    glitch = folder / "glitch.ulg"
+    write_ulog(glitch, glitch_topics(flight), info=INFO)
+    log = read_log(glitch)
+    flagged = calibrate(log, Settings(method="orientations", heading_offset=True))
+    blind = calibrate(dataclasses.replace(log, extra={}), Settings(method="orientations", heading_offset=True))
+    print(
+        f"\nEKF yaw 10° off for 10 s, flagged in estimator_status: heading RMS "
+        f"{rms(heading_error_deg(flagged.calibration)):.3f}° with the flags, {rms(heading_error_deg(blind.calibration)):.2f}° "
+        f"without ({flagged.orientations['attitude']['weights']['left_out_unhealthy']} samples left out)"
+    )
     log, logged, accelerating = accelerating_log()
     field = EarthField(FIELD_GAUSS * 100.0)
     weighted = calibrate(log, Settings(method="orientations", earth_field=field)).calibration

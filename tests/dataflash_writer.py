@@ -36,6 +36,8 @@ FORMATS = {
     # ArduCopter 3.4's: centidegrees (ATT) and an int16 current in centiamperes (CURR)
     "ATT_OLD": (74, "QccccCCCC", "TimeUS,DesRoll,Roll,DesPitch,Pitch,DesYaw,Yaw,ErrRP,ErrYaw"),
     "CURR": (75, "QhIhhhf", "TimeUS,Throttle,ThrInt,Volt,Curr,Vcc,CurrTot"),
+    # EKF3's health (AP_NavEKF3_Logging.cpp), the fields rumbo reads: fault (FS), timeout (TS), solution (SS)
+    "XKF4": (76, "QBfIBI", "TimeUS,C,SV,FS,TS,SS"),
 }
 #: Formats written under another message name (two definitions of ATT in one table).
 _NAMES = {"ATT_OLD": "ATT"}

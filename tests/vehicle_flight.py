@@ -16,6 +16,7 @@ import datetime
 import numpy as np
 from flight_support import BASE_HZ, BOOT_US, METRES_PER_DEGREE, Flight
 from scipy.spatial.transform import Rotation
+from ulog_writer import flight_topics
 
 from rumbo.io import SensorLog
 from rumbo.model import Calibration
@@ -233,3 +234,31 @@ def accelerating_log(seed: int = 3):
         magnetometer_units="gauss",
     )
     return log, logged, accelerating
+
+
+#: PX4's estimator_status fields rumbo reads (msg/EstimatorStatus.msg).
+ESTIMATOR_STATUS = [
+    ("uint64_t", "timestamp"),
+    ("uint64_t", "timestamp_sample"),
+    ("uint16_t", "solution_status_flags"),
+    ("uint32_t", "filter_fault_flags"),
+]
+
+
+def glitch_topics(flight: Flight, start_s: float = 20.0, stop_s: float = 30.0, yaw_error_deg: float = 10.0) -> list:
+    """The PX4 topics of ``flight`` with the EKF's yaw ``yaw_error_deg`` off from ``start_s`` to
+    ``stop_s`` and its ``estimator_status`` saying so there (no attitude solution); the tilt stays right."""
+    seconds = (flight.stamps_us - flight.stamps_us[0]) * 1e-6
+    wrong = (seconds >= start_s) & (seconds < stop_s)
+    turn = Rotation.from_euler("z", np.where(wrong, np.radians(yaw_error_deg), 0.0)[:, None])
+    turned = turn * Rotation.from_quat(flight.attitude[:, [1, 2, 3, 0]])
+    bad = dataclasses.replace(flight, attitude=_wxyz(turned))
+    index = bad.every("attitude")
+    stamps = bad.stamps_us[index].astype(np.uint64)
+    status = {
+        "timestamp": stamps,
+        "timestamp_sample": stamps,
+        "solution_status_flags": np.where(wrong[index], 0x3FE, 0x3FF).astype(np.uint16),  # bit 0: attitude
+        "filter_fault_flags": np.zeros(len(index), np.uint32),
+    }
+    return [*flight_topics(bad), ("estimator_status", 0, ESTIMATOR_STATUS, status)]

@@ -9,6 +9,7 @@ envelope against the truth.
 
 from __future__ import annotations
 
+import dataclasses
 import datetime
 import json
 
@@ -31,7 +32,13 @@ pytest.importorskip("rosbags")
 from dataflash_writer import flight_messages, write_text  # noqa: E402
 from ros2_writer import write_flight_bag  # noqa: E402
 from ulog_writer import INFO, flight_topics, write_ulog  # noqa: E402
-from vehicle_flight import GPS_MINUS_UTC, accelerating_log, heading_error_deg, simulate_vehicle_flight  # noqa: E402
+from vehicle_flight import (  # noqa: E402
+    GPS_MINUS_UTC,
+    accelerating_log,
+    glitch_topics,
+    heading_error_deg,
+    simulate_vehicle_flight,
+)
 
 #: The issue's bar: heading on static poses in the envelope within 0.2° RMS of the truth.
 HEADING_RMS_DEG = 0.2
@@ -204,3 +211,18 @@ def test_broad_with_the_optical_reference_as_the_logged_attitude(shared_data):
         assert calibrated.dip_deg == pytest.approx(berlin.inclination_deg, abs=0.5)
         assert abs(result.orientations["heading_offset_deg"] - berlin.geomagnetic.declination_deg) < 1.5
         assert -0.020 < attitude["lag_estimate_s"] < -0.010 and attitude["lag_std_s"] < 0.002
+
+
+def test_an_unhealthy_estimator_is_left_out(flight, tmp_path):
+    # For 10 s of the flight the EKF's yaw is 10° off and its estimator_status says so (no
+    # attitude solution); the tilt stays right, so only the flag can tell.
+    path = tmp_path / "glitch.ulg"
+    write_ulog(path, glitch_topics(flight.flight), info=INFO)
+    log = read_log(path)
+    settings = Settings(method="orientations", heading_offset=True)
+    result = calibrate(log, settings)
+    weights = result.orientations["attitude"]["weights"]
+    assert weights["health_checked"] and 490 <= weights["left_out_unhealthy"] <= 510  # 10 s at 50 Hz, ± a step
+    assert rms(heading_error_deg(result.calibration)) < HEADING_RMS_DEG
+    blind = calibrate(dataclasses.replace(log, extra={}), settings)  # the same log without the flags
+    assert rms(heading_error_deg(blind.calibration)) > 5 * rms(heading_error_deg(result.calibration))

@@ -84,10 +84,11 @@ def _logged_attitude_lines(attitude: dict[str, Any]) -> list[str]:
         f"deg at the 95th percentile (calibrated field vs the field the attitude predicts; {lag})",
     ]
     weights = attitude.get("weights")
-    if weights and (weights["halved_by_turning"] or weights["halved_by_acceleration"]):
+    if weights and (weights["halved_by_turning"] or weights["halved_by_acceleration"] or weights["left_out_unhealthy"]):
         lines.append(
             f"down-weighted     {weights['halved_by_turning']} samples turning fast, "
-            f"{weights['halved_by_acceleration']} accelerating (weight halved or less)"
+            f"{weights['halved_by_acceleration']} accelerating (weight halved or less); "
+            f"{weights['left_out_unhealthy']} left out, the estimator unhealthy"
         )
     return lines
 

@@ -34,8 +34,10 @@ __all__ = [
     "resample_attitude",
     "on_magnetometer_clock",
     "timed_log",
+    "with_estimator_health",
     "MIN_HOLD_SECONDS",
     "KINDS",
+    "ESTIMATOR_HEALTH",
 ]
 
 #: Shortest hold time (seconds) of a stream: how far a sample is carried across a gap.
@@ -51,6 +53,12 @@ KINDS = {
     "current": "slow",
     "throttle": "slow",
 }
+
+
+#: The extra column in which a reader puts its estimator's health on the magnetometer's clock
+#: (:func:`with_estimator_health`): 1 where healthy, 0 where not (between near a change), NaN
+#: where unknown.
+ESTIMATOR_HEALTH = "estimator_healthy"
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -290,3 +298,34 @@ def timed_log(
         metadata=dict(metadata or {}),
         **fields,
     )
+
+
+def with_estimator_health(log: SensorLog, stream: Stream | None, stamps: np.ndarray) -> SensorLog:
+    """``log`` with its estimator's health (``stream``: 1 healthy, 0 not, at its own stamps)
+    as the extra column :data:`ESTIMATOR_HEALTH` on the magnetometer's ``stamps`` (linear, so a
+    sample near an unhealthy one is below 1; NaN across long gaps), and a note; ``log`` itself
+    when there is no stream or it covers too little.
+
+    Examples
+    --------
+    >>> log = SensorLog(np.zeros((4, 3)))
+    >>> flags = Stream(np.arange(5.0), np.array([1.0, 1.0, 0.0, 1.0, 1.0]), "XKF4.SS/FS")
+    >>> marked = with_estimator_health(log, flags, np.array([0.0, 1.0, 1.5, 3.5]))
+    >>> marked.extra[ESTIMATOR_HEALTH].tolist(), marked.notes[-1]
+    ([1.0, 1.0, 0.5, 1.0], 'estimator health from XKF4.SS/FS: unhealthy at or near 1 of 4 samples')
+    """
+    if stream is None:
+        return log
+    source = np.asarray(stream.stamps, dtype=float).reshape(-1)
+    flags = np.asarray(stream.values, dtype=float).reshape(-1)
+    finite = np.isfinite(source) & np.isfinite(flags) if flags.shape == source.shape else np.zeros(0, dtype=bool)
+    values = None
+    if np.count_nonzero(finite) >= 2:
+        _, hold = _hold_time(np.sort(source[finite]))
+        values = resample(np.asarray(stamps, dtype=float), source[finite], flags[finite], max_gap=hold)
+    if values is None:
+        note = f"estimator health ({stream.label}) covers less than half of the magnetometer's span: not used"
+        return dataclasses.replace(log, notes=(*log.notes, note))
+    unhealthy = int(np.count_nonzero(values < 1.0))
+    note = f"estimator health from {stream.label}: unhealthy at or near {unhealthy} of {len(values)} samples"
+    return dataclasses.replace(log, extra={**log.extra, ESTIMATOR_HEALTH: values}, notes=(*log.notes, note))

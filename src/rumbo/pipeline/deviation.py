@@ -39,7 +39,7 @@ from scipy.spatial.transform import Rotation
 from ..errors import DegenerateDataError, InputError
 from ..fit.deviation import DeviationCard, DeviationFit, fit_deviation
 from ..io import SensorLog
-from .flight_log import POSE_COLUMNS, field_of_log
+from .flight_log import POSE_COLUMNS, field_of_log, unhealthy_rows
 from .level_compass import (
     HEELING_ERROR_LIMIT_DEG,
     card_soft_iron,
@@ -136,7 +136,8 @@ def _reference(log: SensorLog, settings: Settings) -> _Reference:
     elif kind == "attitude":
         rotation, known = logged  # type: ignore[misc]
         nose = rotation.apply([1.0, 0.0, 0.0])
-        heading = np.where(known, np.mod(np.degrees(np.arctan2(nose[:, 1], nose[:, 0])), 360.0), np.nan)
+        trusted = known & ~unhealthy_rows(log)
+        heading = np.where(trusted, np.mod(np.degrees(np.arctan2(nose[:, 1], nose[:, 0])), 360.0), np.nan)
         source = f"the log's attitude yaw ({log.attitude_source or 'unnamed'})"
         if not log.attitude_reference:
             notes += (

@@ -42,6 +42,7 @@ from ..errors import InputError
 from ..fit.known_poses import OrientationCalibrator, attitudes_from_euler
 from ..io import SensorLog
 from ..io.log import REFERENCE_ATTITUDE_COLUMNS
+from ..io.resample import ESTIMATOR_HEALTH
 from .settings import EarthField, Settings
 
 __all__ = [
@@ -50,6 +51,7 @@ __all__ = [
     "field_of_log",
     "attitude_weights",
     "attitude_summary",
+    "unhealthy_rows",
     "AttitudeWeights",
     "body_rates",
     "estimate_lag",
@@ -67,6 +69,8 @@ ATTITUDE_ERROR_DEG = 0.5
 TIMING_ERROR_S = 0.01
 #: Tilt error per g of acceleration the estimator does not see (β), degrees per g.
 TILT_ERROR_PER_G_DEG = 5.0
+#: The fewest rows a known-orientation fit needs with a weight above zero.
+MIN_TRUSTED_ROWS = 10
 #: Time blocks of the lag's jackknife.
 _BLOCKS = 10
 
@@ -221,23 +225,38 @@ def body_rates(log: SensorLog, poses: LoggedPoses) -> np.ndarray | None:
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class AttitudeWeights:
-    """Each row's weight (``σ0² / σ²``) and how many rows each cause halved or more."""
+    """Each row's weight (``σ0² / σ²``, 0 where the estimator flagged itself unhealthy) and how
+    many rows each cause halved or more."""
 
     weights: np.ndarray
     turning: int
     accelerating: int
+    unhealthy: int
     rate_source: str
     acceleration_checked: bool
+    health_checked: bool
 
     def to_dict(self) -> dict[str, object]:
         return {
             "model": f"sigma^2 = {ATTITUDE_ERROR_DEG:g}^2 + ({TIMING_ERROR_S:g} s * rate)^2 + "
-            f"({TILT_ERROR_PER_G_DEG:g} deg/g * |a - R^T g|)^2 deg^2",
+            f"({TILT_ERROR_PER_G_DEG:g} deg/g * |a - R^T g|)^2 deg^2; weight 0 where the estimator is unhealthy",
             "halved_by_turning": self.turning,
             "halved_by_acceleration": self.accelerating,
+            "left_out_unhealthy": self.unhealthy,
             "rate_from": self.rate_source,
             "acceleration_checked": self.acceleration_checked,
+            "health_checked": self.health_checked,
         }
+
+
+def unhealthy_rows(log: SensorLog) -> np.ndarray:
+    """Rows at or near which the log's estimator flagged itself unhealthy (its
+    ``estimator_healthy`` column below 1; all False without one)."""
+    health = log.extra.get(ESTIMATOR_HEALTH)
+    if health is None:
+        return np.zeros(len(log), dtype=bool)
+    health = np.asarray(health, dtype=float)
+    return np.isfinite(health) & (health < 1.0)
 
 
 def _acceleration_g(log: SensorLog, poses: LoggedPoses) -> np.ndarray | None:
@@ -259,7 +278,8 @@ def _acceleration_g(log: SensorLog, poses: LoggedPoses) -> np.ndarray | None:
 
 
 def attitude_weights(log: SensorLog, poses: LoggedPoses, rates: np.ndarray | None) -> AttitudeWeights:
-    """The weights of the rows in ``poses.rows`` by the attitude error model of the module."""
+    """The weights of the rows in ``poses.rows`` by the attitude error model of the module, 0
+    where the estimator flagged itself unhealthy."""
     n = int(np.count_nonzero(poses.rows))
     base = ATTITUDE_ERROR_DEG**2
     turning_part = np.zeros(n)
@@ -267,13 +287,21 @@ def attitude_weights(log: SensorLog, poses: LoggedPoses, rates: np.ndarray | Non
         turning_part = (TIMING_ERROR_S * np.degrees(np.linalg.norm(rates, axis=1))) ** 2
     excess = _acceleration_g(log, poses)
     accelerating_part = np.zeros(n) if excess is None else (TILT_ERROR_PER_G_DEG * excess) ** 2
-    weights = base / (base + turning_part + accelerating_part)
+    unhealthy = unhealthy_rows(log)[poses.rows]
+    weights = np.where(unhealthy, 0.0, base / (base + turning_part + accelerating_part))
+    if np.count_nonzero(weights) < MIN_TRUSTED_ROWS:
+        raise InputError(
+            f"{log.source}: the estimator flagged itself unhealthy at {int(unhealthy.sum())} of the {n} samples with "
+            f"an attitude, leaving fewer than {MIN_TRUSTED_ROWS} to trust; fly (or log) longer with a healthy EKF"
+        )
     return AttitudeWeights(
         weights=weights,
-        turning=int(np.count_nonzero(turning_part >= base)),
-        accelerating=int(np.count_nonzero(accelerating_part >= base)),
+        turning=int(np.count_nonzero((turning_part >= base) & ~unhealthy)),
+        accelerating=int(np.count_nonzero((accelerating_part >= base) & ~unhealthy)),
+        unhealthy=int(unhealthy.sum()),
         rate_source="none" if rates is None else ("gyroscope" if log.gyroscope is not None else "attitude"),
         acceleration_checked=excess is not None,
+        health_checked=ESTIMATOR_HEALTH in log.extra,
     )
 
 

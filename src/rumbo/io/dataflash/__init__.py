@@ -14,8 +14,9 @@ Compass ``instance`` 0, 1, 2 is ``MAG`` with ``I = instance`` (or the older ``MA
 ``MAG2``, ``MAG3``). Beside it (:mod:`rumbo.io.dataflash.signals`): the accelerometer
 (m/s², converted to g) and gyroscope (rad/s) of ``IMU`` instance 0, the attitude (``ATT``),
 GNSS position and UTC (``GPS``), battery current (``BAT``) and throttle (``CTUN`` or
-``RCOU``), resampled onto the compass's stamps (:mod:`rumbo.io.resample`), and the
-vehicle's identity in ``metadata``.
+``RCOU``), resampled onto the compass's stamps (:mod:`rumbo.io.resample`), the vehicle's
+identity in ``metadata``, and the EKF's health (``XKF4``/``NKF4``) as the extra column
+``estimator_healthy``.
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ import numpy as np
 
 from ...errors import FileFormatError, one_line
 from ..log import SensorLog
-from ..resample import timed_log
+from ..resample import timed_log, with_estimator_health
 from . import signals
 from .correction import undo_correction
 from .messages import collect, open_log
@@ -79,7 +80,7 @@ def read_dataflash(path: str | os.PathLike[str], *, instance: int = 0) -> Sensor
             "compensation were undone; if a soft-iron matrix was set, the data is still corrected by it"
         ]
     streams, attitude_source, stream_notes = signals.streams(found)
-    return timed_log(
+    log = timed_log(
         raw,
         stamps,
         "mgauss",
@@ -90,3 +91,4 @@ def read_dataflash(path: str | os.PathLike[str], *, instance: int = 0) -> Sensor
         start_utc=signals.start_utc(found, float(stamps[0])),
         metadata=signals.metadata(found, instance),
     )
+    return with_estimator_health(log, signals.estimator_health(found), stamps)

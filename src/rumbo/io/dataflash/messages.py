@@ -36,6 +36,8 @@ FIELDS = {
     "CURR": ("TimeUS", "Curr"),
     "CTUN": ("TimeUS", "ThO|ThrOut"),
     "RCOU": ("TimeUS", *(f"C{k}" for k in range(1, 15))),
+    "XKF4": ("TimeUS", "SS", "FS"),
+    "NKF4": ("TimeUS", "SS", "FS"),
 }
 #: Numbered message names of older logs → (type, instance).
 _NUMBERED = {

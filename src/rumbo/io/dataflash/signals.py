@@ -18,7 +18,10 @@ AP_GPS, AP_BattMonitor, ArduCopter's ``Log.cpp``):
   scaled from ``MOT_PWM_MIN..MAX`` (``RC3_MIN..MAX`` when those are 0, 1000–2000 µs
   without either; ``SERVOn_MIN..MAX`` for throttle channels);
 - metadata: ``SYSID_THISMAV``, ``BRD_SERIAL_NUM``, ``COMPASS_DEV_ID``, the firmware and
-  board lines of ``MSG``.
+  board lines of ``MSG``;
+- the estimator's health: EKF3's ``XKF4`` (core 0), else EKF2's ``NKF4``: healthy where its
+  solution status ``SS`` has the attitude bit (``NavFilterStatusBit`` 0) and its fault
+  status ``FS`` is 0.
 """
 
 from __future__ import annotations
@@ -33,7 +36,7 @@ from ..gnss_time import gps_to_utc
 from ..resample import Stream
 from .messages import Collected
 
-__all__ = ["streams", "start_utc", "metadata"]
+__all__ = ["streams", "start_utc", "metadata", "estimator_health"]
 
 _FIX_3D = 3
 _MOTORS = {*range(33, 41), *range(82, 86)}
@@ -189,6 +192,20 @@ def streams(found: Collected) -> tuple[dict[str, Stream | None], str, list[str]]
         "throttle": _throttle(found, notes),
     }
     return found_streams, attitude_source, notes
+
+
+def estimator_health(found: Collected) -> Stream | None:
+    """1 where the EKF says its attitude is valid and it has no fault, else 0 (``XKF4``, else ``NKF4``)."""
+    for kind in ("XKF4", "NKF4"):
+        values = _array(found, kind, [])
+        if values is None:
+            continue
+        status, faults = values[:, 1], values[:, 2]
+        known = np.isfinite(status) & np.isfinite(faults)
+        healthy = np.full(len(values), np.nan)
+        healthy[known] = ((status[known].astype(np.int64) & 1) == 1) & (faults[known] == 0)
+        return Stream(_stamps(values), healthy, f"{kind}.SS/FS")
+    return None
 
 
 def start_utc(found: Collected, first_stamp: float) -> datetime.datetime | None:

@@ -5,7 +5,8 @@ frame after the driver's rotation; ``instance`` picks the ``multi_id``). Beside 
 (:mod:`rumbo.io.ulog.topics`): the accelerometer (m/s², converted to g), gyroscope
 (rad/s, FRD), the estimator's attitude (``vehicle_attitude``, FRD → NED), GNSS position
 and UTC, battery current and throttle, all resampled onto the magnetometer's stamps
-(:mod:`rumbo.io.resample`), and the vehicle's identity in ``metadata``.
+(:mod:`rumbo.io.resample`), the vehicle's identity in ``metadata``, and the EKF's health
+(``estimator_status``) as the extra column ``estimator_healthy``.
 ``vehicle_magnetometer`` is already calibrated by PX4:
 it is read only when asked for with ``topic="vehicle_magnetometer"``, and the log is
 marked as calibrated data.
@@ -26,7 +27,7 @@ import numpy as np
 from ..._optional import require
 from ...errors import FileFormatError, one_line
 from ..log import SensorLog
-from ..resample import timed_log
+from ..resample import timed_log, with_estimator_health
 from . import topics
 
 __all__ = ["read_ulog", "TOPICS"]
@@ -99,7 +100,7 @@ def read_ulog(path: str | os.PathLike[str], *, instance: int = 0, topic: str = "
                 "set SDLOG_PROFILE to high rate or sensor comparison for calibration flights"
             )
     streams, stream_notes = topics.streams(ulog)
-    return timed_log(
+    log = timed_log(
         magnetometer,
         stamps,
         "gauss",
@@ -110,3 +111,4 @@ def read_ulog(path: str | os.PathLike[str], *, instance: int = 0, topic: str = "
         start_utc=topics.start_utc(ulog, float(stamps[0])),
         metadata=topics.metadata(ulog, data),
     )
+    return with_estimator_health(log, topics.estimator_health(ulog), stamps)

@@ -15,7 +15,9 @@ Field meanings and units are PX4's ``msg/*.msg`` definitions:
   timestamp_time_relative`` gives the log's UTC;
 - ``battery_status.current_a`` in amperes (−1 when unknown);
 - ``actuator_motors.control[0..11]`` (from −1 to 1, NaN for a stopped or unused motor),
-  else ``actuator_outputs.output[..]`` (PWM µs) scaled by the PWM range parameters.
+  else ``actuator_outputs.output[..]`` (PWM µs) scaled by the PWM range parameters;
+- ``estimator_status`` (instance 0): healthy where ``solution_status_flags`` has the attitude
+  bit (0) and ``filter_fault_flags`` is 0.
 
 Stamps are ``timestamp_sample`` (the time the data was sampled) where the topic has it
 and it is set, else ``timestamp``, in seconds since boot. The ``sensor_*`` topics are in
@@ -31,7 +33,7 @@ import numpy as np
 
 from ..resample import Stream
 
-__all__ = ["topic", "stamps_of", "vectors", "streams", "start_utc", "metadata", "TOPICS_USED"]
+__all__ = ["topic", "stamps_of", "vectors", "streams", "start_utc", "metadata", "estimator_health", "TOPICS_USED"]
 
 #: Topics read besides the magnetometer.
 TOPICS_USED = (
@@ -44,6 +46,7 @@ TOPICS_USED = (
     "battery_status",
     "actuator_motors",
     "actuator_outputs",
+    "estimator_status",
 )
 _EPOCH = datetime.datetime(1970, 1, 1, tzinfo=datetime.timezone.utc)
 _FIX_3D = 3
@@ -226,6 +229,17 @@ def streams(ulog) -> tuple[dict[str, Stream | None], list[str]]:
     if found["attitude"] is not None:
         notes += _board_rotation_note(ulog)
     return found, notes
+
+
+def estimator_health(ulog) -> Stream | None:
+    """1 where the EKF says its attitude is valid and it has no fault, else 0 (``estimator_status``)."""
+    values = vectors(topic(ulog, "estimator_status"), ("solution_status_flags", "filter_fault_flags"))
+    if values is None:
+        return None
+    known = np.isfinite(values).all(axis=1)
+    healthy = np.full(len(values), np.nan)
+    healthy[known] = ((values[known, 0].astype(np.int64) & 1) == 1) & (values[known, 1] == 0)
+    return Stream(stamps_of(topic(ulog, "estimator_status")), healthy, "estimator_status")
 
 
 def start_utc(ulog, first_stamp: float) -> datetime.datetime | None:
