@@ -226,3 +226,28 @@ def test_an_unhealthy_estimator_is_left_out(flight, tmp_path):
     assert rms(heading_error_deg(result.calibration)) < HEADING_RMS_DEG
     blind = calibrate(dataclasses.replace(log, extra={}), settings)  # the same log without the flags
     assert rms(heading_error_deg(blind.calibration)) > 5 * rms(heading_error_deg(result.calibration))
+
+
+def test_a_table_rumbo_apply_wrote_keeps_the_attitude(ulog, tmp_path, capsys):
+    # rumbo apply writes the log's attitude as attitude_qw..qz beside the field: a fit on that table
+    # uses it (a CSV has no GPS date, so the site is given).
+    identity = tmp_path / "identity.json"
+    Calibration(np.zeros(3), np.eye(3), units="gauss", raw_units="gauss").save(identity)
+    table = tmp_path / "applied.csv"
+    assert main(["apply", str(identity), str(ulog.source), "-o", str(table)]) == 0
+    site = ["--location", "-34.90,-56.16", "--date", "2012-07-01", "--heading-offset", "--json"]
+    capsys.readouterr()
+    assert main(["fit", str(table), "--method", "orientations", *site]) == 0
+    document = json.loads(capsys.readouterr().out)
+    assert (
+        document["orientations"]["attitude"]["source"] == "attitude_qw, attitude_qx, attitude_qy, attitude_qz columns"
+    )
+    assert rms(heading_error_deg(Calibration.from_dict(document))) < HEADING_RMS_DEG
+
+
+def test_a_log_whose_attitude_is_never_known():
+    log = SensorLog(
+        np.ones((20, 3)), attitude=np.full((20, 4), np.nan), attitude_source="ArduPilot ATT", source="x.bin"
+    )
+    with pytest.raises(InputError, match="x.bin: its attitude .ArduPilot ATT. is unknown at every sample"):
+        calibrate(log, Settings(method="orientations", earth_field=EarthField(np.array([17.0, -3.0, -15.0]))))

@@ -41,7 +41,7 @@ from ..earth.geomag import field as geomagnetic_field
 from ..errors import InputError
 from ..fit.known_poses import OrientationCalibrator, attitudes_from_euler
 from ..io import SensorLog
-from ..io.log import REFERENCE_ATTITUDE_COLUMNS
+from ..io.log import ESTIMATED_ATTITUDE_COLUMNS, REFERENCE_ATTITUDE_COLUMNS
 from ..io.resample import ESTIMATOR_HEALTH
 from .settings import EarthField, Settings
 
@@ -117,7 +117,9 @@ def _missing_poses(log: SensorLog) -> InputError:
 
 def logged_poses(log: SensorLog) -> LoggedPoses:
     """The poses of ``log``: its ``yaw_deg, pitch_deg, roll_deg`` columns when it has them
-    (stated poses, every row), else its attitude (rows where it is known), else a clear error.
+    (stated poses, every row), else its attitude (rows where it is known; in a table that
+    ``rumbo apply`` wrote, the ``reference_qw..qz`` or ``attitude_qw..qz`` columns), else a
+    clear error.
 
     Examples
     --------
@@ -139,9 +141,10 @@ def logged_poses(log: SensorLog) -> LoggedPoses:
     quaternions = log.attitude
     reference = bool(log.attitude_reference)
     source = log.attitude_source
-    if quaternions is None and all(name in log.extra for name in REFERENCE_ATTITUDE_COLUMNS):
-        quaternions = np.column_stack([log.extra[name] for name in REFERENCE_ATTITUDE_COLUMNS])
-        reference, source = True, ", ".join(REFERENCE_ATTITUDE_COLUMNS) + " columns"
+    for names, is_reference in ((REFERENCE_ATTITUDE_COLUMNS, True), (ESTIMATED_ATTITUDE_COLUMNS, False)):
+        if quaternions is None and all(name in log.extra for name in names):  # a table rumbo apply wrote
+            quaternions = np.column_stack([log.extra[name] for name in names])
+            reference, source = is_reference, ", ".join(names) + " columns"
     if quaternions is None:
         raise _missing_poses(log)
     quaternions = np.asarray(quaternions, dtype=float)
