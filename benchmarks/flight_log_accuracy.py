@@ -86,6 +86,14 @@ def orientations(folder: Path) -> None:
             f"| {attitude['residual_angle_rms_deg']:.2f}° "
             f"| {1000 * attitude['lag_estimate_s']:+.1f} ± {1000 * attitude['lag_std_s']:.1f} ms |"
         )
+    unbiased = folder / "unbiased.log"
+    write_text(unbiased, flight_messages(simulate_vehicle_flight(60.0, lag_s=0.02, seed=12).flight,
+                                         gps_minus_utc=GPS_MINUS_UTC))  # fmt: skip
+    plain = calibrate(read_log(unbiased), Settings(method="orientations")).calibration
+    print(
+        f"\nno yaw bias, 20 ms lag, ArduPilot text log, no --heading-offset: heading RMS "
+        f"{rms(heading_error_deg(plain, raw_scale=1000.0)):.3f}°"
+    )
     glitch = folder / "glitch.ulg"
     write_ulog(glitch, glitch_topics(flight), info=INFO)
     log = read_log(glitch)

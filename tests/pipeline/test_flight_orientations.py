@@ -96,6 +96,16 @@ def test_done_when_the_log_alone_gives_the_heading(kind, logs, tmp_path, capsys)
     assert "attitude trust" in captured.out and "lag assumed none" in captured.out
 
 
+def test_done_when_verbatim_on_an_unbiased_ardupilot_text_log(tmp_path, capsys):
+    # The command as it stands, on a flight whose logged yaw has noise and the lag but no bias.
+    flight = simulate_vehicle_flight(60.0, lag_s=LAG_S, seed=12)
+    path, output = tmp_path / "flight.log", tmp_path / "cal.json"
+    write_text(path, flight_messages(flight.flight, gps_minus_utc=GPS_MINUS_UTC))
+    assert main(["fit", str(path), "--method", "orientations", "-o", str(output)]) == 0
+    assert rms(heading_error_deg(Calibration.load(output), raw_scale=1000.0)) < HEADING_RMS_DEG
+    assert "written" in capsys.readouterr().out
+
+
 @pytest.fixture(scope="module")
 def ulog(logs):
     return read_log(logs["ulog"])
