@@ -53,7 +53,9 @@ def test_every_command_is_listed_and_registers_under_its_name():
 
 
 def test_the_export_command_names_every_exporter():
-    from rumbo.cli.export import _FORMATS
+    from rumbo.cli.export import _CARD_FORMATS, _FORMATS
     from rumbo.export import EXPORTERS
+    from rumbo.export.deviation_card import CARD_EXPORTERS
 
     assert _FORMATS == tuple(EXPORTERS)  # named in the command so that its parser imports no exporter
+    assert _CARD_FORMATS == tuple(CARD_EXPORTERS)

@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from ..assess.grading import grade
 from ..assess.quality import Quality, assess, with_numbers_of
 from ..assess.trust import assess_calibration, assess_fit, needs_advice, with_safer_method
 from ..assess.wording import in_words_of
@@ -28,13 +29,15 @@ from ..fit.select import MethodChoice, choose_method, simplicity
 from ..fit.static import check_accelerometer
 from ..io import SensorLog, in_units_of
 from ..model import Calibration
+from .flight_log import POSE_COLUMNS, attitude_summary, attitude_weights, body_rates, field_of_log, logged_poses
 from .load import Loaded
 from .settings import EarthField, Settings
 
 __all__ = ["Result", "calibrate", "judge", "poses_of", "POSE_COLUMNS", "ADVICE_MIN_SAMPLES"]
 
-#: Columns that carry the known attitude of each row (ZYX degrees, body FRD relative to NED).
-POSE_COLUMNS = ("yaw_deg", "pitch_deg", "roll_deg")
+#: Known orientations whose residual angle (calibrated vs expected field) is above this RMS, in
+#: degrees, get a note: several times an estimator's attitude error plus a sensor's noise.
+POSE_DISAGREEMENT_DEG = 5.0
 
 #: Fewest samples for which poor coverage triggers the comparison with simpler models (five
 #: cross-validation blocks of at least 20 samples).
@@ -145,6 +148,11 @@ def calibrate(
     with np.errstate(all="ignore"):
         if settings.method == "orientations":
             return _known_orientations(log, settings)
+        if settings.method == "deviation":
+            raise InputError(
+                "--method deviation makes a deviation card, not a calibration: rumbo fit writes it "
+                "(rumbo.pipeline.deviation_card from Python)"
+            )
         result = _fit(log, settings, moments)
     return result if streamed is None else dataclasses.replace(result, streamed=streamed)
 
@@ -185,30 +193,55 @@ def _required_field(settings: Settings, what: str) -> EarthField:
 
 
 def _known_orientations(log: SensorLog, settings: Settings) -> Result:
-    """The seed's first method: K and b from samples at known orientations."""
-    field = _required_field(settings, "--method orientations")
+    """The seed's first method: K and b from samples at known orientations — stated in
+    pose columns, or the log's own attitude against the WMM field where it was recorded
+    (:mod:`rumbo.pipeline.flight_log`)."""
+    poses = logged_poses(log)
+    field, field_note = field_of_log(log, settings, "--method orientations")
+    samples = log.magnetometer[poses.rows]
+    rates = body_rates(log, poses) if poses.logged else None
+    prior = attitude_weights(log, poses, rates) if poses.logged else None
     calibrator = OrientationCalibrator(
         field_ned=field.ned,
         units=field.units,
         raw_units=log.magnetometer_units,
         estimate_heading_offset=settings.heading_offset,
-    ).fit(log.magnetometer, poses_of(log))
+    ).fit(samples, poses.rotation, sample_weight=None if prior is None else prior.weights)
     summary = {
         "field_ned": np.asarray(field.ned, dtype=float).tolist(),
         "field_error": calibrator.field_error_.to_dict(),
         "n_poses": calibrator.n_poses_,
         "heading_offset_deg": calibrator.heading_offset_deg_ if settings.heading_offset else None,
         "heading_offset_std_deg": calibrator.heading_offset_std_deg_ if settings.heading_offset else None,
-        "downweighted_rows": int(np.count_nonzero(calibrator.weights_ < 0.5)),
+        "downweighted_rows": int(np.count_nonzero(calibrator.robust_weights_ < 0.5)),
+        "attitude": attitude_summary(log, samples, poses, calibrator, rates, prior),
     }
+    notes = tuple(note for note in (field_note,) if note)
+    disagreement = summary["attitude"]["residual_angle_rms_deg"]
+    if disagreement > POSE_DISAGREEMENT_DEG:
+        notes += (
+            f"the calibrated field and the field the poses predict differ by {disagreement:.1f} deg RMS: check the field "
+            "(the site and date, or --field), the poses' frame (body FRD relative to NED, yaw from true north) and iron "
+            "or magnets near the sensor",
+        )
+    if poses.missing:
+        notes += (f"{poses.missing} of {len(log)} samples have no attitude in the log: left out",)
     calibration = with_sensitivity(calibrator.calibration_, log.magnetometer_sensitivity)
+    quality = assess(calibration, samples, coverage_needed=False)
+    if grade("coverage_fraction", quality.coverage_fraction):
+        notes += (
+            f"the poses cover {quality.coverage_fraction:.0%} of the sphere of directions: the calibration is fitted "
+            "in the attitudes they visit and extrapolated beyond them (a vehicle that only tilts never sees the field "
+            "upside down)",
+        )
     return Result(
         calibration=calibration,
-        quality=assess(calibration, log.magnetometer),
+        quality=quality,
         source=log.source,
         calibrator=calibrator,
         orientations=summary,
         earth_field=field,
+        notes=notes,
     )
 
 
