@@ -8,7 +8,7 @@ import numpy as np
 
 from .errors import InputError
 
-__all__ = ["as_vectors", "as_vector", "as_matrix"]
+__all__ = ["as_vectors", "as_vector", "as_matrix", "as_series"]
 
 
 def as_vectors(values: Any, name: str, *, min_samples: int = 1) -> np.ndarray:
@@ -64,4 +64,21 @@ def as_matrix(values: Any, name: str) -> np.ndarray:
         raise InputError(f"{name} must be a 3×3 matrix; got shape {array.shape}")
     if not np.isfinite(array).all():
         raise InputError(f"{name} must be finite")
+    return array
+
+
+def as_series(values: Any, name: str, count: int) -> np.ndarray:
+    """Return ``count`` finite float64 values, one per sample (a new array), or a clear error."""
+    try:
+        array = np.array(values, dtype=np.float64, copy=True).reshape(-1)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"the {name} must be numbers, one per sample; could not convert: {exc}") from None
+    if array.shape != (count,):
+        raise InputError(f"the {name} must have one value per sample ({count}); got {array.size}")
+    bad = np.flatnonzero(~np.isfinite(array))
+    if bad.size:
+        raise InputError(
+            f"the {name} is unknown (NaN or infinite) at {bad.size} sample{'s' if bad.size != 1 else ''} "
+            f"(first at index {bad[0]}); drop those samples"
+        )
     return array

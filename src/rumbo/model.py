@@ -1,11 +1,14 @@
 """The calibration model, written once.
 
-.. math::  \\mathbf{c} = K\\,(\\mathbf{m} - \\mathbf{b})
+.. math::  \\mathbf{c} = K\\,(\\mathbf{m} - \\mathbf{b} - \\mathbf{d}\\,s)
 
 ``m`` is a raw sample, ``b`` the :attr:`Calibration.hard_iron_offset` (raw units), ``K`` the
 :attr:`Calibration.soft_iron_matrix`, and ``c`` the calibrated field, whose magnitude is
 :attr:`Calibration.field_strength` (in :attr:`Calibration.units`) wherever the Earth's field
-is undisturbed.
+is undisturbed. The last term is optional: the motors' field, ``d`` the
+:attr:`Calibration.interference` (raw units per unit of source) times ``s``, the battery
+current in amperes or the throttle from 0 to 1 (:attr:`Calibration.interference_source`)
+of the same sample. Without it (``interference`` None) the model is ``K (m - b)``.
 """
 
 from __future__ import annotations
@@ -21,14 +24,33 @@ import numpy as np
 import scipy.linalg
 from scipy.spatial.transform import Rotation
 
-from ._validate import as_matrix, as_vector, as_vectors
+from ._validate import as_matrix, as_series, as_vector, as_vectors
 from .errors import FileFormatError, InputError
 
-__all__ = ["Calibration", "SCHEMA", "SCHEMA_VERSION", "MODEL_EQUATION"]
+__all__ = [
+    "Calibration",
+    "SCHEMA",
+    "SCHEMA_VERSION",
+    "INTERFERENCE_SCHEMA_VERSION",
+    "MODEL_EQUATION",
+    "INTERFERENCE_MODEL_EQUATION",
+    "INTERFERENCE_SOURCES",
+]
 
 SCHEMA = "rumbo.calibration"
+#: The version of a calibration without an interference term (every rumbo reads it).
 SCHEMA_VERSION = 1
+#: The version of a calibration with one: a rumbo that predates the term refuses the file
+#: (it reads version 1 only) instead of loading it without the term.
+INTERFERENCE_SCHEMA_VERSION = 2
 MODEL_EQUATION = "calibrated = soft_iron_matrix @ (raw - hard_iron_offset)"
+INTERFERENCE_MODEL_EQUATION = (
+    "calibrated = soft_iron_matrix @ (raw - hard_iron_offset - interference * interference_source)"
+)
+#: What an interference term is proportional to: battery current in amperes, or throttle from 0 to 1.
+INTERFERENCE_SOURCES = ("current", "throttle")
+#: The source's words, for messages.
+_SOURCE_WORDS = {"current": "the battery current (A)", "throttle": "the throttle (0 to 1)"}
 
 
 def _frozen(array: np.ndarray) -> np.ndarray:
@@ -57,6 +79,12 @@ class Calibration:
         What produced this calibration, e.g. ``"ellipsoid/li-griffiths/symmetric"``.
     sensor : str, default "magnetometer"
         ``"magnetometer"`` or ``"accelerometer"``.
+    interference : array_like, shape (3,), optional
+        ``d``, the motors' field in ``raw_units`` per unit of ``interference_source``: the
+        raw reading moves by ``d * s`` at source ``s`` (``rumbo fit --compensate``).
+    interference_source : {"current", "throttle"}, optional
+        What ``s`` is: battery current in amperes or throttle from 0 to 1. Given exactly
+        when ``interference`` is.
 
     Examples
     --------
@@ -65,6 +93,13 @@ class Calibration:
     array([[1., 0., 1.]])
     >>> np.allclose(cal.inverse().apply(cal.apply([[1.0, 2.0, 3.0]])), [[1.0, 2.0, 3.0]])
     True
+
+    With the motors' field, 0.5 raw units per ampere along x, the current of each sample is needed:
+
+    >>> motors = Calibration([10.0, -5.0, 2.0], np.eye(3), interference=[0.5, 0.0, 0.0], interference_source="current")
+    >>> motors.apply([[12.0, -5.0, 2.0], [22.0, -5.0, 2.0]], source=[4.0, 24.0])
+    array([[0., 0., 0.],
+           [0., 0., 0.]])
     """
 
     hard_iron_offset: np.ndarray
@@ -74,6 +109,8 @@ class Calibration:
     raw_units: str = "counts"
     method: str = ""
     sensor: str = "magnetometer"
+    interference: np.ndarray | None = None
+    interference_source: str | None = None
 
     def __post_init__(self) -> None:
         offset = as_vector(self.hard_iron_offset, "hard_iron_offset")
@@ -88,18 +125,69 @@ class Calibration:
         object.__setattr__(self, "hard_iron_offset", _frozen(offset))
         object.__setattr__(self, "soft_iron_matrix", _frozen(matrix))
         object.__setattr__(self, "field_strength", strength)
+        if (self.interference is None) != (self.interference_source is None):
+            raise InputError(
+                "interference and interference_source go together: give both (the motors' field per unit of "
+                "'current' or 'throttle') or neither"
+            )
+        if self.interference is not None:
+            if self.interference_source not in INTERFERENCE_SOURCES:
+                raise InputError(
+                    f"interference_source must be 'current' or 'throttle'; got {self.interference_source!r}"
+                )
+            object.__setattr__(self, "interference", _frozen(as_vector(self.interference, "interference")))
 
     # ------------------------------------------------------------------ the model
-    def apply(self, raw: Any) -> np.ndarray:
-        """Calibrate raw samples: ``K (raw - b)`` for each row. Returns shape (N, 3)."""
-        samples = as_vectors(raw, "raw samples")
+    def apply(self, raw: Any, source: Any = None) -> np.ndarray:
+        """Calibrate raw samples: ``K (raw - b - d s)`` for each row. Returns shape (N, 3).
+
+        ``source`` (N values) is the interference source of each row — the battery current
+        in amperes or the throttle from 0 to 1, as :attr:`interference_source` says; it is
+        required when the calibration has an interference term and ignored when it has none.
+        """
+        samples = self.compensate(raw, source)
         return (samples - self.hard_iron_offset) @ self.soft_iron_matrix.T
+
+    def compensate(self, raw: Any, source: Any = None) -> np.ndarray:
+        """Raw samples with the motors' field removed: ``raw - d s`` (raw units), or the
+        samples unchanged (a copy) when the calibration has no interference term.
+
+        Examples
+        --------
+        >>> cal = Calibration(np.zeros(3), np.eye(3), interference=[0.0, 0.0, 2.0], interference_source="throttle")
+        >>> cal.compensate([[1.0, 1.0, 1.0]], source=[0.5])
+        array([[1., 1., 0.]])
+        >>> cal.compensate([[1.0, 1.0, 1.0]])
+        Traceback (most recent call last):
+        ...
+        rumbo.errors.InputError: this calibration removes the motors' field in proportion to the throttle (0 to 1); give the throttle of every sample (source=...)
+        """
+        samples = as_vectors(raw, "raw samples")
+        if self.interference is None:
+            return samples
+        if source is None:
+            raise InputError(
+                f"this calibration removes the motors' field in proportion to "
+                f"{_SOURCE_WORDS[self.interference_source]}; give the {self.interference_source} of every sample "
+                "(source=...)"
+            )
+        values = as_series(source, self.interference_source, samples.shape[0])
+        return samples - values[:, None] * self.interference
+
+    def without_interference(self) -> Calibration:
+        """The same calibration without its interference term: ``K (raw - b)``, the
+        calibration at zero current or throttle."""
+        if self.interference is None:
+            return self
+        return dataclasses.replace(self, interference=None, interference_source=None)
 
     def inverse(self) -> Calibration:
         """The calibration that maps calibrated values back to raw ones.
 
-        ``raw = K⁻¹ c + b`` written in the same model: ``K' = K⁻¹``, ``b' = -K b``.
+        ``raw = K⁻¹ c + b + d s`` written in the same model: ``K' = K⁻¹``, ``b' = -K b``
+        and ``d' = -K d`` for the same source.
         """
+        interference = None if self.interference is None else -self.soft_iron_matrix @ self.interference
         return dataclasses.replace(
             self,
             hard_iron_offset=-self.soft_iron_matrix @ self.hard_iron_offset,
@@ -108,13 +196,16 @@ class Calibration:
             units=self.raw_units,
             raw_units=self.units,
             method=f"inverse of {self.method}" if self.method else "inverse",
+            interference=interference,
         )
 
     def compose(self, inner: Calibration) -> Calibration:
         """The single calibration equal to applying ``inner`` first, then ``self``.
 
         Use it to calibrate data that was already corrected by ``inner``:
-        ``K = K_self K_inner`` and ``b = b_inner + K_inner⁻¹ b_self``.
+        ``K = K_self K_inner`` and ``b = b_inner + K_inner⁻¹ b_self``; interference terms
+        add the same way, ``d = d_inner + K_inner⁻¹ d_self``, when both have the same source
+        (or only one has a term).
 
         Examples
         --------
@@ -125,12 +216,25 @@ class Calibration:
         True
         """
         k_inner = inner.soft_iron_matrix
+        sources = {c.interference_source for c in (self, inner) if c.interference is not None}
+        if len(sources) > 1:
+            raise InputError(
+                "these calibrations remove the motors' field in proportion to different sources (current and "
+                "throttle); one calibration holds one source: refit on the raw log with one --compensate"
+            )
+        interference = None
+        if sources:
+            interference = np.zeros(3) if inner.interference is None else inner.interference.copy()
+            if self.interference is not None:
+                interference += np.linalg.solve(k_inner, self.interference)
         return dataclasses.replace(
             self,
             hard_iron_offset=inner.hard_iron_offset + np.linalg.solve(k_inner, self.hard_iron_offset),
             soft_iron_matrix=self.soft_iron_matrix @ k_inner,
             raw_units=inner.raw_units,
             method=f"{self.method} after {inner.method}".strip(),
+            interference=interference,
+            interference_source=next(iter(sources), None),
         )
 
     # ------------------------------------------------------------------ structure
@@ -164,19 +268,28 @@ class Calibration:
 
     def allclose(self, other: Calibration, *, rtol: float = 1e-9, atol: float = 1e-12) -> bool:
         """True when both calibrations have the same parameters to within tolerance."""
+        if self.interference_source != other.interference_source:
+            return False
+        same_interference = self.interference is None or np.allclose(
+            self.interference, other.interference, rtol=rtol, atol=atol
+        )
         return bool(
             np.allclose(self.hard_iron_offset, other.hard_iron_offset, rtol=rtol, atol=atol)
             and np.allclose(self.soft_iron_matrix, other.soft_iron_matrix, rtol=rtol, atol=atol)
             and math.isclose(self.field_strength, other.field_strength, rel_tol=rtol)
+            and same_interference
         )
 
     # ------------------------------------------------------------------ JSON
     def to_dict(self) -> dict[str, Any]:
-        """A JSON-ready dictionary with the schema name and version."""
-        return {
+        """A JSON-ready dictionary with the schema name and version (version 2, with the
+        ``interference`` and ``interference_source`` keys, only for a calibration with an
+        interference term)."""
+        plain = self.interference is None
+        document = {
             "schema": SCHEMA,
-            "schema_version": SCHEMA_VERSION,
-            "model": MODEL_EQUATION,
+            "schema_version": SCHEMA_VERSION if plain else INTERFERENCE_SCHEMA_VERSION,
+            "model": MODEL_EQUATION if plain else INTERFERENCE_MODEL_EQUATION,
             "sensor": self.sensor,
             "method": self.method,
             "hard_iron_offset": self.hard_iron_offset.tolist(),
@@ -185,6 +298,10 @@ class Calibration:
             "units": self.units,
             "raw_units": self.raw_units,
         }
+        if not plain:
+            document["interference"] = self.interference.tolist()
+            document["interference_source"] = self.interference_source
+        return document
 
     @classmethod
     def from_dict(cls, document: Mapping[str, Any]) -> Calibration:
@@ -197,14 +314,18 @@ class Calibration:
                 "create one with 'rumbo fit LOG -o CAL.json'"
             )
         version = document.get("schema_version")
-        if version != SCHEMA_VERSION:
+        if version not in (SCHEMA_VERSION, INTERFERENCE_SCHEMA_VERSION) or isinstance(version, bool):
             raise FileFormatError(
-                f"calibration schema_version {version!r} is not supported (this rumbo reads version "
-                f"{SCHEMA_VERSION}); upgrade rumbo or refit"
+                f"calibration schema_version {version!r} is not supported (this rumbo reads versions "
+                f"{SCHEMA_VERSION} and {INTERFERENCE_SCHEMA_VERSION}); upgrade rumbo or refit"
             )
-        missing = [key for key in ("hard_iron_offset", "soft_iron_matrix") if key not in document]
+        required = ["hard_iron_offset", "soft_iron_matrix"]
+        if version == INTERFERENCE_SCHEMA_VERSION:
+            required += ["interference", "interference_source"]
+        missing = [key for key in required if key not in document]
         if missing:
             raise FileFormatError(f"calibration is missing {', '.join(missing)}")
+        interference = document.get("interference") if version == INTERFERENCE_SCHEMA_VERSION else None
         return cls(
             hard_iron_offset=document["hard_iron_offset"],
             soft_iron_matrix=document["soft_iron_matrix"],
@@ -213,6 +334,8 @@ class Calibration:
             raw_units=str(document.get("raw_units", "counts")),
             method=str(document.get("method", "")),
             sensor=str(document.get("sensor", "magnetometer")),
+            interference=interference,
+            interference_source=None if interference is None else document["interference_source"],
         )
 
     def to_json(self, **extra: Any) -> str:

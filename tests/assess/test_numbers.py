@@ -7,12 +7,12 @@ import pytest
 
 from rumbo import Calibration
 from rumbo.assess.grading import LIMITS, VERDICTS, grade
-from rumbo.assess.numbers import NUMBERS, document, rows, text_lines
+from rumbo.assess.numbers import INTERFERENCE_NUMBERS, NUMBERS, document, rows, text_lines
 from rumbo.assess.quality import assess
 from rumbo.io import SensorLog
-from rumbo.pipeline import calibrate, judge
+from rumbo.pipeline import Settings, calibrate, judge
 from rumbo.report.sections import what_to_do
-from rumbo.sim import Accelerometer, Magnetometer, simulate_recording
+from rumbo.sim import Accelerometer, Magnetometer, Motors, simulate_recording
 
 
 def directions(rng, n=6000):
@@ -42,18 +42,36 @@ def fitted(seed=0, **sensor):
     return log, calibrate(log)
 
 
-def test_the_json_holds_every_number_at_its_key():
-    _, result = fitted()
+def fitted_with_motors(seed=0):
+    rec = simulate_recording(
+        Magnetometer(hard_iron=[30.0, 0.0, 0.0], noise=0.2),
+        n=1500,
+        accelerometer=Accelerometer(),
+        motors=Motors(field_per_ampere=[0.2, 0.0, -0.1]),
+        seed=seed,
+    )
+    log = SensorLog(rec.magnetometer, accelerometer=rec.accelerometer, time=rec.time, current=rec.current)
+    return log, calibrate(log, Settings(compensate="current"))
+
+
+@pytest.mark.parametrize("motors", [False, True], ids=["plain", "motors"])
+def test_the_json_holds_every_number_at_its_key(motors):
+    _, result = fitted_with_motors() if motors else fitted()
     out = result.quality.to_dict()
+    absent = {item.key for item in NUMBERS if not item.exists(result.quality)}
+    assert absent == (set() if motors else {item.key for item in INTERFERENCE_NUMBERS})
     for item in NUMBERS:
+        if item.key in absent:
+            continue
         place = out
         for part in item.key.split("."):
             place = place[part]
         assert place == item.value(result.quality)
 
 
-def test_text_and_html_show_the_same_numbers():
-    _, result = fitted()
+@pytest.mark.parametrize("motors", [False, True], ids=["plain", "motors"])
+def test_text_and_html_show_the_same_numbers(motors):
+    _, result = fitted_with_motors() if motors else fitted()
     quality = result.quality
     shown = [item for item in NUMBERS if item.applies(quality)]
     lines = text_lines(quality, "counts")

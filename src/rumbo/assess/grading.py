@@ -37,6 +37,9 @@ LIMITS = {
     "heading_error_deg": Limit(1.0, 3.0),
     # the hard-iron offset's largest standard error, % of the field
     "offset_std_percent": Limit(1.0, 3.0),
+    # the motors' field at the log's largest current (or throttle), % of the Earth's field:
+    # ArduPilot's compassmot grades below 30 % acceptable and above 60 % bad
+    "interference_percent": Limit(30.0, 60.0),
 }
 
 

@@ -18,17 +18,20 @@ import numpy as np
 from .coverage import DEFAULT_CELLS
 from .grading import LIMITS, VERDICTS, grade
 
-__all__ = ["Number", "NUMBERS", "number", "document", "text_lines", "rows", "graded_verdict"]
+__all__ = ["Number", "NUMBERS", "INTERFERENCE_NUMBERS", "number", "document", "text_lines", "rows", "graded_verdict"]
 
 
-#: What a number needs to exist: the quality alone, a trust report, or a fit's own
-#: uncertainty (a calibration judged on a new log has a trust report but no uncertainty).
-NEEDS = ("quality", "trust", "fit")
+#: What a number needs to exist: the quality alone, a trust report, a fit's own
+#: uncertainty (a calibration judged on a new log has a trust report but no uncertainty),
+#: or an interference term (``quality.interference``).
+NEEDS = ("quality", "trust", "fit", "interference")
 
 
 def _has(quality: Any, needs: str) -> bool:
     if needs == "quality":
         return True
+    if needs == "interference":
+        return getattr(quality, "interference", None) is not None
     if quality.trust is None:
         return False
     return needs == "trust" or quality.trust.uncertainty is not None
@@ -115,6 +118,135 @@ def _offset_std(quality: Any, raw_units: str) -> str:
         f"{_vector(uncertainty.offset_std)}   [{raw_units}] ({uncertainty.offset_std_percent:.2g}% of the field, "
         f"{uncertainty.method})"
     )
+
+
+def _per_unit(quality: Any, raw_units: str) -> str:
+    report = quality.interference
+    unit = "A" if report.source == "current" else "full throttle"
+    spread = "" if report.per_unit_std is None else f" ± {_vector(report.per_unit_std, 2).strip()}"
+    return f"{_vector(report.per_unit)}   [{raw_units} per {unit}]{spread}"
+
+
+def _interference(quality: Any, raw_units: str) -> str:
+    report = quality.interference
+    spread = "" if report.std_percent is None else f" ± {report.std_percent:.2g}%"
+    return f"{report.percent:.1f}%{spread} of the Earth's field at {report.peak_words}"
+
+
+#: The motors' field (``rumbo fit --compensate``), in :data:`NUMBERS` after the uncertainty.
+INTERFERENCE_NUMBERS: tuple[Number, ...] = (
+    Number(
+        "interference.source",
+        "motor source",
+        lambda q: q.interference.source,
+        lambda q, u: q.interference.source,
+        "",
+        "What the motors' field is proportional to: battery current (A) or throttle (0 to 1).",
+        needs="interference",
+        shown=False,
+    ),
+    Number(
+        "interference.per_unit",
+        "motor field",
+        lambda q: q.interference.per_unit.tolist(),
+        _per_unit,
+        "removed from the raw samples",
+        "The motors' field d in raw units per ampere (or per full throttle), removed as raw − b − d·s "
+        "(with its standard errors when fitted on these samples).",
+        needs="interference",
+    ),
+    Number(
+        "interference.per_unit_std",
+        "motor field std",
+        lambda q: None if q.interference.per_unit_std is None else q.interference.per_unit_std.tolist(),
+        lambda q, u: "",
+        "",
+        "Standard errors of the motors' field per unit of source.",
+        needs="interference",
+        shown=False,
+    ),
+    Number(
+        "interference.percent",
+        "interference",
+        lambda q: q.interference.percent,
+        _interference,
+        "compassmot: below 30% acceptable, above 60% bad",
+        "Size of the motors' field at the log's largest current (or throttle) in percent of the Earth's "
+        "field, as ArduPilot's compassmot reports it.",
+        limit="interference_percent",
+        needs="interference",
+    ),
+    Number(
+        "interference.at_peak_percent",
+        "interference/axis",
+        lambda q: q.interference.at_peak_percent.tolist(),
+        lambda q, u: f"{_vector(q.interference.at_peak_percent)}   [% of the field, calibrated x y z]",
+        "",
+        "The motors' field at the largest current (or throttle) on each calibrated axis, percent of the field.",
+        needs="interference",
+    ),
+    Number(
+        "interference.std_percent",
+        "motor field std %",
+        lambda q: q.interference.std_percent,
+        lambda q, u: "",
+        "",
+        "Largest standard error of the motors' field at the largest source, percent of the field.",
+        needs="interference",
+        shown=False,
+    ),
+    Number(
+        "interference.source_peak",
+        "largest source",
+        lambda q: q.interference.source_peak,
+        lambda q, u: f"{q.interference.source_peak:.3g}",
+        "",
+        "The log's largest current (A) or throttle the interference is reported at.",
+        needs="interference",
+        shown=False,
+    ),
+    Number(
+        "interference.source_range",
+        "source range",
+        lambda q: [q.interference.source_min, q.interference.source_max],
+        lambda q, u: f"{q.interference.source_min:.3g} to {q.interference.source_max:.3g}",
+        "",
+        "Smallest and largest current (or throttle) in the log.",
+        needs="interference",
+        shown=False,
+    ),
+    Number(
+        "interference.source_std",
+        "source std",
+        lambda q: q.interference.source_std,
+        lambda q, u: f"{q.interference.source_std:.3g}",
+        "",
+        "Standard deviation of the current (or throttle): what separates the motors' field from the offset.",
+        needs="interference",
+        shown=False,
+    ),
+    Number(
+        "interference.offset_correlation",
+        "offset correlation",
+        lambda q: q.interference.offset_correlation,
+        lambda q, u: "",
+        "",
+        "Largest correlation of the motors' field with the hard-iron offset at zero source (near 1: the log "
+        "never came near zero current, so the offset is extrapolated along the motors' field).",
+        needs="interference",
+        shown=False,
+    ),
+    Number(
+        "interference.condition_number",
+        "joint condition",
+        lambda q: q.interference.condition_number,
+        lambda q, u: "",
+        "",
+        "Condition number of the joint fit's information matrix (columns scaled to unit length).",
+        needs="interference",
+        shown=False,
+    ),
+)
 
 
 #: Every number, in the order it is shown.
@@ -320,6 +452,7 @@ NUMBERS: tuple[Number, ...] = (
         needs="trust",
         shown=lambda q: q.trust.uncertainty is not None,
     ),
+    *INTERFERENCE_NUMBERS,
     Number(
         "missing_directions",
         "missing directions",

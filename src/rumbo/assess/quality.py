@@ -91,6 +91,9 @@ class Quality:
     #: Robustness, disturbance, uncertainty and coverage findings (a
     #: :class:`rumbo.assess.trust.TrustReport`, set by :func:`rumbo.assess.trust.assess_fit`).
     trust: Any = None
+    #: The motors' field, for a calibration with an interference term (a
+    #: :class:`rumbo.assess.interference.InterferenceReport`, set by ``with_interference``).
+    interference: Any = None
 
     def to_dict(self) -> dict[str, Any]:
         """Every number (:data:`rumbo.assess.numbers.NUMBERS`), the verdict and warnings, and

@@ -8,6 +8,7 @@ from ..io import format_delimited
 from ..io.log import signal_columns
 from ..model import Calibration
 from .common import add_log_arguments, emit_text, read_log_of
+from .compensation import calibrated_field
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -16,7 +17,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="calibrate the samples of a log with a calibration file",
         description=(
             "Apply CAL.json to LOG; writes mx,my,mz calibrated, the log's other signals (gx..gz in rad/s, "
-            "the attitude as quaternion columns, position, current, throttle) and other numeric columns unchanged."
+            "the attitude as quaternion columns, position, current, throttle) and other numeric columns unchanged. "
+            "A calibration with a motors' field (rumbo fit --compensate) removes it with the log's current or "
+            "throttle, which the log must have."
         ),
     )
     parser.add_argument("calibration", metavar="CAL.json", help="calibration written by 'rumbo fit -o'")
@@ -28,7 +31,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     calibration = Calibration.load(args.calibration)
     log = read_log_of(args, args.log)
-    calibrated = calibration.apply(log.magnetometer)
+    calibrated = calibrated_field(log, calibration)
     columns = {}
     if log.time is not None:
         columns["t"] = log.time

@@ -12,6 +12,7 @@ from ..errors import InputError
 from ..model import Calibration
 from ..orientation.quaternion import euler_zyx
 from .common import emit_text, json_text
+from .compensation import calibrated_field
 from .orientation_options import add_orientation_arguments, log_orientation
 
 DEFAULT_REFERENCE = "yaw=yaw_deg,pitch=pitch_deg,roll=roll_deg"
@@ -99,7 +100,7 @@ def run(args: argparse.Namespace) -> int:
     on_end = int(np.count_nonzero(np.isfinite(result.on_end_heading_deg)))
     world = None
     if reference is not None:  # the field in the reference's world frame: raw beside calibrated
-        calibrated = Calibration.load(args.calibration).apply(log.magnetometer)
+        calibrated = calibrated_field(log, Calibration.load(args.calibration))
         world = {"raw": world_field(log.magnetometer, reference), "calibrated": world_field(calibrated, reference)}
     if args.json:
         document = {

@@ -9,7 +9,7 @@ from ..assess.trust import UNCERTAINTY_METHODS
 from ..errors import InputError
 from ..fit.forms import MATRIX_FORMS
 from ..fit.robust import LOSSES
-from ..model import Calibration
+from ..model import INTERFERENCE_SOURCES, Calibration
 from ..pipeline import METHODS, SENSORS, Result, Settings, calibrate
 from .common import add_log_arguments, emit_text, json_text, parse_field_strength, read_log_of, read_logs
 from .earth_field import add_earth_field_arguments, earth_field
@@ -98,6 +98,12 @@ def add_fit_options(parser: argparse.ArgumentParser) -> None:
         "--align gravity (default: from --field or --location, else measured with the accelerometer)",
     )  # fmt: skip
     parser.add_argument(
+        "--compensate", choices=INTERFERENCE_SOURCES, metavar="SOURCE",
+        help="also fit the motors' field in proportion to the log's battery current ('current', amperes) or "
+        "throttle ('throttle', 0 to 1), as ArduPilot's COMPASS_MOT and PX4's CAL_MAGn_COMP do; the log must have it "
+        "and it must vary (idle, spin-up, hover, climbs)",
+    )  # fmt: skip
+    parser.add_argument(
         "--uncertainty", choices=UNCERTAINTY_METHODS, default="jacobian",
         help="how the parameter uncertainty is estimated (default: jacobian; bootstrap refits 100 resampled logs)",
     )  # fmt: skip
@@ -142,6 +148,7 @@ def settings_of(args: argparse.Namespace) -> Settings:
         ),
         max_rate_dps=args.max_rate_dps if args.max_rate_dps > 0 else None,
         heading_offset=args.heading_offset,
+        compensate=args.compensate,
     )
 
 

@@ -11,6 +11,7 @@ from ..model import Calibration
 from ..orientation.level_frame import DegenerateSampleWarning
 from ..orientation.per_sample import Orientation, orient
 from .common import add_log_arguments, read_log_of
+from .compensation import calibrated_field
 from .earth_field import add_earth_field_arguments, location_field
 
 __all__ = ["add_orientation_arguments", "log_orientation"]
@@ -78,7 +79,7 @@ def log_orientation(args: argparse.Namespace) -> tuple[Orientation, object, str,
         inputs.append(args.accelerometer_calibration)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", DegenerateSampleWarning)
-        result = orient(accelerometer, calibration.apply(log.magnetometer), declination, gravity=args.gravity)
+        result = orient(accelerometer, calibrated_field(log, calibration), declination, gravity=args.gravity)
     for warning in caught:
         if issubclass(warning.category, DegenerateSampleWarning):
             print(f"rumbo: warning: {warning.message}", file=sys.stderr)

@@ -20,15 +20,23 @@ def _row(values: np.ndarray, width: int = 11, digits: int = 5) -> str:
 def format_calibration(calibration: Calibration) -> str:
     """The parameters, with the model equation."""
     k = calibration.soft_iron_matrix
+    motors = calibration.interference is not None
     lines = [
         f"method            {calibration.method}",
-        "model             calibrated = K (raw - b)",
+        "model             calibrated = K (raw - b - d s)" if motors else "model             calibrated = K (raw - b)",
         f"b (hard iron)     {_row(calibration.hard_iron_offset)}   [{calibration.raw_units}]",
         f"K (soft iron)     {_row(k[0])}",
         f"                  {_row(k[1])}",
         f"                  {_row(k[2])}",
         f"field strength    {calibration.field_strength:g} {calibration.units}",
     ]
+    if motors:
+        per = "A" if calibration.interference_source == "current" else "full throttle"
+        lines.insert(
+            3,
+            f"d (motors)        {_row(calibration.interference)}   [{calibration.raw_units} per {per}], "
+            f"s = {calibration.interference_source}",
+        )
     return "\n".join(lines)
 
 

@@ -21,7 +21,15 @@ from ..conventions import FIELD_UNITS, unit_scale
 from ..errors import InputError
 from ..model import Calibration
 
-__all__ = ["FieldForm", "DiscardedRotation", "in_field_unit", "symmetric_part", "number", "header_lines"]
+__all__ = [
+    "FieldForm",
+    "DiscardedRotation",
+    "in_field_unit",
+    "symmetric_part",
+    "number",
+    "header_lines",
+    "refuse_interference",
+]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -119,5 +127,15 @@ def header_lines(calibration: Calibration, title: str, comment: str = "#") -> li
     return [
         f"{comment} {title}",
         f"{comment} written by rumbo from a calibration fitted as {calibration.method or 'unspecified'}",
-        f"{comment} rumbo model: calibrated = K (raw - b), raw in {calibration.raw_units}, output in {calibration.units}",
+        f"{comment} rumbo model: calibrated = K (raw - b{' - d s' if calibration.interference is not None else ''}), "
+        f"raw in {calibration.raw_units}, output in {calibration.units}",
     ]
+
+
+def refuse_interference(calibration: Calibration, target: str) -> None:
+    """Refuse a calibration with a motors' field for a ``target`` that has no term for it."""
+    if calibration.interference is not None:
+        raise InputError(
+            f"{target} has no term for the motors' field this calibration removes in proportion to the "
+            f"{calibration.interference_source}: export it to ardupilot, px4 or json, or refit without --compensate"
+        )

@@ -1,18 +1,25 @@
 """ArduPilot compass parameters (a ``.parm`` file for Mission Planner / MAVProxy).
 
-ArduPilot corrects each compass as ``C = s · D · (m + OFS)`` (``AP_Compass_Backend::
-correct_field``), with ``m`` and ``OFS`` in milligauss, ``s = COMPASS_SCALE`` and ``D``
-symmetric, ``DIA_X/Y/Z`` on its diagonal and ``ODI_X = D[0,1]``, ``ODI_Y = D[0,2]``,
-``ODI_Z = D[1,2]``. So ``COMPASS_OFS = -b`` and ``s D = P``, the symmetric part of
-``K``; rumbo writes ``s = 1``. Motor compensation (``COMPASS_MOT``) is added after the
-correction and is not touched. The correction works in the board frame after
-``COMPASS_ORIENT``, which is also the frame of the ``MAG`` messages of a DataFlash log.
+ArduPilot corrects each compass as ``C = s · D · (m + OFS) + MOT · x``
+(``AP_Compass_Backend::correct_field``), with ``m``, ``OFS`` and ``C`` in milligauss,
+``s = COMPASS_SCALE`` and ``D`` symmetric, ``DIA_X/Y/Z`` on its diagonal and
+``ODI_X = D[0,1]``, ``ODI_Y = D[0,2]``, ``ODI_Z = D[1,2]``. So ``COMPASS_OFS = -b`` and
+``s D = P``, the symmetric part of ``K``; rumbo writes ``s = 1``.
+
+The motor compensation ``MOT · x`` is added *after* the matrix: ``x`` is the battery
+current in amperes (``COMPASS_MOTCT 2``, ``AP::battery().current_amps``) or the throttle
+from 0 to 1 (``COMPASS_MOTCT 1``, ``motors->get_throttle()``, which ``CTUN.ThO`` logs), and
+``COMPASS_MOT_X/Y/Z`` is in milligauss per ampere (or at full throttle) in the corrected
+frame. rumbo's ``P (m - b - d x)`` is that with ``MOT = -P d``. A calibration without a
+motors' field leaves ``COMPASS_MOT*`` alone. The correction works in the board frame
+after ``COMPASS_ORIENT``, which is also the frame of the ``MAG`` messages of a DataFlash log.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from ..conventions import unit_scale
 from ..errors import InputError
 from ..model import Calibration
 from ._common import header_lines, in_field_unit, number, symmetric_part
@@ -21,6 +28,10 @@ __all__ = ["format_ardupilot", "parameter_names"]
 
 #: ArduPilot refuses to arm with a compass offset longer than COMPASS_OFFS_MAX (default 1800 mGauss).
 OFFSETS_MAX_MGAUSS = 1800.0
+#: The range ArduPilot documents for COMPASS_MOT_X/Y/Z (mGauss per ampere or at full throttle).
+MOT_RANGE = 1000.0
+#: COMPASS_MOTCT of each interference source.
+MOTOR_COMPENSATION_TYPES = {"throttle": 1, "current": 2}
 
 
 def parameter_names(instance: int) -> dict[str, str]:
@@ -28,7 +39,7 @@ def parameter_names(instance: int) -> dict[str, str]:
     if instance not in (1, 2, 3):
         raise InputError(f"ArduPilot compass instance must be 1, 2 or 3; got {instance}")
     suffix = "" if instance == 1 else str(instance)
-    return {key: f"COMPASS_{key}{suffix}" for key in ("OFS", "DIA", "ODI", "SCALE")}
+    return {key: f"COMPASS_{key}{suffix}" for key in ("OFS", "DIA", "ODI", "SCALE", "MOT")}
 
 
 def format_ardupilot(calibration: Calibration, *, instance: int | None = None) -> str:
@@ -54,7 +65,8 @@ def format_ardupilot(calibration: Calibration, *, instance: int | None = None) -
             f"# warning: offset length {np.linalg.norm(offsets):.0f} mGauss exceeds COMPASS_OFFS_MAX's default "
             f"{OFFSETS_MAX_MGAUSS:.0f}; ArduPilot will refuse to arm unless you raise it"
         )
-    lines.append("# set COMPASS_MOT* after this calibration (motor compensation is applied on top)")
+    if calibration.interference is None:
+        lines.append("# set COMPASS_MOT* after this calibration (motor compensation is applied on top)")
     for axis, value in zip("XYZ", offsets):
         lines.append(f"{names['OFS']}_{axis},{number(value)}")
     for axis, value in zip("XYZ", np.diag(matrix)):
@@ -62,4 +74,29 @@ def format_ardupilot(calibration: Calibration, *, instance: int | None = None) -
     for axis, value in zip("XYZ", (matrix[0, 1], matrix[0, 2], matrix[1, 2])):
         lines.append(f"{names['ODI']}_{axis},{number(value)}")
     lines.append(f"{names['SCALE']},1")
+    if calibration.interference is not None:
+        lines += _motor_lines(calibration, form.matrix, names["MOT"])
     return "\n".join(lines) + "\n"
+
+
+def _motor_lines(calibration: Calibration, matrix: np.ndarray, name: str) -> list[str]:
+    """``COMPASS_MOTCT`` and ``COMPASS_MOTn_X/Y/Z = -D d`` (mGauss per ampere or per full throttle)."""
+    source = calibration.interference_source
+    per_unit = calibration.interference * unit_scale(calibration.raw_units, "mgauss")
+    motor = -matrix @ per_unit
+    unit = "mGauss per ampere of battery current" if source == "current" else "mGauss at full throttle"
+    lines = [
+        f"# motor compensation: C += COMPASS_MOT * {'current (A)' if source == 'current' else 'throttle (0-1)'}, "
+        f"after the offsets and the matrix; COMPASS_MOT in {unit}",
+        "# COMPASS_MOTCT is shared by every compass: set the other compasses' COMPASS_MOTn for the same source",
+    ]
+    if source == "current":
+        lines.append("# current-based compensation needs a battery monitor that measures current (BATT_MONITOR)")
+    if np.abs(motor).max() > MOT_RANGE:
+        lines.append(
+            f"# warning: COMPASS_MOT reaches {np.abs(motor).max():.0f}, beyond the ±{MOT_RANGE:.0f} ArduPilot "
+            "documents: the motors' field is very large; move the compass away from the power leads"
+        )
+    lines.append(f"COMPASS_MOTCT,{MOTOR_COMPENSATION_TYPES[source]}")
+    lines += [f"{name}_{axis},{number(value)}" for axis, value in zip("XYZ", motor)]
+    return lines

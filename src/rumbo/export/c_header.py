@@ -23,7 +23,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..model import Calibration
-from ._common import header_lines
+from ._common import header_lines, refuse_interference
 
 __all__ = ["format_c_header", "C_FLOAT_DIGITS"]
 
@@ -77,6 +77,7 @@ def format_c_header(calibration: Calibration, *, name: str = "rumboCalibration")
     >>> print(next(line for line in text.splitlines() if "_SOFT_IRON_MATRIX {" in line))
     #define RUMBO_CALIBRATION_SOFT_IRON_MATRIX {{2.0f, 0.5f, 0.0f}, {0.0f, 2.0f, 0.0f}, {0.0f, 0.0f, 2.0f}}
     """
+    refuse_interference(calibration, "the C header (the C library's RumboCalibrationApply takes no current)")
     if not isinstance(name, str) or not _IDENTIFIER.match(name):
         raise InputError(f"name must be a C identifier of letters and digits starting with a letter; got {name!r}")
     offset = np.asarray(calibration.hard_iron_offset, dtype=float)

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..model import Calibration
-from ._common import header_lines, number
+from ._common import header_lines, number, refuse_interference
 
 __all__ = ["format_matlab"]
 
@@ -31,6 +31,7 @@ def format_matlab(calibration: Calibration) -> str:
     >>> print(format_matlab(cal).splitlines()[-3])
     A = [2  0  0; 1  2  0; 0  0  2];
     """
+    refuse_interference(calibration, "MATLAB's magcal form")
     lines = header_lines(calibration, "MATLAB magcal form: C = (D - b) * A, one sample per row of D", "%")
     lines += [
         f"% b in {calibration.raw_units}; C and expmfs in {calibration.units}",

@@ -18,7 +18,7 @@ import struct
 import numpy as np
 
 from ..model import Calibration
-from ._common import header_lines, in_field_unit, number, symmetric_part
+from ._common import header_lines, in_field_unit, number, refuse_interference, symmetric_part
 
 __all__ = ["nxp_parameters", "motioncal_packet", "crc16", "format_nxp"]
 
@@ -33,6 +33,7 @@ def nxp_parameters(calibration: Calibration) -> tuple[np.ndarray, np.ndarray, fl
     >>> V.tolist(), np.round(np.diag(invW), 12).tolist(), round(B, 9)
     ([10.0, 0.0, 0.0], [1.0, 1.0, 1.0], 25.0)
     """
+    refuse_interference(calibration, "NXP's form")
     symmetric, _ = symmetric_part(calibration, "NXP")
     form = in_field_unit(symmetric, "uT", "NXP")
     size = float(np.cbrt(np.linalg.det(form.matrix)))

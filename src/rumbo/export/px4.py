@@ -8,10 +8,19 @@ YSCALE/ZSCALE`` on the diagonal, ``XODIAG = S[0,1]``, ``YODIAG = S[0,2]``,
 
 ``CAL_MAGn_ID`` must hold the device id of the magnetometer the data came from (see
 ``sensor_mag.device_id`` in the ULog); PX4 ignores a calibration whose id does not match.
+
+The motors' field: PX4 corrects ``C = S · ((m + p · COMP) - OFF)`` (``Correct``, with
+``COMP = CAL_MAGn_XCOMP/YCOMP/ZCOMP``), adding the compensation to the raw reading
+*before* the offset, where ``p`` is set by ``CAL_MAG_COMP_TYP`` in ``VehicleMagnetometer``:
+2 (3) the current of ``battery_status`` instance 0 (1) in kiloamperes
+(``current_a * 0.001``), 1 the throttle (0 to 1; the thrust setpoint in recent PX4,
+applied only when armed). rumbo's ``P (m - b - d s)`` is that with ``COMP = -d`` in
+gauss per kiloampere (``-1000 d`` per ampere) or in gauss at full throttle.
 """
 
 from __future__ import annotations
 
+from ..conventions import unit_scale
 from ..errors import InputError
 from ..model import Calibration
 from ._common import header_lines, in_field_unit, number, symmetric_part
@@ -19,6 +28,11 @@ from ._common import header_lines, in_field_unit, number, symmetric_part
 __all__ = ["format_px4"]
 
 _FLOAT = 9  # MAV_PARAM_TYPE_REAL32 in QGroundControl's parameter files
+_INT32 = 6  # MAV_PARAM_TYPE_INT32
+#: CAL_MAG_COMP_TYP of each interference source (current: battery_status instance 0).
+COMPENSATION_TYPES = {"throttle": 1, "current": 2}
+#: PX4's power signal per unit of rumbo's source: kiloamperes per ampere, throttle per throttle.
+POWER_PER_SOURCE = {"current": 1e-3, "throttle": 1.0}
 
 
 def format_px4(calibration: Calibration, *, instance: int | None = None) -> str:
@@ -50,5 +64,19 @@ def format_px4(calibration: Calibration, *, instance: int | None = None) -> str:
     values = [(name, form.offset[k]) for k, name in enumerate(("XOFF", "YOFF", "ZOFF"))]
     values += [(name, matrix[k, k]) for k, name in enumerate(("XSCALE", "YSCALE", "ZSCALE"))]
     values += list(zip(("XODIAG", "YODIAG", "ZODIAG"), (matrix[0, 1], matrix[0, 2], matrix[1, 2])))
+    if calibration.interference is not None:
+        source = calibration.interference_source
+        compensation = -calibration.interference * unit_scale(calibration.raw_units, "gauss") / POWER_PER_SOURCE[source]
+        values += list(zip(("XCOMP", "YCOMP", "ZCOMP"), compensation))
+        lines.insert(
+            -1,
+            "# motors' field: C = S * ((m + p * COMP) - OFF) with p the battery current in kA (CAL_MAG_COMP_TYP 2, "
+            "battery_status instance 0; 3 for instance 1), COMP in gauss per kA"
+            if source == "current"
+            else "# motors' field: C = S * ((m + p * COMP) - OFF) with p the throttle 0-1 (CAL_MAG_COMP_TYP 1, "
+            "applied when armed), COMP in gauss at full throttle",
+        )
     lines += [f"1\t1\t{prefix}{name}\t{number(value)}\t{_FLOAT}" for name, value in values]
+    if calibration.interference is not None:
+        lines.append(f"1\t1\tCAL_MAG_COMP_TYP\t{COMPENSATION_TYPES[calibration.interference_source]}\t{_INT32}")
     return "\n".join(lines) + "\n"

@@ -9,6 +9,7 @@ whitespace-separated, and corrects as ``conv = TK_inv · (raw - b)``: rumbo's mo
 from __future__ import annotations
 
 from ..model import Calibration
+from ._common import refuse_interference
 
 __all__ = ["format_uquad"]
 
@@ -28,6 +29,7 @@ def format_uquad(calibration: Calibration) -> str:
                         -119
                        -33.5
     """
+    refuse_interference(calibration, "uQuad's imu_calib.txt")
     rows = ["".join(f"{value:25.15g}" for value in row) for row in calibration.soft_iron_matrix]
     offsets = [f"{value:25.15g}" for value in calibration.hard_iron_offset]
     return "\n".join([*rows, "", *offsets]) + "\n"

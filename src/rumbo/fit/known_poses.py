@@ -35,6 +35,7 @@ from .._validate import as_vector, as_vectors
 from ..errors import InputError
 from ..model import Calibration
 from .base import MIN_SAMPLES, BaseCalibrator
+from .interference import source_values
 from .moments import DesignMoments
 from .quadric import check_spread
 
@@ -191,9 +192,16 @@ class OrientationCalibrator(BaseCalibrator):
             raise InputError("field_ned has zero length; give the Earth's field (north, east, down), not zeros")
         return reference
 
-    def fit(self, samples: Any, attitudes: Any) -> OrientationCalibrator:
+    def fit(
+        self, samples: Any, attitudes: Any, *, source: Any = None, source_name: str = "current"
+    ) -> OrientationCalibrator:
         """Fit to raw samples (N×3) and their attitudes (N×3 ZYX yaw, pitch, roll in
-        degrees, or a scipy ``Rotation``); returns ``self``."""
+        degrees, or a scipy ``Rotation``); returns ``self``.
+
+        ``source`` (N values of ``source_name``, ``"current"`` or ``"throttle"``) adds the
+        motors' field: the design gains a column ``s``, ``[K | c | e] [m; 1; s] = h``, and
+        the calibration carries ``d = -K⁻¹ e`` (:mod:`rumbo.fit.interference`).
+        """
         self._forget()
         reference = self._reference()
         x = as_vectors(samples, "samples", min_samples=MIN_SAMPLES)
@@ -202,6 +210,7 @@ class OrientationCalibrator(BaseCalibrator):
             raise InputError(
                 f"samples has {x.shape[0]} rows but attitudes has {len(rotation)}; give one pose per sample"
             )
+        extra = [] if source is None else [source_values(source, source_name, x.shape[0])]
         check_spread(DesignMoments.from_samples(x))
         # Body-frame images of the NED unit axes, scaled: h(β) = cosβ·north + sinβ·east + down.
         horizontal = float(np.hypot(reference[0], reference[1]))
@@ -215,7 +224,7 @@ class OrientationCalibrator(BaseCalibrator):
         estimate = bool(self.estimate_heading_offset)
         if estimate and horizontal == 0:
             raise InputError("the field has no horizontal part (at a magnetic pole): a heading offset is undefined")
-        design = np.column_stack([x, np.ones(len(x))])
+        design = np.column_stack([x, np.ones(len(x)), *extra])
         weights = np.ones(len(x))
         solution = _solve(design, basis, weights, declination, estimate)
         for _ in range(_ROBUST_PASSES if self.robust else 0):
@@ -232,6 +241,7 @@ class OrientationCalibrator(BaseCalibrator):
         if not np.isfinite(np.linalg.cond(matrix)) or abs(np.linalg.det(matrix)) == 0:
             raise InputError("the poses do not determine K (singular solution); record more, different poses")
         offset = -np.linalg.solve(matrix, constant)
+        interference = None if source is None else -np.linalg.solve(matrix, solution.parameters[:, 4])
         method = (
             "orientations/least-squares" + ("+heading-offset" if estimate else "") + ("/huber" if self.robust else "")
         )
@@ -241,7 +251,9 @@ class OrientationCalibrator(BaseCalibrator):
             field_strength=float(np.linalg.norm(reference)),
             units=self.units,
             raw_units=self.raw_units,
-            method=method,
+            method=method + ("" if source is None else f"+interference-{source_name}"),
+            interference=interference,
+            interference_source=None if source is None else source_name,
         )
         target = solution.target
         self.heading_offset_deg_ = float(np.degrees(declination - solution.angle)) if estimate else 0.0

@@ -27,6 +27,7 @@ from ..fit.select import MethodChoice, choose_method, simplicity
 from ..fit.static import check_accelerometer
 from ..io import SensorLog
 from ..model import Calibration
+from .compensate import calibrate_compensated, judge_compensated
 from .load import Loaded
 from .settings import EarthField, Settings
 
@@ -142,6 +143,8 @@ def calibrate(
     # On absurd input (values near the float range, identical samples) numpy warns about
     # overflow on the way to the specific error the checks raise; the user sees only that.
     with np.errstate(all="ignore"):
+        if settings.compensate is not None:
+            return calibrate_compensated(log, settings, _ordinary)
         if settings.method == "orientations":
             return _known_orientations(log, settings)
         result = _fit(log, settings, moments)
@@ -150,7 +153,11 @@ def calibrate(
 
 def judge(log: SensorLog, calibration: Calibration, *, condition_number: float | None = None) -> Result:
     """A calibration made earlier, assessed on ``log`` (disturbances, defects, missing
-    directions; no fit uncertainty, which only the fit's own samples have)."""
+    directions; no fit uncertainty, which only the fit's own samples have). A calibration
+    with a motors' field is assessed on the samples with it removed (the log must have
+    its current or throttle), and its report joins the quality."""
+    if calibration.interference is not None:
+        return judge_compensated(log, calibration, judge, condition_number=condition_number)
     samples = log.magnetometer if calibration.sensor == "magnetometer" else _accelerometer_of(log)
     accelerometer = log.accelerometer if calibration.sensor == "magnetometer" else None
     with np.errstate(all="ignore"):
@@ -158,6 +165,14 @@ def judge(log: SensorLog, calibration: Calibration, *, condition_number: float |
             calibration, samples, accelerometer=accelerometer, time=log.time, condition_number=condition_number
         )
     return Result(calibration=calibration, quality=quality, source=log.source)
+
+
+def _ordinary(log: SensorLog, settings: Settings) -> Result:
+    """The pipeline without a motors' field (what :mod:`rumbo.pipeline.compensate` runs on
+    the compensated samples)."""
+    if settings.method == "orientations":
+        return _known_orientations(log, settings)
+    return _fit(log, settings, None)
 
 
 def poses_of(log: SensorLog) -> np.ndarray:

@@ -12,7 +12,7 @@ from ..earth.geomag import GeomagneticField
 from ..errors import InputError
 from ..fit.models import MODEL_NAMES
 from ..io import SensorLog
-from ..model import Calibration
+from ..model import INTERFERENCE_SOURCES, Calibration
 
 __all__ = ["EarthField", "Settings", "METHODS", "SENSORS", "ALIGNMENTS"]
 
@@ -110,6 +110,9 @@ class Settings:
         (None: every sample whose |a| is near 1 g).
     heading_offset : bool
         For ``method="orientations"``: also estimate a yaw offset common to all poses.
+    compensate : {"current", "throttle"} or None
+        Also fit the motors' field in proportion to the log's battery current or throttle
+        (:mod:`rumbo.pipeline.compensate`); the calibration then carries it.
     """
 
     method: str = "ellipsoid"
@@ -129,6 +132,7 @@ class Settings:
     accelerometer_calibration: Calibration | None = None
     max_rate_dps: float | None = 10.0
     heading_offset: bool = False
+    compensate: str | None = None
 
     def replace(self, **changes: Any) -> Settings:
         """A copy with ``changes``."""
@@ -137,10 +141,10 @@ class Settings:
     @property
     def plain(self) -> bool:
         """A fit that only needs the samples' moments (streamable): a model of the table,
-        no alignment, re-weighting, rejection or bootstrap, of the magnetometer."""
+        no alignment, re-weighting, rejection, bootstrap or motors' field, of the magnetometer."""
         return (
             self.method in MODEL_NAMES
-            and not (self.align or self.robust or self.reject)
+            and not (self.align or self.robust or self.reject or self.compensate)
             and self.uncertainty == "jacobian"
             and self.sensor == "magnetometer"
         )
@@ -151,6 +155,10 @@ class Settings:
         _choice("sensor", self.sensor, SENSORS)
         if self.align is not None:
             _choice("align", self.align, ALIGNMENTS)
+        if self.compensate is not None:
+            _choice("compensate", self.compensate, INTERFERENCE_SOURCES)
+            if self.sensor != "magnetometer":
+                raise InputError("--compensate removes the motors' field from the magnetometer; drop it with --sensor")
         if self.sensor == "accelerometer" and (
             self.method == "orientations" or self.align or self.earth_field is not None or self.fix_radius
         ):

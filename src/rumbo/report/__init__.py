@@ -19,6 +19,7 @@ from ..io import SensorLog
 from ..io.atomic import write_text_atomic
 from ..model import Calibration
 from ..pipeline import Result
+from ..pipeline.compensate import compensated_log
 from . import html
 from .figures import ReportFigure, figure_plan, render
 from .sections import (
@@ -99,11 +100,15 @@ def build_report(
 
     report_progress = progress or (lambda done, total, what: None)
     calibration, quality = result.calibration, result.quality
+    plotted = calibration.without_interference()  # on samples with the motors' field removed
+    if calibration.interference is not None:
+        log = compensated_log(log, calibration)[0]
+        reference = None if reference is None else compensated_log(reference, calibration)[0]
     analysis = None
     if reference is not None:
         report_progress(0, 0, "reference")
-        analysis = analyse_reference(reference, calibration, declination_deg=declination_deg)
-    plan = figure_plan(log.magnetometer, calibration, None if reference is None else reference.magnetometer, analysis)
+        analysis = analyse_reference(reference, plotted, declination_deg=declination_deg)
+    plan = figure_plan(log.magnetometer, plotted, None if reference is None else reference.magnetometer, analysis)
     total = len(plan) + 2  # the numbers, each figure, the page
     figures = tuple(render(plan, lambda position, name: report_progress(1 + position, total, name)))
     report_progress(total - 1, total, "page")

@@ -11,7 +11,7 @@ from ..assess.quality import Quality
 from ..assess.reference import ReferenceAnalysis
 from ..errors import RumboError
 from ..export import EXPORTERS
-from ..model import MODEL_EQUATION, Calibration
+from ..model import INTERFERENCE_MODEL_EQUATION, MODEL_EQUATION, Calibration
 from ..plot import wrapped_difference
 from . import html
 from .figures import ReportFigure
@@ -66,8 +66,9 @@ def _numbers(values: Sequence[float]) -> str:
 
 def parameters_section(calibration: Calibration) -> str:
     k = calibration.soft_iron_matrix
+    motors = calibration.interference is not None
     rows = [
-        ("model", MODEL_EQUATION),
+        ("model", INTERFERENCE_MODEL_EQUATION if motors else MODEL_EQUATION),
         ("method", calibration.method or "(not recorded)"),
         (f"hard_iron_offset b [{calibration.raw_units}]", _numbers(calibration.hard_iron_offset)),
         ("soft_iron_matrix K, row 1", _numbers(k[0])),
@@ -77,6 +78,9 @@ def parameters_section(calibration: Calibration) -> str:
         ("rotation in K (K = R P)", f"{calibration.rotation_deg:.3f}°"),
         ("mirrors the frame (det K < 0)", "yes — refit" if calibration.is_reflection else "no"),
     ]
+    if motors:
+        per = "A" if calibration.interference_source == "current" else "full throttle"
+        rows.insert(3, (f"interference d [{calibration.raw_units} per {per}]", _numbers(calibration.interference)))
     body = [
         html.paragraph(
             "Calibrated field = K (raw − b): b is removed first (hard iron), then K rescales and straightens "

@@ -1,0 +1,198 @@
+"""``rumbo fit --compensate current|throttle``: the motors' field fitted with the calibration.
+
+The run has two steps:
+
+1. **the joint fit** of hard iron, soft iron and the motors' field ``d`` — the geometric
+   fit of :class:`rumbo.fit.interference.InterferenceCalibrator` for the ellipsoid
+   models, or known orientations with a source column (linear in ``d``) — and the
+   check that the log's current (or throttle) varies enough to tell ``d`` from the
+   offset (:func:`rumbo.fit.interference.require_identifiable`);
+2. **the ordinary pipeline** (:func:`rumbo.pipeline.calibrate` with the same settings:
+   ``--method auto``, ``--robust``, ``--align``, the uncertainty and every check) on the
+   compensated samples ``raw - d s``; its calibration carries ``d``.
+
+For the geometric fit the second step's ``K, b`` are the joint optimum's whenever it
+fits geometrically too (``--refine``): given ``d``, the joint optimum is the conditional
+one. ``--method auto`` first fits the full ellipsoid jointly (or the richest model that
+converges), lets the pipeline choose on the compensated samples, and fits the chosen
+model jointly again; a robust fit that sets samples aside is fitted jointly again on
+the samples it kept. The report of the motors' field
+(:mod:`rumbo.assess.interference`) joins the quality.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from ..assess.interference import interference_report, with_interference
+from ..errors import InputError, RumboError
+from ..fit.interference import InterferenceCalibrator, InterferenceEstimate, orientation_estimate, require_identifiable
+from ..fit.known_poses import OrientationCalibrator
+from ..io import SensorLog
+from ..model import Calibration
+from .settings import Settings
+
+__all__ = ["calibrate_compensated", "judge_compensated", "interference_signal", "compensated_log", "SOURCE_READERS"]
+
+#: Where each source comes from, for messages.
+SOURCE_READERS = {
+    "current": "ArduPilot BAT.Curr or CURR.Curr, PX4 battery_status.current_a, ROS 2 BatteryState, a CSV column "
+    "'current' in amperes",
+    "throttle": "ArduCopter CTUN.ThO or the RCOU motor outputs, PX4 actuator_motors or actuator_outputs, a CSV "
+    "column 'throttle' from 0 to 1",
+}
+_SHAPES = {"ellipsoid": "full", "diagonal": "diagonal", "sphere": "sphere", "identity": "sphere"}
+_WORDS = {"current": "battery current", "throttle": "throttle"}
+
+#: The ordinary pipeline, ``fit(log, settings) -> Result`` (passed in by :func:`rumbo.pipeline.calibrate`).
+Fit = Callable[[SensorLog, Settings], Any]
+
+
+def interference_signal(log: SensorLog, source: str) -> np.ndarray:
+    """The log's current (A) or throttle (0 to 1), or one clear line naming where it comes from."""
+    values = getattr(log, source, None) if source in SOURCE_READERS else None
+    if source not in SOURCE_READERS:
+        raise InputError(f"the interference source must be 'current' or 'throttle'; got {source!r}")
+    if values is None:
+        raise InputError(
+            f"{log.source or 'the log'} has no {_WORDS[source]}: the motors' field is removed in proportion to it "
+            f"({SOURCE_READERS[source]})"
+        )
+    return np.asarray(values, dtype=float)
+
+
+def compensated_log(log: SensorLog, calibration: Calibration) -> tuple[SensorLog, np.ndarray, str | None]:
+    """``log`` with the motors' field of ``calibration`` removed from its magnetometer
+    (``raw - d s``), keeping the rows whose source is known; the source of those rows;
+    and a note when some were left out."""
+    values = interference_signal(log, calibration.interference_source)
+    known = np.isfinite(values)
+    note = None
+    if not known.any():
+        raise InputError(
+            f"{log.source or 'the log'}'s {_WORDS[calibration.interference_source]} is unknown at every sample; "
+            "the motors' field cannot be removed"
+        )
+    if not known.all():
+        note = (
+            f"{np.count_nonzero(~known)} of {len(values)} samples without a known "
+            f"{_WORDS[calibration.interference_source]} were left out"
+        )
+        log, values = log.rows(known), values[known]
+    compensated = calibration.compensate(log.magnetometer, values)
+    return dataclasses.replace(log, magnetometer=compensated), values, note
+
+
+def _joint(
+    log: SensorLog, values: np.ndarray, settings: Settings, shape: str | None, fields: dict
+) -> tuple[Calibration, InterferenceEstimate]:
+    """The joint fit: known orientations with a source column, or the geometric ellipsoid."""
+    source = settings.compensate
+    if settings.method == "orientations":
+        from .calibrate import _required_field, poses_of  # the pipeline's own helpers
+
+        field = _required_field(settings, "--method orientations")
+        calibrator = OrientationCalibrator(
+            field_ned=field.ned,
+            units=field.units,
+            raw_units=log.magnetometer_units,
+            estimate_heading_offset=settings.heading_offset,
+        ).fit(log.magnetometer, poses_of(log), source=values, source_name=source)
+        calibration = calibrator.calibration_
+        estimate = orientation_estimate(
+            log.magnetometer, values, source, calibration, calibrator.residuals_, calibrator.weights_
+        )
+        return calibration, estimate
+    calibrator = InterferenceCalibrator(shape=shape, source=source, raw_units=log.magnetometer_units, **fields).fit(
+        log.magnetometer, values
+    )
+    return calibrator.calibration_, calibrator.estimate_
+
+
+def _richest(log: SensorLog, values: np.ndarray, settings: Settings, fields: dict):
+    """The richest shape whose joint fit converges (for ``--method auto``)."""
+    error: RumboError | None = None
+    for shape in ("full", "diagonal", "sphere"):
+        try:
+            return shape, _joint(log, values, settings, shape, fields)
+        except RumboError as exc:
+            error = exc
+    raise error  # type: ignore[misc]
+
+
+def _chosen_shape(result) -> str | None:
+    """The shape of the model the pipeline chose (None when it did not choose)."""
+    choice = None if result.quality.trust is None else result.quality.trust.method_choice
+    return None if choice is None else _SHAPES.get(choice.method)
+
+
+def calibrate_compensated(log: SensorLog, settings: Settings, fit: Fit):
+    """The pipeline's :class:`~rumbo.pipeline.Result` of ``log`` with the motors' field
+    fitted (see the module notes); ``fit(log, settings)`` is the ordinary pipeline."""
+    source = settings.compensate
+    values = interference_signal(log, source)
+    notes: list[str] = []
+    known = np.isfinite(values)
+    if not known.all():
+        if not known.any():
+            raise InputError(f"{log.source or 'the log'}'s {_WORDS[source]} is unknown at every sample")
+        notes.append(f"{np.count_nonzero(~known)} of {len(values)} samples without a known {_WORDS[source]} left out")
+        log, values = log.rows(known), values[known]
+    plain = settings.replace(compensate=None)
+    fields = {"matrix": settings.matrix or "symmetric"}
+    if settings.method == "auto":
+        shape, (joint, estimate) = _richest(log, values, settings, fields)
+    else:
+        shape = _SHAPES.get(settings.method)
+        joint, estimate = _joint(log, values, settings, shape, fields)
+    require_identifiable(estimate)
+    result = fit(_without(log, joint, values), plain)
+    chosen = _chosen_shape(result)
+    if settings.method == "auto" and chosen is not None and chosen != shape:
+        joint, estimate = _joint(log, values, settings, chosen, fields)
+        require_identifiable(estimate)
+        result = fit(_without(log, joint, values), plain)
+    inliers = getattr(result.calibrator, "inlier_mask_", None)
+    if inliers is not None and not inliers.all() and settings.method != "orientations":
+        kept = log.rows(inliers)
+        joint, estimate = _joint(kept, values[inliers], settings, chosen or shape, fields)
+        require_identifiable(estimate)
+        result = fit(_without(log, joint, values), plain)
+    calibration = dataclasses.replace(
+        result.calibration,
+        interference=joint.interference,
+        interference_source=source,
+        method=f"{result.calibration.method}+interference-{source}",
+    )
+    report = interference_report(calibration, values, estimate)
+    note = report.note()
+    if note is not None:
+        notes.append(note)
+    return dataclasses.replace(
+        result,
+        calibration=calibration,
+        quality=with_interference(result.quality, report),
+        notes=result.notes + tuple(notes),
+    )
+
+
+def _without(log: SensorLog, joint: Calibration, values: np.ndarray) -> SensorLog:
+    """``log`` with ``joint``'s motors' field removed from the magnetometer."""
+    return dataclasses.replace(log, magnetometer=joint.compensate(log.magnetometer, values))
+
+
+def judge_compensated(log: SensorLog, calibration: Calibration, judge: Callable[..., Any], **options: Any):
+    """``judge(log, calibration)`` for a calibration with a motors' field: the plain
+    calibration judged on the compensated samples, with the report of the field."""
+    compensated, values, note = compensated_log(log, calibration)
+    result = judge(compensated, calibration.without_interference(), **options)
+    return dataclasses.replace(
+        result,
+        calibration=calibration,
+        quality=with_interference(result.quality, interference_report(calibration, values)),
+        notes=result.notes + (() if note is None else (note,)),
+    )
