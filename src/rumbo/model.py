@@ -325,6 +325,11 @@ class Calibration:
         missing = [key for key in required if key not in document]
         if missing:
             raise FileFormatError(f"calibration is missing {', '.join(missing)}")
+        if version == SCHEMA_VERSION and document.get("interference") is not None:
+            raise FileFormatError(
+                f"calibration schema_version {SCHEMA_VERSION} has no interference term, but this file holds one; "
+                f"a calibration with the motors' field is version {INTERFERENCE_SCHEMA_VERSION} (refit, or fix the file)"
+            )
         interference = document.get("interference") if version == INTERFERENCE_SCHEMA_VERSION else None
         return cls(
             hard_iron_offset=document["hard_iron_offset"],

@@ -11,8 +11,9 @@ import pytest
 
 from rumbo import EllipsoidCalibrator, OrientationCalibrator, SphereCalibrator
 from rumbo.errors import InputError, NotFittedError
+from rumbo.fit.interference import InterferenceCalibrator
 from rumbo.model import Calibration
-from rumbo.sim import SEED_TABLE_POSES_DEG, Magnetometer, simulate_recording
+from rumbo.sim import SEED_TABLE_POSES_DEG, Magnetometer, Motors, simulate_recording
 
 SENSOR = Magnetometer(hard_iron=(20.0, -50.0, 10.0), scale=(1.0, 1.1, 0.9), gain=4.0, noise=0.5)
 FIELD_NED = [17.44, -3.02, -14.79]  # µT, Montevideo 2012
@@ -32,6 +33,8 @@ CASES = {
         lambda: OrientationCalibrator(field_ned=FIELD_NED, units="uT", estimate_heading_offset=True),
         "poses",
     ),
+    "interference": (lambda: InterferenceCalibrator(), "motors"),
+    "interference-sphere": (lambda: InterferenceCalibrator(shape="sphere", source="throttle"), "motors"),
 }
 
 
@@ -40,7 +43,8 @@ def data() -> dict[str, tuple[np.ndarray, ...]]:
     free = simulate_recording(SENSOR, n=600, seed=42).magnetometer
     table = simulate_recording(SENSOR, n=18 * 10, attitude="table", field_ned=FIELD_NED, seed=43)
     poses = np.repeat(np.array(SEED_TABLE_POSES_DEG), 10, axis=0)
-    return {"free": (free,), "poses": (table.magnetometer, poses)}
+    motors = simulate_recording(SENSOR, n=600, motors=Motors(field_per_ampere=(0.5, -0.3, 0.2)), seed=44)
+    return {"free": (free,), "poses": (table.magnetometer, poses), "motors": (motors.magnetometer, motors.current)}
 
 
 @pytest.fixture(params=sorted(CASES))
@@ -108,7 +112,8 @@ def test_lists_float32_and_ints_give_the_same_fit(case):
 def test_transform_equals_calibration_apply(case):
     factory, args = case
     calibrator = factory().fit(*args)
-    np.testing.assert_array_equal(calibrator.transform(args[0]), calibrator.calibration_.apply(args[0]))
+    used = args if np.ndim(args[-1]) == 1 else args[:1]  # the motors' field also needs each sample's source
+    np.testing.assert_array_equal(calibrator.transform(*used), calibrator.calibration_.apply(*used))
 
 
 def test_set_params_rejects_unknown_names(case):

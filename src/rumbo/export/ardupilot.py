@@ -56,7 +56,10 @@ def format_ardupilot(calibration: Calibration, *, instance: int | None = None) -
     form = in_field_unit(symmetric, "mgauss", "ArduPilot")
     offsets = -form.offset
     matrix = form.matrix
-    lines = header_lines(calibration, "ArduPilot compass calibration: C = COMPASS_SCALE * D * (m + COMPASS_OFS)")
+    title = "ArduPilot compass calibration: C = COMPASS_SCALE * D * (m + COMPASS_OFS)"
+    if calibration.interference is not None:
+        title += f" + COMPASS_MOT * {calibration.interference_source}"
+    lines = header_lines(calibration, title)
     lines.append(f"# {discarded.message('ArduPilot')}")
     if form.note:
         lines.append(f"# note: {form.note}")

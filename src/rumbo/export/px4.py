@@ -52,7 +52,8 @@ def format_px4(calibration: Calibration, *, instance: int | None = None) -> str:
     form = in_field_unit(symmetric, "gauss", "PX4")
     matrix = form.matrix
     prefix = f"CAL_MAG{index}_"
-    lines = header_lines(calibration, f"PX4 magnetometer calibration: C = S * (m - OFF), {prefix}*")
+    formula = "S * (m - OFF)" if calibration.interference is None else "S * ((m + p * COMP) - OFF)"
+    lines = header_lines(calibration, f"PX4 magnetometer calibration: C = {formula}, {prefix}*")
     lines.append(f"# {discarded.message('PX4')}")
     if form.note:
         lines.append(f"# note: {form.note}")

@@ -158,7 +158,7 @@ def require_identifiable(estimate: InterferenceEstimate) -> None:
     :data:`MAX_STD_PERCENT` of the field."""
     name, unit = estimate.source, _UNITS[estimate.source]
     words = _WORDS[name]
-    span = f"{estimate.source_min:.3g}–{estimate.source_max:.3g}{' ' + unit if unit else ''}"
+    span = f"{estimate.source_min:.4g}–{estimate.source_max:.4g}{' ' + unit if unit else ''}"
     advice = (
         f"log a flight where the {words} changes (idle on the ground, spin-up, hover, climbs), or fit without "
         "--compensate"
@@ -172,9 +172,16 @@ def require_identifiable(estimate: InterferenceEstimate) -> None:
         raise DegenerateDataError(
             f"the {words} varies too little ({span}, standard deviation {estimate.source_std:.3g}"
             f"{' ' + unit if unit else ''}) to separate the motors' field from the hard-iron offset: at the "
-            f"largest {words} it is known only to ±{estimate.std_percent:.2g}% of the field (the correlation of "
+            f"largest {words} it is known only to ±{_percent(estimate.std_percent)} of the field (the correlation of "
             f"the two is {estimate.offset_correlation:.3f}); {advice}"
         )
+
+
+def _percent(value: float) -> str:
+    """``"4.2%"``, ``"110%"``, ``"∞%"``."""
+    if not np.isfinite(value):
+        return "∞%"
+    return f"{value:.2g}%" if value < 10 else f"{value:.0f}%"
 
 
 class _JointModel:
@@ -369,7 +376,8 @@ class InterferenceCalibrator(BaseCalibrator):
         to_raw[:3, :3] = scale * np.eye(3)
         to_raw[:3, 3:] = -s_mean * gain * np.eye(3)
         to_raw[3:, 3:] = gain * np.eye(3)
-        covariance = to_raw @ covariance_n[np.ix_(rows, rows)] @ to_raw.T
+        block = covariance_n[np.ix_(rows, rows)]
+        covariance = to_raw @ block @ to_raw.T if np.all(np.isfinite(block)) else np.full((6, 6), np.inf)
         ellipsoid = Ellipsoid(centre=offset, shape=shape_matrix / scale**2)
         method = {"full": "ellipsoid", "diagonal": "diagonal", "sphere": "sphere"}[self.shape]
         calibration = calibration_from_ellipsoid(
@@ -386,7 +394,7 @@ class InterferenceCalibrator(BaseCalibrator):
             source=self.source,
             interference=interference,
             covariance=covariance[3:, 3:],
-            offset_correlation=canonical_correlation(covariance) if s_std > 0 else 1.0,
+            offset_correlation=canonical_correlation(covariance) if np.all(np.isfinite(covariance)) else 1.0,
             condition_number=float(np.linalg.cond(columns.T @ columns)),
             to_field=calibration.soft_iron_matrix / strength,
             source_peak=float(np.abs(s).max()),
