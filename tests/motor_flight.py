@@ -6,7 +6,9 @@ turns through every attitude (an acro flight of rolls and flips, or the level tu
 path of :func:`rumbo.sim.flight_attitude`) while the throttle sweeps from 0 to 1 and back
 every 20 s, so the battery current runs from 0 to 40 A. The magnetometer (in gauss) has
 hard and soft iron, 2 mGauss of noise, and the motors add :data:`FIELD_PER_AMPERE_GAUSS`
-per ampere, 39 % of the Earth's field at 40 A.
+per ampere, 39 % of the Earth's field at 40 A. ArduPilot's and PX4's own corrections, written
+from their source, apply exported parameters to a log's samples (:data:`CORRECTIONS`); the
+tests and ``benchmarks/motors_accuracy.py`` share them.
 """
 
 from __future__ import annotations
@@ -73,3 +75,68 @@ def motor_flight(
         throttle=recording.throttle,
     )
     return flight, recording.truth
+
+
+# --------------------------------------------------------------------------- the autopilots' corrections
+def parameters(text: str, separator: str) -> dict[str, float]:
+    """Name → value of an exported parameter file (``,``: ArduPilot's; tab: QGroundControl's)."""
+    values = {}
+    for line in text.splitlines():
+        if line.startswith("#") or not line.strip():
+            continue
+        fields = line.split(separator)
+        name, value = (fields[0], fields[1]) if separator == "," else (fields[2], fields[3])
+        values[name] = float(value)
+    return values
+
+
+def symmetric_matrix(diagonal, off_diagonal) -> np.ndarray:
+    """The symmetric 3×3 of a diagonal and (01, 02, 12) off-diagonals, as both autopilots store it."""
+    (a, b, c), (d, e, f) = diagonal, off_diagonal
+    return np.array([[a, d, e], [d, b, f], [e, f, c]])
+
+
+def ardupilot_correction(text: str, raw_mgauss: np.ndarray, current: np.ndarray) -> np.ndarray:
+    """AP_Compass_Backend::correct_field: mag += offsets; mag *= scale; mag = mat * mag;
+    motor_offset = mot * current (COMPASS_MOTCT 2) or * throttle (1); mag += motor_offset."""
+    p = parameters(text, ",")
+    offsets = np.array([p[f"COMPASS_OFS_{axis}"] for axis in "XYZ"])
+    matrix = symmetric_matrix([p[f"COMPASS_DIA_{a}"] for a in "XYZ"], [p[f"COMPASS_ODI_{a}"] for a in "XYZ"])
+    mag = p["COMPASS_SCALE"] * (raw_mgauss + offsets) @ matrix.T
+    if p.get("COMPASS_MOTCT", 0) == 2:
+        mag = mag + current[:, None] * np.array([p[f"COMPASS_MOT_{axis}"] for axis in "XYZ"])
+    return mag
+
+
+def px4_correction(text: str, raw_gauss: np.ndarray, current: np.ndarray) -> np.ndarray:
+    """calibration::Magnetometer::Correct: S * ((data + power * power_compensation) - offset), with
+    power = battery_status.current_a * 0.001 (kA) for CAL_MAG_COMP_TYP 2 (VehicleMagnetometer::Run)."""
+    p = parameters(text, "\t")
+    offset = np.array([p[f"CAL_MAG0_{axis}OFF"] for axis in "XYZ"])
+    scale = symmetric_matrix([p[f"CAL_MAG0_{a}SCALE"] for a in "XYZ"], [p[f"CAL_MAG0_{a}ODIAG"] for a in "XYZ"])
+    data = raw_gauss
+    if p.get("CAL_MAG_COMP_TYP", 0) == 2:
+        power = current * 0.001
+        data = data + power[:, None] * np.array([p[f"CAL_MAG0_{axis}COMP"] for axis in "XYZ"])
+    return (data - offset) @ scale.T
+
+
+CORRECTIONS = {"ardupilot": ardupilot_correction, "px4": px4_correction}
+#: The raw unit each log holds (DataFlash MAG: milligauss; ULog sensor_mag: gauss), per gauss.
+PER_GAUSS = {"ardupilot": 1000.0, "px4": 1.0}
+
+
+def radial_spread(field: np.ndarray) -> float:
+    radius = np.linalg.norm(field, axis=1)
+    return float(radius.std() / radius.mean())
+
+
+def true_calibration(truth: Calibration, per_gauss: float, unit: str) -> Calibration:
+    """The simulator's calibration in the log's unit, with the true motors' field."""
+    return Calibration(
+        truth.hard_iron_offset * per_gauss,
+        truth.soft_iron_matrix / per_gauss,
+        raw_units=unit,
+        interference=np.array(FIELD_PER_AMPERE_GAUSS) * per_gauss,
+        interference_source="current",
+    )

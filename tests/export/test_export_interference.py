@@ -9,6 +9,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+from motor_flight import parameters, symmetric_matrix
 
 from rumbo.errors import InputError
 from rumbo.export import EXPORTERS, export
@@ -41,28 +42,12 @@ def recording(request):
     return raw, values, truth
 
 
-def _parameters(text, separator):
-    values = {}
-    for line in text.splitlines():
-        if line.startswith("#") or not line.strip():
-            continue
-        fields = line.split(separator)
-        name, value = (fields[0], fields[1]) if separator == "," else (fields[2], fields[3])
-        values[name] = float(value)
-    return values
-
-
-def _symmetric(diagonal, off_diagonal):
-    (a, b, c), (d, e, f) = diagonal, off_diagonal
-    return np.array([[a, d, e], [d, b, f], [e, f, c]])
-
-
 def test_ardupilot_adds_the_motor_offset_after_the_matrix(recording):
     raw, values, truth = recording
-    p = _parameters(export(truth, "ardupilot"), ",")
+    p = parameters(export(truth, "ardupilot"), ",")
     assert p["COMPASS_MOTCT"] == {"current": 2, "throttle": 1}[truth.interference_source]
     ofs = np.array([p[f"COMPASS_OFS_{a}"] for a in "XYZ"])
-    d = _symmetric([p[f"COMPASS_DIA_{a}"] for a in "XYZ"], [p[f"COMPASS_ODI_{a}"] for a in "XYZ"])
+    d = symmetric_matrix([p[f"COMPASS_DIA_{a}"] for a in "XYZ"], [p[f"COMPASS_ODI_{a}"] for a in "XYZ"])
     mot = np.array([p[f"COMPASS_MOT_{a}"] for a in "XYZ"])
     # correct_field: mag += offsets; mag = mat * mag; motor_offset = mot * (current or throttle); mag += motor_offset
     corrected = p["COMPASS_SCALE"] * (raw + ofs) @ d.T + values[:, None] * mot
@@ -73,11 +58,11 @@ def test_ardupilot_adds_the_motor_offset_after_the_matrix(recording):
 
 def test_px4_adds_the_compensation_to_the_raw_reading(recording):
     raw, values, truth = recording
-    p = _parameters(export(truth, "px4"), "\t")
+    p = parameters(export(truth, "px4"), "\t")
     kind = p["CAL_MAG_COMP_TYP"]
     assert kind == {"current": 2, "throttle": 1}[truth.interference_source]
     off = np.array([p[f"CAL_MAG0_{a}OFF"] for a in "XYZ"])
-    s = _symmetric([p[f"CAL_MAG0_{a}SCALE"] for a in "XYZ"], [p[f"CAL_MAG0_{a}ODIAG"] for a in "XYZ"])
+    s = symmetric_matrix([p[f"CAL_MAG0_{a}SCALE"] for a in "XYZ"], [p[f"CAL_MAG0_{a}ODIAG"] for a in "XYZ"])
     comp = np.array([p[f"CAL_MAG0_{a}COMP"] for a in "XYZ"])
     power = values * 0.001 if kind == 2 else values  # VehicleMagnetometer: current_a * 0.001 (kA), or throttle
     corrected = ((raw / 1000.0 + power[:, None] * comp) - off) @ s.T  # Correct(), gauss
@@ -86,7 +71,7 @@ def test_px4_adds_the_compensation_to_the_raw_reading(recording):
 
 def test_ardupilot_names_the_second_compass_and_shares_motct(recording):
     _, _, truth = recording
-    names = _parameters(export(truth, "ardupilot", instance=2), ",")
+    names = parameters(export(truth, "ardupilot", instance=2), ",")
     assert {"COMPASS_MOT2_X", "COMPASS_MOT2_Y", "COMPASS_MOT2_Z", "COMPASS_MOTCT"} <= set(names)
     assert "COMPASS_MOT_X" not in names
 

@@ -11,7 +11,7 @@ import json
 
 import numpy as np
 import pytest
-from motor_flight import FIELD_PER_AMPERE_GAUSS
+from motor_flight import CORRECTIONS, FIELD_PER_AMPERE_GAUSS, PER_GAUSS, parameters, radial_spread, true_calibration
 
 from rumbo.cli import main
 from rumbo.io import read_log
@@ -20,68 +20,6 @@ from rumbo.model import Calibration
 pytest.importorskip("pymavlink")
 pytest.importorskip("pyulog")
 from dataflash_writer import flight_messages, write_bin  # noqa: E402
-
-
-def _parameters(text: str, separator: str) -> dict[str, float]:
-    values = {}
-    for line in text.splitlines():
-        if line.startswith("#") or not line.strip():
-            continue
-        fields = line.split(separator)
-        name, value = (fields[0], fields[1]) if separator == "," else (fields[2], fields[3])
-        values[name] = float(value)
-    return values
-
-
-def _symmetric(diagonal, off_diagonal) -> np.ndarray:
-    (a, b, c), (d, e, f) = diagonal, off_diagonal
-    return np.array([[a, d, e], [d, b, f], [e, f, c]])
-
-
-def ardupilot_correction(text: str, raw_mgauss: np.ndarray, current: np.ndarray) -> np.ndarray:
-    """AP_Compass_Backend::correct_field: mag += offsets; mag *= scale; mag = mat * mag;
-    motor_offset = mot * current (COMPASS_MOTCT 2) or * throttle (1); mag += motor_offset."""
-    p = _parameters(text, ",")
-    offsets = np.array([p[f"COMPASS_OFS_{axis}"] for axis in "XYZ"])
-    matrix = _symmetric([p[f"COMPASS_DIA_{a}"] for a in "XYZ"], [p[f"COMPASS_ODI_{a}"] for a in "XYZ"])
-    mag = p["COMPASS_SCALE"] * (raw_mgauss + offsets) @ matrix.T
-    if p.get("COMPASS_MOTCT", 0) == 2:
-        mag = mag + current[:, None] * np.array([p[f"COMPASS_MOT_{axis}"] for axis in "XYZ"])
-    return mag
-
-
-def px4_correction(text: str, raw_gauss: np.ndarray, current: np.ndarray) -> np.ndarray:
-    """calibration::Magnetometer::Correct: S * ((data + power * power_compensation) - offset), with
-    power = battery_status.current_a * 0.001 (kA) for CAL_MAG_COMP_TYP 2 (VehicleMagnetometer::Run)."""
-    p = _parameters(text, "\t")
-    offset = np.array([p[f"CAL_MAG0_{axis}OFF"] for axis in "XYZ"])
-    scale = _symmetric([p[f"CAL_MAG0_{a}SCALE"] for a in "XYZ"], [p[f"CAL_MAG0_{a}ODIAG"] for a in "XYZ"])
-    data = raw_gauss
-    if p.get("CAL_MAG_COMP_TYP", 0) == 2:
-        power = current * 0.001
-        data = data + power[:, None] * np.array([p[f"CAL_MAG0_{axis}COMP"] for axis in "XYZ"])
-    return (data - offset) @ scale.T
-
-
-CORRECTIONS = {"ardupilot": ardupilot_correction, "px4": px4_correction}
-#: The raw unit each log holds (DataFlash MAG: milligauss; ULog sensor_mag: gauss), per gauss.
-PER_GAUSS = {"ardupilot": 1000.0, "px4": 1.0}
-
-
-def _spread(field: np.ndarray) -> float:
-    radius = np.linalg.norm(field, axis=1)
-    return float(radius.std() / radius.mean())
-
-
-def _truth(truth: Calibration, per_gauss: float, unit: str) -> Calibration:
-    """The simulator's calibration in the log's unit, with the true motors' field."""
-    return Calibration(
-        truth.hard_iron_offset * per_gauss,
-        truth.soft_iron_matrix / per_gauss,
-        raw_units=unit,
-        interference=np.array(FIELD_PER_AMPERE_GAUSS) * per_gauss,
-        interference_source="current",
-    )
 
 
 @pytest.mark.parametrize("target", ["ardupilot", "px4"])
@@ -104,7 +42,7 @@ def test_the_autopilot_correction_with_the_exported_motor_terms_leaves_only_the_
 
     assert main(["export", str(calibration_path), "--format", target, "-o", str(exported)]) == 0
     text = exported.read_text()
-    p = _parameters(text, "," if target == "ardupilot" else "\t")
+    p = parameters(text, "," if target == "ardupilot" else "\t")
     assert (p["COMPASS_MOTCT"] if target == "ardupilot" else p["CAL_MAG_COMP_TYP"]) == 2
     corrected = CORRECTIONS[target](text, log.magnetometer, log.current)
     calibration = Calibration.load(calibration_path).symmetric()
@@ -113,15 +51,17 @@ def test_the_autopilot_correction_with_the_exported_motor_terms_leaves_only_the_
     expected = calibration.apply(log.magnetometer, log.current) / np.cbrt(np.linalg.det(calibration.soft_iron_matrix))
     np.testing.assert_allclose(corrected, expected, rtol=0, atol=1e-6 * np.abs(expected).max())
 
-    noise_only = _spread(_truth(flight[1], per_gauss, log.magnetometer_units).apply(log.magnetometer, log.current))
-    assert 0.9 * noise_only < _spread(corrected) < 1.05 * noise_only
+    noise_only = radial_spread(
+        true_calibration(flight[1], per_gauss, log.magnetometer_units).apply(log.magnetometer, log.current)
+    )
+    assert 0.9 * noise_only < radial_spread(corrected) < 1.05 * noise_only
 
     plain_path, plain_exported = tmp_path / "plain.json", tmp_path / "plain.params"
     assert main(["fit", str(path), "-o", str(plain_path)]) == 0
     assert main(["export", str(plain_path), "--format", target, "-o", str(plain_exported)]) == 0
     assert "MOTCT" not in plain_exported.read_text() and "COMP_TYP" not in plain_exported.read_text()
     uncompensated = CORRECTIONS[target](plain_exported.read_text(), log.magnetometer, log.current)
-    assert _spread(uncompensated) > 4 * noise_only
+    assert radial_spread(uncompensated) > 4 * noise_only
 
 
 def test_the_fit_reports_the_interference_as_compassmot_does(acro_logs, capsys):

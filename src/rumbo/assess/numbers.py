@@ -123,7 +123,7 @@ def _offset_std(quality: Any, raw_units: str) -> str:
 def _per_unit(quality: Any, raw_units: str) -> str:
     report = quality.interference
     unit = "A" if report.source == "current" else "full throttle"
-    spread = "" if report.per_unit_std is None else f" ± {_vector(report.per_unit_std, 2).strip()}"
+    spread = "" if report.per_unit_std is None else " ± " + " ".join(f"{v:.2g}" for v in report.per_unit_std)
     return f"{_vector(report.per_unit)}   [{raw_units} per {unit}]{spread}"
 
 

@@ -1,0 +1,126 @@
+"""The motors' field fitted from flight logs (issue 19): recovery, the autopilots' corrections, heading.
+
+Two simulated flights of ``tests/motor_flight.py`` (a magnetometer with hard iron, unequal gains
+and 2 mGauss of noise; a motors' field of (1.2, −0.6, 1.8) mGauss per ampere, 39 % of the
+230 mGauss field at 40 A; the current sweeping 0–40 A every 20 s):
+
+- an acro flight (60 s of rolls and flips), written as an ArduPilot DataFlash log and a PX4 ULog
+  by the test writers: ``rumbo fit --compensate current``, ``rumbo export``, then each autopilot's
+  own correction with the exported parameters on the log's samples; the radial spread against the
+  true calibration's on the same samples (the noise's), and against the fit without compensation;
+- a level flight (120 s, pitch ±8°, roll ±12°, a sphere-like sensor, ``--method sphere``): the RMS
+  tilt-compensated heading error of ``rumbo heading`` against the log's attitude, with and without
+  the compensation, and the truth's (with the true field; at the mean current).
+
+Run: ``.venv/bin/python benchmarks/motors_accuracy.py``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import pathlib
+import sys
+import tempfile
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "tests"))
+from dataflash_writer import flight_messages, write_bin  # noqa: E402
+from motor_flight import (  # noqa: E402
+    CORRECTIONS,
+    FIELD_NED_GAUSS,
+    FIELD_PER_AMPERE_GAUSS,
+    PER_GAUSS,
+    motor_flight,
+    radial_spread,
+    true_calibration,
+)
+from ulog_writer import INFO, flight_topics, write_ulog  # noqa: E402
+
+from rumbo.cli import main  # noqa: E402
+from rumbo.io import read_log  # noqa: E402
+from rumbo.model import Calibration  # noqa: E402
+from rumbo.orientation.per_sample import orient  # noqa: E402
+
+DECLINATION_DEG = float(np.degrees(np.arctan2(FIELD_NED_GAUSS[1], FIELD_NED_GAUSS[0])))
+
+
+def quiet(*argv: str) -> None:
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+        assert main(list(argv)) == 0, argv
+
+
+def autopilots(folder: pathlib.Path) -> None:
+    flight, truth = motor_flight()
+    logs = {"ardupilot": folder / "acro.bin", "px4": folder / "acro.ulg"}
+    write_bin(logs["ardupilot"], flight_messages(flight))
+    write_ulog(logs["px4"], flight_topics(flight), info=INFO)
+    print("| log | d fitted − true (per A) | its std | spread: noise only | compensated | without |")
+    print("| --- | --- | --- | --- | --- | --- |")
+    for target, path in logs.items():
+        cal, plain = folder / f"{target}.json", folder / f"{target}-plain.json"
+        quiet("fit", str(path), "--compensate", "current", "-o", str(cal))
+        quiet("export", str(cal), "--format", target, "-o", str(folder / f"{target}.params"))
+        quiet("fit", str(path), "-o", str(plain))
+        quiet("export", str(plain), "--format", target, "-o", str(folder / f"{target}-plain.params"))
+        log = read_log(path)
+        document = json.loads(cal.read_text())
+        error = np.array(document["interference"]) - np.array(FIELD_PER_AMPERE_GAUSS) * PER_GAUSS[target]
+        std = np.array(document["quality"]["interference"]["per_unit_std"])
+        noise = radial_spread(true_calibration(truth, PER_GAUSS[target], log.magnetometer_units).apply(
+            log.magnetometer, log.current))  # fmt: skip
+        spreads = [
+            radial_spread(CORRECTIONS[target]((folder / name).read_text(), log.magnetometer, log.current))
+            for name in (f"{target}.params", f"{target}-plain.params")
+        ]
+        unit = log.magnetometer_units
+        print(
+            f"| {target} ({unit}) | {' '.join(f'{v:+.2g}' for v in error)} | {' '.join(f'{v:.2g}' for v in std)} "
+            f"| {100 * noise:.3f} % | {100 * spreads[0]:.3f} % | {100 * spreads[1]:.2f} % |"
+        )
+    print(f"\ninterference at 40 A: {document['quality']['interference']['percent']:.1f} % of the field")
+
+
+def heading(folder: pathlib.Path) -> None:
+    flight, truth = motor_flight(120.0, attitude="flight", scale=(1.0, 1.0, 1.0), seed=12)
+    path = folder / "level.bin"
+    write_bin(path, flight_messages(flight))
+    log = read_log(path)
+    yaw = Rotation.from_quat(log.attitude[:, [1, 2, 3, 0]]).as_euler("ZYX", degrees=True)[:, 0]
+
+    def rms(heading_deg: np.ndarray) -> float:
+        error = (heading_deg - yaw + 180.0) % 360.0 - 180.0
+        return float(np.sqrt(np.nanmean(error**2)))
+
+    results = {}
+    for name, extra in (("compensated", ["--compensate", "current"]), ("without", [])):
+        cal, out = folder / f"level-{name}.json", folder / f"level-{name}.csv"
+        quiet("fit", str(path), "--method", "sphere", *extra, "-o", str(cal))
+        quiet(
+            "heading", str(path), "--calibration", str(cal), "--declination", f"{DECLINATION_DEG:.6f}", "-o", str(out)
+        )
+        header, *rows = out.read_text().splitlines()
+        column = header.split(",").index("true_heading_deg")
+        results[name] = rms(np.array([float(row.split(",")[column]) for row in rows]))
+    per_ampere = 1000 * np.array(FIELD_PER_AMPERE_GAUSS)
+    offset, matrix = 1000 * truth.hard_iron_offset, truth.soft_iron_matrix / 1000
+    exact = Calibration(offset, matrix, interference=per_ampere, interference_source="current")
+    at_mean = Calibration(offset + per_ampere * log.current.mean(), matrix)
+    truth_rms = {
+        "compensated": rms(orient(log.accelerometer, exact.apply(log.magnetometer, log.current), DECLINATION_DEG)
+                           .true_heading_deg),
+        "without": rms(orient(log.accelerometer, at_mean.apply(log.magnetometer), DECLINATION_DEG).true_heading_deg),
+    }  # fmt: skip
+    print("\n| level flight, --method sphere | heading RMS (rumbo heading) | the truth's |")
+    print("| --- | --- | --- |")
+    print(f"| compensated | {results['compensated']:.2f}° | {truth_rms['compensated']:.2f}° (true field) |")
+    print(f"| without | {results['without']:.2f}° | {truth_rms['without']:.2f}° (offset at the mean current) |")
+
+
+if __name__ == "__main__":
+    with tempfile.TemporaryDirectory() as folder:
+        autopilots(pathlib.Path(folder))
+        heading(pathlib.Path(folder))
