@@ -133,3 +133,12 @@ def test_samples_whose_current_is_unknown_come_out_nan_with_a_warning(fitted, le
     columns = _columns(out)
     unknown = np.isnan(columns["current"])
     assert unknown.any() and np.array_equal(np.isnan(columns["mx"]), unknown)
+
+
+def test_compare_uses_the_logs_current_for_a_calibration_with_the_motors_field(fitted, capsys):
+    path, files = fitted
+    assert main(["compare", str(files["compensated"]), str(files["plain"]), str(path)]) == 0
+    out = capsys.readouterr().out
+    radius_std = next(line for line in out.splitlines() if line.startswith("radius error std")).split()[3:5]
+    compensated, plain = (float(value) for value in radius_std)
+    assert compensated < plain / 3  # the compensated calibration's shell is the thinner one

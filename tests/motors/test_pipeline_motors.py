@@ -74,6 +74,7 @@ def test_known_orientations_with_the_motors_field():
     np.testing.assert_array_less(np.abs(result.calibration.interference - PER_AMPERE), bound)
     assert result.orientations["field_error"]["angle_rms_deg"] < 1.0
     assert result.quality.interference.per_unit_std is not None
+    assert result.to_dict()["orientations"]["interference"]["per_unit"] == result.calibration.interference.tolist()
 
 
 def test_settings_it_cannot_go_with_are_refused():

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import warnings
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -84,11 +85,19 @@ def relative_rotation(calibration_a: Calibration, calibration_b: Calibration) ->
     return rotation
 
 
-def compare(calibration_a: Calibration, calibration_b: Calibration, raw: Any, accelerometer: Any = None) -> Comparison:
+def compare(
+    calibration_a: Calibration,
+    calibration_b: Calibration,
+    raw: Any,
+    accelerometer: Any = None,
+    *,
+    sources: Mapping[str, Any] | None = None,
+) -> Comparison:
     """Apply both calibrations to ``raw`` (N×3) and compare them.
 
     ``accelerometer`` (N×3, optional) gives the tilt for the heading comparison;
-    without it the board is assumed level.
+    without it the board is assumed level. ``sources`` maps ``"current"`` and
+    ``"throttle"`` to the samples' values, for a calibration with a motors' field.
 
     Examples
     --------
@@ -110,7 +119,11 @@ def compare(calibration_a: Calibration, calibration_b: Calibration, raw: Any, ac
         if len(tilt) != len(samples):
             raise InputError(f"raw samples has {len(samples)} rows but accelerometer has {len(tilt)}")
         basis = "accelerometer"
-    calibrated = [calibration.apply(samples) for calibration in (calibration_a, calibration_b)]
+    given = sources or {}
+    calibrated = [
+        calibration.apply(samples, given.get(calibration.interference_source))
+        for calibration in (calibration_a, calibration_b)
+    ]
     spheres = tuple(fit_sphere(c / cal.field_strength) for c, cal in zip(calibrated, (calibration_a, calibration_b)))
     with warnings.catch_warnings():  # samples with no heading (nose vertical, field along gravity) are undefined
         warnings.simplefilter("ignore")

@@ -6,6 +6,7 @@ import argparse
 
 from ..assess.comparison import compare
 from ..model import Calibration
+from ..pipeline.compensate import interference_signal
 from .common import add_log_arguments, json_text, read_log_of
 
 
@@ -29,7 +30,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     calibrations = [Calibration.load(args.calibration_a), Calibration.load(args.calibration_b)]
     log = read_log_of(args, args.log)
-    result = compare(*calibrations, log.magnetometer, log.accelerometer)
+    sources = {  # a calibration with a motors' field needs the log's current or throttle (one line without)
+        calibration.interference_source: interference_signal(log, calibration.interference_source)
+        for calibration in calibrations
+        if calibration.interference is not None
+    }
+    result = compare(*calibrations, log.magnetometer, log.accelerometer, sources=sources)
     if args.json:
         document = {"a": args.calibration_a, "b": args.calibration_b, "log": log.source, **result.to_dict()}
         print(json_text(document), end="")

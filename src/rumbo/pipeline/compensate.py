@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from ..assess.interference import interference_report, with_interference
+from ..assess.numbers import document
 from ..errors import InputError, RumboError
 from ..fit.interference import InterferenceCalibrator, InterferenceEstimate, orientation_estimate, require_identifiable
 from ..fit.known_poses import OrientationCalibrator
@@ -172,10 +173,15 @@ def calibrate_compensated(log: SensorLog, settings: Settings, fit: Fit):
     note = report.note()
     if note is not None:
         notes.append(note)
+    quality = with_interference(result.quality, report)
+    orientations = result.orientations
+    if orientations is not None:  # its JSON holds no quality block: the field's numbers go with the poses'
+        orientations = {**orientations, "interference": document(quality)["interference"]}
     return dataclasses.replace(
         result,
         calibration=calibration,
-        quality=with_interference(result.quality, report),
+        quality=quality,
+        orientations=orientations,
         notes=result.notes + tuple(notes),
     )
 
