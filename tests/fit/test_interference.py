@@ -4,12 +4,19 @@ real spread of the estimate, and the refusal when the current cannot separate it
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
+from fuzz_support import FAST, cases
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from rumbo.errors import DegenerateDataError, InputError
+from rumbo.errors import DegenerateDataError, InputError, RumboError
 from rumbo.fit.interference import MAX_STD_PERCENT, InterferenceCalibrator, require_identifiable
 from rumbo.fit.known_poses import OrientationCalibrator, attitudes_from_euler
+from rumbo.io import SensorLog
+from rumbo.pipeline import Settings, calibrate
 from rumbo.sim import SEED_TABLE_POSES_DEG, Magnetometer, Motors, simulate_recording, tumbling
 
 PER_AMPERE = np.array([0.4, -0.2, 0.6])  # raw units per A: 35 % of a 23-unit field at 20 A
@@ -149,3 +156,51 @@ def test_known_orientations_take_the_motors_field_as_one_more_linear_unknown():
             # σ / (gain-free) √(Σ (s - s̄)²) per axis, the linear fit's own closed form (d is raw-axis)
             bound = 4 * noise / np.sqrt(np.sum((currents - currents.mean()) ** 2))
             np.testing.assert_array_less(np.abs(calibration.interference - PER_AMPERE), bound)
+
+
+@st.composite
+def adversarial_logs(draw):
+    """Samples of a sphere, a plane, a line or one point, at any scale, with a source that is
+    constant, barely varying, huge, negative, integer or spiky."""
+    n = draw(st.integers(5, 150))
+    rng = np.random.default_rng(draw(st.integers(0, 2**16)))
+    kind = draw(st.sampled_from(["sphere", "plane", "line", "point", "noise"]))
+    directions = rng.normal(size=(n, 3))
+    if kind == "plane":
+        directions[:, 2] = 0.0
+    elif kind == "line":
+        directions[:, 1:] = 0.0
+    elif kind == "point":
+        directions[:] = 1.0
+    scale = 10.0 ** draw(st.integers(-6, 12))
+    samples = scale * directions / np.maximum(np.linalg.norm(directions, axis=1, keepdims=True), 1e-300)
+    if kind == "noise":
+        samples = scale * rng.normal(size=(n, 3))
+    source_kind = draw(st.sampled_from(["ramp", "constant", "tiny", "huge", "negative", "integer", "spike"]))
+    source = {
+        "ramp": np.linspace(0.0, 40.0, n),
+        "constant": np.full(n, 7.0),
+        "tiny": 20.0 + 1e-9 * rng.normal(size=n),
+        "huge": 1e30 * rng.uniform(size=n),
+        "negative": -rng.uniform(0.0, 40.0, n),
+        "integer": rng.integers(0, 40, n),
+        "spike": np.where(np.arange(n) == n // 2, 1e6, 1.0),
+    }[source_kind]
+    samples = samples + np.outer(source, draw(st.sampled_from([np.zeros(3), np.array([0.3, -0.1, 0.2]) * scale])))
+    return samples, source
+
+
+@settings(max_examples=cases(200), **FAST)
+@given(adversarial_logs(), st.sampled_from(["ellipsoid", "diagonal", "sphere", "auto"]))
+def test_the_pipeline_fits_or_refuses_with_one_error(log, method):
+    """Every adversarial log gives a finite calibration or a RumboError (one line in the CLI),
+    never another exception or a warning that would reach the terminal."""
+    samples, source = log
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        try:
+            result = calibrate(SensorLog(samples, current=source), Settings(method=method, compensate="current"))
+        except RumboError:
+            return
+    calibration = result.calibration
+    assert np.all(np.isfinite(calibration.interference)) and np.all(np.isfinite(calibration.soft_iron_matrix))

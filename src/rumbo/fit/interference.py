@@ -343,6 +343,13 @@ class InterferenceCalibrator(BaseCalibrator):
         if source is None:
             raise InputError(f"the joint fit needs the {self.source} of every sample (source=...)")
         s = source_values(source, self.source, x.shape[0])
+        model = _JointModel(self.shape)
+        needed = 2 * (model.size + 6)
+        if x.shape[0] < needed:
+            raise InputError(
+                f"samples has {x.shape[0]} samples; the joint fit of a {self.shape} ellipsoid and the motors' field "
+                f"has {model.size + 6} parameters and needs at least {needed} (record a longer log)"
+            )
         check_spread(DesignMoments.from_samples(x))
         strength, units = resolve_units(self.field_strength, self.units, self.raw_units)
         shift = x.mean(axis=0)
@@ -350,7 +357,6 @@ class InterferenceCalibrator(BaseCalibrator):
         y = (x - shift) / scale
         s_mean, s_std = float(s.mean()), float(s.std())
         t = (s - s_mean) / s_std if s_std > 0 else np.zeros_like(s)
-        model = _JointModel(self.shape)
         theta = model.pack(*_algebraic_start(y, t, self.shape))
         if s_std > 0:
             solution = scipy.optimize.least_squares(
