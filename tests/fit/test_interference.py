@@ -13,7 +13,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from rumbo.errors import DegenerateDataError, InputError, RumboError
-from rumbo.fit.interference import MAX_STD_PERCENT, InterferenceCalibrator, require_identifiable
+from rumbo.fit.interference import InterferenceCalibrator
+from rumbo.fit.interference_estimate import MAX_STD_PERCENT, require_identifiable
 from rumbo.fit.known_poses import OrientationCalibrator, attitudes_from_euler
 from rumbo.io import SensorLog
 from rumbo.pipeline import Settings, calibrate

@@ -19,12 +19,9 @@ steps, both on normalised samples and a centred, scaled source:
    and ``d``, whose Jacobian also gives the covariance of every parameter.
 
 **Identifiability.** A source that never varies cannot be told from the offset: ``d s``
-is then a constant that ``b`` absorbs. :attr:`InterferenceEstimate.std_percent` is the
-standard error of the interference at the log's largest source in percent of the
-field; :func:`require_identifiable` refuses an estimate whose uncertainty is above
-:data:`MAX_STD_PERCENT` (or whose source does not vary at all), saying why, instead of
-returning a number. The correlation of ``d`` with ``b`` (the offset at zero source) and
-the condition number of the joint information matrix are reported beside it.
+is then a constant that ``b`` absorbs. The fit's :class:`~rumbo.fit.interference_estimate.InterferenceEstimate`
+says how well the log separates them, and :func:`~rumbo.fit.interference_estimate.require_identifiable`
+refuses what it cannot support.
 """
 
 from __future__ import annotations
@@ -35,36 +32,21 @@ from typing import Any
 import numpy as np
 import scipy.optimize
 
-from .._validate import as_series, as_vectors
+from .._validate import as_series
 from ..errors import DegenerateDataError, InputError
-from ..model import INTERFERENCE_SOURCES, Calibration
-from .base import MIN_SAMPLES, BaseCalibrator, as_fit_samples
+from ..model import INTERFERENCE_SOURCES
+from .base import BaseCalibrator, as_fit_samples
 from .forms import MATRIX_FORMS, calibration_from_ellipsoid, resolve_units
+from .interference_estimate import InterferenceEstimate, canonical_correlation
 from .moments import DesignMoments
 from .quadric import Ellipsoid, check_spread
 
-__all__ = [
-    "InterferenceCalibrator",
-    "InterferenceEstimate",
-    "INTERFERENCE_SHAPES",
-    "MAX_STD_PERCENT",
-    "source_values",
-    "require_identifiable",
-    "canonical_correlation",
-    "orientation_estimate",
-]
+__all__ = ["InterferenceCalibrator", "INTERFERENCE_SHAPES", "source_values"]
 
 #: Shapes of ``A`` the joint fit takes: a scale (sphere), a scale per axis, or a full matrix.
 INTERFERENCE_SHAPES = ("sphere", "diagonal", "full")
 
-#: Largest standard error of the interference at the log's largest source, in percent of
-#: the field, for which the estimate is returned: the poor limit of the offset's own
-#: standard error (``rumbo.assess.grading.LIMITS["offset_std_percent"]``), the same kind of number.
-MAX_STD_PERCENT = 3.0
-
 _UPPER = np.triu_indices(3)
-_WORDS = {"current": "battery current", "throttle": "throttle"}
-_UNITS = {"current": "A", "throttle": ""}
 
 
 def source_values(values: Any, name: str, count: int) -> np.ndarray:
@@ -72,116 +54,6 @@ def source_values(values: Any, name: str, count: int) -> np.ndarray:
     if name not in INTERFERENCE_SOURCES:
         raise InputError(f"the interference source must be 'current' or 'throttle'; got {name!r}")
     return as_series(values, name, count)
-
-
-def canonical_correlation(covariance: np.ndarray) -> float:
-    """The largest correlation between a linear combination of the first three and one of
-    the last three parameters of a 6×6 ``covariance`` (1: one is a copy of the other).
-
-    Examples
-    --------
-    >>> canonical_correlation(np.eye(6))
-    0.0
-    >>> coupled = np.eye(6)
-    >>> coupled[0, 5] = coupled[5, 0] = 0.9  # b_x and d_z
-    >>> round(canonical_correlation(coupled), 6)
-    0.9
-    """
-
-    def inverse_root(block: np.ndarray) -> np.ndarray:
-        values, vectors = np.linalg.eigh(block)
-        values = np.maximum(values, 1e-300 * max(values.max(), 1e-300))
-        return (vectors / np.sqrt(values)) @ vectors.T
-
-    cross = inverse_root(covariance[:3, :3]) @ covariance[:3, 3:] @ inverse_root(covariance[3:, 3:])
-    return float(min(np.linalg.svd(cross, compute_uv=False)[0], 1.0))
-
-
-@dataclasses.dataclass(frozen=True, eq=False)
-class InterferenceEstimate:
-    """What a joint fit says about the motors' field ``d`` and how well it knows it.
-
-    Attributes
-    ----------
-    source : {"current", "throttle"}
-        What ``d`` is per unit of.
-    interference : ndarray, shape (3,)
-        ``d``, raw units per unit of source.
-    covariance : ndarray, shape (3, 3)
-        Its covariance (raw units² per unit²).
-    offset_correlation : float
-        Largest correlation between ``d`` and the offset ``b`` at zero source (near 1
-        when the log never comes near zero source, so ``b`` is extrapolated along ``d``).
-    condition_number : float
-        Of the joint information matrix ``JᵀJ`` with unit columns.
-    to_field : ndarray, shape (3, 3)
-        Maps a raw vector to the field's units normalised to the field (the fit's ``K / F``),
-        so ``to_field @ d * s`` is the interference at ``s`` as a fraction of the field.
-    source_peak : float
-        The log's largest ``|s|``.
-    source_min, source_max, source_std : float
-        The source's range and standard deviation over the fitted samples.
-    n_samples : int
-        Samples fitted.
-    """
-
-    source: str
-    interference: np.ndarray
-    covariance: np.ndarray
-    offset_correlation: float
-    condition_number: float
-    to_field: np.ndarray
-    source_peak: float
-    source_min: float
-    source_max: float
-    source_std: float
-    n_samples: int
-
-    @property
-    def std(self) -> np.ndarray:
-        """Standard error of each component of ``d`` (raw units per unit of source)."""
-        return np.sqrt(np.maximum(np.diag(self.covariance), 0.0))
-
-    @property
-    def std_percent(self) -> float:
-        """Largest standard error of the interference at :attr:`source_peak`, in percent of
-        the field (the longest semi-axis of its error ellipsoid)."""
-        spread = self.to_field @ self.covariance @ self.to_field.T
-        if not np.all(np.isfinite(spread)):
-            return float("inf")
-        return float(100.0 * self.source_peak * np.sqrt(max(np.linalg.eigvalsh(spread)[-1], 0.0)))
-
-
-def require_identifiable(estimate: InterferenceEstimate) -> None:
-    """Refuse an estimate the log cannot support: a source that never varies, or an
-    interference whose standard error at the log's largest source exceeds
-    :data:`MAX_STD_PERCENT` of the field."""
-    name, unit = estimate.source, _UNITS[estimate.source]
-    words = _WORDS[name]
-    span = f"{estimate.source_min:.4g}–{estimate.source_max:.4g}{' ' + unit if unit else ''}"
-    advice = (
-        f"log a flight where the {words} changes (idle on the ground, spin-up, hover, climbs), or fit without "
-        "--compensate"
-    )
-    if not estimate.source_std > 0:
-        raise DegenerateDataError(
-            f"the {words} never varies in this log ({span}): the motors' field cannot be told from the hard-iron "
-            f"offset, which absorbs it; {advice}"
-        )
-    if not estimate.std_percent <= MAX_STD_PERCENT:
-        raise DegenerateDataError(
-            f"the {words} varies too little ({span}, standard deviation {estimate.source_std:.3g}"
-            f"{' ' + unit if unit else ''}) to separate the motors' field from the hard-iron offset: at the "
-            f"largest {words} it is known only to ±{_percent(estimate.std_percent)} of the field (the correlation of "
-            f"the two is {estimate.offset_correlation:.3f}); {advice}"
-        )
-
-
-def _percent(value: float) -> str:
-    """``"4.2%"``, ``"110%"``, ``"∞%"``."""
-    if not np.isfinite(value):
-        return "∞%"
-    return f"{value:.2g}%" if value < 10 else f"{value:.0f}%"
 
 
 class _JointModel:
@@ -435,34 +307,3 @@ def _covariance(jac: np.ndarray, residual: np.ndarray) -> np.ndarray:
     if not np.all(np.isfinite(inverse)) or np.linalg.cond(normal) > 1e15:
         return np.full(normal.shape, np.inf)
     return inverse * variance
-
-
-def orientation_estimate(
-    samples: Any, source: np.ndarray, name: str, calibration: Calibration, residuals: np.ndarray, weights: np.ndarray
-) -> InterferenceEstimate:
-    """The estimate of a known-orientations fit with a source column (linear least
-    squares ``[K | c | e] [m; 1; s] = h``, ``d = -K⁻¹ e``): the covariance of ``e`` is
-    ``σ² G`` per output axis (``G`` the design's inverse normal matrix), mapped to raw units
-    through ``K⁻¹`` (``K``'s own uncertainty is left out: it is second order)."""
-    x = as_vectors(samples, "samples", min_samples=MIN_SAMPLES)
-    design = np.column_stack([x, np.ones(len(x)), source]) * np.sqrt(weights)[:, None]
-    inverse_normal = np.linalg.pinv(design.T @ design)
-    dof = max(len(x) - design.shape[1], 1)
-    variance = np.einsum("ij,ij->j", residuals * weights[:, None], residuals) / dof
-    calibrated_covariance = np.diag(variance) * inverse_normal[4, 4]
-    to_raw = np.linalg.inv(calibration.soft_iron_matrix)
-    offset_correlation = abs(inverse_normal[3, 4]) / np.sqrt(inverse_normal[3, 3] * inverse_normal[4, 4])
-    columns = design / np.maximum(np.linalg.norm(design, axis=0), 1e-300)
-    return InterferenceEstimate(
-        source=name,
-        interference=calibration.interference,
-        covariance=to_raw @ calibrated_covariance @ to_raw.T,
-        offset_correlation=float(offset_correlation),
-        condition_number=float(np.linalg.cond(columns.T @ columns)),
-        to_field=calibration.soft_iron_matrix / calibration.field_strength,
-        source_peak=float(np.abs(source).max()),
-        source_min=float(source.min()),
-        source_max=float(source.max()),
-        source_std=float(source.std()),
-        n_samples=int(len(x)),
-    )

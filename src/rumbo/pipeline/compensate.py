@@ -6,7 +6,7 @@ The run has two steps:
    fit of :class:`rumbo.fit.interference.InterferenceCalibrator` for the ellipsoid
    models, or known orientations with a source column (linear in ``d``) — and the
    check that the log's current (or throttle) varies enough to tell ``d`` from the
-   offset (:func:`rumbo.fit.interference.require_identifiable`);
+   offset (:func:`rumbo.fit.interference_estimate.require_identifiable`);
 2. **the ordinary pipeline** (:func:`rumbo.pipeline.calibrate` with the same settings:
    ``--method auto``, ``--robust``, ``--align``, the uncertainty and every check) on the
    compensated samples ``raw - d s``; its calibration carries ``d``.
@@ -31,7 +31,8 @@ import numpy as np
 from ..assess.interference import interference_report, with_interference
 from ..assess.numbers import document
 from ..errors import InputError, RumboError
-from ..fit.interference import InterferenceCalibrator, InterferenceEstimate, orientation_estimate, require_identifiable
+from ..fit.interference import InterferenceCalibrator
+from ..fit.interference_estimate import InterferenceEstimate, orientation_estimate, require_identifiable
 from ..fit.known_poses import OrientationCalibrator
 from ..io import SensorLog
 from ..model import Calibration
