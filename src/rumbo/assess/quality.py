@@ -93,6 +93,9 @@ class Quality:
     trust: Any = None
     #: The sensor calibrated (:func:`rumbo.assess.wording.in_words_of` sets an accelerometer's).
     sensor: str = "magnetometer"
+    #: The motors' field, for a calibration with an interference term (a
+    #: :class:`rumbo.assess.interference.InterferenceReport`, set by ``with_interference``).
+    interference: Any = None
 
     def to_dict(self) -> dict[str, Any]:
         """Every number (:data:`rumbo.assess.numbers.NUMBERS`), the verdict and warnings, and

@@ -18,7 +18,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "columns, position, current, throttle) and other numeric columns unchanged; the calibrated columns "
             "name their unit (mx (uT)) unless it is normalised. The log is put in the "
             "calibration's raw unit first (converted between field units, or through a stated counts size), "
-            "or refused when that cannot be known."
+            "or refused when that cannot be known. A calibration with a motors' field (rumbo fit --compensate) "
+            "removes it with the log's current or throttle, which the log must have."
         ),
     )
     parser.add_argument("calibration", metavar="CAL.json", help="calibration written by 'rumbo fit -o'")
@@ -34,6 +35,7 @@ def run(args: argparse.Namespace) -> int:
     from ..errors import InputError
     from ..io import format_delimited, in_units_of, log_columns
     from ..model import Calibration
+    from .compensation import calibrated_field
 
     check_outputs(args, [args.output], inputs=[args.log, args.calibration])
     calibration = Calibration.load(args.calibration)
@@ -47,7 +49,7 @@ def run(args: argparse.Namespace) -> int:
         columns = log_columns(dataclasses.replace(log, accelerometer=calibration.apply(log.accelerometer)))
         calibrated = ("ax", "ay", "az")
     else:
-        columns = log_columns(log, magnetometer=calibration.apply(log.magnetometer))
+        columns = log_columns(log, magnetometer=calibrated_field(log, calibration))
         calibrated = ("mx", "my", "mz")
     if calibration.units != "normalised":  # the output says its unit, so rumbo reads it back in that unit
         columns = {f"{name} ({calibration.units})" if name in calibrated else name: v for name, v in columns.items()}

@@ -30,6 +30,7 @@ def run(args: argparse.Namespace) -> int:
     from ..errors import InputError
     from ..io import in_units_of
     from ..model import Calibration
+    from ..pipeline.compensate import interference_signal
 
     calibrations = [Calibration.load(args.calibration_a), Calibration.load(args.calibration_b)]
     a_units, b_units = ((c.raw_units, c.raw_sensitivity) for c in calibrations)
@@ -41,7 +42,12 @@ def run(args: argparse.Namespace) -> int:
     log = read_log_of(args, args.log)
     log, converted = in_units_of(log, *a_units)
     print_notes(args, [converted])
-    result = compare(*calibrations, log.magnetometer, log.accelerometer)
+    sources = {  # a calibration with a motors' field needs the log's current or throttle (one line without)
+        calibration.interference_source: interference_signal(log, calibration.interference_source)
+        for calibration in calibrations
+        if calibration.interference is not None
+    }
+    result = compare(*calibrations, log.magnetometer, log.accelerometer, sources=sources)
     if args.json:
         document = {"a": args.calibration_a, "b": args.calibration_b, "log": log.source, **result.to_dict()}
         print(json_text(document), end="")

@@ -70,6 +70,7 @@ def run(args: argparse.Namespace) -> int:
     from ..assess.reference import reference_angles
     from ..assess.world_field import world_field
     from ..model import Calibration
+    from .compensation import calibrated_field
 
     wanted = _reference_columns(args.reference)
     check_outputs(args, [args.output], inputs=[args.log, args.calibration])
@@ -99,7 +100,7 @@ def run(args: argparse.Namespace) -> int:
     on_end = int(np.count_nonzero(np.isfinite(result.on_end_heading_deg)))
     world = None
     if reference is not None:  # the field in the reference's world frame: raw beside calibrated
-        calibrated = Calibration.load(args.calibration).apply(log.magnetometer)
+        calibrated = calibrated_field(log, Calibration.load(args.calibration))
         world = {"raw": world_field(log.magnetometer, reference), "calibrated": world_field(calibrated, reference)}
         motion = _in_motion(args, log)
     if args.json:
@@ -149,12 +150,18 @@ def _in_motion(args: argparse.Namespace, log) -> MotionComparison:
     from ..assess.in_motion import compare_in_motion
     from ..model import Calibration
 
+    calibration = Calibration.load(args.calibration)
+    if calibration.interference is not None:  # on samples with the motors' field removed
+        from ..pipeline.compensate import compensated_log
+
+        log = compensated_log(log, calibration)[0]
+        calibration = calibration.without_interference()
     accelerometer = log.accelerometer
     if args.accelerometer_calibration:
         accelerometer = Calibration.load(args.accelerometer_calibration).apply(accelerometer)
     return compare_in_motion(
         log,
-        Calibration.load(args.calibration),
+        calibration,
         method=filter_of(args, log),
         accelerometer=accelerometer,
         gravity=args.gravity,

@@ -9,7 +9,7 @@ from ..errors import InputError
 from ..fit.ellipsoid import ESTIMATORS
 from ..fit.forms import MATRIX_FORMS
 from ..fit.robust import LOSSES
-from ..model import Calibration
+from ..model import INTERFERENCE_SOURCES, Calibration
 from ..pipeline import HEADING_REFERENCES, METHODS, SENSORS, CardResult, Result, Settings, calibrate, deviation_card
 from .commands import add_command
 from .common import (
@@ -151,6 +151,12 @@ def add_fit_options(parser: argparse.ArgumentParser) -> None:
         "--align gravity (default: from --field or --location, else measured with the accelerometer)",
     )  # fmt: skip
     parser.add_argument(
+        "--compensate", choices=INTERFERENCE_SOURCES, metavar="SOURCE",
+        help="also fit the motors' field in proportion to the log's battery current ('current', amperes) or "
+        "throttle ('throttle', 0 to 1), as ArduPilot's COMPASS_MOT and PX4's CAL_MAGn_COMP do; the log must have it "
+        "and it must vary (idle, spin-up, hover, climbs)",
+    )  # fmt: skip
+    parser.add_argument(
         "--uncertainty", choices=UNCERTAINTY_METHODS, default="jacobian",
         help="how the parameter uncertainty is estimated (default: jacobian; bootstrap refits 100 resampled logs)",
     )  # fmt: skip
@@ -199,6 +205,7 @@ def settings_of(args: argparse.Namespace) -> Settings:
         field_units=args.units,
         heading_reference=args.heading_reference,
         min_speed=args.min_speed,
+        compensate=args.compensate,
     )
 
 

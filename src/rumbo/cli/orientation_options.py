@@ -12,6 +12,7 @@ from ..model import Calibration
 from ..orientation.level_frame import DegenerateSampleWarning
 from ..orientation.per_sample import Orientation, orient
 from .common import add_log_arguments, print_notes, read_log_of
+from .compensation import calibrated_field
 from .earth_field import add_earth_field_arguments, location_field
 from .filter_options import add_filter_arguments, filter_of, fused_orientation
 
@@ -94,10 +95,10 @@ def log_orientation(args: argparse.Namespace) -> tuple[Orientation, object, str,
     method = filter_of(args, log)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", DegenerateSampleWarning)
+        magnetometer = calibrated_field(log, calibration)
         if method == "none":
-            result = orient(accelerometer, calibration.apply(log.magnetometer), declination, gravity=args.gravity)
+            result = orient(accelerometer, magnetometer, declination, gravity=args.gravity)
         else:
-            magnetometer = calibration.apply(log.magnetometer)
             result = fused_orientation(args, log, accelerometer, magnetometer, method, declination)
     for warning in caught:
         if issubclass(warning.category, DegenerateSampleWarning):

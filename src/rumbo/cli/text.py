@@ -21,9 +21,10 @@ def format_calibration(calibration: Calibration) -> str:
     """The parameters, with the model equation."""
     k = calibration.soft_iron_matrix
     magnetometer = calibration.sensor == "magnetometer"
+    motors = calibration.interference is not None
     lines = [
         f"method            {calibration.method}",
-        "model             calibrated = K (raw - b)",
+        "model             calibrated = K (raw - b - d s)" if motors else "model             calibrated = K (raw - b)",
         f"{'b (hard iron)' if magnetometer else 'b (offset)':18s}{_row(calibration.hard_iron_offset)}   "
         f"[{calibration.raw_units}]",
         f"{'K (soft iron)' if magnetometer else 'K (scale, axes)':18s}{_row(k[0])}",
@@ -33,6 +34,13 @@ def format_calibration(calibration: Calibration) -> str:
     ]
     if calibration.raw_sensitivity is not None:
         lines.append(f"raw counts        {calibration.raw_sensitivity.label()}")
+    if motors:
+        per = "A" if calibration.interference_source == "current" else "full throttle"
+        lines.insert(
+            3,
+            f"d (motors)        {_row(calibration.interference)}   [{calibration.raw_units} per {per}], "
+            f"s = {calibration.interference_source}",
+        )
     return "\n".join(lines)
 
 

@@ -10,6 +10,7 @@ calibration's, the first with an accelerometer calibration's (:data:`BLOCKS`).
 from __future__ import annotations
 
 from ..model import Calibration
+from ._common import refuse_interference
 
 __all__ = ["format_uquad", "BLOCKS"]
 
@@ -32,6 +33,7 @@ def format_uquad(calibration: Calibration) -> str:
                         -119
                        -33.5
     """
+    refuse_interference(calibration, "uQuad's imu_calib.txt")
     rows = ["".join(f"{value:25.15g}" for value in row) for row in calibration.soft_iron_matrix]
     offsets = [f"{value:25.15g}" for value in calibration.hard_iron_offset]
     return "\n".join([*rows, "", *offsets]) + "\n"

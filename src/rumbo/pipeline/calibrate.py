@@ -29,6 +29,7 @@ from ..fit.select import MethodChoice, choose_method, simplicity
 from ..fit.static import check_accelerometer
 from ..io import SensorLog, in_units_of
 from ..model import Calibration
+from .compensate import calibrate_compensated, judge_compensated
 from .flight_log import POSE_COLUMNS, attitude_summary, attitude_weights, body_rates, field_of_log, logged_poses
 from .load import Loaded
 from .settings import EarthField, Settings
@@ -146,6 +147,8 @@ def calibrate(
     # On absurd input (values near the float range, identical samples) numpy warns about
     # overflow on the way to the specific error the checks raise; the user sees only that.
     with np.errstate(all="ignore"):
+        if settings.compensate is not None:
+            return calibrate_compensated(log, settings, _ordinary)
         if settings.method == "orientations":
             return _known_orientations(log, settings)
         if settings.method == "deviation":
@@ -160,7 +163,11 @@ def calibrate(
 def judge(log: SensorLog, calibration: Calibration, *, condition_number: float | None = None) -> Result:
     """A calibration made earlier, assessed on ``log`` (disturbances, defects, missing
     directions; no fit uncertainty, which only the fit's own samples have). The log is put
-    in the calibration's raw unit first (:func:`rumbo.io.in_units_of`: converted, or refused)."""
+    in the calibration's raw unit first (:func:`rumbo.io.in_units_of`: converted, or refused).
+    A calibration with a motors' field is assessed on the samples with it removed (the log
+    must have its current or throttle), and its report joins the quality."""
+    if calibration.interference is not None:
+        return judge_compensated(log, calibration, judge, condition_number=condition_number)
     log, converted = in_units_of(log, calibration.raw_units, calibration.raw_sensitivity, sensor=calibration.sensor)
     samples = log.magnetometer if calibration.sensor == "magnetometer" else _accelerometer_of(log)
     accelerometer = log.accelerometer if calibration.sensor == "magnetometer" else None
@@ -170,6 +177,14 @@ def judge(log: SensorLog, calibration: Calibration, *, condition_number: float |
         )
     quality = in_words_of(quality, calibration.sensor)
     return Result(calibration=calibration, quality=quality, source=log.source, notes=(converted,) if converted else ())
+
+
+def _ordinary(log: SensorLog, settings: Settings) -> Result:
+    """The pipeline without a motors' field (what :mod:`rumbo.pipeline.compensate` runs on
+    the compensated samples)."""
+    if settings.method == "orientations":
+        return _known_orientations(log, settings)
+    return _fit(log, settings, None)
 
 
 def poses_of(log: SensorLog) -> np.ndarray:

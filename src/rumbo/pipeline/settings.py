@@ -12,7 +12,7 @@ from ..earth.geomag import GeomagneticField
 from ..errors import InputError
 from ..fit.models import MODEL_NAMES
 from ..io import SensorLog
-from ..model import Calibration
+from ..model import INTERFERENCE_SOURCES, Calibration
 
 __all__ = ["EarthField", "Settings", "METHODS", "SENSORS", "ALIGNMENTS", "HEADING_REFERENCES"]
 
@@ -127,6 +127,9 @@ class Settings:
     min_speed : float
         For a deviation card from the GPS course: the slowest ground speed (m/s) whose
         course is taken as the heading.
+    compensate : {"current", "throttle"} or None
+        Also fit the motors' field in proportion to the log's battery current or throttle
+        (:mod:`rumbo.pipeline.compensate`); the calibration then carries it.
     """
 
     method: str = "ellipsoid"
@@ -150,6 +153,7 @@ class Settings:
     field_units: str = "uT"
     heading_reference: str = "auto"
     min_speed: float = 1.5
+    compensate: str | None = None
 
     def replace(self, **changes: Any) -> Settings:
         """A copy with ``changes``."""
@@ -158,10 +162,10 @@ class Settings:
     @property
     def plain(self) -> bool:
         """A fit that only needs the samples' moments (streamable): a model of the table,
-        no alignment, re-weighting, rejection or bootstrap, of the magnetometer."""
+        no alignment, re-weighting, rejection, bootstrap or motors' field, of the magnetometer."""
         return (
             self.method in MODEL_NAMES
-            and not (self.align or self.robust or self.reject)
+            and not (self.align or self.robust or self.reject or self.compensate)
             and self.uncertainty == "jacobian"
             and self.sensor == "magnetometer"
         )
@@ -173,6 +177,10 @@ class Settings:
         if self.align is not None:
             _choice("align", self.align, ALIGNMENTS)
         _choice("heading reference", self.heading_reference, HEADING_REFERENCES)
+        if self.compensate is not None:
+            _choice("compensate", self.compensate, INTERFERENCE_SOURCES)
+            if self.sensor != "magnetometer":
+                raise InputError("--compensate removes the motors' field from the magnetometer; drop it with --sensor")
         if self.sensor == "accelerometer" and (
             self.method in ("orientations", "deviation")
             or self.align
