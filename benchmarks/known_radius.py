@@ -52,7 +52,8 @@ def true_radius(magnetometer: Magnetometer) -> float:
 def fits(radius: float) -> dict[str, tuple[str, dict]]:
     return {
         "free ellipsoid": ("ellipsoid", {}),
-        "free ellipsoid, refined": ("ellipsoid", {"refine": True}),
+        "free Li–Griffiths": ("ellipsoid", {"estimator": "li-griffiths"}),
+        "free Li–Griffiths, refined": ("ellipsoid", {"estimator": "li-griffiths", "refine": True}),
         "free sphere": ("sphere", {}),
         "sphere, radius fixed": ("sphere", {"known_radius": radius}),
         "ellipsoid, radius fixed": ("ellipsoid", {"known_radius": radius}),
