@@ -12,6 +12,7 @@ from rumbo.assess.trust import assess_calibration, assess_fit
 from rumbo.cli import main
 from rumbo.errors import InputError
 from rumbo.fit import EllipsoidCalibrator, SphereCalibrator
+from rumbo.fit.models import make_calibrator
 from rumbo.io import SensorLog, write_delimited
 from rumbo.pipeline import calibrate
 from rumbo.sim import SEED_MAGNETOMETER, Accelerometer, recording_columns, simulate_recording
@@ -56,6 +57,20 @@ def test_disturbed_sweep_reports_rejection_and_segment(disturbed):
     assert document["diagnostics"][0]["kind"] == "magnitude"
     assert document["uncertainty"]["inclination_source"] == "given"
     json.dumps(document)  # everything is plain JSON
+
+
+def test_a_plain_fit_of_a_badly_disturbed_sweep_still_locates_the_segment(sweep):
+    # A magnet 35 % of the field strong for a tenth of the sweep bends a plain fit so far that
+    # its residual scatter (about 5 %) hides the segment; the disturbances are then looked for
+    # against a robust fit of the same model, which finds the whole segment.
+    bad = near_magnet(sweep, SEED_MAGNETOMETER, where=slice(1200, 1400), disturbance_ned=(8.0, 0.0, 0.0))
+    for method in ("ellipsoid", "diagonal"):
+        fit = make_calibrator(method).fit(bad.magnetometer)
+        quality = assess_fit(fit, bad.magnetometer, accelerometer=bad.accelerometer, time=bad.time)
+        assert quality.radial_spread_percent > 5.0  # graded poor: the plain fit absorbed the magnet
+        (finding,) = [f for f in quality.trust.findings if f.kind == "magnitude"]
+        assert abs(finding.start - 1200) <= 2 and abs(finding.stop - 1400) <= 2
+        assert fit.calibration_.method.startswith(method)  # the fit reported is still the plain one
 
 
 def test_poor_coverage_names_the_missing_directions():

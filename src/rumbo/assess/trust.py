@@ -18,8 +18,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .._validate import as_vectors
-from ..errors import InputError
-from ..fit.models import model_of, model_of_calibration
+from ..errors import InputError, RumboError
+from ..fit.models import Model, model_of, model_of_calibration
 from ..model import Calibration
 from .diagnostics import Finding, diagnose, dip_angles_deg, usable_accelerometer
 from .directions import MissingDirection, missing_directions
@@ -258,8 +258,9 @@ def assess_fit(
     base = assess(calibration, used, condition_number=getattr(calibrator, "condition_number_", None))
     acc = None if accelerometer is None else _accelerometer(accelerometer, x.shape[0])
     calibrated = calibration.apply(x) / calibration.field_strength
-    findings = diagnose(calibrated, x, accelerometer=acc, time=time)
+    located = _located_against(calibrator, model_of(calibrator), x, calibrated, base)
     model = model_of(calibrator).name
+    findings = diagnose(located, x, accelerometer=acc, time=time)
     if uncertainty == "bootstrap":
         spread = bootstrap_covariance(x, calibrator)
     else:
@@ -288,6 +289,26 @@ def assess_fit(
         safer_method=safer_method,
     )
     return dataclasses.replace(_graded(base, report, model), n_samples=int(x.shape[0]))
+
+
+def _located_against(calibrator: Any, model: Model, x: np.ndarray, calibrated: np.ndarray, base: Quality) -> np.ndarray:
+    """The calibrated samples (unit field) in which to look for disturbed segments.
+
+    A plain fit of samples of which some were disturbed spreads the disturbance over every
+    sample (the fit bends towards them), and the segment no longer stands out: a magnet
+    beside the board for a tenth of a sweep leaves a 5 % scatter everywhere, the segment
+    only 1σ above it. When the spread is graded poor and the fit was not robust, the
+    disturbances are looked for against a robust (biweight) fit of the same model, which
+    sets them aside and shows them whole; where that fit fails, against the fit itself."""
+    if getattr(calibrator, "robust", None) or grade("radial_spread_percent", base.radial_spread_percent) < 2:
+        return calibrated
+    unused = {"refine", "robust", "outlier_rejection", "rejection_sigma", *model.fixed}
+    settings = {key: value for key, value in calibrator.get_params().items() if key not in unused}
+    try:
+        reference = model.calibrator_for(**settings, robust="biweight").fit(x).calibration_
+    except RumboError:
+        return calibrated
+    return reference.apply(x) / reference.field_strength
 
 
 def _withheld(spread: Uncertainty, base: Quality) -> str | None:
