@@ -9,7 +9,7 @@ import pytest
 
 from rumbo.assess.uncertainty import fit_uncertainty, parameter_covariance
 from rumbo.cli import main
-from rumbo.errors import InputError
+from rumbo.errors import InputError, RumboError
 from rumbo.fit import EllipsoidCalibrator, SphereCalibrator
 from rumbo.fit.known_radius import geometric_mean_radius
 from rumbo.fit.select import choose_method
@@ -164,3 +164,20 @@ def test_cli_auto_and_advice_weigh_the_fixed_radius(vehicle_log, capsys):
     advice = capsys.readouterr().out
     assert "with the radius fixed fit is safer than the ellipsoid fit (refit with --method" in advice
     assert "--fix-radius)" in advice
+
+
+def test_a_radius_the_samples_cannot_reach_is_a_clear_error_not_a_singular_matrix():
+    # make fuzz found it: ten counts a few hundred long, read as µT with the radius fixed at
+    # 23 µT; the held-radius Levenberg-Marquardt met a Jacobian column of zeros and numpy's
+    # solve raised LinAlgError (an internal error). Now the step is damped to a finite one,
+    # and the result either passes rumbo's checks or is refused with a RumboError.
+    samples = np.array(
+        [[32, 113, 93], [364, 176, -289], [363, 57, -343], [45, -69, 55], [-347, 123, 231],
+         [-369, -139, 225], [-371, 276, -147], [270, 388, -151], [315, -388, 284], [47, 223, 13]],
+        dtype=float,
+    )  # fmt: skip
+    try:
+        fit = EllipsoidCalibrator(known_radius=23.0, raw_units="uT").fit(samples)
+    except RumboError:
+        return
+    assert np.isfinite(fit.calibration_.soft_iron_matrix).all()

@@ -270,11 +270,30 @@ def fit_als_known_radius(moments: DesignMoments, radius: float, shape: str = "fu
 
     value, p = objective(phi)
     damping = 1e-3
+    with np.errstate(over="ignore", invalid="ignore"):  # a trial step that overflows is rejected below
+        phi = _levenberg_marquardt(objective, phi, value, p, corrected, damping)
+    centre, upper = _unpack_fixed(phi, shape, log_det)
+    raw = Ellipsoid(centred.shift + centred.scale * centre, upper.T @ upper / centred.scale**2)
+    return ALSFit(raw, free.sigma2, True, centred, shape, free.ratios, known_radius=float(radius))
+
+
+def _levenberg_marquardt(
+    objective, phi: np.ndarray, value: float, p: np.ndarray, corrected: np.ndarray, damping: float
+) -> np.ndarray:
+    """Minimise ``objective(φ) = pᵀ corrected p`` from ``phi``; a trial whose value is not
+    finite (an overflowing step) counts as no improvement."""
     for _ in range(100):
         jacobian = _numeric_jacobian(lambda q: objective(q)[1], phi)
         hessian, gradient = jacobian.T @ corrected @ jacobian, jacobian.T @ corrected @ p
+        if not (np.isfinite(hessian).all() and np.isfinite(gradient).all()):
+            raise DegenerateDataError(
+                "the fit with the radius held fixed did not converge: the samples do not determine it"
+            )
+        # Marquardt's scaling by the diagonal, floored so that a parameter the data leave
+        # undetermined (a zero column of the Jacobian) still gets a damped, finite step.
+        scaling = np.maximum(np.diag(hessian), 1e-12 * max(float(np.max(np.diag(hessian))), 1e-300))
         for _ in range(30):
-            step = np.linalg.solve(hessian + damping * np.diag(np.diag(hessian)), -gradient)
+            step = np.linalg.lstsq(hessian + damping * np.diag(scaling), -gradient, rcond=None)[0]
             trial, trial_p = objective(phi + step)
             if trial < value:
                 phi, value, p = phi + step, trial, trial_p
@@ -285,9 +304,7 @@ def fit_als_known_radius(moments: DesignMoments, radius: float, shape: str = "fu
             break
         if np.max(np.abs(step)) < 1e-12:
             break
-    centre, upper = _unpack_fixed(phi, shape, log_det)
-    raw = Ellipsoid(centred.shift + centred.scale * centre, upper.T @ upper / centred.scale**2)
-    return ALSFit(raw, free.sigma2, True, centred, shape, free.ratios, known_radius=float(radius))
+    return phi
 
 
 def _numeric_jacobian(function, phi: np.ndarray, step: float = 1e-7) -> np.ndarray:
