@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 from flight_support import BASE_HZ, BOOT_US, CENTRE, Flight
+from parameter_files import parameters
 
 from rumbo.model import Calibration
 from rumbo.sim import Accelerometer, Gyroscope, Magnetometer, Motors, simulate_recording
@@ -78,18 +79,6 @@ def motor_flight(
 
 
 # --------------------------------------------------------------------------- the autopilots' corrections
-def parameters(text: str, separator: str) -> dict[str, float]:
-    """Name → value of an exported parameter file (``,``: ArduPilot's; tab: QGroundControl's)."""
-    values = {}
-    for line in text.splitlines():
-        if line.startswith("#") or not line.strip():
-            continue
-        fields = line.split(separator)
-        name, value = (fields[0], fields[1]) if separator == "," else (fields[2], fields[3])
-        values[name] = float(value)
-    return values
-
-
 def symmetric_matrix(diagonal, off_diagonal) -> np.ndarray:
     """The symmetric 3×3 of a diagonal and (01, 02, 12) off-diagonals, as both autopilots store it."""
     (a, b, c), (d, e, f) = diagonal, off_diagonal

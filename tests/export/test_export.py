@@ -10,6 +10,7 @@ import struct
 
 import numpy as np
 import pytest
+from parameter_files import parameters
 from scipy.spatial.transform import Rotation
 
 from rumbo.cli import main
@@ -46,20 +47,9 @@ def recording():
     return rec.magnetometer, dataclasses.replace(truth, raw_units="mgauss")
 
 
-def _parameters(text, separator):
-    values = {}
-    for line in text.splitlines():
-        if line.startswith("#") or not line.strip():
-            continue
-        fields = line.split(separator)
-        name, value = (fields[0], fields[1]) if separator == "," else (fields[2], fields[3])
-        values[name] = float(value)
-    return values
-
-
 def test_ardupilot_formula(recording):
     raw, truth = recording
-    p = _parameters(export(truth, "ardupilot"), ",")
+    p = parameters(export(truth, "ardupilot"), ",")
     ofs = np.array([p["COMPASS_OFS_X"], p["COMPASS_OFS_Y"], p["COMPASS_OFS_Z"]])
     d = np.array(
         [
@@ -74,13 +64,13 @@ def test_ardupilot_formula(recording):
 
 def test_ardupilot_second_compass_names(recording):
     _, truth = recording
-    names = _parameters(export(truth, "ardupilot", instance=2), ",")
+    names = parameters(export(truth, "ardupilot", instance=2), ",")
     assert {"COMPASS_OFS2_X", "COMPASS_DIA2_Z", "COMPASS_ODI2_Y", "COMPASS_SCALE2"} <= set(names)
 
 
 def test_px4_formula(recording):
     raw, truth = recording
-    p = _parameters(export(truth, "px4"), "\t")
+    p = parameters(export(truth, "px4"), "\t")
     off = np.array([p["CAL_MAG0_XOFF"], p["CAL_MAG0_YOFF"], p["CAL_MAG0_ZOFF"]])
     s = np.array(
         [
@@ -180,7 +170,7 @@ def test_normalised_calibration_is_exported_at_the_raw_radius(recording):
         field_strength=1.0,
         units="normalised",
     )
-    p = _parameters(export(normalised, "ardupilot"), ",")
+    p = parameters(export(normalised, "ardupilot"), ",")
     ofs = np.array([p[f"COMPASS_OFS_{a}"] for a in "XYZ"])
     d = np.diag([p[f"COMPASS_DIA_{a}"] for a in "XYZ"])
     d[0, 1] = d[1, 0] = p["COMPASS_ODI_X"]

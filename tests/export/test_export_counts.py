@@ -8,6 +8,7 @@ import json
 
 import numpy as np
 import pytest
+from parameter_files import parameters
 
 from rumbo.cli import main
 from rumbo.conventions import Sensitivity
@@ -17,17 +18,6 @@ from rumbo.model import Calibration
 
 #: The AK09916's datasheet sensitivity: 0.15 µT = 1.5 mGauss = 0.0015 gauss per count.
 MGAUSS_PER_COUNT = 1.5
-
-
-def _parameters(text, separator):
-    values = {}
-    for line in text.splitlines():
-        if line.startswith("#") or not line.strip():
-            continue
-        fields = line.split(separator)
-        name, value = (fields[0], fields[1]) if separator == "," else (fields[2], fields[3])
-        values[name] = float(value)
-    return values
 
 
 def _symmetric(p, diagonal, off_diagonal):
@@ -60,7 +50,7 @@ def test_ardupilot_parameters_reproduce_the_calibration(fitted):
     calibration, counts, _ = fitted
     text = export(calibration, "ardupilot")
     assert "raw counts of 0.15 uT per count" in text
-    p = _parameters(text, ",")
+    p = parameters(text, ",")
     ofs = np.array([p[f"COMPASS_OFS_{axis}"] for axis in "XYZ"])
     d = _symmetric(p, [f"COMPASS_DIA_{a}" for a in "XYZ"], [f"COMPASS_ODI_{a}" for a in "XYZ"])
     field_mgauss = counts * MGAUSS_PER_COUNT  # what ArduPilot's AK09916 driver hands the compass library
@@ -78,7 +68,7 @@ def test_ardupilot_parameters_reproduce_the_calibration(fitted):
 
 def test_px4_parameters_reproduce_the_calibration(fitted):
     calibration, counts, _ = fitted
-    p = _parameters(export(calibration, "px4"), "\t")
+    p = parameters(export(calibration, "px4"), "\t")
     off = np.array([p[f"CAL_MAG0_{axis}OFF"] for axis in "XYZ"])
     s = _symmetric(p, [f"CAL_MAG0_{a}SCALE" for a in "XYZ"], [f"CAL_MAG0_{a}ODIAG" for a in "XYZ"])
     field_gauss = counts * MGAUSS_PER_COUNT / 1000.0  # PX4's sensor_mag is in gauss
@@ -96,8 +86,8 @@ def test_counts_with_a_sensitivity_export_as_the_same_log_in_microtesla(fitted, 
     assert main(["fit", str(in_ut), "--units", "uT", "-o", str(cal_ut), "--quiet"]) == 0
     capsys.readouterr()
     for target, separator in (("ardupilot", ","), ("px4", "\t")):
-        from_counts = _parameters(export(calibration, target), separator)
-        from_ut = _parameters(export(Calibration.load(cal_ut), target), separator)
+        from_counts = parameters(export(calibration, target), separator)
+        from_ut = parameters(export(Calibration.load(cal_ut), target), separator)
         assert from_counts.keys() == from_ut.keys()
         for name in from_counts:
             assert from_counts[name] == pytest.approx(from_ut[name], rel=1e-7, abs=1e-9), name
