@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import warnings
 
 import numpy as np
 import pytest
@@ -166,18 +167,41 @@ def test_cli_auto_and_advice_weigh_the_fixed_radius(vehicle_log, capsys):
     assert "--fix-radius)" in advice
 
 
-def test_a_radius_the_samples_cannot_reach_is_a_clear_error_not_a_singular_matrix():
-    # make fuzz found it: ten counts a few hundred long, read as µT with the radius fixed at
-    # 23 µT; the held-radius Levenberg-Marquardt met a Jacobian column of zeros and numpy's
-    # solve raised LinAlgError (an internal error). Now the step is damped to a finite one,
-    # and the result either passes rumbo's checks or is refused with a RumboError.
-    samples = np.array(
-        [[32, 113, 93], [364, 176, -289], [363, 57, -343], [45, -69, 55], [-347, 123, 231],
-         [-369, -139, 225], [-371, 276, -147], [270, 388, -151], [315, -388, 284], [47, 223, 13]],
-        dtype=float,
-    )  # fmt: skip
-    try:
-        fit = EllipsoidCalibrator(known_radius=23.0, raw_units="uT").fit(samples)
-    except RumboError:
-        return
+#: Damaged logs ``make fuzz`` found, read as µT with the radius fixed at 23 µT: ten counts a few
+#: hundred long (a Jacobian column of zeros: numpy's solve raised LinAlgError), a ULog's
+#: gauss and a DataFlash log's milligauss in µT, one count huge (damping the normal equations past
+#: the floating-point range: lstsq's SVD did not converge). Both were internal errors.
+UNREACHABLE_RADIUS = {
+    "ten-counts": [[32, 113, 93], [364, 176, -289], [363, 57, -343], [45, -69, 55], [-347, 123, 231],
+                   [-369, -139, 225], [-371, 276, -147], [270, 388, -151], [315, -388, 284], [47, 223, 13]],
+    "ulog-gauss": [
+        [-29.638272523880005, 1.289451401680708, -8.832419663667679],
+        [-2.02979389578104, -44.28912699222565, 17.146073281764984],
+        [27.55497097969055, 12.646766006946564, 35.7509046792984],
+        [-8.911891281604767, -16.305746138095856, -28.46008837223053],
+        [11.093756556510925, 7.068389654159546, 16.88654273748398],
+        [40.87569713592529, 3.974118083715439, -62.61288523674011],
+        [9.157546609640121, -25.91126263141632, 21.44368886947632],
+        [-51.49123668670654, -80.0154983997345, 20.631147921085358],
+        [6.429757922887802, -85.42326092720032, 11.008825153112411],
+        [7.542873919010162, 60.65436005592346, 9.035385400056839],
+        [-12.642845511436462, -33.576393127441406, 8.048731833696365],
+    ],
+    "dataflash-milligauss": [[11.9, 15.3, 15.7], [-8.1, 15.0, -26.7], [17.0, 24.8, 15.2], [-34.1, -37.8, 19.6],
+                             [-1462.1, -15.4, 5.3], [-36.4, -3.5, -28.4], [23.8, 2.9, 9.0],
+                             [-15.2, -24.7, -29.7], [20.1, -13.9, 0.7], [23.3, 9.6, 17.9]],
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("name", sorted(UNREACHABLE_RADIUS))
+def test_a_radius_the_samples_cannot_reach_is_a_clear_error_not_a_singular_matrix(name):
+    # The step is damped to a finite one and the search ends where damping would overflow;
+    # the result either passes rumbo's checks or is refused with a RumboError.
+    samples = np.array(UNREACHABLE_RADIUS[name], dtype=float)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        try:
+            fit = EllipsoidCalibrator(known_radius=23.0, raw_units="uT").fit(samples)
+        except RumboError:
+            return
     assert np.isfinite(fit.calibration_.soft_iron_matrix).all()

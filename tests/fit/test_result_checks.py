@@ -38,8 +38,10 @@ def test_non_finite_and_non_ellipsoids_are_refused():
 
 def test_absurd_axis_ratio_is_refused():
     ratio = 2 * MAX_AXIS_RATIO
-    with pytest.raises(ImplausibleResultError, match=f"factor of {ratio:.0f}"):
+    with pytest.raises(ImplausibleResultError, match=f"factor of {ratio:.3g} "):
         check_ellipsoid(Ellipsoid(np.zeros(3), np.diag([1.0, 1.0, ratio**-2])), "counts")
+    with pytest.raises(ImplausibleResultError, match=r"factor of 1e\+150 "):  # not 151 digits
+        check_ellipsoid(Ellipsoid(np.zeros(3), np.diag([1.0, 1.0, 1e-300])), "counts")
     check_ellipsoid(Ellipsoid(np.zeros(3), np.diag([1.0, 1.0, 0.5])), "counts")
 
 

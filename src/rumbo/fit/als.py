@@ -281,7 +281,8 @@ def _levenberg_marquardt(
     objective, phi: np.ndarray, value: float, p: np.ndarray, corrected: np.ndarray, damping: float
 ) -> np.ndarray:
     """Minimise ``objective(φ) = pᵀ corrected p`` from ``phi``; a trial whose value is not
-    finite (an overflowing step) counts as no improvement."""
+    finite (an overflowing step) counts as no improvement, and damping that overflows the
+    normal equations ends the search where it is."""
     for _ in range(100):
         jacobian = _numeric_jacobian(lambda q: objective(q)[1], phi)
         hessian, gradient = jacobian.T @ corrected @ jacobian, jacobian.T @ corrected @ p
@@ -293,7 +294,10 @@ def _levenberg_marquardt(
         # undetermined (a zero column of the Jacobian) still gets a damped, finite step.
         scaling = np.maximum(np.diag(hessian), 1e-12 * max(float(np.max(np.diag(hessian))), 1e-300))
         for _ in range(30):
-            step = np.linalg.lstsq(hessian + damping * np.diag(scaling), -gradient, rcond=None)[0]
+            damped = hessian + damping * np.diag(scaling)
+            if not np.isfinite(damped).all():  # damped past the floating-point range: no step is left to take
+                return phi
+            step = np.linalg.lstsq(damped, -gradient, rcond=None)[0]
             trial, trial_p = objective(phi + step)
             if trial < value:
                 phi, value, p = phi + step, trial, trial_p

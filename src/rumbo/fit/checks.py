@@ -53,7 +53,7 @@ def check_ellipsoid(ellipsoid: Ellipsoid, raw_units: str) -> None:
     ratio = float(np.sqrt(eigenvalues[-1] / eigenvalues[0]))
     if ratio > MAX_AXIS_RATIO:
         raise ImplausibleResultError(
-            f"the fitted ellipsoid's axes differ by a factor of {ratio:.0f} (real soft iron distorts by tens of "
+            f"the fitted ellipsoid's axes differ by a factor of {ratio:.3g} (real soft iron distorts by tens of "
             "percent): the samples leave directions unvisited; record a fuller sweep or use --method sphere"
         )
     if raw_units in FIELD_UNITS:
