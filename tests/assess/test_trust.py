@@ -8,13 +8,13 @@ import numpy as np
 import pytest
 
 from rumbo.assess.numbers import rows
-from rumbo.assess.trust import assess_calibration, assess_fit
+from rumbo.assess.trust import assess_calibration, assess_fit, needs_advice
 from rumbo.cli import main
 from rumbo.errors import InputError
 from rumbo.fit import EllipsoidCalibrator, SphereCalibrator
 from rumbo.fit.models import make_calibrator
 from rumbo.io import SensorLog, write_delimited
-from rumbo.pipeline import calibrate
+from rumbo.pipeline import Settings, calibrate
 from rumbo.sim import SEED_MAGNETOMETER, Accelerometer, recording_columns, simulate_recording
 from rumbo.sim.faults import near_magnet
 
@@ -152,6 +152,35 @@ def test_poor_coverage_advises_a_safer_model():
     # The assessment alone compares no models: advice comes from the pipeline.
     alone = assess_fit(EllipsoidCalibrator().fit(rec.magnetometer), rec.magnetometer, accelerometer=rec.accelerometer)
     assert alone.trust.safer_method is None
+
+
+def test_the_simpler_models_are_weighed_only_when_asked(monkeypatch):
+    # rumbo live refits twice a second but weighs the simpler models every few seconds:
+    # simpler=False weighs none, and advice found earlier is given again without a refit.
+    import importlib
+
+    from rumbo.sim import Magnetometer
+
+    sensor = Magnetometer(hard_iron=[30.0, -12.0, 4.0], noise=0.3)
+    rec = simulate_recording(
+        sensor, n=2000, attitude="vehicle", max_tilt_deg=45.0, accelerometer=Accelerometer(), seed=8
+    )
+    log = SensorLog(rec.magnetometer, accelerometer=rec.accelerometer, source="vehicle")
+    found = calibrate(log).quality
+    pipeline = importlib.import_module("rumbo.pipeline.calibrate")
+
+    def not_weighed(*args, **kwargs):
+        raise AssertionError("the simpler models were weighed")
+
+    monkeypatch.setattr(pipeline, "_safer_model", not_weighed)
+    skipped = calibrate(log, simpler=False).quality
+    assert skipped.trust.safer_method is None and not any("is safer than" in w for w in skipped.warnings)
+    again = calibrate(log, simpler=found.trust.safer_method).quality
+    assert again.trust.safer_method == found.trust.safer_method and again.warnings == found.warnings
+    # advice of a model no simpler than the one fitted is not given (the sphere fit's coverage is as poor)
+    assert found.trust.safer_method.method == "sphere"
+    sphere = calibrate(log, Settings(method="sphere"), simpler=found.trust.safer_method).quality
+    assert needs_advice(sphere) and sphere.trust.safer_method is None
 
 
 def test_accelerometer_gaps_do_not_stop_the_fit(sweep):

@@ -120,3 +120,41 @@ def test_the_next_turns_name_the_missing_side_in_the_board_words():
     assert turns[0].words == "top toward north"
     assert "40° up" in turns[0].advice
     assert next_turns(occupancy(never_top), inclination_deg=65.0)[0].words == "top down"
+
+
+def test_the_simpler_models_are_weighed_every_few_seconds_and_their_advice_kept(tmp_path, monkeypatch):
+    """Refits twice a second weigh the simpler models at most every ADVICE_EVERY_S (the most
+    costly part of a refit while coverage is poor), and show the advice found in between."""
+    from rumbo.live import controller as live_controller
+    from rumbo.live.controller import Controller
+    from rumbo.live.livefit import ADVICE_EVERY_S
+    from rumbo.sim import Magnetometer
+
+    sensor = Magnetometer(hard_iron=[30.0, -12.0, 4.0], noise=0.3)  # a sphere is the true model
+    vehicle = simulate_recording(
+        sensor, n=2000, attitude="vehicle", max_tilt_deg=45.0, accelerometer=Accelerometer(), seed=8
+    )
+    controller = Controller(_filled(Session(tmp_path), vehicle), SimulatedSource(), Settings())
+    asked = []
+
+    def spy(snapshot, settings, simpler=True):
+        asked.append(simpler)
+        return refit(snapshot, settings, simpler)
+
+    monkeypatch.setattr(live_controller, "refit", spy)
+    controller._refit()
+    first = controller.fit["warnings"]
+    assert asked == [True] and any("a sphere fit is safer than the ellipsoid fit" in w for w in first)
+    controller._refit()
+    controller._refit()
+    advice = controller._advice[2]
+    assert asked[1:] == [advice, advice] and advice.method == "sphere"
+    assert controller.fit["warnings"] == first  # the same advice shown, not weighed again
+    segment, when, _ = controller._advice
+    controller._advice = (segment, when - ADVICE_EVERY_S, advice)  # five seconds later
+    controller._refit()
+    assert asked[-1] is True
+    controller.session.reset()  # a new segment is weighed at once
+    controller.session.add([(0.0, Sample((1.0, 2.0, 3.0), (0.0, 0.0, -1.0)))])
+    controller._refit()
+    assert asked[-1] is True

@@ -19,8 +19,9 @@ from ..assess.coverage import DEFAULT_CELLS, SphereCells
 from ..errors import InputError, RumboError, one_line
 from ..export import EXPORTERS
 from ..export.nxp import motioncal_packet
+from ..fit.select import MethodChoice
 from ..pipeline import Settings
-from .livefit import ALIGN_EVERY_S, align, fit_message, refit
+from .livefit import ADVICE_EVERY_S, ALIGN_EVERY_S, align, fit_message, refit
 from .saving import Saved, export_calibration, fit_command, reading_options, save_calibration
 from .session import Session
 from .sources import SerialSource, Source
@@ -75,6 +76,7 @@ class Controller:
         self._refit_thread: threading.Thread | None = None
         self._lock = threading.Lock()
         self._aligned_at = -ALIGN_EVERY_S
+        self._advice: tuple[int, float, MethodChoice | None] = (0, -ADVICE_EVERY_S, None)  # segment, when, what
 
     # ---- threads -------------------------------------------------------------------------------
     def start(self) -> Controller:
@@ -124,7 +126,12 @@ class Controller:
 
     def _refit(self) -> None:
         snapshot = self.session.snapshot()
-        fit = refit(snapshot, self.settings)
+        segment, advised_at, advice = self._advice
+        weigh = segment != snapshot.segment or time.monotonic() - advised_at >= ADVICE_EVERY_S
+        fit = refit(snapshot, self.settings, True if weigh else advice or False)
+        if weigh and fit.result is not None:
+            trust = fit.result.quality.trust
+            self._advice = (snapshot.segment, time.monotonic(), None if trust is None else trust.safer_method)
         message = fit_message(fit, self.session.magnetometer(), self.cells)
         if self.settings.align == "gravity":
             alignment = None if fit.result is None else fit.result.alignment

@@ -6,7 +6,10 @@ the verdict of ``rumbo fit`` — on a :class:`~rumbo.live.session.Snapshot`. A p
 *every* sample and assesses the thinned copy, as ``rumbo fit`` does for a streamed log;
 other settings fit the thinned copy. With an accelerometer, a gravity alignment
 (``Settings(align="gravity")``) is tried too, at most every :data:`ALIGN_EVERY_S`, for the
-alignment status. :func:`fit_message` turns the outcome into the JSON the page reads.
+alignment status. While the coverage is poor the pipeline also weighs the simpler models
+(refitting each on held-out folds, several times a refit's cost); the controller asks for
+that at most every :data:`ADVICE_EVERY_S` and gives the advice found to the refits between.
+:func:`fit_message` turns the outcome into the JSON the page reads.
 """
 
 from __future__ import annotations
@@ -21,14 +24,26 @@ from ..assess.coverage import DEFAULT_CELLS, SphereCells
 from ..assess.numbers import rows
 from ..errors import RumboError, one_line
 from ..fit.base import MIN_SAMPLES
+from ..fit.select import MethodChoice
 from ..pipeline import Result, Settings, calibrate
 from .guidance import next_turns, occupancy
 from .session import Snapshot
 
-__all__ = ["LiveFit", "refit", "align", "fit_message", "ALIGN_EVERY_S", "ALIGN_ROWS", "COVERAGE_ROWS"]
+__all__ = [
+    "LiveFit",
+    "refit",
+    "align",
+    "fit_message",
+    "ALIGN_EVERY_S",
+    "ALIGN_ROWS",
+    "ADVICE_EVERY_S",
+    "COVERAGE_ROWS",
+]
 
 #: Seconds between two alignment attempts, and the most rows they read (every k-th of the copy).
 ALIGN_EVERY_S = 10.0
+#: Seconds between two weighings of the simpler models (the advice of a safer model).
+ADVICE_EVERY_S = 5.0
 ALIGN_ROWS = 1500
 #: The coverage map counts at most this many samples (every k-th beyond).
 COVERAGE_ROWS = 50_000
@@ -62,8 +77,10 @@ class LiveFit:
     seconds: float
 
 
-def refit(snapshot: Snapshot, settings: Settings) -> LiveFit:
-    """Fit and assess ``snapshot`` with ``settings`` (see the module notes); never raises a RumboError."""
+def refit(snapshot: Snapshot, settings: Settings, simpler: bool | MethodChoice = True) -> LiveFit:
+    """Fit and assess ``snapshot`` with ``settings`` (see the module notes); never raises a
+    RumboError. ``simpler`` is :func:`rumbo.pipeline.calibrate`'s: weigh the simpler models
+    (True), not (False), or give the advice an earlier refit found."""
     began = time.perf_counter()
     result, error = None, ""
     if snapshot.count < MIN_SAMPLES or (settings.plain and snapshot.moments is None):
@@ -71,7 +88,7 @@ def refit(snapshot: Snapshot, settings: Settings) -> LiveFit:
     else:
         try:
             moments = snapshot.moments if settings.plain else None
-            result = calibrate(snapshot.log, settings, moments=moments)
+            result = calibrate(snapshot.log, settings, moments=moments, simpler=simpler)
         except RumboError as exc:
             error = one_line(exc)
     return LiveFit(snapshot.count, snapshot.stride, snapshot.segment, result, error, time.perf_counter() - began)

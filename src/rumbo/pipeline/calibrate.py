@@ -114,7 +114,11 @@ class Result:
 
 
 def calibrate(
-    log: SensorLog | Loaded, settings: Settings | None = None, *, moments: DesignMoments | None = None
+    log: SensorLog | Loaded,
+    settings: Settings | None = None,
+    *,
+    moments: DesignMoments | None = None,
+    simpler: bool | MethodChoice = True,
 ) -> Result:
     """Fit, assess and (when asked) align a calibration of ``log``.
 
@@ -128,6 +132,12 @@ def calibrate(
     moments : DesignMoments, optional
         The moments of every row when ``log`` is a thinned copy of a longer log
         (:func:`rumbo.pipeline.load_logs` streams large CSV files); plain fits only.
+    simpler : bool or MethodChoice, default True
+        When the coverage is poor, whether to weigh the simpler models and advise one that
+        predicts held-out samples as well (``quality.trust.safer_method``): True to weigh
+        them (up to six models refitted on five folds), False not to, or the advice an
+        earlier call found on (most of) the same samples, given again without refitting
+        (``rumbo live`` weighs them every few seconds and refits twice a second).
 
     Examples
     --------
@@ -156,7 +166,7 @@ def calibrate(
                 "--method deviation makes a deviation card, not a calibration: rumbo fit writes it "
                 "(rumbo.pipeline.deviation_card from Python)"
             )
-        result = _fit(log, settings, moments)
+        result = _fit(log, settings, moments, simpler)
     return result if streamed is None else dataclasses.replace(result, streamed=streamed)
 
 
@@ -347,7 +357,9 @@ def _choose(log: SensorLog, samples: np.ndarray, settings: Settings, magnitude: 
     )
 
 
-def _fit(log: SensorLog, settings: Settings, moments: DesignMoments | None) -> Result:
+def _fit(
+    log: SensorLog, settings: Settings, moments: DesignMoments | None, simpler: bool | MethodChoice = True
+) -> Result:
     magnetic = settings.sensor == "magnetometer"
     samples = log.magnetometer if magnetic else _accelerometer_of(log)
     raw_units = log.magnetometer_units if magnetic else log.accelerometer_units
@@ -374,9 +386,9 @@ def _fit(log: SensorLog, settings: Settings, moments: DesignMoments | None) -> R
         method_choice=choice,
     )
     rank = simplicity(name, fixed_radius is not None)
-    if choice is None and rank > 0 and len(samples) >= ADVICE_MIN_SAMPLES and needs_advice(quality):
-        safer = _safer_model(log, samples, settings, magnitude, rank)
-        if safer is not None:
+    if choice is None and rank > 0 and len(samples) >= ADVICE_MIN_SAMPLES and needs_advice(quality) and simpler:
+        safer = _safer_model(log, samples, settings, magnitude) if simpler is True else simpler
+        if safer is not None and simplicity(safer.method, safer.known_radius is not None) < rank:
             quality = with_safer_method(quality, safer, name)
     calibration = calibrator.calibration_
     if not magnetic:
@@ -422,14 +434,13 @@ def _site_inclination(settings: Settings) -> float | None:
 
 
 def _safer_model(
-    log: SensorLog, samples: np.ndarray, settings: Settings, magnitude: float | None, rank: int
+    log: SensorLog, samples: np.ndarray, settings: Settings, magnitude: float | None
 ) -> MethodChoice | None:
-    """The simpler model :func:`choose_method` prefers for these samples, if any."""
+    """The model :func:`choose_method` prefers for these samples (None if it finds none)."""
     try:
-        choice = _choose(log, samples, settings, magnitude)
+        return _choose(log, samples, settings, magnitude)
     except RumboError:
         return None
-    return choice if simplicity(choice.method, choice.known_radius is not None) < rank else None
 
 
 def _check_gravity(log: SensorLog, calibration: Calibration, settings: Settings) -> AlignmentCheck:
