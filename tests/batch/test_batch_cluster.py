@@ -229,3 +229,14 @@ def test_a_parser_that_loops_is_stopped_on_the_worker(client, tmp_path):
     report = run_batch(find_logs([str(path)]), Plan(Settings(), seconds=2.0), tmp_path / "f.parquet", client=client)
     (row,) = report.table.to_pylist()
     assert "did not finish within 2 s" in row["error"]
+
+
+def test_the_workers_keep_the_allocator_and_one_thread_each(client):
+    # Dask's default trims glibc's heap at every 64 KiB freed, which cost a worker's logs 9 % more
+    # CPU (BENCHMARKS.md); the local cluster leaves the allocator alone and keeps one BLAS thread.
+    environments = client.run(
+        lambda: {k: os.environ.get(k) for k in ("MALLOC_TRIM_THRESHOLD_", "OPENBLAS_NUM_THREADS")}
+    )
+    assert environments and all(
+        e == {"MALLOC_TRIM_THRESHOLD_": None, "OPENBLAS_NUM_THREADS": "1"} for e in environments.values()
+    )

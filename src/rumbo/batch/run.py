@@ -51,13 +51,17 @@ SCHEDULER_TIMEOUT = "30s"
 #: Dask settings of the local cluster. The batch keeps a few tasks per thread in flight, so the scheduler sends
 #: them on at once (no queuing) and need not steal them; the workers' statistical profiler (a stack sample of
 #: every thread each 10 ms) slows short tasks; the event-loop tick and the system monitor (every 20 and 500 ms)
-#: cost CPU in every process while it waits, less at 1 s and 2 s.
+#: cost CPU in every process while it waits, less at 1 s and 2 s. Dask starts its workers with glibc's
+#: ``MALLOC_TRIM_THRESHOLD_`` at 64 KiB (freed memory handed back to the OS at once), which made a worker's logs
+#: cost 9 % more CPU here (many small numpy arrays each); the workers' memory stays bounded without it
+#: (BENCHMARKS.md). The thread limits of Dask's default are kept: one thread per worker.
 LOCAL_CONFIG = {
     "distributed.scheduler.worker-saturation": float("inf"),
     "distributed.scheduler.work-stealing": False,
     "distributed.worker.profile.enabled": False,
     "distributed.admin.tick.interval": "1s",
     "distributed.admin.system-monitor.interval": "2s",
+    "distributed.nanny.pre-spawn-environ": {"OMP_NUM_THREADS": 1, "MKL_NUM_THREADS": 1, "OPENBLAS_NUM_THREADS": 1},
 }
 
 
