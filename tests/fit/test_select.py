@@ -91,3 +91,13 @@ def test_without_enough_quasi_static_samples_the_magnitude_judges():
     dropped[:30] = rec.accelerometer[:30]  # ... but for 30 samples, fewer than the dip needs
     choice = choose_method(rec.magnetometer, accelerometer=dropped, time=rec.time)
     assert choice.criterion == "radial" and choice.method == "ellipsoid"
+
+
+def test_a_candidate_refused_on_a_held_out_block_is_said_so_not_inf():
+    from rumbo.fit.select import Score, _choice
+
+    scores = {("sphere", False): Score(1.2, 0.1, 0.08), ("ellipsoid", False): Score(np.inf, np.inf, 0.12)}
+    choice = _choice(scores, {}, None, "dip")
+    assert choice.method == "sphere" and "inf" not in choice.reason
+    assert "ellipsoid: no fit without one of the blocks, offset ±0.12%" in choice.reason
+    assert "sphere: 1.2 ± 0.1°, offset ±0.08%" in choice.reason

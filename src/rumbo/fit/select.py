@@ -268,10 +268,13 @@ def _choice(
 ) -> MethodChoice:
     unit_text = "°" if criterion == "dip" else "%"
     scale = 1.0 if criterion == "dip" else 100.0
-    described = "; ".join(
-        f"{describe(*m)}: {scale * s.value:.3g} ± {scale * s.error:.2g}{unit_text}, offset ±{s.offset_std_percent:.2g}%"
-        for m, s in scores.items()
-    )
+
+    def score_text(s: Score) -> str:
+        if not math.isfinite(s.value):  # refused when fitted without one of the time blocks
+            return f"no fit without one of the blocks, offset ±{s.offset_std_percent:.2g}%"
+        return f"{scale * s.value:.3g} ± {scale * s.error:.2g}{unit_text}, offset ±{s.offset_std_percent:.2g}%"
+
+    described = "; ".join(f"{describe(*m)}: {score_text(s)}" for m, s in scores.items())
     what = (
         "the held-out dip spread at quasi-static samples"
         if criterion == "dip"
