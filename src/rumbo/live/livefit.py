@@ -42,9 +42,9 @@ __all__ = [
 
 #: Seconds between two alignment attempts, and the most rows they read (every k-th of the copy).
 ALIGN_EVERY_S = 10.0
+ALIGN_ROWS = 1500
 #: Seconds between two weighings of the simpler models (the advice of a safer model).
 ADVICE_EVERY_S = 5.0
-ALIGN_ROWS = 1500
 #: The coverage map counts at most this many samples (every k-th beyond).
 COVERAGE_ROWS = 50_000
 
