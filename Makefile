@@ -39,9 +39,13 @@ format: $(STAMP)
 
 # The fuzzers at full strength (docs/robustness.md): 10^4 damaged files per reader and
 # the fuzz tests of rumbo fit (hypothesis), then atheris's coverage-guided runs per reader.
+# Each atheris run stops at ATHERIS_RUNS inputs or ATHERIS_SECONDS, whichever comes first
+# (inputs that make a parser loop cost the whole read limit each; the line says which), and
+# fails on any input that runs longer than 60 s.
 FUZZ_STAMP := $(VENV)/.fuzz-installed
 FUZZ_CASES ?= 10000
 ATHERIS_RUNS ?= 10000
+ATHERIS_SECONDS ?= 240
 ATHERIS_FORMATS := csv mongoose uquad ulog dataflash dataflash-text hdf5 ros2
 $(FUZZ_STAMP): $(STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[fuzz]'
@@ -51,9 +55,12 @@ fuzz: $(FUZZ_STAMP)
 	mkdir -p build
 	RUMBO_FUZZ_CASES=$(FUZZ_CASES) $(BIN)/python -m pytest -q -p no:cacheprovider --durations=0 tests/io/test_fuzz_readers.py tests/fit/test_fuzz.py
 	passed=0; for format in $(ATHERIS_FORMATS); do \
-		$(BIN)/python fuzz/atheris_readers.py $$format -atheris_runs=$(ATHERIS_RUNS) -seed=1 \
-			> build/atheris-$$format.log 2>&1 || { tail -40 build/atheris-$$format.log; echo "atheris: $$passed passed, 1 failed ($$format)"; exit 1; }; \
-		echo "atheris $$format: $$(grep '^Done' build/atheris-$$format.log)"; passed=$$((passed + 1)); \
+		$(BIN)/python fuzz/atheris_readers.py $$format -atheris_runs=$(ATHERIS_RUNS) -max_total_time=$(ATHERIS_SECONDS) \
+			-timeout=60 -seed=1 > build/atheris-$$format.log 2>&1 \
+			|| { tail -40 build/atheris-$$format.log; echo "atheris: $$passed passed, 1 failed ($$format)"; exit 1; }; \
+		done_line=$$(grep '^Done' build/atheris-$$format.log); case "$$done_line" in "Done $(ATHERIS_RUNS) in"*) budget="";; \
+			*) budget=" (stopped at its $(ATHERIS_SECONDS) s)";; esac; \
+		echo "atheris $$format: $$done_line$$budget"; passed=$$((passed + 1)); \
 	done; echo "atheris: $$passed passed, 0 failed"
 
 # The C library: strict warnings (-Werror), then AddressSanitizer + UndefinedBehaviorSanitizer,

@@ -10,25 +10,35 @@ slowest of the parsers, read healthy DataFlash logs at 2.3 s/MB (.bin) and 1.6 s
 a margin of about 25× for slower computers.
 
 The limit uses ``SIGALRM``, so it applies in the main thread of a POSIX process (the
-``rumbo`` command); elsewhere the read is not bounded.
+``rumbo`` command); elsewhere the read is not bounded (:mod:`rumbo.batch.deadline` bounds
+work in other threads). Once the limit has passed, the alarm repeats every
+:data:`REPEAT_SECONDS` until the read has stopped: CPython loses an exception raised by a
+signal handler in about a third of the alarms that arrive while the interrupted code is
+raising and catching exceptions of its own (measured on CPython 3.11 with a loop of
+``try: int("1x") except ValueError: pass``) — which is what pyulog does, for ever, on some
+damaged ULog files, and a single alarm then let ``make fuzz`` run until CI's limit. An
+alarm timer that was running before the read (a caller's own limit, or atheris's
+timeout check) is restored afterwards with the time the read took deducted.
 """
 
 from __future__ import annotations
 
-import contextlib
 import os
 import signal
 import threading
-from collections.abc import Iterator
+import time
+from types import FrameType, TracebackType
 
 from ..errors import FileFormatError
 
-__all__ = ["time_limit", "limit_seconds", "BASE_SECONDS", "SECONDS_PER_MEGABYTE"]
+__all__ = ["time_limit", "limit_seconds", "BASE_SECONDS", "SECONDS_PER_MEGABYTE", "REPEAT_SECONDS"]
 
 #: Seconds any read may take, whatever the file's size.
 BASE_SECONDS = 10.0
 #: Further seconds per megabyte of the file.
 SECONDS_PER_MEGABYTE = 60.0
+#: Seconds between the alarms once the limit has passed and the read has not yet stopped.
+REPEAT_SECONDS = 0.1
 
 
 class _Expired(BaseException):
@@ -54,28 +64,54 @@ def limit_seconds(path: str | os.PathLike[str]) -> float:
     return BASE_SECONDS + SECONDS_PER_MEGABYTE * size / 1e6
 
 
-def _expire(signum, frame) -> None:
-    raise _Expired
+class time_limit:  # noqa: N801 - used as a function: ``with time_limit(path, format):``
+    """Stop reading ``path`` with :class:`FileFormatError` once :func:`limit_seconds` have passed.
 
+    Examples
+    --------
+    >>> with time_limit("/nonexistent", "csv"):
+    ...     total = sum(range(10))
+    >>> total
+    45
+    """
 
-@contextlib.contextmanager
-def time_limit(path: str | os.PathLike[str], format: str) -> Iterator[None]:
-    """Stop reading ``path`` with :class:`FileFormatError` once :func:`limit_seconds` have passed."""
-    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "setitimer"):
-        yield
-        return
-    seconds = limit_seconds(path)
-    previous = signal.signal(signal.SIGALRM, _expire)
-    remaining, _ = signal.setitimer(signal.ITIMER_REAL, seconds)
-    try:
-        yield
-    except _Expired:
-        raise FileFormatError(
-            f"{path}: the {format} reader did not finish within {seconds:.0f} s; the file is damaged in a way "
-            "that makes the parser loop (check it, or re-download/re-export the log)"
-        ) from None
-    finally:
+    def __init__(self, path: str | os.PathLike[str], format: str) -> None:
+        self.path = path
+        self.format = format
+        self.seconds = 0.0
+        self._active = False
+
+    def __enter__(self) -> time_limit:
+        usable = threading.current_thread() is threading.main_thread() and hasattr(signal, "setitimer")
+        # A handler set by C code outside Python (getsignal gives None) could not be put back: leave it.
+        if not usable or signal.getsignal(signal.SIGALRM) is None:
+            return self
+        self.seconds = limit_seconds(self.path)
+        self._previous = signal.signal(signal.SIGALRM, self._expire)
+        self._started = time.monotonic()
+        self._outer = signal.setitimer(signal.ITIMER_REAL, self.seconds, REPEAT_SECONDS)
+        self._active = True
+        return self
+
+    def _expire(self, signum: int, frame: FrameType | None) -> None:
+        if frame is not None and frame.f_code is time_limit.__exit__.__code__:
+            return  # the read is already over: __exit__ is stopping the alarm
+        raise _Expired
+
+    def __exit__(
+        self, kind: type[BaseException] | None, error: BaseException | None, traceback: TracebackType | None
+    ) -> None:
+        if not self._active:
+            return
+        self._active = False
         signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, previous)
-        if remaining:  # an outer timer was running: give it back what it had left
-            signal.setitimer(signal.ITIMER_REAL, remaining)
+        signal.signal(signal.SIGALRM, self._previous)
+        remaining, interval = self._outer
+        if remaining or interval:  # an outer timer was running: give it back what it had left
+            left = remaining - (time.monotonic() - self._started)
+            signal.setitimer(signal.ITIMER_REAL, max(left, 1e-6), interval)
+        if kind is not None and issubclass(kind, _Expired):
+            raise FileFormatError(
+                f"{self.path}: the {self.format} reader did not finish within {self.seconds:.0f} s; the file is "
+                "damaged in a way that makes the parser loop (check it, or re-download/re-export the log)"
+            ) from None
