@@ -5,7 +5,10 @@ thread receives; a Dask worker runs its tasks in other threads. :func:`deadline`
 :class:`Expired` in the thread that entered it once ``seconds`` have passed, by CPython's
 asynchronous exception (``PyThreadState_SetAsyncExc``): like a signal handler, it takes
 effect at the next Python bytecode, so it stops a parser looping in Python (the
-pymavlink loop fuzzing found) but not one stuck inside a single C call. In the main thread
+pymavlink loop fuzzing found) but not one stuck inside a single C call. Once the time has
+passed it is raised again every :data:`~rumbo.io.bounded.REPEAT_SECONDS` until the block
+ends, so code that swallows one exception (as CPython itself can swallow a signal
+handler's, see :mod:`rumbo.io.bounded`) is stopped by the next. In the main thread
 it leaves the bounding to ``time_limit`` (and is a no-op), and where the interpreter has
 no such call (not CPython) the work is not bounded.
 """
@@ -16,6 +19,8 @@ import contextlib
 import ctypes
 import threading
 from collections.abc import Iterator
+
+from ..io.bounded import REPEAT_SECONDS
 
 __all__ = ["Expired", "deadline"]
 
@@ -56,22 +61,27 @@ def deadline(seconds: float | None) -> Iterator[None]:
         return
     thread_id = threading.get_ident()
     lock = threading.Lock()
-    state = {"active": True, "fired": False}
+    state: dict = {"active": True, "fired": False, "timer": None}
+
+    def arm(delay: float) -> None:  # called with the lock held, or before the block starts
+        timer = threading.Timer(delay, fire)
+        timer.daemon = True
+        state["timer"] = timer
+        timer.start()
 
     def fire() -> None:
         with lock:
             if state["active"]:
                 state["fired"] = True
                 _set_async(thread_id, Expired)
+                arm(REPEAT_SECONDS)  # again, until the block has ended
 
-    timer = threading.Timer(float(seconds), fire)
-    timer.daemon = True
-    timer.start()
+    arm(float(seconds))
     try:
         yield
     finally:
         with lock:
             state["active"] = False
-            timer.cancel()
+            state["timer"].cancel()
             if state["fired"]:
                 _set_async(thread_id, None)  # fired as the block ended: withdraw it if not yet raised
