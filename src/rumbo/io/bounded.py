@@ -10,10 +10,10 @@ slowest of the parsers, read healthy DataFlash logs at 2.3 s/MB (.bin) and 1.6 s
 a margin of about 25× for slower computers.
 
 The limit uses ``SIGALRM``, so it applies in the main thread of a POSIX process (the
-``rumbo`` command); elsewhere the read is not bounded (:mod:`rumbo.batch.deadline` bounds
-work in other threads). Once the limit has passed, the alarm repeats every
-:data:`REPEAT_SECONDS` until the read has stopped: CPython loses an exception raised by a
-signal handler in about a third of the alarms that arrive while the interrupted code is
+``rumbo`` command) whose ``SIGALRM`` handler is Python's to replace; elsewhere the read is
+not bounded (:mod:`rumbo.batch.deadline` bounds work in other threads). Once the limit has
+passed, the alarm repeats every :data:`REPEAT_SECONDS` until the read has stopped: CPython
+loses an exception raised by a signal handler in about a third of the alarms that arrive while the interrupted code is
 raising and catching exceptions of its own (measured on CPython 3.11 with a loop of
 ``try: int("1x") except ValueError: pass``) — which is what pyulog does, for ever, on some
 damaged ULog files, and a single alarm then let ``make fuzz`` run until CI's limit. An
