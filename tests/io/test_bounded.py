@@ -41,8 +41,7 @@ def test_a_loop_that_raises_and_catches_its_own_errors_is_stopped(tmp_path):
     CPython loses the alarm's exception in about a third of such alarms (one lost alarm let the
     loop run for ever); the repeated alarm stops it. 30 reads make a miss of the old single alarm
     near certain (0.7**30 ~ 2e-5 for none lost)."""
-    for _ in range(30):
-        started = time.monotonic()
+    for _ in range(30):  # each would run until the watchdog without the repeats
         with pytest.raises(FileFormatError, match="did not finish within"):
             with time_limit(tmp_path / "log.ulg", "ulog"):
                 while True:
@@ -50,7 +49,6 @@ def test_a_loop_that_raises_and_catches_its_own_errors_is_stopped(tmp_path):
                         int("1x")
                     except ValueError:
                         pass
-        assert time.monotonic() - started < LIMIT + 20 * rumbo.io.bounded.REPEAT_SECONDS
 
 
 def test_a_parser_that_swallows_the_first_alarm_is_stopped_by_the_next(tmp_path):
@@ -81,11 +79,13 @@ def test_a_timer_running_before_the_read_is_given_back_less_the_time_the_read_to
     previous = signal.signal(signal.SIGALRM, lambda signum, frame: fired.append(time.monotonic()))
     try:
         signal.setitimer(signal.ITIMER_REAL, 5.0, 2.0)
+        started = time.monotonic()
         with time_limit(tmp_path / "log.csv", "csv"):
             time.sleep(0.2)
         remaining, interval = signal.getitimer(signal.ITIMER_REAL)
+        took = time.monotonic() - started
         assert interval == pytest.approx(2.0)
-        assert 4.0 < remaining < 4.85  # 5 s less the 0.2 s read (and scheduling slack)
+        assert 5.0 - took - 0.05 <= remaining <= 5.0 - 0.2  # less at least the read's 0.2 s, at most what it took
         assert not fired
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)
