@@ -13,11 +13,11 @@ The limit uses ``SIGALRM``, so it applies in the main thread of a POSIX process 
 ``rumbo`` command) whose ``SIGALRM`` handler is Python's to replace; elsewhere the read is
 not bounded (:mod:`rumbo.batch.deadline` bounds work in other threads). Once the limit has
 passed, the alarm repeats every :data:`REPEAT_SECONDS` until the read has stopped: CPython
-loses an exception raised by a signal handler in about a third of the alarms that arrive while the interrupted code is
-raising and catching exceptions of its own (measured on CPython 3.11 with a loop of
-``try: int("1x") except ValueError: pass``) — which is what pyulog does, for ever, on some
-damaged ULog files, and a single alarm then let ``make fuzz`` run until CI's limit. An
-alarm timer that was running before the read (a caller's own limit, or atheris's
+loses an exception raised by a signal handler in about a third of the alarms that arrive
+while the interrupted code is raising and catching exceptions of its own (measured on
+CPython 3.11 with a loop of ``try: int("1x") except ValueError: pass``) — which is what
+pyulog does, for ever, on some damaged ULog files, and a single alarm then let ``make fuzz``
+run until CI's limit. An alarm timer that was running before the read (a caller's own limit, or atheris's
 timeout check) is restored afterwards with the time the read took deducted.
 """
 
@@ -107,7 +107,7 @@ class time_limit:  # noqa: N801 - used as a function: ``with time_limit(path, fo
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, self._previous)
         remaining, interval = self._outer
-        if remaining or interval:  # an outer timer was running: give it back what it had left
+        if remaining:  # an outer timer was running: give it back what it had left
             left = remaining - (time.monotonic() - self._started)
             signal.setitimer(signal.ITIMER_REAL, max(left, 1e-6), interval)
         if kind is not None and issubclass(kind, _Expired):
