@@ -2,7 +2,7 @@
 
 The fleet: 50 vehicles of 20 flights each, half logging CSV (counts; one magnetometer)
 and half PX4 ULog (gauss; two magnetometers, so two rows a log), 300 samples a flight of
-a hand-tumbled board at 10 Hz (``tests/fleet_writer.py``). Each configuration calibrates
+a hand-tumbled board at 10 Hz (``tests/support/fleet_writer.py``). Each configuration calibrates
 every log into a fresh Parquet file, after one log of each format has been read in the
 process that will read the rest (imports and first calls are not timed), with :func:`rumbo.batch.run_batch`, the same function
 ``rumbo batch`` runs:
@@ -40,11 +40,11 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))  # the fleet writer and the ULog/DataFlash writers the tests use
 
-from fleet_writer import write_fleet  # noqa: E402
-
 from rumbo.batch import Plan, find_logs, run_batch  # noqa: E402
 from rumbo.batch.run import LOCAL_CONFIG  # noqa: E402
 from rumbo.pipeline import Settings  # noqa: E402
+
+from support.fleet_writer import write_fleet  # noqa: E402
 
 
 def _peak_rss_mb() -> float:

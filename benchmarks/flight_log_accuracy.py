@@ -1,6 +1,6 @@
 """Accuracy of calibrating from a vehicle's own log (issue 16): the numbers of docs/flight-logs.md.
 
-1. ``--method orientations`` on the simulated flight of ``tests/vehicle_flight.py`` (tilting
+1. ``--method orientations`` on the simulated flight of ``tests/support/vehicle_flight.py`` (tilting
    within ±30° at Montevideo on 2012-07-01; logged attitude with 0.5° of noise per axis, a 2°
    yaw bias and a 20 ms lag), written as an ArduPilot text log, a PX4 ULog and a ROS 2 bag by
    the test writers: tilt-compensated heading RMS on 2000 static poses in the envelope, with
@@ -28,10 +28,19 @@ from scipy.spatial.transform import Rotation
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
-from dataflash_writer import flight_messages, write_text  # noqa: E402
-from ros2_writer import write_flight_bag  # noqa: E402
-from ulog_writer import INFO, flight_topics, write_ulog  # noqa: E402
-from vehicle_flight import (  # noqa: E402
+from rumbo.assess.world_field import world_field  # noqa: E402
+from rumbo.earth.geomag import field as geomagnetic_field  # noqa: E402
+from rumbo.fit.deviation import fit_deviation  # noqa: E402
+from rumbo.fit.known_poses import OrientationCalibrator  # noqa: E402
+from rumbo.io import SensorLog, read_log  # noqa: E402
+from rumbo.pipeline import EarthField, Settings, calibrate, deviation_card  # noqa: E402
+from rumbo.pipeline.level_compass import level_heading  # noqa: E402
+from rumbo.sim import Accelerometer, simulate_recording  # noqa: E402
+
+from support.dataflash_writer import flight_messages, write_text  # noqa: E402
+from support.ros2_writer import write_flight_bag  # noqa: E402
+from support.ulog_writer import INFO, flight_topics, write_ulog  # noqa: E402
+from support.vehicle_flight import (  # noqa: E402
     FIELD_GAUSS,
     GPS_MINUS_UTC,
     ROVER_SENSOR,
@@ -42,15 +51,6 @@ from vehicle_flight import (  # noqa: E402
     simulate_vehicle_flight,
     true_deviation_deg,
 )
-
-from rumbo.assess.world_field import world_field  # noqa: E402
-from rumbo.earth.geomag import field as geomagnetic_field  # noqa: E402
-from rumbo.fit.deviation import fit_deviation  # noqa: E402
-from rumbo.fit.known_poses import OrientationCalibrator  # noqa: E402
-from rumbo.io import SensorLog, read_log  # noqa: E402
-from rumbo.pipeline import EarthField, Settings, calibrate, deviation_card  # noqa: E402
-from rumbo.pipeline.level_compass import level_heading  # noqa: E402
-from rumbo.sim import Accelerometer, simulate_recording  # noqa: E402
 
 HEADINGS = np.arange(0.0, 360.0, 1.0)
 

@@ -1,6 +1,6 @@
 """The motors' field fitted from flight logs (issue 19): recovery, the autopilots' corrections, heading.
 
-Two simulated flights of ``tests/motor_flight.py`` (a magnetometer with hard iron, unequal gains
+Two simulated flights of ``tests/support/motor_flight.py`` (a magnetometer with hard iron, unequal gains
 and 2 mGauss of noise; a motors' field of (1.2, −0.6, 1.8) mGauss per ampere, 39 % of the
 230 mGauss field at 40 A; the current sweeping 0–40 A every 20 s):
 
@@ -28,8 +28,13 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "tests"))
-from dataflash_writer import flight_messages, write_bin  # noqa: E402
-from motor_flight import (  # noqa: E402
+from rumbo.cli import main  # noqa: E402
+from rumbo.io import read_log  # noqa: E402
+from rumbo.model import Calibration  # noqa: E402
+from rumbo.orientation.per_sample import orient  # noqa: E402
+
+from support.dataflash_writer import flight_messages, write_bin  # noqa: E402
+from support.motor_flight import (  # noqa: E402
     CORRECTIONS,
     FIELD_NED_GAUSS,
     FIELD_PER_AMPERE_GAUSS,
@@ -38,12 +43,7 @@ from motor_flight import (  # noqa: E402
     radial_spread,
     true_calibration,
 )
-from ulog_writer import INFO, flight_topics, write_ulog  # noqa: E402
-
-from rumbo.cli import main  # noqa: E402
-from rumbo.io import read_log  # noqa: E402
-from rumbo.model import Calibration  # noqa: E402
-from rumbo.orientation.per_sample import orient  # noqa: E402
+from support.ulog_writer import INFO, flight_topics, write_ulog  # noqa: E402
 
 DECLINATION_DEG = float(np.degrees(np.arctan2(FIELD_NED_GAUSS[1], FIELD_NED_GAUSS[0])))
 

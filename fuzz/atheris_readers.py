@@ -6,7 +6,7 @@ the repository root::
     .venv/bin/python fuzz/atheris_readers.py dataflash -atheris_runs=10000
     .venv/bin/python fuzz/atheris_readers.py ulog -max_total_time=600
 
-The first argument is a format of ``tests/fuzz_corpus.SUFFIXES``; the rest go to
+The first argument is a format of ``tests/support/fuzz_corpus.SUFFIXES``; the rest go to
 libFuzzer. The work folder is ``build/atheris/FORMAT``: its ``corpus`` starts from that
 format's valid seed (and keeps what earlier runs found), and a failing input is saved
 there as ``crash-*``. rumbo and the parsing libraries' Python code (pyulog, pymavlink,
@@ -48,8 +48,8 @@ with atheris.instrument_imports(include=["rumbo", "pyulog", "pymavlink", "h5py",
         except ImportError:  # that format's extra is not installed; its seed is left out too
             pass
 
-from fuzz_corpus import SUFFIXES, build_seeds  # noqa: E402
-from fuzz_support import check_signals_shape  # noqa: E402
+from support.fuzz_corpus import SUFFIXES, build_seeds  # noqa: E402
+from support.fuzz_support import check_signals_shape  # noqa: E402
 
 FORMAT_OF = {"dataflash-text": "dataflash"}
 

@@ -9,13 +9,14 @@ import subprocess
 
 import numpy as np
 import pytest
-from c_support import C_DIR, build
 
 from rumbo.fit import EllipsoidCalibrator
 from rumbo.model import Calibration
 from rumbo.orientation.attitude import triad
 from rumbo.orientation.heading import tilt_compensated, true_heading
 from rumbo.sim import Magnetometer, simulate_recording
+
+from support.c_support import C_DIR, build
 
 
 @pytest.fixture(scope="module")

@@ -6,13 +6,14 @@ import dataclasses
 
 import numpy as np
 import pytest
-from report_helpers import as_log, seed_runs
 
 from rumbo import Calibration
 from rumbo.assess.reference import VERTICAL_NOSE_DEG, analyse_reference
 from rumbo.errors import InputError
 from rumbo.io import SensorLog
 from rumbo.sim import MONTEVIDEO_2012_FIELD_NED_UT
+
+from support.report_helpers import as_log, seed_runs
 
 FIELD = np.array(MONTEVIDEO_2012_FIELD_NED_UT) / np.linalg.norm(MONTEVIDEO_2012_FIELD_NED_UT)
 DECLINATION = float(np.degrees(np.arctan2(FIELD[1], FIELD[0])))

@@ -10,11 +10,11 @@ import pytest
 
 pytest.importorskip("pyarrow")
 
-from fleet_writer import write_csv_flights
-
 import rumbo.batch.work as work
 from rumbo.cli import main
 from rumbo.model import Calibration
+
+from support.fleet_writer import write_csv_flights
 
 
 @pytest.fixture

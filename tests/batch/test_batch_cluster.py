@@ -22,14 +22,15 @@ import dask
 import psutil
 import pyarrow.parquet as pq
 from distributed import Client, LocalCluster
-from fleet_writer import write_fleet
-from fuzz_corpus import legacy_dataflash_seed
 
 from rumbo.batch import Plan, find_logs, run_batch
 from rumbo.batch.run import LOCAL_CONFIG
 from rumbo.batch.store import ResultStore
 from rumbo.cli import main
 from rumbo.pipeline import Settings
+
+from support.fleet_writer import write_fleet
+from support.fuzz_corpus import legacy_dataflash_seed
 
 
 @pytest.fixture(scope="module")

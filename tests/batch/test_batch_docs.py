@@ -10,10 +10,10 @@ import pytest
 duckdb = pytest.importorskip("duckdb")
 pytest.importorskip("pyarrow")
 
-from fleet_writer import write_csv_flights
-
 from rumbo.batch import Plan, compass_health, find_logs, run_batch
 from rumbo.pipeline import Settings
+
+from support.fleet_writer import write_csv_flights
 
 DOC = Path(__file__).resolve().parents[2] / "docs" / "batch.md"
 

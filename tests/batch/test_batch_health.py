@@ -7,7 +7,6 @@ import os
 
 import numpy as np
 import pytest
-from fleet_writer import write_csv_flights
 
 from rumbo.batch import Plan, compass_health, find_logs, merged_calibration, run_batch
 from rumbo.batch.health import steps_of
@@ -18,6 +17,8 @@ from rumbo.fit.accumulate import MomentAccumulator
 from rumbo.fit.moments import DesignMoments
 from rumbo.io import SensorLog, join_logs, read_log
 from rumbo.pipeline import Settings, calibrate
+
+from support.fleet_writer import write_csv_flights
 
 RADIUS = 200.0
 

@@ -10,7 +10,6 @@ import struct
 
 import numpy as np
 import pytest
-from parameter_files import parameters
 from scipy.spatial.transform import Rotation
 
 from rumbo.cli import main
@@ -18,6 +17,8 @@ from rumbo.errors import InputError
 from rumbo.export import EXPORTERS, export
 from rumbo.model import Calibration
 from rumbo.sim import Magnetometer, simulate_recording
+
+from support.parameter_files import parameters
 
 GAIN = 10.0  # raw counts per µT, so raw samples are in milligauss (1 µT = 10 mGauss)
 # Text exports keep 10 significant digits: a relative error of 5e-10 per number, so

@@ -7,7 +7,6 @@ import subprocess
 
 import numpy as np
 import pytest
-from c_support import build
 
 from rumbo.cli import main
 from rumbo.errors import InputError
@@ -16,6 +15,8 @@ from rumbo.export.c_header import format_c_header
 from rumbo.fit import EllipsoidCalibrator
 from rumbo.model import Calibration
 from rumbo.sim import Magnetometer, simulate_recording
+
+from support.c_support import build
 
 # float32 rounding of b, K and the raw sample, and of the 9 products: a few 1e-7 of the
 # inputs' size; the bound is the issue's apply tolerance.

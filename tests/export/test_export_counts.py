@@ -8,13 +8,14 @@ import json
 
 import numpy as np
 import pytest
-from parameter_files import parameters
 
 from rumbo.cli import main
 from rumbo.conventions import Sensitivity
 from rumbo.errors import InputError
 from rumbo.export import export
 from rumbo.model import Calibration
+
+from support.parameter_files import parameters
 
 #: The AK09916's datasheet sensitivity: 0.15 µT = 1.5 mGauss = 0.0015 gauss per count.
 MGAUSS_PER_COUNT = 1.5

@@ -9,12 +9,13 @@ import dataclasses
 
 import numpy as np
 import pytest
-from motor_flight import parameters, symmetric_matrix
 
 from rumbo.errors import InputError
 from rumbo.export import EXPORTERS, export
 from rumbo.model import Calibration
 from rumbo.sim import Magnetometer, Motors, simulate_recording
+
+from support.motor_flight import parameters, symmetric_matrix
 
 ATOL_MGAUSS = 1e-5  # 10 significant digits of ~500 mGauss (see test_export.py)
 PER_AMPERE_MGAUSS = np.array([2.0, -1.0, 3.0])

@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-from kernel_support import require_kernel
 
 from rumbo import EllipsoidCalibrator, SphereCalibrator
 from rumbo.errors import InputError
@@ -13,6 +12,8 @@ from rumbo.fit.base import as_fit_samples
 from rumbo.fit.moments import DesignMoments
 from rumbo.fit.quadric import fit_full_moments
 from rumbo.sim import Magnetometer, simulate_recording
+
+from support.kernel_support import require_kernel
 
 SENSOR = Magnetometer(hard_iron=(33.0, -120.0, 5.0), scale=(1.0, 1.04, 0.885), gain=9.2, noise=2.0)
 

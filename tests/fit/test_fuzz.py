@@ -18,7 +18,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from fuzz_support import FAST, cases, run_fit
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -26,6 +25,8 @@ import rumbo.cli
 from rumbo.errors import FileFormatError
 from rumbo.io import SensorLog
 from rumbo.io.delimited import parse_delimited
+
+from support.fuzz_support import FAST, cases, run_fit
 
 
 @pytest.fixture(scope="module", autouse=True)

@@ -8,7 +8,6 @@ import warnings
 
 import numpy as np
 import pytest
-from fuzz_support import FAST, cases
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -19,6 +18,8 @@ from rumbo.fit.known_poses import OrientationCalibrator, attitudes_from_euler
 from rumbo.io import SensorLog
 from rumbo.pipeline import Settings, calibrate
 from rumbo.sim import SEED_TABLE_POSES_DEG, Magnetometer, Motors, simulate_recording, tumbling
+
+from support.fuzz_support import FAST, cases
 
 PER_AMPERE = np.array([0.4, -0.2, 0.6])  # raw units per A: 35 % of a 23-unit field at 20 A
 NOISE = 0.2

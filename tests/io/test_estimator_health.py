@@ -11,10 +11,10 @@ from rumbo.io.resample import ESTIMATOR_HEALTH
 
 pytest.importorskip("pymavlink")
 pytest.importorskip("pyulog")
-from dataflash_writer import flight_messages, write_bin, write_text  # noqa: E402
-from flight_support import simulate_flight  # noqa: E402
-from ulog_writer import INFO, flight_topics, write_ulog  # noqa: E402
-from vehicle_flight import ESTIMATOR_STATUS  # noqa: E402
+from support.dataflash_writer import flight_messages, write_bin, write_text  # noqa: E402
+from support.flight_support import simulate_flight  # noqa: E402
+from support.ulog_writer import INFO, flight_topics, write_ulog  # noqa: E402
+from support.vehicle_flight import ESTIMATOR_STATUS  # noqa: E402
 
 
 @pytest.fixture(scope="module")

@@ -29,8 +29,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from fuzz_corpus import SUFFIXES, build_seeds, legacy_dataflash_seed, mutate
-from fuzz_support import FAST, cases, check_signals_shape, run_fit
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -39,6 +37,9 @@ from rumbo.errors import FileFormatError, RumboError
 from rumbo.io import SensorLog, read_log
 from rumbo.io.mongoose import parse_mongoose_line
 from rumbo.io.uquad import parse_uquad_line
+
+from support.fuzz_corpus import SUFFIXES, build_seeds, legacy_dataflash_seed, mutate
+from support.fuzz_support import FAST, cases, check_signals_shape, run_fit
 
 #: Damaged files per reader, and ``rumbo fit`` runs per format (``make fuzz``: 10⁴ each).
 FILE_CASES = cases(250)

@@ -1,4 +1,4 @@
-"""ArduPilot DataFlash reader: binary and text logs written by tests/dataflash_writer.py."""
+"""ArduPilot DataFlash reader: binary and text logs written by tests/support/dataflash_writer.py."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ from rumbo.io import read_log
 from rumbo.io.formats import detect_format
 
 pytest.importorskip("pymavlink")
-from dataflash_writer import write_bin, write_text  # noqa: E402
+from support.dataflash_writer import write_bin, write_text  # noqa: E402
 
 OFS = np.array([-120.0, 85.0, 40.0])  # mGauss, logged in every MAG message
 DIA, ODI, SCALE = (1.05, 0.96, 1.01), (0.02, -0.01, 0.015), 1.1

@@ -1,4 +1,4 @@
-"""PX4 ULog reader on files written by tests/ulog_writer.py (from the format specification)."""
+"""PX4 ULog reader on files written by tests/support/ulog_writer.py (from the format specification)."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from rumbo.errors import FileFormatError
 from rumbo.io import read_log
 
 pytest.importorskip("pyulog")
-from ulog_writer import SENSOR_ACCEL, SENSOR_MAG, VEHICLE_MAGNETOMETER, write_ulog  # noqa: E402
+from support.ulog_writer import SENSOR_ACCEL, SENSOR_MAG, VEHICLE_MAGNETOMETER, write_ulog  # noqa: E402
 
 
 def _topic(fields, t, vectors, names=("x", "y", "z"), device=396825):

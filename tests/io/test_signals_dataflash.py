@@ -1,5 +1,5 @@
 """ArduPilot DataFlash: IMU gyroscope, ATT/XKQ attitude, GPS position and UTC, BAT/CURR current,
-CTUN/RCOU throttle and metadata of a simulated flight written by tests/dataflash_writer.py."""
+CTUN/RCOU throttle and metadata of a simulated flight written by tests/support/dataflash_writer.py."""
 
 from __future__ import annotations
 
@@ -12,8 +12,8 @@ from scipy.spatial.transform import Rotation
 from rumbo.io import read_log
 
 pytest.importorskip("pymavlink")
-from dataflash_writer import FLIGHT_PARAMETERS, flight_messages, write_bin, write_text  # noqa: E402
-from flight_support import check_signals, simulate_flight  # noqa: E402
+from support.dataflash_writer import FLIGHT_PARAMETERS, flight_messages, write_bin, write_text  # noqa: E402
+from support.flight_support import check_signals, simulate_flight  # noqa: E402
 
 F32 = np.finfo(np.float32).eps
 UTC = datetime.timezone.utc

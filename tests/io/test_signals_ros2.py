@@ -1,5 +1,5 @@
 """ROS 2: Imu gyroscope and orientation, Odometry, NavSatFix, BatteryState and the bag's UTC
-of a simulated flight written by tests/ros2_writer.py in ROS's frames (FLU, ENU)."""
+of a simulated flight written by tests/support/ros2_writer.py in ROS's frames (FLU, ENU)."""
 
 from __future__ import annotations
 
@@ -10,9 +10,10 @@ from scipy.spatial.transform import Rotation
 from rumbo.io import read_log
 
 pytest.importorskip("rosbags")
-from flight_support import check_signals, simulate_flight  # noqa: E402
-from ros2_writer import imu, magnetic_field, write_bag, write_flight_bag  # noqa: E402
 from rosbags.rosbag2 import StoragePlugin  # noqa: E402
+
+from support.flight_support import check_signals, simulate_flight  # noqa: E402
+from support.ros2_writer import imu, magnetic_field, write_bag, write_flight_bag  # noqa: E402
 
 
 @pytest.fixture(scope="module")

@@ -1,5 +1,5 @@
 """PX4 ULog: gyroscope, attitude, position, UTC, current, throttle and metadata of a simulated
-flight written by tests/ulog_writer.py, against the simulation's truth."""
+flight written by tests/support/ulog_writer.py, against the simulation's truth."""
 
 from __future__ import annotations
 
@@ -10,8 +10,8 @@ from scipy.spatial.transform import Rotation
 from rumbo.io import read_log
 
 pytest.importorskip("pyulog")
-from flight_support import check_signals, simulate_flight  # noqa: E402
-from ulog_writer import INFO, SENSOR_MAG, VEHICLE_ATTITUDE, flight_topics, write_ulog  # noqa: E402
+from support.flight_support import check_signals, simulate_flight  # noqa: E402
+from support.ulog_writer import INFO, SENSOR_MAG, VEHICLE_ATTITUDE, flight_topics, write_ulog  # noqa: E402
 
 F32 = np.finfo(np.float32).eps
 

@@ -1,10 +1,11 @@
 """The simulated flights of the --compensate tests, written once per session as an ArduPilot
-DataFlash log and a PX4 ULog (tests/motor_flight.py)."""
+DataFlash log and a PX4 ULog (tests/support/motor_flight.py)."""
 
 from __future__ import annotations
 
 import pytest
-from motor_flight import motor_flight
+
+from support.motor_flight import motor_flight
 
 
 @pytest.fixture(scope="session")
@@ -22,8 +23,8 @@ def level_flight():
 def _written(flight, folder, targets=("ardupilot", "px4")):
     pytest.importorskip("pymavlink")
     pytest.importorskip("pyulog")
-    from dataflash_writer import flight_messages, write_bin
-    from ulog_writer import INFO, flight_topics, write_ulog
+    from support.dataflash_writer import flight_messages, write_bin
+    from support.ulog_writer import INFO, flight_topics, write_ulog
 
     paths = {}
     if "ardupilot" in targets:

@@ -8,7 +8,6 @@ import csv
 
 import numpy as np
 import pytest
-from motor_flight import FIELD_NED_GAUSS, FIELD_PER_AMPERE_GAUSS
 from scipy.spatial.transform import Rotation
 
 from rumbo.cli import main
@@ -16,8 +15,10 @@ from rumbo.io import read_log
 from rumbo.model import Calibration
 from rumbo.orientation.per_sample import orient
 
+from support.motor_flight import FIELD_NED_GAUSS, FIELD_PER_AMPERE_GAUSS
+
 pytest.importorskip("pymavlink")
-from dataflash_writer import flight_messages, write_bin  # noqa: E402
+from support.dataflash_writer import flight_messages, write_bin  # noqa: E402
 
 DECLINATION_DEG = float(np.degrees(np.arctan2(FIELD_NED_GAUSS[1], FIELD_NED_GAUSS[0])))
 

@@ -11,15 +11,23 @@ import json
 
 import numpy as np
 import pytest
-from motor_flight import CORRECTIONS, FIELD_PER_AMPERE_GAUSS, PER_GAUSS, parameters, radial_spread, true_calibration
 
 from rumbo.cli import main
 from rumbo.io import read_log
 from rumbo.model import Calibration
 
+from support.motor_flight import (
+    CORRECTIONS,
+    FIELD_PER_AMPERE_GAUSS,
+    PER_GAUSS,
+    parameters,
+    radial_spread,
+    true_calibration,
+)
+
 pytest.importorskip("pymavlink")
 pytest.importorskip("pyulog")
-from dataflash_writer import flight_messages, write_bin  # noqa: E402
+from support.dataflash_writer import flight_messages, write_bin  # noqa: E402
 
 
 @pytest.mark.parametrize("target", ["ardupilot", "px4"])

@@ -6,12 +6,13 @@ import warnings
 
 import numpy as np
 import pytest
-from kernel_support import require_kernel
 from scipy.spatial.transform import Rotation
 
 from rumbo import heading as heading_module
 from rumbo.orientation.heading import axis_heading, tilt_compensated
 from rumbo.sim import MONTEVIDEO_2012_FIELD_NED_UT
+
+from support.kernel_support import require_kernel
 
 FIELD = np.array(MONTEVIDEO_2012_FIELD_NED_UT)
 # Both paths compute atan2 of O(1) numbers from the same float64 inputs in different orders

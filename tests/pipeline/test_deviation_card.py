@@ -19,8 +19,8 @@ from rumbo.pipeline.level_compass import heeling_error_deg, level_heading, tilt_
 from rumbo.sim import Magnetometer, simulate_recording
 
 pytest.importorskip("pyulog")
-from ulog_writer import INFO, flight_topics, write_ulog  # noqa: E402
-from vehicle_flight import FIELD_GAUSS, ROVER_SENSOR, simulate_rover, true_deviation_deg  # noqa: E402
+from support.ulog_writer import INFO, flight_topics, write_ulog  # noqa: E402
+from support.vehicle_flight import FIELD_GAUSS, ROVER_SENSOR, simulate_rover, true_deviation_deg  # noqa: E402
 
 HEADINGS = np.arange(0.0, 360.0, 1.0)
 FIELD_UT = EarthField(FIELD_GAUSS * 100.0)

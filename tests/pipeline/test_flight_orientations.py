@@ -1,7 +1,7 @@
 """``rumbo fit LOG --method orientations`` on a vehicle's own log (issue 16): the logged attitude
 as the known orientations, the WMM field at the logged position and date, a yaw bias, a lag.
 
-The flight (``tests/vehicle_flight.py``) tilts within ±30° at Montevideo on 2012-07-01; its
+The flight (``tests/support/vehicle_flight.py``) tilts within ±30° at Montevideo on 2012-07-01; its
 logged attitude has 0.5° of noise about each axis, a 2° yaw bias and a 20 ms lag. The test
 of a calibration is the issue's: the tilt-compensated heading of 2000 static poses in that
 envelope against the truth.
@@ -29,10 +29,10 @@ from rumbo.sim import MONTEVIDEO_2012_FIELD_NED_UT
 pytest.importorskip("pymavlink")
 pytest.importorskip("pyulog")
 pytest.importorskip("rosbags")
-from dataflash_writer import flight_messages, write_text  # noqa: E402
-from ros2_writer import write_flight_bag  # noqa: E402
-from ulog_writer import INFO, flight_topics, write_ulog  # noqa: E402
-from vehicle_flight import (  # noqa: E402
+from support.dataflash_writer import flight_messages, write_text  # noqa: E402
+from support.ros2_writer import write_flight_bag  # noqa: E402
+from support.ulog_writer import INFO, flight_topics, write_ulog  # noqa: E402
+from support.vehicle_flight import (  # noqa: E402
     GPS_MINUS_UTC,
     accelerating_log,
     glitch_topics,

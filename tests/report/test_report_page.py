@@ -11,8 +11,6 @@ import pytest
 pytest.importorskip("matplotlib")
 pytest.importorskip("html5lib")
 
-from report_helpers import as_log, outline, reference_report, section_text, seed_runs, strict_parse  # noqa: E402
-
 from rumbo.assess.numbers import NUMBERS  # noqa: E402
 from rumbo.errors import RumboError  # noqa: E402
 from rumbo.export import EXPORTERS  # noqa: E402
@@ -24,6 +22,8 @@ from rumbo.report import (  # noqa: E402
 )
 from rumbo.report.html import CONTENT_SECURITY_POLICY, page  # noqa: E402
 from rumbo.report.sections import exports_section  # noqa: E402
+
+from support.report_helpers import as_log, outline, reference_report, section_text, seed_runs, strict_parse  # noqa: E402
 
 
 @pytest.fixture(scope="module")

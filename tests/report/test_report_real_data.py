@@ -7,12 +7,12 @@ import pytest
 pytest.importorskip("matplotlib")
 pytest.importorskip("html5lib")
 
-from report_helpers import outline, section_text, strict_parse  # noqa: E402
-
 from rumbo.fit import EllipsoidCalibrator  # noqa: E402
 from rumbo.io import read_log  # noqa: E402
 from rumbo.pipeline import calibrate  # noqa: E402
 from rumbo.report import SECTIONS, build_report  # noqa: E402
+
+from support.report_helpers import outline, section_text, strict_parse  # noqa: E402
 
 
 def test_report_on_a_real_hand_rotated_log(shared_data):

@@ -3,7 +3,7 @@
 
 Topics are declared with PX4's field types (``msg/*.msg``), arrays as ``"float[4]"`` whose
 values are given as ``q[0]``, ``q[1]``, ...; :func:`flight_topics` writes a simulated flight
-(``tests/flight_support.py``) as the topics a PX4 log carries."""
+(``tests/support/flight_support.py``) as the topics a PX4 log carries."""
 
 from __future__ import annotations
 
@@ -183,7 +183,7 @@ def _vectors(names: str, values: np.ndarray) -> dict[str, np.ndarray]:
 
 
 def flight_topics(flight, *, legacy_gps: bool = False) -> list:
-    """The topics of a PX4 log of ``flight`` (``tests/flight_support.Flight``), each at its rate."""
+    """The topics of a PX4 log of ``flight`` (``tests/support/flight_support.Flight``), each at its rate."""
     n_of = {name: flight.every(name) for name in ("magnetometer", "attitude", "position", "current", "throttle")}
     every = np.arange(len(flight.stamps_us))
     stamps = flight.stamps_us.astype(np.uint64)

@@ -5,7 +5,7 @@ Values are given in the units a reader sees (degrees, metres, amperes): the bina
 stores the format's scaled integers (``c``/``C``/``e``/``E`` hundredths, ``L`` 1e-7 degrees)
 as ArduPilot does, the text writer the values themselves, as ArduPilot's text logs hold
 them. Only the formats of the message types written are defined (FMT first).
-:func:`flight_messages` writes a simulated flight (``tests/flight_support.py``)."""
+:func:`flight_messages` writes a simulated flight (``tests/support/flight_support.py``)."""
 
 from __future__ import annotations
 
@@ -114,7 +114,7 @@ def _gps_week_ms(utc, gps_minus_utc):
 
 
 def flight_messages(flight, *, throttle="CTUN", attitude="ATT", current="BAT", gps_minus_utc=18):
-    """The messages of an ArduCopter log of ``flight`` (``tests/flight_support.Flight``), in
+    """The messages of an ArduCopter log of ``flight`` (``tests/support/flight_support.Flight``), in
     time order: the compass in mGauss without a correction (offsets 0), IMU at every base
     sample, ``attitude`` (ATT, ATT_OLD or XKQ), GPS, ``current`` (BAT or CURR) and
     ``throttle`` (CTUN or RCOU) at their rates."""

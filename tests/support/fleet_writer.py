@@ -15,11 +15,12 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
-from dataflash_writer import write_bin, write_text
-from ulog_writer import SENSOR_ACCEL, SENSOR_MAG, write_ulog
 
 from rumbo.io import write_delimited
 from rumbo.sim import Accelerometer, Magnetometer, simulate_recording
+
+from support.dataflash_writer import write_bin, write_text
+from support.ulog_writer import SENSOR_ACCEL, SENSOR_MAG, write_ulog
 
 #: Format of each vehicle, in turn: (name, suffix, raw units per µT, noise in raw units, instances).
 FORMATS = {

@@ -9,7 +9,7 @@ import subprocess
 
 import pytest
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
+ROOT = pathlib.Path(__file__).resolve().parents[2]
 C_DIR = ROOT / "c"
 LIBRARY_SOURCES = sorted((C_DIR / "Rumbo").glob("*.c"))
 STRICT_FLAGS = [

@@ -1,4 +1,4 @@
-"""ROS 2 bags of a simulated flight (``tests/flight_support.py``), written with rosbags'
+"""ROS 2 bags of a simulated flight (``tests/support/flight_support.py``), written with rosbags'
 own writer in ROS's conventions (REP 103: body x forward, y left, z up; world ENU), so the
 reader's conversions to FRD/NED are tested against values converted here independently."""
 

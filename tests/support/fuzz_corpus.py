@@ -1,7 +1,7 @@
 """Small valid logs of every format rumbo reads, and the mutations the reader fuzzers apply.
 
 Each seed is a complete, readable file of a few samples written from the format's
-description (the writers in ``tests/ulog_writer.py`` and ``tests/dataflash_writer.py``,
+description (the writers in ``tests/support/ulog_writer.py`` and ``tests/support/dataflash_writer.py``,
 ``h5py`` and ``rosbags`` for HDF5 and MCAP), with every signal its reader takes beside the
 magnetometer (gyroscope, attitude, position and UTC, current, throttle, metadata). The
 fuzzers truncate, flip, overwrite, splice and append bytes to them, so the readers meet
@@ -16,8 +16,9 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
-from dataflash_writer import write_bin, write_text
-from ulog_writer import (
+
+from support.dataflash_writer import write_bin, write_text
+from support.ulog_writer import (
     ACTUATOR_MOTORS,
     BATTERY_STATUS,
     INFO,
@@ -197,7 +198,7 @@ def _hdf5(path: Path, rng: np.random.Generator) -> None:
 
 
 def _ros2(path: Path, rng: np.random.Generator) -> None:
-    from ros2_writer import battery_state, imu, magnetic_field, nav_sat_fix, odometry_message, write_bag
+    from support.ros2_writer import battery_state, imu, magnetic_field, nav_sat_fix, odometry_message, write_bag
 
     folder = path.parent / "bag"
     orientation = (np.sqrt(0.5), 0.0, 0.0, np.sqrt(0.5))

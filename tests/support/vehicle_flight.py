@@ -1,6 +1,6 @@
 """A vehicle that cannot be tumbled, flying at Montevideo in 2012 with a known magnetometer,
 and what its autopilot logged: an attitude with noise, a yaw bias and a lag, GPS and the
-IMU (``tests/flight_support.Flight``, which the log writers of ``tests/`` write).
+IMU (``tests/support/flight_support.Flight``, which the log writers of ``tests/`` write).
 
 The truth is the simulator's: the sensor (:data:`SENSOR`), the Earth's field (WMM2010 at
 Montevideo on 2012-07-01, :data:`rumbo.sim.MONTEVIDEO_2012_FIELD_NED_UT`) and the attitude
@@ -14,15 +14,16 @@ import dataclasses
 import datetime
 
 import numpy as np
-from flight_support import BASE_HZ, BOOT_US, METRES_PER_DEGREE, Flight
 from scipy.spatial.transform import Rotation
-from ulog_writer import flight_topics
 
 from rumbo.io import SensorLog
 from rumbo.model import Calibration
 from rumbo.orientation.heading import tilt_compensated
 from rumbo.sim import MONTEVIDEO_2012_FIELD_NED_UT, Accelerometer, Gyroscope, Magnetometer, simulate_recording
 from rumbo.sim.simulator import tilt_limited
+
+from support.flight_support import BASE_HZ, BOOT_US, METRES_PER_DEGREE, Flight
+from support.ulog_writer import flight_topics
 
 #: The field in gauss (the flight's magnetometer unit; DataFlash logs it in milligauss).
 FIELD_GAUSS = np.array(MONTEVIDEO_2012_FIELD_NED_UT) / 100.0

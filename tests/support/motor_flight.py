@@ -1,7 +1,7 @@
 """A simulated multicopter whose motors disturb its compass, for the log writers
-(``tests/dataflash_writer.py``, ``tests/ulog_writer.py``) and the ``--compensate`` tests.
+(``tests/support/dataflash_writer.py``, ``tests/support/ulog_writer.py``) and the ``--compensate`` tests.
 
-The flight is a ``tests/flight_support.Flight`` on the same 400 Hz base grid: the vehicle
+The flight is a ``tests/support/flight_support.Flight`` on the same 400 Hz base grid: the vehicle
 turns through every attitude (an acro flight of rolls and flips, or the level turning
 path of :func:`rumbo.sim.flight_attitude`) while the throttle sweeps from 0 to 1 and back
 every 20 s, so the battery current runs from 0 to 40 A. The magnetometer (in gauss) has
@@ -14,11 +14,12 @@ tests and ``benchmarks/motors_accuracy.py`` share them.
 from __future__ import annotations
 
 import numpy as np
-from flight_support import BASE_HZ, BOOT_US, CENTRE, Flight
-from parameter_files import parameters
 
 from rumbo.model import Calibration
 from rumbo.sim import Accelerometer, Gyroscope, Magnetometer, Motors, simulate_recording
+
+from support.flight_support import BASE_HZ, BOOT_US, CENTRE, Flight
+from support.parameter_files import parameters
 
 #: The Earth's field of the flight (gauss, NED): 0.23 gauss, declination −10.0°, inclination −40.7°.
 FIELD_NED_GAUSS = (0.17, -0.03, -0.15)
