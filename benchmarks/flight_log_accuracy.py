@@ -33,8 +33,8 @@ from rumbo.earth.geomag import field as geomagnetic_field  # noqa: E402
 from rumbo.fit.deviation import fit_deviation  # noqa: E402
 from rumbo.fit.known_poses import OrientationCalibrator  # noqa: E402
 from rumbo.io import SensorLog, read_log  # noqa: E402
+from rumbo.orientation.heading import level_heading  # noqa: E402
 from rumbo.pipeline import EarthField, Settings, calibrate, deviation_card  # noqa: E402
-from rumbo.pipeline.level_compass import level_heading  # noqa: E402
 from rumbo.sim import Accelerometer, simulate_recording  # noqa: E402
 
 from support.dataflash_writer import flight_messages, write_text  # noqa: E402

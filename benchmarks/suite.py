@@ -40,8 +40,9 @@ import numpy as np
 
 from rumbo import EllipsoidCalibrator
 from rumbo import heading as heading_module
+from rumbo.conventions import wrap_heading
 from rumbo.fit import accumulate
-from rumbo.orientation.heading import tilt_compensated, wrap_heading
+from rumbo.orientation.heading import tilt_compensated
 from rumbo.sim import Accelerometer, Magnetometer, simulate_recording
 
 SENSOR = Magnetometer(hard_iron=(33.0, -120.0, 5.0), scale=(1.0, 1.04, 0.885), gain=9.2, noise=2.0, quantise=True)

@@ -7,9 +7,10 @@ See ``docs/conventions.md`` for the prose version. In short:
 - **Attitude**: a rotation ``R`` maps body vectors to world vectors,
   ``v_world = R @ v_body``; Euler angles are ZYX (yaw, pitch, roll), for display only.
 - **Accelerometer**: reads specific force, so a level board at rest reads ``(0, 0, -g)``.
-- **Heading**: degrees clockwise from north, in ``[0, 360)``; declination is east-positive
+- **Heading**: degrees clockwise from north, in ``[0, 360)`` (:func:`wrap_heading`); declination is east-positive
   and ``true = magnetic + declination``.
-- **Angles** are degrees at every public boundary, radians inside.
+- **Angles** are degrees at every public boundary, radians inside; differences of angles
+  are wrapped to ``(-180, 180]`` (:func:`wrap180`).
 - **Magnetic field** inside the library: whatever unit the raw samples carry; a
   :class:`~rumbo.model.Calibration` records its input and output units.
 """
@@ -36,7 +37,34 @@ __all__ = [
     "body_frame_matrix",
     "BODY_FRAME_EXAMPLES",
     "Sensitivity",
+    "wrap180",
+    "wrap_heading",
 ]
+
+
+def wrap180(degrees: Any) -> np.ndarray:
+    """Wrap angle differences to ``(-180, 180]`` degrees (NaN stays NaN): the one rule for
+    errors, residuals, spreads and longitudes differences in the package.
+
+    Examples
+    --------
+    >>> wrap180([-180.0, 180.0, 190.0, -359.34]).round(6)
+    array([ 180.  ,  180.  , -170.  ,    0.66])
+    """
+    return 180.0 - np.mod(180.0 - np.asarray(degrees, dtype=float), 360.0)
+
+
+def wrap_heading(degrees: Any) -> np.ndarray:
+    """Wrap angles to ``[0, 360)`` degrees, the range of a heading (NaN stays NaN).
+
+    Examples
+    --------
+    >>> wrap_heading([-10.0, 360.0, 725.0, -1e-17])
+    array([350.,   0.,   5.,   0.])
+    """
+    wrapped = np.mod(np.asarray(degrees, dtype=float), 360.0)
+    return np.where(wrapped >= 360.0, 0.0, wrapped)
+
 
 #: Standard gravity in m/s² (the accelerometer's "1 g").
 STANDARD_GRAVITY = 9.80665

@@ -10,7 +10,8 @@ from conftest import shared_data_dir
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from rumbo.assess.angle_errors import angle_error_stats, angle_errors, wrap_error
+from rumbo.assess.angle_errors import angle_error_stats, angle_errors
+from rumbo.conventions import wrap180
 from rumbo.errors import InputError
 
 TABLES = shared_data_dir().parent / "reference" / "seed_angle_tables.csv"
@@ -55,7 +56,7 @@ def test_closed_form_values():
 
 
 def test_wrap_range_is_half_open():
-    assert wrap_error([180.0, -180.0, 540.0, -540.0]).tolist() == [180.0, 180.0, 180.0, 180.0]
+    assert wrap180([180.0, -180.0, 540.0, -540.0]).tolist() == [180.0, 180.0, 180.0, 180.0]
     assert angle_errors([350.0], [10.0]).tolist() == pytest.approx([20.0])
 
 

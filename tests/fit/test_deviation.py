@@ -10,7 +10,7 @@ from scipy.spatial.transform import Rotation
 
 from rumbo.errors import DegenerateDataError, InputError
 from rumbo.fit.deviation import CARD_KIND, DeviationCard, fit_deviation
-from rumbo.pipeline.level_compass import level_heading
+from rumbo.orientation.heading import level_heading
 from rumbo.sim import MONTEVIDEO_2012_FIELD_NED_UT, Magnetometer
 
 FIELD = np.array(MONTEVIDEO_2012_FIELD_NED_UT)

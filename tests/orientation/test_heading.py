@@ -10,9 +10,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
+from rumbo.conventions import wrap_heading
 from rumbo.errors import DegenerateDataError, InputError
 from rumbo.orientation.attitude import euler_zyx, triad
-from rumbo.orientation.heading import axis_heading, on_end_heading, tilt_compensated, true_heading, wrap_heading
+from rumbo.orientation.heading import axis_heading, on_end_heading, tilt_compensated, true_heading
 from rumbo.orientation.level_frame import DegenerateSampleWarning
 from rumbo.sim import MONTEVIDEO_2012_FIELD_NED_UT, SEED_TABLE_POSES_DEG, seed_table_positions, tilt_limited
 

@@ -14,8 +14,9 @@ from scipy.spatial.transform import Rotation
 from rumbo.cli import main
 from rumbo.fit.deviation import fit_deviation
 from rumbo.io import SensorLog, read_log, write_delimited
+from rumbo.orientation.heading import level_heading
 from rumbo.pipeline import EarthField, Settings, deviation_card
-from rumbo.pipeline.level_compass import heeling_error_deg, level_heading, tilt_limit_deg
+from rumbo.pipeline.level_compass import heeling_error_deg, tilt_limit_deg
 from rumbo.sim import Magnetometer, simulate_recording
 
 pytest.importorskip("pyulog")

@@ -196,7 +196,7 @@ def simulate_rover(
 def true_deviation_deg(compass_heading_deg: np.ndarray, sensor: Magnetometer = ROVER_SENSOR) -> np.ndarray:
     """The deviation of ``sensor`` held level, at the compass headings given (from a dense
     level swing of the noise-free sensor, interpolated on the circle)."""
-    from rumbo.pipeline.level_compass import level_heading
+    from rumbo.orientation.heading import level_heading
 
     yaw = np.arange(0.0, 360.0, 0.05)
     level = Rotation.from_euler("z", yaw[:, None], degrees=True)

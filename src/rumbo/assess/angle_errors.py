@@ -11,21 +11,10 @@ from typing import Any
 
 import numpy as np
 
+from ..conventions import wrap180
 from ..errors import InputError
 
-__all__ = ["AngleErrorStats", "angle_errors", "angle_error_stats", "wrap_error"]
-
-
-def wrap_error(degrees: Any) -> np.ndarray:
-    """Wrap angle differences to ``(-180, 180]`` degrees (NaN stays NaN).
-
-    Examples
-    --------
-    >>> wrap_error([-180.0, 180.0, 190.0, -359.34]).round(6)
-    array([ 180.  ,  180.  , -170.  ,    0.66])
-    """
-    x = np.asarray(degrees, dtype=float)
-    return 180.0 - np.mod(180.0 - x, 360.0)
+__all__ = ["AngleErrorStats", "angle_errors", "angle_error_stats"]
 
 
 def _angles(values: Any, name: str) -> np.ndarray:
@@ -52,7 +41,7 @@ def angle_errors(reference_deg: Any, measured_deg: Any) -> np.ndarray:
         raise InputError(
             f"reference_deg and measured_deg must have the same length; got {reference.size} and {measured.size}"
         )
-    return wrap_error(measured - reference)
+    return wrap180(measured - reference)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -115,7 +104,7 @@ def angle_error_stats(reference_deg: Any, measured_deg: Any, *, remove_bias: boo
         raise InputError("no pair of reference and measured angles is defined (all are NaN or the lists are empty)")
     mean = float(np.mean(errors))
     std = float(np.std(errors, ddof=1)) if n > 1 else float("nan")
-    residual = wrap_error(errors - mean) if remove_bias else errors
+    residual = wrap180(errors - mean) if remove_bias else errors
     return AngleErrorStats(
         mean_deg=mean,
         std_deg=std,

@@ -22,8 +22,8 @@ from typing import Any
 
 import numpy as np
 
+from ..conventions import wrap180, wrap_heading
 from ..errors import InputError
-from ..orientation.heading import wrap_heading
 
 __all__ = [
     "Bearing",
@@ -33,7 +33,16 @@ __all__ = [
     "bearing_from_utm",
     "bearing_from_grid",
     "bearing_from_latlon",
+    "course_over_ground",
+    "COURSE_WINDOW_S",
+    "WGS84_A",
+    "WGS84_E2",
 ]
+
+#: The WGS 84 ellipsoid: semi-major axis (m) and first eccentricity squared.
+WGS84_A, WGS84_E2 = 6378137.0, 6.69437999014e-3
+#: Positions this far apart in time give the course over ground (s).
+COURSE_WINDOW_S = 2.0
 
 _ZONE = re.compile(r"^\s*(\d{1,2})\s*([NnSs])\s*$")
 
@@ -250,3 +259,43 @@ def bearing_from_latlon(from_latlon: Sequence[float], to_latlon: Sequence[float]
     from_en = to_grid.transform(lon1, lat1)
     to_en = to_grid.transform(lon2, lat2)
     return _bearing(_crs(zone), zone.strip().upper(), from_en, to_en, (lat1, lon1), (lat2, lon2))
+
+
+def course_over_ground(
+    position: np.ndarray, time: np.ndarray, window_s: float = COURSE_WINDOW_S
+) -> tuple[np.ndarray, np.ndarray]:
+    """True course (deg) and ground speed (m/s) at each row from the positions ``window_s``
+    apart around it (NaN where the window leaves the data or a position is unknown).
+
+    Examples
+    --------
+    Due east at 2 m/s on the equator:
+
+    >>> t = np.arange(10.0)
+    >>> p = np.column_stack([np.zeros(10), t * 2.0 / 111319.49, np.zeros(10)])
+    >>> course, speed = course_over_ground(p, t)
+    >>> float(course[5]), round(float(speed[5]), 3), bool(np.isnan(course[0]))
+    (90.0, 2.0, True)
+    """
+    position = np.asarray(position, dtype=float)
+    time = np.asarray(time, dtype=float)
+    known = np.isfinite(position[:, :2]).all(axis=1) & np.isfinite(time)
+    course = np.full(len(time), np.nan)
+    speed = np.full(len(time), np.nan)
+    if np.count_nonzero(known) < 2:
+        return course, speed
+    t, latitude, longitude = time[known], position[known, 0], position[known, 1]
+    phi = np.radians(np.median(latitude))
+    denominator = 1.0 - WGS84_E2 * np.sin(phi) ** 2
+    meridian = WGS84_A * (1.0 - WGS84_E2) / denominator**1.5
+    parallel = WGS84_A / np.sqrt(denominator) * np.cos(phi)
+    north = np.radians(latitude - latitude[0]) * meridian
+    east = np.radians(wrap180(longitude - longitude[0])) * parallel
+    half = window_s / 2.0
+    inside = (time - half >= t[0]) & (time + half <= t[-1]) & known
+    ahead, behind = time[inside] + half, time[inside] - half
+    d_north = np.interp(ahead, t, north) - np.interp(behind, t, north)
+    d_east = np.interp(ahead, t, east) - np.interp(behind, t, east)
+    course[inside] = np.mod(np.degrees(np.arctan2(d_east, d_north)), 360.0)
+    speed[inside] = np.hypot(d_north, d_east) / window_s
+    return course, speed

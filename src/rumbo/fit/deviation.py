@@ -37,6 +37,7 @@ from typing import Any
 import numpy as np
 
 from .._validate import as_vector
+from ..conventions import wrap180
 from ..errors import DegenerateDataError, InputError
 
 __all__ = ["DeviationCard", "DeviationFit", "fit_deviation", "CARD_STEP_DEG", "COEFFICIENT_NAMES", "CARD_KIND"]
@@ -52,10 +53,6 @@ MIN_CARD_SAMPLES = 20
 _BLOCKS = 10
 _HUBER_K = 1.345
 _PASSES = 10
-
-
-def _wrap180(degrees: Any) -> np.ndarray:
-    return (np.asarray(degrees, dtype=float) + 180.0) % 360.0 - 180.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -214,7 +211,7 @@ def _fit(compass: np.ndarray, deviation: np.ndarray, prior: np.ndarray) -> tuple
         raise DegenerateDataError("the headings do not determine the deviation card; swing through every heading")
     for _ in range(_PASSES):
         card = DeviationCard(tuple(coefficients))  # type: ignore[arg-type]
-        residuals = _wrap180(deviation - card.deviation_deg(compass))
+        residuals = wrap180(deviation - card.deviation_deg(compass))
         residuals = np.where(np.isfinite(residuals), residuals, 180.0)
         scale = 1.4826 * np.median(np.abs(residuals[prior > 0]))
         updated = np.minimum(1.0, _HUBER_K * scale / np.maximum(np.abs(residuals), 1e-12)) if scale > 0 else robust
@@ -226,7 +223,7 @@ def _fit(compass: np.ndarray, deviation: np.ndarray, prior: np.ndarray) -> tuple
         if converged:
             break
     card = DeviationCard(tuple(coefficients))  # type: ignore[arg-type]
-    residuals = _wrap180(deviation - card.deviation_deg(compass))
+    residuals = wrap180(deviation - card.deviation_deg(compass))
     return coefficients, residuals, robust
 
 
@@ -275,7 +272,7 @@ def fit_deviation(
             partial.append(DeviationCard(tuple(solved)).deviation_deg(table_headings))  # type: ignore[arg-type]
     if len(partial) == _BLOCKS:
         values = np.array(partial)
-        spread = _wrap180(values - values.mean(axis=0))
+        spread = wrap180(values - values.mean(axis=0))
         card_std = np.sqrt((_BLOCKS - 1) / _BLOCKS * np.sum(spread**2, axis=0))
     else:  # a block holds every sample of some heading: the card is not determined without it
         card_std = np.full(table_headings.size, np.inf)

@@ -34,6 +34,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .._validate import as_vector, as_vectors
+from ..conventions import wrap180
 from ..errors import InputError
 from ..model import Calibration
 from .base import MIN_SAMPLES, BaseCalibrator
@@ -278,7 +279,7 @@ class OrientationCalibrator(BaseCalibrator):
         )
         target = solution.target
         self.heading_offset_deg_ = float(np.degrees(declination - solution.angle)) if estimate else 0.0
-        self.heading_offset_deg_ = float((self.heading_offset_deg_ + 180.0) % 360.0 - 180.0)
+        self.heading_offset_deg_ = float(wrap180(self.heading_offset_deg_))
         self.heading_offset_std_deg_ = solution.angle_std_deg if estimate else float("nan")
         self.residuals_ = solution.residuals
         self.field_error_ = FieldError.of(target + solution.residuals, target)

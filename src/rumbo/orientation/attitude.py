@@ -27,9 +27,9 @@ from typing import Any
 
 import numpy as np
 
-from ..conventions import Frame, to_ned
+from ..conventions import Frame, to_ned, wrap_heading
 from ..errors import InputError
-from .heading import MAX_ELEVATION_DEG, wrap_heading
+from .heading import MAX_ELEVATION_DEG
 from .level_frame import (
     DEFAULT_GRAVITY_TOLERANCE,
     DEFAULT_MIN_FIELD_ANGLE_DEG,

@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from ..conventions import wrap_heading
 from ..errors import InputError
 
 try:  # the compiled kernel (see rumbo.fit.accumulate); the numpy path is its oracle
@@ -34,7 +35,7 @@ except ImportError:  # pragma: no cover - depends on the installation
     _kernels = None
 from .level_frame import DEFAULT_GRAVITY_TOLERANCE, DEFAULT_MIN_FIELD_ANGLE_DEG, LevelFrame, checked_level_frame
 
-__all__ = ["tilt_compensated", "axis_heading", "on_end_heading", "true_heading", "wrap_heading", "MAX_ELEVATION_DEG"]
+__all__ = ["level_heading", "tilt_compensated", "axis_heading", "on_end_heading", "true_heading", "MAX_ELEVATION_DEG"]
 
 #: An axis tilted more than this from horizontal has no trustworthy heading: at
 #: elevation θ a tilt error δ of the gravity estimate moves the heading by about
@@ -42,16 +43,17 @@ __all__ = ["tilt_compensated", "axis_heading", "on_end_heading", "true_heading",
 MAX_ELEVATION_DEG = 85.0
 
 
-def wrap_heading(degrees: Any) -> np.ndarray:
-    """Wrap angles to ``[0, 360)`` degrees (NaN stays NaN).
+def level_heading(body: Any) -> np.ndarray:
+    """The heading a level compass shows for body-frame field vectors (FRD), degrees in
+    ``[0, 360)``: ``atan2(−y, x)``.
 
     Examples
     --------
-    >>> wrap_heading([-10.0, 360.0, 725.0, -1e-17])
-    array([350.,   0.,   5.,   0.])
+    >>> level_heading([[1.0, 0.0, 0.5], [0.0, -1.0, 0.5]])
+    array([ 0., 90.])
     """
-    wrapped = np.mod(np.asarray(degrees, dtype=float), 360.0)
-    return np.where(wrapped >= 360.0, 0.0, wrapped)
+    vectors = np.asarray(body, dtype=float).reshape(-1, 3)
+    return np.mod(np.degrees(np.arctan2(-vectors[:, 1], vectors[:, 0])), 360.0)
 
 
 def true_heading(magnetic_heading_deg: Any, declination_deg: Any) -> np.ndarray:

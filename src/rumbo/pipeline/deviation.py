@@ -24,7 +24,7 @@ tilt-compensate.
 
 **Course over ground** is the heading only when the vehicle does not drift (current,
 leeway, side slip); it is taken at ground speeds of at least ``Settings.min_speed``, from
-the positions :data:`COURSE_WINDOW_S` apart (centred, so a steady turn gives the heading
+the positions :data:`rumbo.earth.geodesy.COURSE_WINDOW_S` apart (centred, so a steady turn gives the heading
 at the middle).
 """
 
@@ -35,20 +35,20 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..conventions import wrap180
+from ..earth.geodesy import course_over_ground
 from ..errors import DegenerateDataError, InputError
 from ..fit.deviation import DeviationCard, DeviationFit, fit_deviation
 from ..io import SensorLog
+from ..orientation.heading import level_heading
 from .flight_log import POSE_COLUMNS, field_of_log, unhealthy_rows
 from .level_compass import (
     HEELING_ERROR_LIMIT_DEG,
     card_soft_iron,
-    course_over_ground,
     heeling_error_deg,
     horizontal_scale,
-    level_heading,
     levelled,
     tilt_limit_deg,
-    wrap180,
 )
 from .load import Loaded
 from .settings import EarthField, Settings

@@ -36,6 +36,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..conventions import wrap180
 from ..earth.geomag import field as geomagnetic_field
 from ..errors import InputError
 from ..fit.known_poses import OrientationCalibrator, attitudes_from_euler
@@ -163,7 +164,7 @@ def logged_poses(log: SensorLog) -> LoggedPoses:
 def _median_longitude(longitude: np.ndarray) -> float:
     """The median of longitudes that may straddle ±180°."""
     first = float(longitude[0])
-    return float((first + np.median((longitude - first + 180.0) % 360.0 - 180.0) + 180.0) % 360.0 - 180.0)
+    return float(wrap180(first + np.median(wrap180(longitude - first))))
 
 
 def field_of_log(log: SensorLog, settings: Settings, what: str) -> tuple[EarthField, str | None]:

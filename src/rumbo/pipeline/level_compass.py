@@ -1,7 +1,8 @@
-"""The geometry of a level (2-D) compass: the heading it shows, the error tilt gives it, a
-tilted sample levelled, and the course over ground that can stand in for its heading.
+"""The geometry of a level (2-D) compass: the error tilt gives the heading it shows, and a
+tilted sample levelled (the course over ground that can stand in for its heading is
+:func:`rumbo.earth.geodesy.course_over_ground`).
 
-A level compass shows ``atan2(−y, x)`` of its horizontal readings (:func:`level_heading`).
+A level compass shows ``atan2(−y, x)`` of its horizontal readings (:func:`rumbo.orientation.heading.level_heading`).
 Tilted by ``θ`` it reads the Earth's vertical field into its horizontal axes and errs, heading
 north and rolled, by ``atan(tan|I| sin θ)`` at inclination ``I`` (:func:`heeling_error_deg` gives
 a perfect compass's error at any attitude, :func:`tilt_limit_deg` the tilt at which it reaches a
@@ -15,47 +16,24 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..conventions import wrap180
 from ..fit.deviation import DeviationCard
+from ..orientation.heading import level_heading
 
 if TYPE_CHECKING:
     from scipy.spatial.transform import Rotation
 
 __all__ = [
-    "wrap180",
-    "level_heading",
     "tilt_limit_deg",
     "heeling_error_deg",
     "horizontal_scale",
     "levelled",
     "card_soft_iron",
-    "course_over_ground",
     "HEELING_ERROR_LIMIT_DEG",
-    "COURSE_WINDOW_S",
 ]
 
 #: The heeling error (deg) a deviation card's tilt limit allows.
 HEELING_ERROR_LIMIT_DEG = 1.0
-#: Positions this far apart in time give the course over ground.
-COURSE_WINDOW_S = 2.0
-_WGS84_A, _WGS84_E2 = 6378137.0, 6.69437999014e-3
-
-
-def wrap180(degrees: Any) -> np.ndarray:
-    """Angles wrapped to [−180, 180) degrees."""
-    return (np.asarray(degrees, dtype=float) + 180.0) % 360.0 - 180.0
-
-
-def level_heading(body: Any) -> np.ndarray:
-    """The heading a level compass shows for body-frame field vectors (FRD), degrees in
-    ``[0, 360)``: ``atan2(−y, x)``.
-
-    Examples
-    --------
-    >>> level_heading([[1.0, 0.0, 0.5], [0.0, -1.0, 0.5]])
-    array([ 0., 90.])
-    """
-    vectors = np.asarray(body, dtype=float).reshape(-1, 3)
-    return np.mod(np.degrees(np.arctan2(-vectors[:, 1], vectors[:, 0])), 360.0)
 
 
 def tilt_limit_deg(inclination_deg: float, error_deg: float = HEELING_ERROR_LIMIT_DEG) -> float:
@@ -137,43 +115,3 @@ def card_soft_iron(card: DeviationCard, scale: float) -> np.ndarray:
     """The horizontal soft iron ``P`` a card implies, at ``scale`` raw units per field unit."""
     a, _, _, d, e = card.coefficients
     return scale * np.array([[1.0 + d, e - a], [e + a, 1.0 - d]])
-
-
-def course_over_ground(
-    position: np.ndarray, time: np.ndarray, window_s: float = COURSE_WINDOW_S
-) -> tuple[np.ndarray, np.ndarray]:
-    """True course (deg) and ground speed (m/s) at each row from the positions ``window_s``
-    apart around it (NaN where the window leaves the data or a position is unknown).
-
-    Examples
-    --------
-    Due east at 2 m/s on the equator:
-
-    >>> t = np.arange(10.0)
-    >>> p = np.column_stack([np.zeros(10), t * 2.0 / 111319.49, np.zeros(10)])
-    >>> course, speed = course_over_ground(p, t)
-    >>> float(course[5]), round(float(speed[5]), 3), bool(np.isnan(course[0]))
-    (90.0, 2.0, True)
-    """
-    position = np.asarray(position, dtype=float)
-    time = np.asarray(time, dtype=float)
-    known = np.isfinite(position[:, :2]).all(axis=1) & np.isfinite(time)
-    course = np.full(len(time), np.nan)
-    speed = np.full(len(time), np.nan)
-    if np.count_nonzero(known) < 2:
-        return course, speed
-    t, latitude, longitude = time[known], position[known, 0], position[known, 1]
-    phi = np.radians(np.median(latitude))
-    denominator = 1.0 - _WGS84_E2 * np.sin(phi) ** 2
-    meridian = _WGS84_A * (1.0 - _WGS84_E2) / denominator**1.5
-    parallel = _WGS84_A / np.sqrt(denominator) * np.cos(phi)
-    north = np.radians(latitude - latitude[0]) * meridian
-    east = np.radians(wrap180(longitude - longitude[0])) * parallel
-    half = window_s / 2.0
-    inside = (time - half >= t[0]) & (time + half <= t[-1]) & known
-    ahead, behind = time[inside] + half, time[inside] - half
-    d_north = np.interp(ahead, t, north) - np.interp(behind, t, north)
-    d_east = np.interp(ahead, t, east) - np.interp(behind, t, east)
-    course[inside] = np.mod(np.degrees(np.arctan2(d_east, d_north)), 360.0)
-    speed[inside] = np.hypot(d_north, d_east) / window_s
-    return course, speed

@@ -19,7 +19,7 @@ b'\\x89PNG\\r\\n\\x1a\\n'
 from ._figure import MAX_POINTS, figure_png, save_png
 from .distributions import coverage_map, radius_error_histogram
 from .motion import heading_error_over_time
-from .reference import heading_error, heading_error_vs_tilt, pose_field_error, wrapped_difference
+from .reference import heading_error, heading_error_vs_tilt, pose_field_error
 from .spheres import calibrated_sphere, cross_application, raw_ellipsoid
 
 __all__ = [
@@ -32,7 +32,6 @@ __all__ = [
     "heading_error_vs_tilt",
     "pose_field_error",
     "heading_error_over_time",
-    "wrapped_difference",
     "figure_png",
     "save_png",
     "MAX_POINTS",

@@ -11,22 +11,11 @@ from typing import Any
 
 import numpy as np
 
+from ..conventions import wrap180
 from ..errors import InputError
 from ._figure import new_axes
 
-__all__ = ["heading_error", "heading_error_vs_tilt", "pose_field_error", "wrapped_difference"]
-
-
-def wrapped_difference(measured_deg: Any, reference_deg: Any) -> np.ndarray:
-    """``measured - reference`` wrapped to [-180, 180) degrees (NaN stays NaN).
-
-    Examples
-    --------
-    >>> wrapped_difference([359.0, 10.0, 180.0], [1.0, 350.0, 0.0])
-    array([  -2.,   20., -180.])
-    """
-    difference = np.asarray(measured_deg, dtype=float) - np.asarray(reference_deg, dtype=float)
-    return np.mod(difference + 180.0, 360.0) - 180.0
+__all__ = ["heading_error", "heading_error_vs_tilt", "pose_field_error"]
 
 
 def _arrays(name_values: Sequence[tuple[str, Any]]) -> list[np.ndarray]:
@@ -63,7 +52,7 @@ def heading_error(reference_deg: Any, measured_deg: Any, ax: Any = None) -> Any:
     'Heading error: mean +1.00°, std 0.00° (1 undefined left out)'
     """
     reference, measured = _arrays([("reference_deg", reference_deg), ("measured_deg", measured_deg)])
-    error = wrapped_difference(measured, reference)
+    error = wrap180(np.asarray(measured, dtype=float) - np.asarray(reference, dtype=float))
     valid = np.isfinite(error)
     ax = new_axes(ax, size=(6.0, 3.4))
     points = ax.scatter(np.mod(reference[valid], 360.0), error[valid], s=8, color="tab:purple", linewidths=0)
@@ -92,7 +81,7 @@ def heading_error_vs_tilt(tilt_deg: Any, reference_deg: Any, measured_deg: Any, 
     tilt, reference, measured = _arrays(
         [("tilt_deg", tilt_deg), ("reference_deg", reference_deg), ("measured_deg", measured_deg)]
     )
-    error = wrapped_difference(measured, reference)
+    error = wrap180(np.asarray(measured, dtype=float) - np.asarray(reference, dtype=float))
     valid = np.isfinite(error) & np.isfinite(tilt)
     ax = new_axes(ax, size=(6.0, 3.4))
     points = ax.scatter(tilt[valid], error[valid], s=8, color="tab:purple", linewidths=0)

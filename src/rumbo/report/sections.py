@@ -6,14 +6,14 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..assess.in_motion import MotionComparison
 from ..assess.numbers import rows as number_rows
 from ..assess.quality import Quality
 from ..assess.reference import ReferenceAnalysis
+from ..conventions import wrap180
 from ..errors import RumboError
 from ..export import EXPORTERS
 from ..model import INTERFERENCE_MODEL_EQUATION, MODEL_EQUATION, Calibration
-from ..plot import wrapped_difference
+from ..pipeline.orient import MotionComparison
 from . import html
 from .figures import ReportFigure
 
@@ -157,7 +157,7 @@ def reference_section(reference: ReferenceAnalysis | None, figures: Sequence[Rep
         _quality_table(reference.quality),
     ]
     if reference.measured_heading_deg is not None:
-        error = wrapped_difference(reference.measured_heading_deg, reference.reference_heading_deg)
+        error = wrap180(np.asarray(reference.measured_heading_deg) - np.asarray(reference.reference_heading_deg))
         valid = error[np.isfinite(error)]
         if valid.size:
             spread = float(valid.std(ddof=1)) if valid.size > 1 else 0.0
