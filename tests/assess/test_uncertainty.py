@@ -7,9 +7,10 @@ import functools
 import numpy as np
 import pytest
 
-from rumbo.assess.uncertainty import bootstrap_covariance, expected_heading_error, fit_uncertainty, parameter_covariance
+from rumbo.assess.uncertainty import expected_heading_error
 from rumbo.errors import InputError
 from rumbo.fit import EllipsoidCalibrator, SphereCalibrator
+from rumbo.fit.uncertainty import bootstrap_covariance, fit_uncertainty, parameter_covariance
 from rumbo.sim import Magnetometer, simulate_recording
 
 # A symmetric distortion (scale only), so the truth's K is the symmetric form rumbo fits

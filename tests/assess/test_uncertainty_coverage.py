@@ -18,9 +18,10 @@ import itertools
 import numpy as np
 import pytest
 
-from rumbo.assess.uncertainty import expected_heading_error, fit_uncertainty
+from rumbo.assess.uncertainty import expected_heading_error
 from rumbo.errors import RumboError
 from rumbo.fit import EllipsoidCalibrator
+from rumbo.fit.uncertainty import fit_uncertainty
 from rumbo.sim.cases import COVERAGES, DISTORTIONS, INCLINATION_DEG, make_case, symmetric_root
 
 NOISES = (0.3, 1.0, 3.0)

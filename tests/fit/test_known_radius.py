@@ -8,12 +8,12 @@ import warnings
 import numpy as np
 import pytest
 
-from rumbo.assess.uncertainty import fit_uncertainty, parameter_covariance
 from rumbo.cli import main
 from rumbo.errors import InputError, RumboError
 from rumbo.fit import EllipsoidCalibrator, SphereCalibrator
 from rumbo.fit.known_radius import geometric_mean_radius
 from rumbo.fit.select import choose_method
+from rumbo.fit.uncertainty import fit_uncertainty, parameter_covariance
 from rumbo.io import format_delimited
 from rumbo.sim import MONTEVIDEO_2012_FIELD_NED_UT, Magnetometer, simulate_recording
 

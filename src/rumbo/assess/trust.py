@@ -3,7 +3,7 @@
 :func:`assess_fit` evaluates a fitted calibrator on its samples: the seed's quality
 numbers (:func:`rumbo.assess.quality.assess`), then the share of samples the robust fit set
 aside, disturbances and defects (:mod:`rumbo.assess.diagnostics`), the parameters' uncertainty
-and the heading error it implies (:mod:`rumbo.assess.uncertainty`), and the orientations the
+and the heading error it implies (:mod:`rumbo.fit.uncertainty`, :mod:`rumbo.assess.uncertainty`), and the orientations the
 recording never visited (:mod:`rumbo.fit.select`). Each problem becomes a warning that
 says what to do, and the verdict is the worst grade of all. :func:`assess_calibration`
 does the same for a calibration made elsewhere, judged on a new log: everything but the
@@ -20,12 +20,13 @@ import numpy as np
 from .._validate import as_vectors
 from ..errors import InputError, RumboError
 from ..fit.models import Model, model_of, model_of_calibration
+from ..fit.uncertainty import Uncertainty, bootstrap_covariance, fit_uncertainty
 from ..model import Calibration
 from .diagnostics import Finding, diagnose, dip_angles_deg, usable_accelerometer
 from .directions import MissingDirection, missing_directions
 from .grading import VERDICTS, grade
 from .quality import Quality, assess
-from .uncertainty import Uncertainty, bootstrap_covariance, expected_heading_error, fit_uncertainty
+from .uncertainty import expected_heading_error
 
 __all__ = [
     "TrustReport",

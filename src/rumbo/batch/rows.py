@@ -42,7 +42,7 @@ __all__ = ["log_columns", "result_columns", "merge_columns", "field_radius", "fi
 
 AXES = "xyz"
 _UPPER = np.triu_indices(3)
-#: Positions of U's diagonal in θ = (b, U upper) of :class:`rumbo.assess.uncertainty.Uncertainty`.
+#: Positions of U's diagonal in θ = (b, U upper) of :class:`rumbo.fit.uncertainty.Uncertainty`.
 _DIAGONAL = 3 + np.flatnonzero(_UPPER[0] == _UPPER[1])
 
 
@@ -59,7 +59,7 @@ def field_radius_std(uncertainty: Any) -> float | None:
 
     Examples
     --------
-    >>> from rumbo.assess.uncertainty import Uncertainty
+    >>> from rumbo.fit.uncertainty import Uncertainty
     >>> theta = np.array([0.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.5, 0.0, 0.5])   # a sphere of radius 2
     >>> covariance = np.diag([0.0, 0.0, 0.0, 1e-6, 0.0, 0.0, 1e-6, 0.0, 1e-6])
     >>> u = Uncertainty(theta, covariance, np.zeros(3), 2.0, 0.01, 100, "jacobian")

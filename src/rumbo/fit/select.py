@@ -16,7 +16,7 @@ Blocks in time are also blocks of orientation, so a model that extrapolates badl
 directions it did not see scores badly — which an in-sample criterion cannot see. Each
 score carries its standard error from a block jackknife. Models whose offset the data do
 not determine to :data:`OFFSET_LIMIT_PERCENT` of the field
-(:func:`rumbo.assess.uncertainty.fit_uncertainty`), or whose fit fails a check, are
+(:func:`rumbo.fit.uncertainty.fit_uncertainty`), or whose fit fails a check, are
 left out; of the rest, the simplest one whose score is within one standard error of the
 best is chosen (the one-standard-error rule). The candidates, from the simplest, are the
 models of :data:`rumbo.fit.models.MODELS` — the **identity** first (the readings left as
@@ -35,12 +35,12 @@ from typing import Any
 import numpy as np
 
 from .._validate import as_vectors
-from ..assess.uncertainty import fit_uncertainty
 from ..errors import DegenerateDataError, ImplausibleResultError, InputError
 from ._geometry import angle_between, unit
 from .base import MIN_SAMPLES
 from .models import MODELS, make_calibrator
 from .static import static_mask
+from .uncertainty import fit_uncertainty
 
 __all__ = [
     "MethodChoice",
