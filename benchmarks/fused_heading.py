@@ -29,12 +29,12 @@ import numpy as np
 from scipy.ndimage import median_filter
 
 import rumbo
-from rumbo.assess.in_motion import log_estimate
 from rumbo.assess.orientation_errors import orientation_errors
 from rumbo.io import read_log
 from rumbo.model import Calibration
 from rumbo.orientation.level_frame import DegenerateSampleWarning
 from rumbo.pipeline import Settings, calibrate
+from rumbo.pipeline.orient import log_estimate
 
 SHARED = Path(os.environ.get("RUMBO_SHARED_DATA", Path(__file__).resolve().parents[1].parent / "shared" / "data"))
 BROAD = SHARED / "broad"

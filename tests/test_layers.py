@@ -16,13 +16,14 @@ PACKAGE = Path(__file__).resolve().parents[1] / "src" / "rumbo"
 CORE = {"errors", "conventions", "_validate", "_optional", "model", "rumbo"}
 ALLOWED = {
     "io": CORE,
-    "fit": CORE | {"assess.uncertainty"},  # fit.select judges candidates by their uncertainty
-    "assess": CORE | {"fit.models", "io", "orientation"},  # models only through the table
+    "fit": CORE,
+    # models only through the table, and a fit's covariance where the fits are
+    "assess": CORE | {"fit.models", "fit.uncertainty", "io", "orientation"},
     "orientation": CORE,
     "earth": CORE | {"orientation"},
     "sim": CORE,
     "export": CORE | {"io"},
-    "pipeline": CORE | {"io", "fit", "assess", "earth"},
+    "pipeline": CORE | {"io", "fit", "assess", "earth", "orientation"},
     "live": CORE | {"io", "fit", "assess", "pipeline", "sim", "export"},  # a use of the pipeline, fed live
     "batch": CORE | {"io", "fit", "assess", "earth", "pipeline"},
 }

@@ -167,7 +167,7 @@ def test_the_simpler_models_are_weighed_only_when_asked(monkeypatch):
     )
     log = SensorLog(rec.magnetometer, accelerometer=rec.accelerometer, source="vehicle")
     found = calibrate(log).quality
-    pipeline = importlib.import_module("rumbo.pipeline.calibrate")
+    pipeline = importlib.import_module("rumbo.pipeline.steps")
 
     def not_weighed(*args, **kwargs):
         raise AssertionError("the simpler models were weighed")

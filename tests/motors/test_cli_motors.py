@@ -131,7 +131,7 @@ def test_samples_whose_current_is_unknown_come_out_nan_with_a_warning(fitted, le
     out = tmp_path / "gap.csv"
     assert main(["apply", str(files["compensated"]), str(path), "-o", str(out)]) == 0
     err = capsys.readouterr().err
-    assert "samples have no known battery current" in err and "written as nan" in err
+    assert "samples have no known battery current" in err and "nan in per-sample outputs" in err
     columns = _columns(out)
     unknown = np.isnan(columns["current"])
     assert unknown.any() and np.array_equal(np.isnan(columns["mx"]), unknown)

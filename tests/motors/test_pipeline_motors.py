@@ -1,4 +1,4 @@
-"""The pipeline's --compensate (rumbo.pipeline.compensate) and the report of the motors'
+"""The pipeline's --compensate (rumbo.pipeline.interference) and the report of the motors'
 field (rumbo.assess.interference): every method, the settings it refuses, judging a
 stored calibration, and the numbers as compassmot grades them."""
 
@@ -100,7 +100,9 @@ def test_samples_without_a_known_current_are_left_out_with_a_note(log):
     current = log.current.copy()
     current[:300] = np.nan
     result = calibrate(dataclasses.replace(log, current=current), Settings(compensate="current"))
-    assert any("300 of 3000 samples without a known battery current left out" in note for note in result.notes)
+    assert any(
+        "300 of 3000 samples have no known battery current" in note and "left out" in note for note in result.notes
+    )
     assert result.quality.n_samples == 2700
 
 

@@ -35,7 +35,8 @@ def run(args: argparse.Namespace) -> int:
     from ..errors import InputError
     from ..io import format_delimited, in_units_of, log_columns
     from ..model import Calibration
-    from .compensation import calibrated_field
+    from ..pipeline.interference import compensated_field
+    from .orientation_options import print_warnings
 
     check_outputs(args, [args.output], inputs=[args.log, args.calibration])
     calibration = Calibration.load(args.calibration)
@@ -49,7 +50,9 @@ def run(args: argparse.Namespace) -> int:
         columns = log_columns(dataclasses.replace(log, accelerometer=calibration.apply(log.accelerometer)))
         calibrated = ("ax", "ay", "az")
     else:
-        columns = log_columns(log, magnetometer=calibrated_field(log, calibration))
+        magnetometer, unknown = compensated_field(log, calibration)
+        print_warnings([unknown] if unknown else [])
+        columns = log_columns(log, magnetometer=magnetometer)
         calibrated = ("mx", "my", "mz")
     if calibration.units != "normalised":  # the output says its unit, so rumbo reads it back in that unit
         columns = {f"{name} ({calibration.units})" if name in calibrated else name: v for name, v in columns.items()}

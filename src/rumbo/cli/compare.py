@@ -30,7 +30,7 @@ def run(args: argparse.Namespace) -> int:
     from ..errors import InputError
     from ..io import in_units_of
     from ..model import Calibration
-    from ..pipeline.compensate import interference_signal
+    from ..pipeline.interference import interference_signal
 
     calibrations = [Calibration.load(args.calibration_a), Calibration.load(args.calibration_b)]
     a_units, b_units = ((c.raw_units, c.raw_sensitivity) for c in calibrations)

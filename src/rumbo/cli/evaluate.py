@@ -8,12 +8,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:
-    from ..assess.in_motion import MotionComparison
+    from ..pipeline.orient import MotionComparison
 
 from ..errors import InputError
 from .commands import add_command
 from .common import add_force_argument, check_outputs, emit_text, json_text
-from .filter_options import filter_of
 from .orientation_options import add_orientation_arguments, log_orientation
 
 DEFAULT_REFERENCE = "yaw=yaw_deg,pitch=pitch_deg,roll=roll_deg"
@@ -69,12 +68,12 @@ def run(args: argparse.Namespace) -> int:
     from ..assess.angle_errors import angle_error_stats
     from ..assess.reference import reference_angles
     from ..assess.world_field import world_field
-    from ..model import Calibration
-    from .compensation import calibrated_field
+    from ..pipeline.orient import compare_in_motion
 
     wanted = _reference_columns(args.reference)
     check_outputs(args, [args.output], inputs=[args.log, args.calibration])
-    result, log, note, inputs = log_orientation(args)
+    oriented, settings, note, inputs = log_orientation(args)
+    result, log = oriented.orientation, oriented.log
     extra = {name.lower(): values for name, values in log.extra.items()}
     reference = log.reference_attitude
     if (
@@ -100,9 +99,11 @@ def run(args: argparse.Namespace) -> int:
     on_end = int(np.count_nonzero(np.isfinite(result.on_end_heading_deg)))
     world = None
     if reference is not None:  # the field in the reference's world frame: raw beside calibrated
-        calibrated = calibrated_field(log, Calibration.load(args.calibration))
-        world = {"raw": world_field(log.magnetometer, reference), "calibrated": world_field(calibrated, reference)}
-        motion = _in_motion(args, log)
+        world = {
+            "raw": world_field(log.magnetometer, reference),
+            "calibrated": world_field(oriented.magnetometer, reference),
+        }
+        motion = compare_in_motion(log, settings)
     if args.json:
         document = {
             "declination_deg": result.declination_deg,
@@ -143,30 +144,6 @@ def run(args: argparse.Namespace) -> int:
         lines += ["", *_motion_lines(motion)]
     emit_text("\n".join(lines) + "\n", args.output, inputs=inputs, force=args.force)
     return 0
-
-
-def _in_motion(args: argparse.Namespace, log) -> MotionComparison:
-    """BROAD's orientation errors of the filter and of none, raw and calibrated."""
-    from ..assess.in_motion import compare_in_motion
-    from ..model import Calibration
-
-    calibration = Calibration.load(args.calibration)
-    if calibration.interference is not None:  # on samples with the motors' field removed
-        from ..pipeline.compensate import compensated_log
-
-        log = compensated_log(log, calibration)[0]
-        calibration = calibration.without_interference()
-    accelerometer = log.accelerometer
-    if args.accelerometer_calibration:
-        accelerometer = Calibration.load(args.accelerometer_calibration).apply(accelerometer)
-    return compare_in_motion(
-        log,
-        calibration,
-        method=filter_of(args, log),
-        accelerometer=accelerometer,
-        gravity=args.gravity,
-        causal=args.causal,
-    )
 
 
 def _motion_lines(motion: MotionComparison) -> list[str]:

@@ -34,10 +34,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     check_outputs(args, [args.output], inputs=[args.log, args.calibration])
-    result, log, _, inputs = log_orientation(args)
+    result, _, _, inputs = log_orientation(args)
     columns = {}
-    if log.time is not None:
-        columns["t"] = log.time
-    columns.update(result.columns())
+    if result.log.time is not None:
+        columns["t"] = result.log.time
+    columns.update(result.orientation.columns())
     emit_text(format_delimited(columns), args.output, inputs=inputs, force=args.force)
     return 0

@@ -1,26 +1,37 @@
-"""Options shared by ``rumbo heading`` and ``rumbo evaluate``: calibrations, declination, warnings."""
+"""Options shared by ``rumbo heading``, ``rumbo evaluate`` and ``rumbo report``: calibrations,
+declination, the filter; turned into :class:`rumbo.pipeline.OrientationSettings`, with the
+run's notes and warnings printed."""
 
 from __future__ import annotations
 
 import argparse
 import sys
-import warnings
 
 from ..errors import InputError
-from ..io import in_units_of
 from ..model import Calibration
-from ..orientation.level_frame import DegenerateSampleWarning
-from ..orientation.per_sample import Orientation, orient
+from ..pipeline.orient import FILTER_CHOICES, OrientationResult, OrientationSettings, orient
 from .common import add_log_arguments, print_notes, read_log_of
-from .compensation import calibrated_field
 from .earth_field import add_earth_field_arguments, location_field
-from .filter_options import add_filter_arguments, filter_of, fused_orientation
 
-__all__ = ["add_orientation_arguments", "log_orientation"]
+__all__ = ["add_orientation_arguments", "add_filter_arguments", "orientation_settings", "log_orientation"]
+
+
+def add_filter_arguments(parser: argparse.ArgumentParser) -> None:
+    """--filter vqf|fusion|none and --causal."""
+    parser.add_argument(
+        "--filter",
+        choices=FILTER_CHOICES,
+        help="fuse the gyroscope: vqf (VQF, offline), fusion (x-io's Fusion AHRS, causal) or none (each sample's "
+        "accelerometer and magnetometer alone, right only at rest); default vqf when the log has a gyroscope and "
+        "sample times, none otherwise (vqf and fusion need pip install 'rumbo[fusion]')",
+    )
+    parser.add_argument(
+        "--causal", action="store_true", help="with --filter vqf: VQF sample by sample, as a vehicle computes it"
+    )
 
 
 def add_orientation_arguments(parser: argparse.ArgumentParser) -> None:
-    """LOG, --columns, --calibration, --accelerometer-calibration, --gravity and the declination options."""
+    """LOG, --columns, --calibration, --accelerometer-calibration, --gravity, the filter and the declination options."""
     add_log_arguments(parser)
     parser.add_argument(
         "--calibration", metavar="CAL.json", required=True, help="magnetometer calibration from 'rumbo fit -o'"
@@ -62,45 +73,50 @@ def _declination(args: argparse.Namespace) -> tuple[float | None, str]:
     return None, "no declination given: headings are magnetic"
 
 
-def log_orientation(args: argparse.Namespace) -> tuple[Orientation, object, str, list[str]]:
-    """Read the log, apply the calibrations, compute its orientation.
+def _calibration(path: str, sensor: str, option: str) -> Calibration:
+    calibration = Calibration.load(path)
+    if calibration.sensor != sensor:
+        if sensor == "magnetometer":
+            raise InputError(
+                f"{path} is an {calibration.sensor} calibration; {option} takes the magnetometer's "
+                "(give it to --accelerometer-calibration)"
+            )
+        raise InputError(f"{path} is a {calibration.sensor} calibration, not an accelerometer's")
+    return calibration
 
-    Returns the orientation, the log, the declination note and the input paths.
-    """
+
+def orientation_settings(args: argparse.Namespace) -> tuple[OrientationSettings, str, list[str]]:
+    """The command line's orientation settings, the declination's note and the input files."""
     declination, note = _declination(args)
-    calibration = Calibration.load(args.calibration)
-    if calibration.sensor != "magnetometer":
-        raise InputError(
-            f"{args.calibration} is an {calibration.sensor} calibration; --calibration takes the magnetometer's "
-            "(give it to --accelerometer-calibration)"
-        )
-    log = read_log_of(args, args.log)
-    log, converted = in_units_of(log, calibration.raw_units, calibration.raw_sensitivity)
-    if log.accelerometer is None:
-        raise InputError(
-            f"{args.log} has no accelerometer columns (ax, ay, az); heading needs gravity: "
-            "map them with --columns ax=...,ay=...,az=..."
-        )
-    accelerometer = log.accelerometer
     inputs = [args.log, args.calibration]
+    accelerometer = None
     if args.accelerometer_calibration:
-        accelerometer_calibration = Calibration.load(args.accelerometer_calibration)
-        if accelerometer_calibration.sensor != "accelerometer":
-            raise InputError(f"{args.accelerometer_calibration} is a {accelerometer_calibration.sensor} calibration, "
-                             "not an accelerometer's")  # fmt: skip
-        log, _ = in_units_of(log, accelerometer_calibration.raw_units, sensor="accelerometer")
-        accelerometer = accelerometer_calibration.apply(log.accelerometer)
+        accelerometer = _calibration(args.accelerometer_calibration, "accelerometer", "--accelerometer-calibration")
         inputs.append(args.accelerometer_calibration)
-    print_notes(args, [converted])
-    method = filter_of(args, log)
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", DegenerateSampleWarning)
-        magnetometer = calibrated_field(log, calibration)
-        if method == "none":
-            result = orient(accelerometer, magnetometer, declination, gravity=args.gravity)
-        else:
-            result = fused_orientation(args, log, accelerometer, magnetometer, method, declination)
-    for warning in caught:
-        if issubclass(warning.category, DegenerateSampleWarning):
-            print(f"rumbo: warning: {warning.message}", file=sys.stderr)
-    return result, log, note, inputs
+    settings = OrientationSettings(
+        calibration=_calibration(args.calibration, "magnetometer", "--calibration"),
+        accelerometer_calibration=accelerometer,
+        filter=args.filter,
+        causal=args.causal,
+        gravity=args.gravity,
+        declination_deg=declination,
+    )
+    return settings, note, inputs
+
+
+def print_warnings(lines: tuple[str, ...] | list[str]) -> None:
+    """``rumbo: warning: ...`` on stderr for each line (warnings are never silenced)."""
+    for line in lines:
+        print(f"rumbo: warning: {line}", file=sys.stderr)
+
+
+def log_orientation(args: argparse.Namespace) -> tuple[OrientationResult, OrientationSettings, str, list[str]]:
+    """Read the log and run :func:`rumbo.pipeline.orient` on it (its notes and warnings printed).
+
+    Returns the result, the settings, the declination note and the input paths.
+    """
+    settings, note, inputs = orientation_settings(args)
+    result = orient(read_log_of(args, args.log), settings)
+    print_notes(args, result.notes)
+    print_warnings(result.warnings)
+    return result, settings, note, inputs

@@ -5,16 +5,15 @@ from __future__ import annotations
 import argparse
 import shlex
 
-from ..assess.in_motion import compare_in_motion
 from ..assess.reference import reference_angles, with_reference_angles
 from ..io import SensorLog, in_units_of
 from ..model import Calibration
-from ..pipeline import calibrate, judge
+from ..pipeline import OrientationSettings, calibrate, compare_in_motion, judge
 from ..report import build_report
 from .commands import add_command
 from .common import add_force_argument, add_log_arguments, check_outputs, print_notes, read_log_of, read_logs
-from .filter_options import add_filter_arguments, filter_of
 from .fit import add_fit_options, add_strict_argument, settings_of, verdict_status
+from .orientation_options import add_filter_arguments
 from .progress import ProgressBar, add_quiet_argument
 
 
@@ -102,7 +101,8 @@ def run(args: argparse.Namespace) -> int:
         if args.reference_orientation:
             bar(0, 0, "orientation in motion")
             motion = compare_in_motion(
-                log, result.calibration, method=filter_of(args, log), gravity=args.gravity, causal=args.causal
+                log,
+                OrientationSettings(result.calibration, filter=args.filter, causal=args.causal, gravity=args.gravity),
             )
         report = build_report(
             log,

@@ -129,7 +129,7 @@ class Settings:
         course is taken as the heading.
     compensate : {"current", "throttle"} or None
         Also fit the motors' field in proportion to the log's battery current or throttle
-        (:mod:`rumbo.pipeline.compensate`); the calibration then carries it.
+        (:mod:`rumbo.pipeline.interference`); the calibration then carries it.
     """
 
     method: str = "ellipsoid"

@@ -13,14 +13,14 @@ import dataclasses
 import os
 from collections.abc import Callable
 
-from ..assess.in_motion import MotionComparison
 from ..assess.quality import Quality
 from ..assess.reference import ReferenceAnalysis, analyse_reference
 from ..io import SensorLog
 from ..io.atomic import write_text_atomic
 from ..model import Calibration
 from ..pipeline import Result
-from ..pipeline.compensate import compensated_log
+from ..pipeline.interference import compensated_log
+from ..pipeline.orient import MotionComparison
 from . import html
 from .figures import ReportFigure, figure_plan, render
 from .sections import (
@@ -88,7 +88,7 @@ def build_report(
         compared with the reference heading.
     motion : MotionComparison, optional
         The orientation errors in motion against the log's reference orientation
-        (:func:`rumbo.assess.in_motion.compare_in_motion`): a table and the heading error over time.
+        (:func:`rumbo.pipeline.orient.compare_in_motion`): a table and the heading error over time.
     command : str
         The command line that produced the report, shown in it.
     progress : callable, optional

@@ -8,9 +8,9 @@ from collections.abc import Callable, Iterator
 import numpy as np
 
 from .. import plot
-from ..assess.in_motion import MotionComparison
 from ..assess.reference import ReferenceAnalysis
 from ..model import Calibration
+from ..pipeline.orient import MotionComparison
 
 __all__ = ["ReportFigure", "figure_plan", "render"]
 

@@ -33,7 +33,6 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from ..._optional import require
 from ...conventions import STANDARD_GRAVITY, flu_enu_to_frd_ned, flu_to_frd
@@ -137,6 +136,8 @@ def run_fusion(
         quaternion[k] = ahrs.get_quaternion()
         ignored[k] = ahrs.get_internal_states().magnetometer_ignored
         offset[k] = bias.get_offset()
+    from scipy.spatial.transform import Rotation  # here, so importing the filters costs no scipy
+
     step_back = Rotation.from_rotvec(-np.radians(rate_dps - offset) * next_steps[:, None])
     attitude = Rotation.from_quat(quaternion[:, [1, 2, 3, 0]]) * step_back  # normalised: float32 inside
     flu_nwu = attitude.as_quat()[:, [3, 0, 1, 2]]

@@ -1,4 +1,5 @@
-"""``rumbo fit --compensate current|throttle``: the motors' field fitted with the calibration.
+"""The motors' and battery current's field (*interference*): fitted with the calibration
+(``rumbo fit --compensate current|throttle``), and removed from a log.
 
 The run has two steps:
 
@@ -7,7 +8,7 @@ The run has two steps:
    models, or known orientations with a source column (linear in ``d``) — and the
    check that the log's current (or throttle) varies enough to tell ``d`` from the
    offset (:func:`rumbo.fit.interference_estimate.require_identifiable`);
-2. **the ordinary pipeline** (:func:`rumbo.pipeline.calibrate` with the same settings:
+2. **the ordinary pipeline** (:func:`rumbo.pipeline.steps.fit_plain` with the same settings:
    ``--method auto``, ``--robust``, ``--align``, the uncertainty and every check) on the
    compensated samples ``raw - d s``; its calibration carries ``d``.
 
@@ -18,13 +19,15 @@ converges), lets the pipeline choose on the compensated samples, and fits the ch
 model jointly again; a robust fit that sets samples aside is fitted jointly again on
 the samples it kept. The report of the motors' field
 (:mod:`rumbo.assess.interference`) joins the quality.
+
+Samples whose source (current or throttle) is unknown cannot have the field removed: every
+computation over samples (the fit, a judgement, orientation in motion) leaves them out and
+per-sample outputs write NaN for them, with one note from :func:`known_source`.
 """
 
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable
-from typing import Any
 
 import numpy as np
 
@@ -36,9 +39,19 @@ from ..fit.interference_estimate import InterferenceEstimate, orientation_estima
 from ..fit.known_poses import OrientationCalibrator
 from ..io import SensorLog
 from ..model import Calibration
+from .result import Result
 from .settings import Settings
+from .steps import fit_plain, judge_plain, poses_of, required_field
 
-__all__ = ["calibrate_compensated", "judge_compensated", "interference_signal", "compensated_log", "SOURCE_READERS"]
+__all__ = [
+    "calibrate_compensated",
+    "judge_compensated",
+    "interference_signal",
+    "known_source",
+    "compensated_log",
+    "compensated_field",
+    "SOURCE_READERS",
+]
 
 #: Where each source comes from, for messages.
 SOURCE_READERS = {
@@ -49,9 +62,6 @@ SOURCE_READERS = {
 }
 _SHAPES = {"ellipsoid": "full", "diagonal": "diagonal", "sphere": "sphere", "identity": "sphere"}
 _WORDS = {"current": "battery current", "throttle": "throttle"}
-
-#: The ordinary pipeline, ``fit(log, settings) -> Result`` (passed in by :func:`rumbo.pipeline.calibrate`).
-Fit = Callable[[SensorLog, Settings], Any]
 
 
 def interference_signal(log: SensorLog, source: str) -> np.ndarray:
@@ -67,26 +77,56 @@ def interference_signal(log: SensorLog, source: str) -> np.ndarray:
     return np.asarray(values, dtype=float)
 
 
-def compensated_log(log: SensorLog, calibration: Calibration) -> tuple[SensorLog, np.ndarray, str | None]:
-    """``log`` with the motors' field of ``calibration`` removed from its magnetometer
-    (``raw - d s``), keeping the rows whose source is known; the source of those rows;
-    and a note when some were left out."""
-    values = interference_signal(log, calibration.interference_source)
+def known_source(log: SensorLog, source: str) -> tuple[np.ndarray, np.ndarray, str | None]:
+    """The log's current or throttle, the rows where it is known, and a note when some are
+    not (the one rule for such rows: left out of computations over samples, NaN in
+    per-sample outputs); an error when it is unknown everywhere.
+
+    Examples
+    --------
+    >>> log = SensorLog(np.zeros((4, 3)), current=np.array([1.0, np.nan, 2.0, 3.0]))
+    >>> values, known, note = known_source(log, "current")
+    >>> known.tolist()
+    [True, False, True, True]
+    >>> print(note)
+    1 of 4 samples have no known battery current: the motors' field cannot be removed there, so they are left out (nan in per-sample outputs)
+    """
+    values = interference_signal(log, source)
     known = np.isfinite(values)
-    note = None
     if not known.any():
         raise InputError(
-            f"{log.source or 'the log'}'s {_WORDS[calibration.interference_source]} is unknown at every sample; "
-            "the motors' field cannot be removed"
+            f"{log.source or 'the log'}'s {_WORDS[source]} is unknown at every sample; the motors' field cannot be removed"
         )
+    note = None
     if not known.all():
         note = (
-            f"{np.count_nonzero(~known)} of {len(values)} samples without a known "
-            f"{_WORDS[calibration.interference_source]} were left out"
+            f"{np.count_nonzero(~known)} of {len(values)} samples have no known {_WORDS[source]}: the motors' field "
+            "cannot be removed there, so they are left out (nan in per-sample outputs)"
         )
+    return values, known, note
+
+
+def compensated_log(log: SensorLog, calibration: Calibration) -> tuple[SensorLog, np.ndarray, str | None]:
+    """``log`` with the motors' field of ``calibration`` removed from its magnetometer
+    (``raw - d s``), keeping the rows whose source is known (:func:`known_source`); the
+    source of those rows; and the note when some were left out."""
+    values, known, note = known_source(log, calibration.interference_source)
+    if not known.all():
         log, values = log.rows(known), values[known]
     compensated = calibration.compensate(log.magnetometer, values)
     return dataclasses.replace(log, magnetometer=compensated), values, note
+
+
+def compensated_field(log: SensorLog, calibration: Calibration) -> tuple[np.ndarray, str | None]:
+    """``K (raw - b - d s)`` for every sample of ``log`` (``K (raw - b)`` for a calibration
+    without a motors' field), NaN where the source is unknown, and the note of
+    :func:`known_source` when some are."""
+    if calibration.interference is None:
+        return calibration.apply(log.magnetometer), None
+    values, known, note = known_source(log, calibration.interference_source)
+    calibrated = np.full(log.magnetometer.shape, np.nan)
+    calibrated[known] = calibration.apply(log.magnetometer[known], values[known])
+    return calibrated, note
 
 
 def _joint(
@@ -95,9 +135,7 @@ def _joint(
     """The joint fit: known orientations with a source column, or the geometric ellipsoid."""
     source = settings.compensate
     if settings.method == "orientations":
-        from .calibrate import _required_field, poses_of  # the pipeline's own helpers
-
-        field = _required_field(settings, "--method orientations")
+        field = required_field(settings, "--method orientations")
         calibrator = OrientationCalibrator(
             field_ned=field.ned,
             units=field.units,
@@ -132,17 +170,13 @@ def _chosen_shape(result) -> str | None:
     return None if choice is None else _SHAPES.get(choice.method)
 
 
-def calibrate_compensated(log: SensorLog, settings: Settings, fit: Fit):
+def calibrate_compensated(log: SensorLog, settings: Settings) -> Result:
     """The pipeline's :class:`~rumbo.pipeline.Result` of ``log`` with the motors' field
-    fitted (see the module notes); ``fit(log, settings)`` is the ordinary pipeline."""
+    fitted (see the module notes)."""
     source = settings.compensate
-    values = interference_signal(log, source)
-    notes: list[str] = []
-    known = np.isfinite(values)
+    values, known, note = known_source(log, source)
+    notes: list[str] = [] if note is None else [note]
     if not known.all():
-        if not known.any():
-            raise InputError(f"{log.source or 'the log'}'s {_WORDS[source]} is unknown at every sample")
-        notes.append(f"{np.count_nonzero(~known)} of {len(values)} samples without a known {_WORDS[source]} left out")
         log, values = log.rows(known), values[known]
     plain = settings.replace(compensate=None)
     fields = {"matrix": settings.matrix or "symmetric"}
@@ -152,18 +186,18 @@ def calibrate_compensated(log: SensorLog, settings: Settings, fit: Fit):
         shape = _SHAPES.get(settings.method)
         joint, estimate = _joint(log, values, settings, shape, fields)
     require_identifiable(estimate)
-    result = fit(_without(log, joint, values), plain)
+    result = fit_plain(_without(log, joint, values), plain)
     chosen = _chosen_shape(result)
     if settings.method == "auto" and chosen is not None and chosen != shape:
         joint, estimate = _joint(log, values, settings, chosen, fields)
         require_identifiable(estimate)
-        result = fit(_without(log, joint, values), plain)
+        result = fit_plain(_without(log, joint, values), plain)
     inliers = getattr(result.calibrator, "inlier_mask_", None)
     if inliers is not None and not inliers.all() and settings.method != "orientations":
         kept = log.rows(inliers)
         joint, estimate = _joint(kept, values[inliers], settings, chosen or shape, fields)
         require_identifiable(estimate)
-        result = fit(_without(log, joint, values), plain)
+        result = fit_plain(_without(log, joint, values), plain)
     calibration = dataclasses.replace(
         result.calibration,
         interference=joint.interference,
@@ -192,11 +226,12 @@ def _without(log: SensorLog, joint: Calibration, values: np.ndarray) -> SensorLo
     return dataclasses.replace(log, magnetometer=joint.compensate(log.magnetometer, values))
 
 
-def judge_compensated(log: SensorLog, calibration: Calibration, judge: Callable[..., Any], **options: Any):
-    """``judge(log, calibration)`` for a calibration with a motors' field: the plain
-    calibration judged on the compensated samples, with the report of the field."""
+def judge_compensated(log: SensorLog, calibration: Calibration, *, condition_number: float | None = None) -> Result:
+    """A calibration with a motors' field judged on ``log``: the plain calibration judged on
+    the compensated samples (:func:`rumbo.pipeline.steps.judge_plain`), with the report of
+    the field."""
     compensated, values, note = compensated_log(log, calibration)
-    result = judge(compensated, calibration.without_interference(), **options)
+    result = judge_plain(compensated, calibration.without_interference(), condition_number=condition_number)
     return dataclasses.replace(
         result,
         calibration=calibration,
