@@ -42,7 +42,7 @@ with atheris.instrument_imports(include=["rumbo", "pyulog", "pymavlink", "h5py",
     from rumbo.io import read_log
     from rumbo.io.formats import FORMATS
 
-    for _module in [*(f"rumbo.io.{module}" for module, _ in FORMATS.values()), *LIBRARIES]:
+    for _module in [*(f"rumbo.io.formats.{module}" for module, _ in FORMATS.values()), *LIBRARIES]:
         try:
             importlib.import_module(_module)
         except ImportError:  # that format's extra is not installed; its seed is left out too

@@ -24,7 +24,7 @@ from hypothesis import strategies as st
 import rumbo.cli
 from rumbo.errors import FileFormatError
 from rumbo.io import SensorLog
-from rumbo.io.delimited import parse_delimited
+from rumbo.io.formats.delimited import parse_delimited
 
 from support.fuzz_support import FAST, cases, run_fit
 

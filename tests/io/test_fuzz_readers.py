@@ -35,8 +35,8 @@ from hypothesis import strategies as st
 import rumbo.io.bounded
 from rumbo.errors import FileFormatError, RumboError
 from rumbo.io import SensorLog, read_log
-from rumbo.io.mongoose import parse_mongoose_line
-from rumbo.io.uquad import parse_uquad_line
+from rumbo.io.formats.mongoose import parse_mongoose_line
+from rumbo.io.formats.uquad import parse_uquad_line
 
 from support.fuzz_corpus import SUFFIXES, build_seeds, legacy_dataflash_seed, mutate
 from support.fuzz_support import FAST, cases, check_signals_shape, run_fit

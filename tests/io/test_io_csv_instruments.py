@@ -14,7 +14,7 @@ import pytest
 from rumbo.cli import main
 from rumbo.errors import DataWarning, FileFormatError, InputError
 from rumbo.io import read_log, write_delimited
-from rumbo.io.delimited import parse_delimited
+from rumbo.io.formats.delimited import parse_delimited
 from rumbo.io.sensitivity import parse_units, part_sensitivity
 
 

@@ -9,7 +9,7 @@ from scipy.spatial.transform import Rotation
 from rumbo.cli import main
 from rumbo.errors import FileFormatError
 from rumbo.io import read_log
-from rumbo.io.hdf5 import ATTITUDE_SOURCE
+from rumbo.io.formats.hdf5 import ATTITUDE_SOURCE
 from rumbo.io.log import REFERENCE_ATTITUDE_COLUMNS
 
 h5py = pytest.importorskip("h5py")

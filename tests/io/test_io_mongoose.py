@@ -17,8 +17,8 @@ import pytest
 from rumbo.errors import FileFormatError
 from rumbo.io import read_log, write_delimited
 from rumbo.io.formats import detect_format
-from rumbo.io.mongoose import parse_mongoose_line
-from rumbo.io.uquad import GYROSCOPE_LSB_PER_DPS
+from rumbo.io.formats.mongoose import parse_mongoose_line
+from rumbo.io.formats.uquad import GYROSCOPE_LSB_PER_DPS
 from rumbo.pipeline import calibrate
 from rumbo.sim import Accelerometer, Magnetometer, simulate_recording
 

@@ -156,7 +156,7 @@ def test_every_log_command_honours_the_log_options(tmp_path, rng):
 
 @pytest.mark.parametrize("delimiter", [",", "\t", ";", " "])
 def test_fast_and_careful_csv_paths_agree(monkeypatch, rng, delimiter):
-    from rumbo.io import delimited
+    from rumbo.io.formats import delimited
 
     n = 500
     values = rng.normal(0, 300, size=(n, 7))

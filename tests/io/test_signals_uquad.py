@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from rumbo.io import read_log
-from rumbo.io.uquad import GYROSCOPE_LSB_PER_DPS
+from rumbo.io.formats.uquad import GYROSCOPE_LSB_PER_DPS
 
 
 def test_gyroscope_counts_to_radians_per_second(tmp_path):

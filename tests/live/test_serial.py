@@ -11,7 +11,7 @@ import pytest
 
 from rumbo.cli import main
 from rumbo.io import read_log
-from rumbo.io.motioncal import parse_motioncal_line
+from rumbo.io.formats.motioncal import parse_motioncal_line
 from rumbo.sim import SEED_MAGNETOMETER, Accelerometer, simulate_recording
 
 pytest.importorskip("serial")

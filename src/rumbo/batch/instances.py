@@ -1,8 +1,8 @@
 """The sensor instances of one log: each magnetometer of a ULog (``multi_id``) or DataFlash log
 (compass instance) is a row of its own; the other formats hold one.
 
-The listing is each reader's own (:func:`rumbo.io.ulog.ulog_instances`,
-:func:`rumbo.io.dataflash.dataflash_instances`); an ``instance`` given in the reading
+The listing is each reader's own (:func:`rumbo.io.formats.ulog.ulog_instances`,
+:func:`rumbo.io.formats.dataflash.dataflash_instances`); an ``instance`` given in the reading
 options picks that one alone.
 """
 
@@ -37,11 +37,11 @@ def instances_of(path: str | os.PathLike[str], reading: Mapping[str, Any]) -> tu
     if reading.get("instance") is not None:
         return name, (int(reading["instance"]),)
     if name == "ulog":
-        from ..io.ulog import ulog_instances
+        from ..io.formats.ulog import ulog_instances
 
         found = ulog_instances(path, reading.get("topic") or "sensor_mag")
     else:
-        from ..io.dataflash import dataflash_instances
+        from ..io.formats.dataflash import dataflash_instances
 
         found = dataflash_instances(path)
     return name, found or (0,)

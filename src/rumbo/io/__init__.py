@@ -18,9 +18,9 @@ from typing import Any
 
 from ..errors import FileFormatError
 from .bounded import time_limit
-from .delimited import STDIN, format_delimited, log_columns, read_delimited, write_delimited
 from .fields import GYROSCOPE_UNITS
 from .formats import EXTENSIONS, FORMATS, detect_format, reader, sniff
+from .formats.delimited import STDIN, format_delimited, log_columns, read_delimited, write_delimited
 from .frames import TEXT_FORMATS, check_body_frame, in_body_frame
 from .log import SensorLog, join_logs
 from .sensitivity import PARTS, parse_units

@@ -23,10 +23,10 @@ import numpy as np
 
 from .._optional import require
 from ..errors import FileFormatError, InputError, OutputError
+from .formats.mongoose import parse_mongoose_line
+from .formats.motioncal import MOTIONCAL_UNITS, parse_motioncal_line
+from .formats.uquad import parse_uquad_line
 from .lines import LineParser, Sample, parse_csv_line
-from .mongoose import parse_mongoose_line
-from .motioncal import MOTIONCAL_UNITS, parse_motioncal_line
-from .uquad import parse_uquad_line
 
 __all__ = ["LINE_FORMATS", "LINE_UNITS", "CaptureStatus", "SampleWriter", "capture"]
 

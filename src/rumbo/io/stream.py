@@ -12,10 +12,10 @@ assessment and the geometric refinement.
 Memory is bounded by one chunk (``block_bytes`` of text and its float64 columns) plus the
 thinned copy (``keep_rows`` rows of at most 7 columns), whatever the logs' length.
 
-Columns are found exactly as :func:`~rumbo.io.delimited.read_delimited` finds them, and
-any file the fast path cannot take as it is (comment lines, whitespace-separated columns,
-text or NaN in a number column, ragged rows) is read by ``read_delimited`` itself, so
-every error message is that reader's.
+Columns are found exactly as :func:`~rumbo.io.formats.delimited.read_delimited` finds
+them, and any file the fast path cannot take as it is (comment lines, whitespace-separated
+columns, text or NaN in a number column, ragged rows) is read by ``read_delimited``
+itself, so every error message is that reader's.
 """
 
 from __future__ import annotations
@@ -33,7 +33,7 @@ import numpy as np
 
 from ..errors import FileFormatError, InputError
 from .columns import resolve_columns
-from .delimited import NUMBER, read_delimited, sniff_delimiter, split_fields
+from .formats.delimited import NUMBER, read_delimited, sniff_delimiter, split_fields
 from .log import SensorLog
 from .units import with_units
 

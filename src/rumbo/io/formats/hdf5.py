@@ -22,11 +22,11 @@ import os
 
 import numpy as np
 
-from .._optional import require
-from ..conventions import flu_enu_to_frd_ned, flu_to_frd
-from ..errors import FileFormatError, one_line
-from .log import SensorLog
-from .units import accelerometer_to_g
+from ..._optional import require
+from ...conventions import flu_enu_to_frd_ned, flu_to_frd
+from ...errors import FileFormatError, one_line
+from ..log import SensorLog
+from ..units import accelerometer_to_g
 
 __all__ = ["read_hdf5", "ATTITUDE_SOURCE"]
 

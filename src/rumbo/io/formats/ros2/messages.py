@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...conventions import flu_enu_to_frd_ned, flu_to_frd
+from ....conventions import flu_enu_to_frd_ned, flu_to_frd
 
 __all__ = [
     "MAGNETIC_FIELD",

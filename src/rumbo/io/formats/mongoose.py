@@ -30,8 +30,9 @@ code says about their units and frame (the body frame is FRD, as rumbo's):
   ``GRAVITY``). RAW reads specific force, as rumbo's convention wants (a level board:
   about (0, 0, −256)); SEN is the *negated* vector the DCM uses as gravity's direction,
   so the reader turns its sign back;
-- gyroscope: ITG-3200 counts at ±2000 °/s, :data:`rumbo.io.uquad.GYROSCOPE_LSB_PER_DPS` per °/s
-  (the firmware's ``Gyro_Gain``) in RAW, degrees per second in SEN; both read into rad/s.
+- gyroscope: ITG-3200 counts at ±2000 °/s,
+  :data:`rumbo.io.formats.uquad.GYROSCOPE_LSB_PER_DPS` per °/s (the firmware's
+  ``Gyro_Gain``) in RAW, degrees per second in SEN; both read into rad/s.
   Razor ``AN`` gyroscope words depend on the board (analog gyros) and are kept as
   ``gyro_x_counts``... extra columns.
 
@@ -46,9 +47,9 @@ import math
 import os
 from collections.abc import Sequence
 
-from .atomic import read_text
-from .lines import Sample, parse_lines, parse_numbers, samples_to_log
-from .log import SensorLog
+from ..atomic import read_text
+from ..lines import Sample, parse_lines, parse_numbers, samples_to_log
+from ..log import SensorLog
 from .uquad import GYROSCOPE_LSB_PER_DPS
 
 __all__ = ["parse_mongoose_line", "read_mongoose", "EXAMPLE", "SECTIONS"]

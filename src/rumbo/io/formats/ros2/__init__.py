@@ -2,15 +2,15 @@
 (``pip install 'rumbo[ros]'``).
 
 The magnetometer is ``sensor_msgs/msg/MagneticField`` (tesla, read as µT; ``--units``
-converts further). Beside it (:mod:`rumbo.io.ros2.messages`): ``sensor_msgs/msg/Imu``
-(accelerometer in m/s² to g, gyroscope in rad/s, and its orientation when it has one),
-``nav_msgs/msg/Odometry`` (the attitude when no Imu has an orientation),
-``sensor_msgs/msg/NavSatFix`` (position) and ``sensor_msgs/msg/BatteryState`` (current),
-resampled onto the magnetometer's stamps (:mod:`rumbo.io.resample`). Times come from each
-message's ``header.stamp`` (the bag's receive time when the stamp is zero); stamps on the
-wall clock (after 2001) give the log's UTC start. ROS body frames are x forward, y left,
-z up (REP 103); they are turned into rumbo's FRD (y and z negated), and ENU orientations
-into NED.
+converts further). Beside it (:mod:`rumbo.io.formats.ros2.messages`):
+``sensor_msgs/msg/Imu`` (accelerometer in m/s² to g, gyroscope in rad/s, and its
+orientation when it has one), ``nav_msgs/msg/Odometry`` (the attitude when no Imu has an
+orientation), ``sensor_msgs/msg/NavSatFix`` (position) and
+``sensor_msgs/msg/BatteryState`` (current), resampled onto the magnetometer's stamps
+(:mod:`rumbo.io.resample`). Times come from each message's ``header.stamp`` (the bag's
+receive time when the stamp is zero); stamps on the wall clock (after 2001) give the log's
+UTC start. ROS body frames are x forward, y left, z up (REP 103); they are turned into
+rumbo's FRD (y and z negated), and ENU orientations into NED.
 
 ``topic`` picks the magnetometer topic when the bag has several; ``imu_topic`` the
 Imu's. With several topics of another type and none chosen, that signal is left out
@@ -25,11 +25,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..._optional import require
-from ...conventions import unit_scale
-from ...errors import FileFormatError, one_line
-from ..log import SensorLog
-from ..resample import Stream, timed_log
+from ...._optional import require
+from ....conventions import unit_scale
+from ....errors import FileFormatError, one_line
+from ...log import SensorLog
+from ...resample import Stream, timed_log
 from . import messages
 from .messages import BATTERY_STATE, IMU, MAGNETIC_FIELD, NAV_SAT_FIX, ODOMETRY
 from .types import typestore_for

@@ -31,7 +31,7 @@ import datetime
 
 import numpy as np
 
-from ..resample import Stream
+from ...resample import Stream
 
 __all__ = ["topic", "stamps_of", "vectors", "streams", "start_utc", "metadata", "estimator_health", "TOPICS_USED"]
 

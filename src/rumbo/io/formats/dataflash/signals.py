@@ -32,8 +32,8 @@ import re
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ..gnss_time import gps_to_utc
-from ..resample import Stream
+from ...gnss_time import gps_to_utc
+from ...resample import Stream
 from .messages import Collected
 
 __all__ = ["streams", "start_utc", "metadata", "estimator_health"]

@@ -17,8 +17,8 @@ import sys
 
 import numpy as np
 
-from ..._optional import require
-from ...errors import FileFormatError, one_line
+from ...._optional import require
+from ....errors import FileFormatError, one_line
 from .correction import correction_matrix
 
 __all__ = ["FIELDS", "Collected", "open_log", "collect", "compass_instances"]

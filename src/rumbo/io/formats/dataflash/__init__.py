@@ -11,12 +11,12 @@ When the log holds no ``COMPASS_DIA``/``ODI`` parameters only the offsets are un
 and the log says so in its notes.
 
 Compass ``instance`` 0, 1, 2 is ``MAG`` with ``I = instance`` (or the older ``MAG``,
-``MAG2``, ``MAG3``). Beside it (:mod:`rumbo.io.dataflash.signals`): the accelerometer
-(m/s², converted to g) and gyroscope (rad/s) of ``IMU`` instance 0, the attitude (``ATT``),
-GNSS position and UTC (``GPS``), battery current (``BAT``) and throttle (``CTUN`` or
-``RCOU``), resampled onto the compass's stamps (:mod:`rumbo.io.resample`), the vehicle's
-identity in ``metadata``, and the EKF's health (``XKF4``/``NKF4``) as the extra column
-``estimator_healthy``.
+``MAG2``, ``MAG3``). Beside it (:mod:`rumbo.io.formats.dataflash.signals`): the
+accelerometer (m/s², converted to g) and gyroscope (rad/s) of ``IMU`` instance 0, the
+attitude (``ATT``), GNSS position and UTC (``GPS``), battery current (``BAT``) and
+throttle (``CTUN`` or ``RCOU``), resampled onto the compass's stamps
+(:mod:`rumbo.io.resample`), the vehicle's identity in ``metadata``, and the EKF's health
+(``XKF4``/``NKF4``) as the extra column ``estimator_healthy``.
 """
 
 from __future__ import annotations
@@ -27,9 +27,9 @@ import os
 
 import numpy as np
 
-from ...errors import FileFormatError, one_line
-from ..log import SensorLog
-from ..resample import timed_log, with_estimator_health
+from ....errors import FileFormatError, one_line
+from ...log import SensorLog
+from ...resample import timed_log, with_estimator_health
 from . import signals
 from .correction import undo_correction
 from .messages import collect, compass_instances, open_log

@@ -2,7 +2,7 @@
 
 The magnetometer comes from ``sensor_mag`` (raw, uncalibrated, gauss, in the sensor's
 frame after the driver's rotation; ``instance`` picks the ``multi_id``). Beside it
-(:mod:`rumbo.io.ulog.topics`): the accelerometer (m/s², converted to g), gyroscope
+(:mod:`rumbo.io.formats.ulog.topics`): the accelerometer (m/s², converted to g), gyroscope
 (rad/s, FRD), the estimator's attitude (``vehicle_attitude``, FRD → NED), GNSS position
 and UTC, battery current and throttle, all resampled onto the magnetometer's stamps
 (:mod:`rumbo.io.resample`), the vehicle's identity in ``metadata``, and the EKF's health
@@ -24,10 +24,10 @@ import os
 
 import numpy as np
 
-from ..._optional import require
-from ...errors import FileFormatError, one_line
-from ..log import SensorLog
-from ..resample import timed_log, with_estimator_health
+from ...._optional import require
+from ....errors import FileFormatError, one_line
+from ...log import SensorLog
+from ...resample import timed_log, with_estimator_health
 from . import topics
 
 __all__ = ["read_ulog", "ulog_instances", "TOPICS"]

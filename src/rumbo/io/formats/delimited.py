@@ -36,11 +36,11 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from ..errors import FileFormatError
-from .atomic import open_atomic, read_text
-from .columns import GROUPS, is_unit, resolve_columns
-from .fields import log_from_columns
-from .log import SensorLog, signal_columns
+from ...errors import FileFormatError
+from ..atomic import open_atomic, read_text
+from ..columns import GROUPS, is_unit, resolve_columns
+from ..fields import log_from_columns
+from ..log import SensorLog, signal_columns
 
 __all__ = [
     "read_delimited",

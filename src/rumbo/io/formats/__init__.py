@@ -8,7 +8,7 @@ import re
 from collections.abc import Callable
 from pathlib import Path
 
-from ..errors import FileFormatError
+from ...errors import FileFormatError
 
 __all__ = ["FORMATS", "EXTENSIONS", "detect_format", "reader", "sniff"]
 

@@ -14,7 +14,7 @@ board's own ``Cal1:``/``Cal2:`` echo lines are not samples (``ValueError``).
 
 from __future__ import annotations
 
-from .lines import Sample, parse_numbers
+from ..lines import Sample, parse_numbers
 
 __all__ = ["parse_motioncal_line", "EXAMPLE", "MOTIONCAL_UNITS", "COUNTS_PER_UT", "COUNTS_PER_G", "COUNTS_PER_DPS"]
 

@@ -21,8 +21,8 @@ import os
 
 import numpy as np
 
-from .lines import Sample, parse_numbers, read_lines
-from .log import SensorLog
+from ..lines import Sample, parse_numbers, read_lines
+from ..log import SensorLog
 
 __all__ = ["parse_uquad_line", "read_uquad", "EXAMPLE", "GYROSCOPE_LSB_PER_DPS"]
 
