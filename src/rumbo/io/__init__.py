@@ -1,9 +1,10 @@
 """Reading logs and writing outputs. Every reader returns a :class:`SensorLog`.
 
-Formats: ``csv`` (CSV/TSV/whitespace text), ``mongoose`` (CKDevices Mongoose text),
-``uquad`` (uQuad raw tab-separated), ``hdf5`` (BROAD layout), ``ulog`` (PX4),
-``dataflash`` (ArduPilot ``.bin`` and text ``.log``) and ``ros2`` (rosbag2 folders,
-``.mcap``, ``.db3``). The heavy ones need an extra: ``pip install 'rumbo[ulog]'`` ...
+Formats, one reader each in :mod:`rumbo.io.formats`: ``csv`` (CSV/TSV/whitespace text),
+``mongoose`` (CKDevices Mongoose text), ``uquad`` (uQuad raw tab-separated), ``hdf5``
+(BROAD layout), ``ulog`` (PX4), ``dataflash`` (ArduPilot ``.bin`` and text ``.log``) and
+``ros2`` (rosbag2 folders, ``.mcap``, ``.db3``). The heavy ones need an extra:
+``pip install 'rumbo[ulog]'`` ...
 """
 
 from __future__ import annotations

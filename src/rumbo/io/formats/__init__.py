@@ -1,4 +1,15 @@
-"""Which reader reads a file: the ``format`` given, else the extension, else the first bytes."""
+"""One reader per log format, and which reader reads a file.
+
+Each module or package here reads one format into a :class:`~rumbo.io.log.SensorLog`:
+:mod:`~rumbo.io.formats.delimited` (CSV/TSV/whitespace text),
+:mod:`~rumbo.io.formats.mongoose`, :mod:`~rumbo.io.formats.uquad`,
+:mod:`~rumbo.io.formats.motioncal` (a serial line format, for live capture),
+:mod:`~rumbo.io.formats.hdf5`, :mod:`~rumbo.io.formats.ulog`,
+:mod:`~rumbo.io.formats.dataflash` and :mod:`~rumbo.io.formats.ros2`. This module picks
+the reader: the ``format`` given, else the first bytes, else the extension; readers are
+imported only when used. The plumbing they share (units, frames, resampling, atomic
+reads) stays in :mod:`rumbo.io`.
+"""
 
 from __future__ import annotations
 
