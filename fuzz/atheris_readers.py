@@ -11,7 +11,7 @@ libFuzzer. The work folder is ``build/atheris/FORMAT``: its ``corpus`` starts fr
 format's valid seed (and keeps what earlier runs found), and a failing input is saved
 there as ``crash-*``. rumbo and the parsing libraries' Python code (pyulog, pymavlink,
 h5py's Python layer, rosbags) are instrumented, so libFuzzer keeps the inputs that reach
-new branches — the hypothesis fuzzers of ``tests/test_fuzz_readers.py`` mutate the seeds
+new branches — the hypothesis fuzzers of ``tests/io/test_fuzz_readers.py`` mutate the seeds
 blindly. The property is theirs: a SensorLog of finite (N, 3) samples with well-formed signals
 beside them (``fuzz_support.check_signals_shape``) or a RumboError with a one-line
 message, no numpy warning, within the time limit of :mod:`rumbo.io.bounded` (lowered to
@@ -59,7 +59,7 @@ def main() -> None:
     seeds = build_seeds()
     if name not in seeds:
         sys.exit(f"usage: atheris_readers.py FORMAT [libFuzzer options]; FORMAT is one of {', '.join(seeds)}")
-    rumbo.io.bounded.BASE_SECONDS = 0.5  # as in tests/test_fuzz_readers.py: a healthy seed reads in 30 ms
+    rumbo.io.bounded.BASE_SECONDS = 0.5  # as in tests/io/test_fuzz_readers.py: a healthy seed reads in 30 ms
     folder = ROOT / "build" / "atheris" / name
     corpus = folder / "corpus"
     corpus.mkdir(parents=True, exist_ok=True)
