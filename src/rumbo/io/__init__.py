@@ -1,9 +1,10 @@
 """Reading logs and writing outputs. Every reader returns a :class:`SensorLog`.
 
-Formats: ``csv`` (CSV/TSV/whitespace text), ``mongoose`` (CKDevices Mongoose text),
-``uquad`` (uQuad raw tab-separated), ``hdf5`` (BROAD layout), ``ulog`` (PX4),
-``dataflash`` (ArduPilot ``.bin`` and text ``.log``) and ``ros2`` (rosbag2 folders,
-``.mcap``, ``.db3``). The heavy ones need an extra: ``pip install 'rumbo[ulog]'`` ...
+Formats, one reader each in :mod:`rumbo.io.formats`: ``csv`` (CSV/TSV/whitespace text),
+``mongoose`` (CKDevices Mongoose text), ``uquad`` (uQuad raw tab-separated), ``hdf5``
+(BROAD layout), ``ulog`` (PX4), ``dataflash`` (ArduPilot ``.bin`` and text ``.log``) and
+``ros2`` (rosbag2 folders, ``.mcap``, ``.db3``). The heavy ones need an extra:
+``pip install 'rumbo[ulog]'`` ...
 """
 
 from __future__ import annotations
@@ -18,9 +19,9 @@ from typing import Any
 
 from ..errors import FileFormatError
 from .bounded import time_limit
-from .delimited import STDIN, format_delimited, log_columns, read_delimited, write_delimited
 from .fields import GYROSCOPE_UNITS
 from .formats import EXTENSIONS, FORMATS, detect_format, reader, sniff
+from .formats.delimited import STDIN, format_delimited, log_columns, read_delimited, write_delimited
 from .frames import TEXT_FORMATS, check_body_frame, in_body_frame
 from .log import SensorLog, join_logs
 from .sensitivity import PARTS, parse_units
