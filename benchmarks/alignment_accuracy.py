@@ -26,7 +26,7 @@ from rumbo.assess.angle_errors import angle_errors
 from rumbo.earth.geomag import field
 from rumbo.fit import EllipsoidCalibrator
 from rumbo.fit.alignment import align_to_gravity
-from rumbo.fit.known_poses import OrientationCalibrator
+from rumbo.fit.known_orientations import OrientationCalibrator
 from rumbo.orientation.heading import tilt_compensated
 from rumbo.sim import Accelerometer, Magnetometer, simulate_recording
 

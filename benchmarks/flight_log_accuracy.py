@@ -31,7 +31,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 from rumbo.assess.world_field import world_field  # noqa: E402
 from rumbo.earth.geomag import field as geomagnetic_field  # noqa: E402
 from rumbo.fit.deviation import fit_deviation  # noqa: E402
-from rumbo.fit.known_poses import OrientationCalibrator  # noqa: E402
+from rumbo.fit.known_orientations import OrientationCalibrator  # noqa: E402
 from rumbo.io import SensorLog, read_log  # noqa: E402
 from rumbo.orientation.heading import level_heading  # noqa: E402
 from rumbo.pipeline import EarthField, Settings, calibrate, deviation_card  # noqa: E402

@@ -20,10 +20,10 @@ from heading import best_of  # benchmarks/heading.py: the same best-of-N timer
 
 from rumbo import plot
 from rumbo.assess.quality import assess
-from rumbo.demo import run_demo
 from rumbo.fit import EllipsoidCalibrator
 from rumbo.pipeline import calibrate
 from rumbo.report import build_report
+from rumbo.seed_study import run_demo
 
 
 def main() -> None:

@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from rumbo.assess.numbers import rows
+from rumbo.assess.reported_numbers import rows
 from rumbo.assess.trust import assess_calibration, assess_fit, needs_advice
 from rumbo.cli import main
 from rumbo.errors import InputError

@@ -218,7 +218,7 @@ def test_demo_tells_the_seeds_story():
     """The demo's four calibrations behave as the physics says: the ellipsoid alone keeps the
     sensor's 3.3° mounting error (Cholesky adds more), known poses and gravity alignment remove
     it; the heading bias at the table poses follows."""
-    from rumbo.demo import run_demo
+    from rumbo.seed_study import run_demo
 
     result = run_demo()
     rotation = {fit.name: fit.rotation_from_truth_deg for fit in result.fits}

@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 from rumbo.errors import DegenerateDataError, InputError, RumboError
 from rumbo.fit.interference import InterferenceCalibrator
 from rumbo.fit.interference_estimate import MAX_STD_PERCENT, require_identifiable
-from rumbo.fit.known_poses import OrientationCalibrator, attitudes_from_euler
+from rumbo.fit.known_orientations import OrientationCalibrator, attitudes_from_euler
 from rumbo.io import SensorLog
 from rumbo.pipeline import Settings, calibrate
 from rumbo.sim import SEED_TABLE_POSES_DEG, Magnetometer, Motors, simulate_recording, tumbling

@@ -20,7 +20,7 @@ from rumbo.assess.world_field import world_field
 from rumbo.cli import main
 from rumbo.earth.geomag import field as geomagnetic_field
 from rumbo.errors import InputError
-from rumbo.fit.known_poses import OrientationCalibrator
+from rumbo.fit.known_orientations import OrientationCalibrator
 from rumbo.io import SensorLog, read_log
 from rumbo.model import Calibration
 from rumbo.pipeline import EarthField, Settings, calibrate

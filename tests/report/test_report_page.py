@@ -11,7 +11,7 @@ import pytest
 pytest.importorskip("matplotlib")
 pytest.importorskip("html5lib")
 
-from rumbo.assess.numbers import NUMBERS  # noqa: E402
+from rumbo.assess.reported_numbers import NUMBERS  # noqa: E402
 from rumbo.errors import RumboError  # noqa: E402
 from rumbo.export import EXPORTERS  # noqa: E402
 from rumbo.pipeline import judge  # noqa: E402

@@ -23,7 +23,7 @@ class Limit:
     higher_is_better: bool = False
 
 
-#: Every graded number, by its key in :mod:`rumbo.assess.numbers`.
+#: Every graded number, by its key in :mod:`rumbo.assess.reported_numbers`.
 LIMITS = {
     # share of the sphere of field directions holding samples
     "coverage_fraction": Limit(0.65, 0.40, higher_is_better=True),

@@ -98,9 +98,9 @@ class Quality:
     interference: Any = None
 
     def to_dict(self) -> dict[str, Any]:
-        """Every number (:data:`rumbo.assess.numbers.NUMBERS`), the verdict and warnings, and
+        """Every number (:data:`rumbo.assess.reported_numbers.NUMBERS`), the verdict and warnings, and
         the trust report's findings."""
-        from .numbers import document  # the table reads Quality; imported here to keep one direction
+        from .reported_numbers import document  # the table reads Quality; imported here to keep one direction
 
         out = document(self)
         out["verdict"] = self.verdict

@@ -90,7 +90,7 @@ class TrustReport:
     withheld: str | None = None
 
     def to_dict(self) -> dict[str, Any]:
-        """What is not a number of :data:`rumbo.assess.numbers.NUMBERS`: the findings and the choices."""
+        """What is not a number of :data:`rumbo.assess.reported_numbers.NUMBERS`: the findings and the choices."""
         return {
             "diagnostics": [finding.to_dict() for finding in self.findings],
             "method_choice": self.method_choice.to_dict() if self.method_choice else None,

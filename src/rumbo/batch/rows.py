@@ -12,7 +12,7 @@ The columns (docs/batch.md lists them):
 - **the calibration**: ``method``, ``hard_iron_offset_x..z``, ``soft_iron_matrix_xx..zz``,
   ``field_strength``, ``units``, ``raw_units``, and ``field_radius`` / ``field_radius_std``
   (the raw field's strength, the fitted ellipsoid's geometric-mean radius, and its standard error);
-- **every reported number** of :data:`rumbo.assess.numbers.NUMBERS`, named by its JSON key with
+- **every reported number** of :data:`rumbo.assess.reported_numbers.NUMBERS`, named by its JSON key with
   ``_`` for ``.`` and a vector spread over ``_x``, ``_y``, ``_z`` (``uncertainty_offset_std_x``), so
   a number added to that table appears here by itself;
 - **the site**: ``wmm_field_ut``, ``wmm_inclination_deg``, ``wmm_declination_deg`` and
@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from ..assess.numbers import NUMBERS
+from ..assess.reported_numbers import NUMBERS
 from ..conventions import FIELD_UNITS, unit_scale
 from ..errors import RumboError
 from ..io import SensorLog

@@ -10,11 +10,11 @@ from pathlib import Path
 import numpy as np
 
 from .._optional import MissingExtraError, require
-from ..demo import DEMO_SITE, DemoResult, run_demo
 from ..errors import OutputError
 from ..io import write_delimited
 from ..io.atomic import open_atomic, write_text_atomic
 from ..pipeline import Result
+from ..seed_study import DEMO_SITE, DemoResult, run_demo
 from .commands import add_command
 from .common import add_force_argument, check_outputs, json_text
 from .progress import ProgressBar, add_quiet_argument

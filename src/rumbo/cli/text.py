@@ -6,8 +6,8 @@ from typing import Any
 
 import numpy as np
 
-from ..assess.numbers import text_lines
 from ..assess.quality import Quality
+from ..assess.reported_numbers import text_lines
 from ..model import Calibration
 
 __all__ = ["format_calibration", "format_quality", "format_orientations", "format_alignment"]
@@ -45,7 +45,7 @@ def format_calibration(calibration: Calibration) -> str:
 
 
 def format_quality(quality: Quality, raw_units: str = "counts") -> str:
-    """Every number that applies (:data:`rumbo.assess.numbers.NUMBERS`), what ``--method auto``
+    """Every number that applies (:data:`rumbo.assess.reported_numbers.NUMBERS`), what ``--method auto``
     chose, the verdict and the warnings."""
     lines = []
     trust = quality.trust

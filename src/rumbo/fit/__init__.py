@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from .base import BaseCalibrator
 from .ellipsoid import EllipsoidCalibrator
-from .known_poses import OrientationCalibrator
+from .known_orientations import OrientationCalibrator
 from .models import MODEL_NAMES, MODELS, Model, make_calibrator, model
 from .moments import DesignMoments
 from .sphere import SphereCalibrator

@@ -31,8 +31,8 @@ from ..errors import DegenerateDataError, InputError
 from ..model import Calibration
 from ._geometry import angle_between, axis_angle, covariance, uncertainty_deg, unit
 from .joint import refine_jointly
-from .known_poses import attitudes_from_euler
-from .static import check_accelerometer, static_mask
+from .known_orientations import attitudes_from_euler
+from .rest import check_accelerometer, static_mask
 
 __all__ = ["Alignment", "align_to_gravity", "align_to_poses", "static_mask", "check_accelerometer", "MIN_STATIC"]
 

@@ -30,7 +30,7 @@ from ..errors import DegenerateDataError
 from ..model import Calibration
 from ._geometry import angle_between, unit
 from .alignment import MIN_STATIC, Alignment, align_to_gravity
-from .static import static_mask
+from .rest import static_mask
 
 __all__ = ["AlignmentCheck", "check_gravity_alignment", "FOLDS", "MAX_UNCERTAINTY_DEG", "MIN_HELD_OUT"]
 

@@ -39,7 +39,7 @@ from ..errors import DegenerateDataError, ImplausibleResultError, InputError
 from ._geometry import angle_between, unit
 from .base import MIN_SAMPLES
 from .models import MODELS, make_calibrator
-from .static import static_mask
+from .rest import static_mask
 from .uncertainty import fit_uncertainty
 
 __all__ = [

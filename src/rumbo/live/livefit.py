@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from ..assess.coverage import DEFAULT_CELLS, SphereCells
-from ..assess.numbers import rows
+from ..assess.reported_numbers import rows
 from ..errors import RumboError, one_line
 from ..fit.base import MIN_SAMPLES
 from ..fit.select import MethodChoice

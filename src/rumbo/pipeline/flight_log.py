@@ -4,7 +4,7 @@ residuals show.
 
 A vehicle that cannot be tumbled (a heavy rover, a boat, a large multicopter) logs its
 attitude — the autopilot's estimator, aided by GPS — and its position. Those attitudes are
-the seed's known orientations (:class:`~rumbo.fit.known_poses.OrientationCalibrator`) and
+the seed's known orientations (:class:`~rumbo.fit.known_orientations.OrientationCalibrator`) and
 the World Magnetic Model at the logged position and date is the field they see.
 
 **Yaw and true north.** An autopilot's yaw is relative to true north when its estimator
@@ -39,7 +39,7 @@ import numpy as np
 from ..conventions import wrap180
 from ..earth.geomag import field as geomagnetic_field
 from ..errors import InputError
-from ..fit.known_poses import OrientationCalibrator, attitudes_from_euler
+from ..fit.known_orientations import OrientationCalibrator, attitudes_from_euler
 from ..io import SensorLog
 from ..io.log import ESTIMATED_ATTITUDE_COLUMNS, REFERENCE_ATTITUDE_COLUMNS
 from ..io.resample import ESTIMATOR_HEALTH

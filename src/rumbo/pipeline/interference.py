@@ -32,11 +32,11 @@ import dataclasses
 import numpy as np
 
 from ..assess.interference import interference_report, with_interference
-from ..assess.numbers import document
+from ..assess.reported_numbers import document
 from ..errors import InputError, RumboError
 from ..fit.interference import InterferenceCalibrator
 from ..fit.interference_estimate import InterferenceEstimate, orientation_estimate, require_identifiable
-from ..fit.known_poses import OrientationCalibrator
+from ..fit.known_orientations import OrientationCalibrator
 from ..io import SensorLog
 from ..model import Calibration
 from .result import Result

@@ -22,11 +22,11 @@ from ..errors import DegenerateDataError, InputError, RumboError
 from ..fit.alignment import Alignment, align_to_poses
 from ..fit.alignment_check import AlignmentCheck, check_gravity_alignment
 from ..fit.base import with_sensitivity
-from ..fit.known_poses import OrientationCalibrator
+from ..fit.known_orientations import OrientationCalibrator
 from ..fit.models import MODELS, model
 from ..fit.moments import DesignMoments
+from ..fit.rest import check_accelerometer
 from ..fit.select import MethodChoice, choose_method, simplicity
-from ..fit.static import check_accelerometer
 from ..io import SensorLog, in_units_of
 from ..model import Calibration
 from .flight_log import POSE_COLUMNS, attitude_summary, attitude_weights, body_rates, field_of_log, logged_poses

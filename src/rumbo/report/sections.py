@@ -6,9 +6,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..assess.numbers import rows as number_rows
 from ..assess.quality import Quality
 from ..assess.reference import ReferenceAnalysis
+from ..assess.reported_numbers import rows as number_rows
 from ..conventions import wrap180
 from ..errors import RumboError
 from ..export import EXPORTERS

@@ -9,7 +9,7 @@ from scipy.spatial.transform import Rotation
 from rumbo import OrientationCalibrator
 from rumbo.data import demo_path
 from rumbo.errors import DegenerateDataError, InputError, NotFittedError
-from rumbo.fit.known_poses import attitudes_from_euler
+from rumbo.fit.known_orientations import attitudes_from_euler
 from rumbo.io import read_log
 from rumbo.model import Calibration
 from rumbo.sim import SEED_MAGNETOMETER, SEED_TABLE_POSES_DEG, Magnetometer, seed_table_positions, simulate_recording

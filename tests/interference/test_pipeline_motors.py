@@ -11,7 +11,7 @@ import pytest
 
 from rumbo.assess.interference import interference_report
 from rumbo.errors import DegenerateDataError, InputError
-from rumbo.fit.known_poses import attitudes_from_euler
+from rumbo.fit.known_orientations import attitudes_from_euler
 from rumbo.io import SensorLog
 from rumbo.model import Calibration
 from rumbo.pipeline import EarthField, Settings, calibrate, judge

@@ -1,4 +1,4 @@
-"""One table per number (rumbo.assess.numbers) and one grading table (rumbo.assess.grading)."""
+"""One table per number (rumbo.assess.reported_numbers) and one grading table (rumbo.assess.grading)."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ import pytest
 
 from rumbo import Calibration
 from rumbo.assess.grading import LIMITS, VERDICTS, grade
-from rumbo.assess.numbers import INTERFERENCE_NUMBERS, NUMBERS, document, rows, text_lines
 from rumbo.assess.quality import assess
+from rumbo.assess.reported_numbers import INTERFERENCE_NUMBERS, NUMBERS, document, rows, text_lines
 from rumbo.io import SensorLog
 from rumbo.pipeline import Settings, calibrate, judge
 from rumbo.report.sections import what_to_do
