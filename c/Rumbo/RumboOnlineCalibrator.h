@@ -35,8 +35,8 @@
 /**
  * @brief Samples held in the calibrator before their monomials join the block sums and
  * their directions the coverage, all at once: the update is then loops over the buffered
- * samples that the compiler vectorises (see RUMBO_ONLINE_CALIBRATOR_VECTORISED in the .c
- * file for targets where it does not). A multiple of 4 that divides
+ * samples that the compiler vectorises (see RUMBO_ONLINE_CALIBRATOR_VECTORISED in RumboMoments.h
+ * for targets where it does not). A multiple of 4 that divides
  * RUMBO_ONLINE_CALIBRATOR_BLOCK_SIZE.
  */
 #define RUMBO_ONLINE_CALIBRATOR_BUFFER_SIZE (RUMBO_COVERAGE_BATCH_SIZE)

@@ -28,7 +28,15 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 C_DIR = ROOT / "c"
 FIRMWARE = C_DIR / "firmware"
 LIBRARY = sorted((C_DIR / "Rumbo").glob("*.c"))
-ONLINE_PARTS = ("RumboOnlineCalibrator", "RumboLinearAlgebra", "RumboCoverage")
+ONLINE_PARTS = (
+    "RumboOnlineCalibrator",
+    "RumboMoments",
+    "RumboEllipsoid",
+    "RumboAls",
+    "RumboQuadric",
+    "RumboLinearAlgebra",
+    "RumboCoverage",
+)
 WARNINGS = [
     "-std=c99",
     "-Wall",
