@@ -44,7 +44,12 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 FIELD_UT = float(np.linalg.norm(MONTEVIDEO_2012_FIELD_NED_UT))
 HARD_IRON = np.array([12.0, -30.0, 7.5])
 COVERAGES = {"sphere": ("sphere", 180.0), "vehicle ±30°": ("vehicle", 30.0), "rover ±10°": ("vehicle", 10.0)}
-FLAGS = ["-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic", "-Wconversion", "-Wdouble-promotion", "-Werror"]
+# The strict warnings of c/strict-warnings.txt (one flag a line), as the library is built everywhere.
+FLAGS = [
+    "-std=c99",
+    "-O2",
+    *(line.strip() for line in (ROOT / "c" / "strict-warnings.txt").read_text().splitlines() if line.startswith("-")),
+]
 
 
 def build(directory: pathlib.Path) -> pathlib.Path:

@@ -10,7 +10,9 @@ set(CMAKE_C_STANDARD 99)
 set(CMAKE_C_STANDARD_REQUIRED ON)
 set(CMAKE_C_EXTENSIONS OFF)
 
-set(RUMBO_WARNINGS -Wall -Wextra -Wpedantic -Wconversion -Wdouble-promotion -Wshadow -Wstrict-prototypes -Werror)
+# The strict warnings: c/strict-warnings.txt, one flag a line (the scripts and tests read it too).
+file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/strict-warnings.txt RUMBO_WARNINGS REGEX "^-")
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/strict-warnings.txt)
 if(RUMBO_SANITIZE)
     set(RUMBO_SANITIZERS -fsanitize=address,undefined,float-divide-by-zero,float-cast-overflow -fno-sanitize-recover=all -fno-omit-frame-pointer)
 endif()

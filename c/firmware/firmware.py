@@ -37,16 +37,10 @@ ONLINE_PARTS = (
     "RumboLinearAlgebra",
     "RumboCoverage",
 )
+# The strict warnings of c/strict-warnings.txt (one flag a line), which CMake and the tests read too.
 WARNINGS = [
     "-std=c99",
-    "-Wall",
-    "-Wextra",
-    "-Wpedantic",
-    "-Wconversion",
-    "-Wdouble-promotion",
-    "-Wshadow",
-    "-Wstrict-prototypes",
-    "-Werror",
+    *(line.strip() for line in (C_DIR / "strict-warnings.txt").read_text().splitlines() if line.startswith("-")),
 ]
 KINDS = ("apply", "heading", "triad", "coverage", "online")
 TIMED = (

@@ -17,6 +17,8 @@ import subprocess
 
 import pytest
 
+from support.c_support import STRICT_WARNINGS
+
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 CORE = pathlib.Path("/usr/share/arduino/hardware/arduino/avr")
 MCU_FLAGS = [
@@ -28,17 +30,6 @@ MCU_FLAGS = [
     "-Os",
     "-ffunction-sections",
     "-fdata-sections",
-]
-STRICT_C = [
-    "-std=c99",
-    "-Wall",
-    "-Wextra",
-    "-Wpedantic",
-    "-Wconversion",
-    "-Wdouble-promotion",
-    "-Wshadow",
-    "-Wstrict-prototypes",
-    "-Werror",
 ]
 # The IDE's flags for the core (platform.txt: warnings off, -fpermissive), without -flto.
 # Debian's gcc-avr 5.4 defines no DECIMAL_DIG in C++, which WString.cpp of core 1.8.7 uses:
@@ -152,7 +143,7 @@ def test_example_builds_for_the_atmega328p(library, core, sketch, tmp_path):
     objects = list(core)
     for source in sorted((library / "src").glob("*.c")):  # the library as C99 with every strict warning an error
         obj = tmp_path / f"{source.stem}.o"
-        _run(["avr-gcc", *MCU_FLAGS, *STRICT_C, "-I", str(library / "src"), "-c", str(source), "-o", str(obj)])
+        _run(["avr-gcc", *MCU_FLAGS, *STRICT_WARNINGS, "-I", str(library / "src"), "-c", str(source), "-o", str(obj)])
         objects.append(obj)
     folder = library / "examples" / sketch
     program = (

@@ -12,18 +12,12 @@ import pytest
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 C_DIR = ROOT / "c"
 LIBRARY_SOURCES = sorted((C_DIR / "Rumbo").glob("*.c"))
-STRICT_FLAGS = [
+# c/strict-warnings.txt: the one list of strict warnings (CMake and c/firmware/firmware.py read it too).
+STRICT_WARNINGS = [
     "-std=c99",
-    "-Wall",
-    "-Wextra",
-    "-Wpedantic",
-    "-Wconversion",
-    "-Wdouble-promotion",
-    "-Wshadow",
-    "-Wstrict-prototypes",
-    "-Werror",
-    "-O2",
+    *(line.strip() for line in (C_DIR / "strict-warnings.txt").read_text().splitlines() if line.startswith("-")),
 ]
+STRICT_FLAGS = [*STRICT_WARNINGS, "-O2"]
 
 
 def compiler() -> str:
