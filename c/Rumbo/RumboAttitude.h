@@ -1,6 +1,7 @@
 /**
  * @file RumboAttitude.h
- * @brief Attitude from gravity and field (TRIAD), the port of rumbo.attitude.triad.
+ * @brief Attitude from gravity and field (TRIAD), the port of
+ * rumbo.orientation.attitude.triad.
  */
 
 #ifndef RUMBO_ATTITUDE_H

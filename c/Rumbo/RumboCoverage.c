@@ -1,7 +1,7 @@
 /**
  * @file RumboCoverage.c
  * @brief Which of the 100 equal-area cells of the sphere of directions hold a sample: the
- * port of rumbo.coverage.SphereCells(100), one bit per cell.
+ * port of rumbo.assess.coverage.SphereCells(100), one bit per cell.
  */
 
 //------------------------------------------------------------------------------
@@ -123,7 +123,8 @@ static inline void Mark(RumboCoverage *const coverage, const int cell) {
 }
 
 /**
- * @brief Cell (0 … 99) of a direction, numbered as rumbo.coverage.SphereCells(100).index.
+ * @brief Cell (0 … 99) of a direction, numbered as
+ * rumbo.assess.coverage.SphereCells(100).index.
  * @param direction Any non-zero vector.
  * @return The cell, or -1 for a zero or non-finite vector.
  */
@@ -187,7 +188,7 @@ int RumboCoverageOccupiedCells(const RumboCoverage *const coverage) {
 }
 
 /**
- * @brief Returns the fraction of occupied cells (rumbo.coverage.coverage_fraction).
+ * @brief Returns the fraction of occupied cells (rumbo.assess.coverage.coverage_fraction).
  * @param coverage Coverage.
  */
 float RumboCoverageFraction(const RumboCoverage *const coverage) {

@@ -1,7 +1,7 @@
 /**
  * @file RumboCoverage.h
  * @brief Which of the 100 equal-area cells of the sphere of directions hold a sample: the
- * port of rumbo.coverage.SphereCells(100), one bit per cell.
+ * port of rumbo.assess.coverage.SphereCells(100), one bit per cell.
  */
 
 #ifndef RUMBO_COVERAGE_H
@@ -16,7 +16,7 @@
 // Definitions
 
 /**
- * @brief Cells of the partition (rumbo.coverage.DEFAULT_CELLS): about 20° across each.
+ * @brief Cells of the partition (rumbo.assess.coverage.DEFAULT_CELLS): about 20° across each.
  */
 #define RUMBO_COVERAGE_NUMBER_OF_CELLS (100)
 

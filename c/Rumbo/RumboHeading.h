@@ -1,6 +1,6 @@
 /**
  * @file RumboHeading.h
- * @brief Tilt-compensated heading, the port of rumbo.heading.tilt_compensated.
+ * @brief Tilt-compensated heading, the port of rumbo.orientation.heading.tilt_compensated.
  */
 
 #ifndef RUMBO_HEADING_H

@@ -1,6 +1,6 @@
 /*
  * rumbo._kernels: the one-pass moment kernel behind rumbo.fit.accumulate, and the
- * heading kernel behind rumbo.heading.axis_heading.
+ * heading kernel behind rumbo.orientation.heading.axis_heading.
  *
  * moments(buffer, sx, sy, sz, inverse_scale) reads an N x 3 C-contiguous float64 buffer
  * once and returns (sums, largest): the 35 sums of the monomials of degree 0..4 of
@@ -141,15 +141,15 @@ static PyObject *moments(PyObject *self, PyObject *args) {
     return Py_BuildValue("(Nd)", sums, largest);
 }
 
-/* ---- heading of a body axis u (rumbo.heading.axis_heading) ----------------------------
+/* ---- heading of a body axis u (rumbo.orientation.heading.axis_heading) ----------------
  * down = -a/|a|, east = (down x m/|m|)/|...|, north = east x down, heading = atan2(east.u,
  * north.u) in degrees + declination (computed without the normalisations), wrapped to
  * [0, 360) as numpy's mod does. The kernel decides only the clear cases: a sample within a
- * relative CLEAR of a degeneracy threshold of rumbo.observations.level_frame or of the
- * elevation limit, or nearly vertical or nearly parallel to the field (where rounding, not
- * the data, sets the heading), or whose squares could under- or overflow, gets NaN and is
- * counted; the caller then redoes the whole call with numpy (the oracle), which decides such
- * samples and names the reasons. So the two paths flag the same samples. */
+ * relative CLEAR of a degeneracy threshold of rumbo.orientation.level_frame.level_frame or
+ * of the elevation limit, or nearly vertical or nearly parallel to the field (where
+ * rounding, not the data, sets the heading), or whose squares could under- or overflow,
+ * gets NaN and is counted; the caller then redoes the whole call with numpy (the oracle),
+ * which decides such samples and names the reasons. So the two paths flag the same samples. */
 #define CLEAR 1e-9
 #define TINY_SQUARE 1e-100 /* |v|^2 in [TINY_SQUARE, HUGE_SQUARE]: no product below under- or overflows */
 #define HUGE_SQUARE 1e100
