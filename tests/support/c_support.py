@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import ctypes
 import os
 import pathlib
+import re
 import shutil
 import subprocess
 
@@ -28,11 +30,14 @@ def compiler() -> str:
     pytest.skip("no C compiler (cc, gcc or clang) on PATH")
 
 
-def build(sources: list[pathlib.Path], output: pathlib.Path, *, include: list[pathlib.Path] = ()) -> pathlib.Path:
-    """Compile ``sources`` with the library and the strict warnings into ``output``."""
+def build(
+    sources: list[pathlib.Path], output: pathlib.Path, *, include: list[pathlib.Path] = (), flags: list[str] = ()
+) -> pathlib.Path:
+    """Compile ``sources`` with the library and the strict warnings (and ``flags``) into ``output``."""
     command = [
         compiler(),
         *STRICT_FLAGS,
+        *flags,
         *(f"-I{path}" for path in include),
         "-I",
         str(C_DIR / "Rumbo"),
@@ -45,3 +50,56 @@ def build(sources: list[pathlib.Path], output: pathlib.Path, *, include: list[pa
     completed = subprocess.run(command, capture_output=True, text=True)
     assert completed.returncode == 0, f"compilation failed:\n{completed.stderr}"
     return output
+
+
+class Vector(ctypes.Structure):
+    """RumboVector (a union of float[3] and x, y, z: the same three floats)."""
+
+    _fields_ = [("x", ctypes.c_float), ("y", ctypes.c_float), ("z", ctypes.c_float)]
+
+
+class Calibration(ctypes.Structure):
+    """RumboCalibration."""
+
+    _fields_ = [("hard_iron_offset", ctypes.c_float * 3), ("soft_iron_matrix", (ctypes.c_float * 3) * 3)]
+
+
+# RumboResult, in the order of c/Rumbo/RumboResult.h (the vectors name them without the prefix).
+RESULTS = re.findall(
+    r"RumboResult(\w+)[ ,=]", (C_DIR / "Rumbo" / "RumboResult.h").read_text().split("} RumboResult;")[0]
+)
+FRAME_NED = 0  # RumboFrameNed
+_SIZES = (
+    '#include "Rumbo.h"\nunsigned long RumboTestOnlineCalibratorSize(void) { return sizeof(RumboOnlineCalibrator); }\n'
+)
+
+
+def shared_library(directory: pathlib.Path) -> ctypes.CDLL:
+    """The library as a shared object (strict warnings, -O2) for ctypes, with the prototypes the tests call
+    and RumboTestOnlineCalibratorSize, sizeof(RumboOnlineCalibrator)."""
+    sizes = directory / "RumboTestSizes.c"
+    sizes.write_text(_SIZES)
+    library = ctypes.CDLL(str(build([sizes], directory / "libRumbo.so", flags=["-shared", "-fPIC"])))
+    pointer = ctypes.POINTER
+    prototypes = {
+        "RumboCalibrationApply": [pointer(Calibration), Vector, pointer(Vector)],
+        "RumboHeadingTiltCompensated": [Vector, Vector, ctypes.c_int, pointer(ctypes.c_float)],
+        "RumboHeadingTrue": [ctypes.c_float, ctypes.c_float, pointer(ctypes.c_float)],
+        "RumboAttitudeTriad": [Vector, Vector, ctypes.c_int, pointer(ctypes.c_float * 4)],
+        "RumboCoverageCell": [Vector],
+        "RumboOnlineCalibratorInitialise": [ctypes.c_void_p, Vector],
+        "RumboOnlineCalibratorAddSample": [ctypes.c_void_p, Vector],
+        "RumboOnlineCalibratorSolve": [ctypes.c_void_p, ctypes.c_float, pointer(Calibration)],
+        "RumboOnlineCalibratorSolveLiGriffiths": [ctypes.c_void_p, ctypes.c_float, pointer(Calibration)],
+        "RumboOnlineCalibratorSampleCount": [ctypes.c_void_p],
+        "RumboOnlineCalibratorCoverageFraction": [ctypes.c_void_p],
+        "RumboTestOnlineCalibratorSize": [],
+    }
+    for name, arguments in prototypes.items():
+        function = getattr(library, name)
+        function.argtypes = arguments
+        function.restype = ctypes.c_int
+    library.RumboOnlineCalibratorSampleCount.restype = ctypes.c_uint32
+    library.RumboOnlineCalibratorCoverageFraction.restype = ctypes.c_float
+    library.RumboTestOnlineCalibratorSize.restype = ctypes.c_ulong
+    return library
