@@ -510,10 +510,39 @@ def budgets(report: dict[str, dict]) -> list[dict]:
     return rows
 
 
+def state_size(target: dict, directory: pathlib.Path) -> int:
+    """sizeof(RumboOnlineCalibrator) on the target: the size of an object of that type, compiled
+    with the target's flags and read back from the symbol table."""
+    directory.mkdir(parents=True, exist_ok=True)
+    source = directory / "RumboStateSize.c"
+    source.write_text(
+        '#include "Rumbo.h"\nconst unsigned char rumboOnlineCalibratorState[sizeof(RumboOnlineCalibrator)] = {0};\n',
+        encoding="utf-8",
+    )
+    obj = directory / "RumboStateSize.o"
+    run(
+        [
+            *compiler(target),
+            *target["flags"],
+            "-Os",
+            *WARNINGS,
+            "-I",
+            str(C_DIR / "Rumbo"),
+            "-c",
+            str(source),
+            "-o",
+            str(obj),
+        ]
+    )
+    nm = "avr-nm" if target["family"] == "avr" else "arm-none-eabi-nm"
+    symbols = run([nm, "-S", str(obj)]).stdout
+    return int(re.search(r"^[0-9a-f]+ ([0-9a-f]+) \w rumboOnlineCalibratorState$", symbols, re.MULTILINE).group(1), 16)
+
+
 def online_fit_on(target: dict, sizes: dict, avr2560: dict | None) -> dict:
     """Whether the online calibrator fits an ATmega328P: its state, Solve's stack and its
     constant tables (in RAM on AVR) against 2 KB; its code against 32 KB."""
-    state = 484  # sizeof(RumboOnlineCalibrator) on AVR: 35 + 36 + 36 floats, 7 words, 3 coverage words
+    state = sizes["online_calibrator_state_bytes"]
     stack = sizes["stack_bytes"]["online_calibrator"]
     ram = sizes["ram_bytes"]["library"]
     need = state + stack + ram
@@ -535,8 +564,8 @@ def main(argv: list[str] | None = None) -> int:
     output = pathlib.Path(args.output).resolve()
     output.mkdir(parents=True, exist_ok=True)
     tools = {
-        "avr": ["avr-gcc", "avr-size", "avr-objdump", "pkg-config", "cc"],
-        "arm": ["arm-none-eabi-gcc", "arm-none-eabi-size", "qemu-system-arm"],
+        "avr": ["avr-gcc", "avr-size", "avr-nm", "avr-objdump", "pkg-config", "cc"],
+        "arm": ["arm-none-eabi-gcc", "arm-none-eabi-size", "arm-none-eabi-nm", "qemu-system-arm"],
     }
     chosen = args.targets.split(",")
     missing = sorted({tool for name in chosen for tool in tools[TARGETS[name]["family"]] if shutil.which(tool) is None})
@@ -580,6 +609,7 @@ def main(argv: list[str] | None = None) -> int:
             "failures": parsed["failures"][:20],
             "largest_error_over_tolerance": parsed["worst"],
             **{key: value for key, value in sizes.items()},
+            "online_calibrator_state_bytes": state_size(target, directory / "state"),
             "test_runner": {"flash_bytes": runner_flash, "ram_bytes": runner_ram},
             "cycles_unit": target["counter"],
             "cycles": parsed["timing"],
