@@ -258,10 +258,16 @@ def sections(target: dict, elf: pathlib.Path) -> tuple[int, int]:
     return flash, ram
 
 
+# Calls through a function pointer, which the disassembly does not name: Solve and
+# SolveLiGriffiths pass their quadric fit to RumboEllipsoidFit (the fits linked count).
+INDIRECT_CALLS = {"RumboEllipsoidFit": ("RumboAlsFitQuadric", "RumboQuadricFitLiGriffiths")}
+
+
 def stack_depth(target: dict, elf: pathlib.Path, directory: pathlib.Path, roots: list[str]) -> int:
     """Deepest stack of the roots' call trees: -fstack-usage frames along the calls in the
-    disassembly (libm's and libgcc's assembly routines have no .su entry and count 0; on
-    AVR each call also pushes a 2- or 3-byte return address, counted in)."""
+    disassembly and those of INDIRECT_CALLS (libm's and libgcc's assembly routines have no
+    .su entry and count 0; on AVR each call also pushes a 2- or 3-byte return address,
+    counted in)."""
     frames: dict[str, int] = {}
     for su in directory.glob("*.su"):
         for line in su.read_text().splitlines():
@@ -280,6 +286,9 @@ def stack_depth(target: dict, elf: pathlib.Path, directory: pathlib.Path, roots:
         match = pattern.search(line)
         if current and match and match.group(1) != current and "+" not in match.group(1):
             calls[current].add(match.group(1))
+    for caller, callees in INDIRECT_CALLS.items():
+        if caller in calls:
+            calls[caller].update(callee for callee in callees if callee in calls)
     address = 3 if target.get("mcu") == "atmega2560" else (2 if target["family"] == "avr" else 0)
 
     def depth(function: str, seen: frozenset) -> int:
