@@ -69,12 +69,14 @@ extern const unsigned char rumboMomentsExponents[RUMBO_ONLINE_CALIBRATOR_NUMBER_
 
 /**
  * @brief Index of the moment Σ y1^i y2^j y3^k in the exponents table: the moments of lower
- * degree d (the tetrahedral number d (d + 1) (d + 2) / 6: 0, 1, 4, 10, 20), then the place
- * within the degree. Inline, so that every file computes it without a table of its own.
+ * degree (0, 1, 4, 10, 20 for degree 0 to 4), then the place within the degree. Inline, and
+ * without a table (constant tables sit in RAM on AVR, one per file that inlines it) or a
+ * division (a library call on AVR).
  */
 static inline int RumboMomentsIndex(const int i, const int j, const int k) {
     const int degree = i + j + k;
-    return (degree * (degree + 1) * (degree + 2)) / 6 + ((degree - i) * (degree - i + 1)) / 2 + (degree - i - j);
+    const int lower = (degree < 2) ? degree : ((degree == 2) ? 4 : ((degree == 3) ? 10 : 20));
+    return lower + ((degree - i) * (degree - i + 1)) / 2 + (degree - i - j);
 }
 
 /**
