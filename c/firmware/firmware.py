@@ -28,17 +28,19 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 C_DIR = ROOT / "c"
 FIRMWARE = C_DIR / "firmware"
 LIBRARY = sorted((C_DIR / "Rumbo").glob("*.c"))
-ONLINE_PARTS = ("RumboOnlineCalibrator", "RumboLinearAlgebra", "RumboCoverage")
+ONLINE_PARTS = (
+    "RumboOnlineCalibrator",
+    "RumboMoments",
+    "RumboEllipsoid",
+    "RumboAls",
+    "RumboQuadric",
+    "RumboLinearAlgebra",
+    "RumboCoverage",
+)
+# The strict warnings of c/strict-warnings.txt (one flag a line), which CMake and the tests read too.
 WARNINGS = [
     "-std=c99",
-    "-Wall",
-    "-Wextra",
-    "-Wpedantic",
-    "-Wconversion",
-    "-Wdouble-promotion",
-    "-Wshadow",
-    "-Wstrict-prototypes",
-    "-Werror",
+    *(line.strip() for line in (C_DIR / "strict-warnings.txt").read_text().splitlines() if line.startswith("-")),
 ]
 KINDS = ("apply", "heading", "triad", "coverage", "online")
 TIMED = (
@@ -256,10 +258,16 @@ def sections(target: dict, elf: pathlib.Path) -> tuple[int, int]:
     return flash, ram
 
 
+# Calls through a function pointer, which the disassembly does not name: Solve and
+# SolveLiGriffiths pass their quadric fit to RumboEllipsoidFit (the fits linked count).
+INDIRECT_CALLS = {"RumboEllipsoidFit": ("RumboAlsFitQuadric", "RumboQuadricFitLiGriffiths")}
+
+
 def stack_depth(target: dict, elf: pathlib.Path, directory: pathlib.Path, roots: list[str]) -> int:
     """Deepest stack of the roots' call trees: -fstack-usage frames along the calls in the
-    disassembly (libm's and libgcc's assembly routines have no .su entry and count 0; on
-    AVR each call also pushes a 2- or 3-byte return address, counted in)."""
+    disassembly and those of INDIRECT_CALLS (libm's and libgcc's assembly routines have no
+    .su entry and count 0; on AVR each call also pushes a 2- or 3-byte return address,
+    counted in)."""
     frames: dict[str, int] = {}
     for su in directory.glob("*.su"):
         for line in su.read_text().splitlines():
@@ -278,6 +286,9 @@ def stack_depth(target: dict, elf: pathlib.Path, directory: pathlib.Path, roots:
         match = pattern.search(line)
         if current and match and match.group(1) != current and "+" not in match.group(1):
             calls[current].add(match.group(1))
+    for caller, callees in INDIRECT_CALLS.items():
+        if caller in calls:
+            calls[caller].update(callee for callee in callees if callee in calls)
     address = 3 if target.get("mcu") == "atmega2560" else (2 if target["family"] == "avr" else 0)
 
     def depth(function: str, seen: frozenset) -> int:
@@ -508,10 +519,39 @@ def budgets(report: dict[str, dict]) -> list[dict]:
     return rows
 
 
+def state_size(target: dict, directory: pathlib.Path) -> int:
+    """sizeof(RumboOnlineCalibrator) on the target: the size of an object of that type, compiled
+    with the target's flags and read back from the symbol table."""
+    directory.mkdir(parents=True, exist_ok=True)
+    source = directory / "RumboStateSize.c"
+    source.write_text(
+        '#include "Rumbo.h"\nconst unsigned char rumboOnlineCalibratorState[sizeof(RumboOnlineCalibrator)] = {0};\n',
+        encoding="utf-8",
+    )
+    obj = directory / "RumboStateSize.o"
+    run(
+        [
+            *compiler(target),
+            *target["flags"],
+            "-Os",
+            *WARNINGS,
+            "-I",
+            str(C_DIR / "Rumbo"),
+            "-c",
+            str(source),
+            "-o",
+            str(obj),
+        ]
+    )
+    nm = "avr-nm" if target["family"] == "avr" else "arm-none-eabi-nm"
+    symbols = run([nm, "-S", str(obj)]).stdout
+    return int(re.search(r"^[0-9a-f]+ ([0-9a-f]+) \w rumboOnlineCalibratorState$", symbols, re.MULTILINE).group(1), 16)
+
+
 def online_fit_on(target: dict, sizes: dict, avr2560: dict | None) -> dict:
     """Whether the online calibrator fits an ATmega328P: its state, Solve's stack and its
     constant tables (in RAM on AVR) against 2 KB; its code against 32 KB."""
-    state = 484  # sizeof(RumboOnlineCalibrator) on AVR: 35 + 36 + 36 floats, 7 words, 3 coverage words
+    state = sizes["online_calibrator_state_bytes"]
     stack = sizes["stack_bytes"]["online_calibrator"]
     ram = sizes["ram_bytes"]["library"]
     need = state + stack + ram
@@ -533,8 +573,8 @@ def main(argv: list[str] | None = None) -> int:
     output = pathlib.Path(args.output).resolve()
     output.mkdir(parents=True, exist_ok=True)
     tools = {
-        "avr": ["avr-gcc", "avr-size", "avr-objdump", "pkg-config", "cc"],
-        "arm": ["arm-none-eabi-gcc", "arm-none-eabi-size", "qemu-system-arm"],
+        "avr": ["avr-gcc", "avr-size", "avr-nm", "avr-objdump", "pkg-config", "cc"],
+        "arm": ["arm-none-eabi-gcc", "arm-none-eabi-size", "arm-none-eabi-nm", "qemu-system-arm"],
     }
     chosen = args.targets.split(",")
     missing = sorted({tool for name in chosen for tool in tools[TARGETS[name]["family"]] if shutil.which(tool) is None})
@@ -578,6 +618,7 @@ def main(argv: list[str] | None = None) -> int:
             "failures": parsed["failures"][:20],
             "largest_error_over_tolerance": parsed["worst"],
             **{key: value for key, value in sizes.items()},
+            "online_calibrator_state_bytes": state_size(target, directory / "state"),
             "test_runner": {"flash_bytes": runner_flash, "ram_bytes": runner_ram},
             "cycles_unit": target["counter"],
             "cycles": parsed["timing"],
