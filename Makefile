@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test live-test lint format fuzz bench venv clean data images vectors c-test c-bench firmware arduino
+.PHONY: demo test quick live-test lint format fuzz bench venv clean data images vectors c-test c-bench firmware arduino
 
 $(STAMP): pyproject.toml setup.py src/rumbo/_kernels.c
 	$(PYTHON) -m venv $(VENV)
@@ -21,6 +21,11 @@ demo: $(STAMP)
 # With a C compiler on PATH the compiled kernel (rumbo._kernels) must have been built and be in use.
 test: $(STAMP) lint c-test
 	RUMBO_REQUIRE_KERNEL=$$(command -v cc > /dev/null && echo 1 || echo 0) $(BIN)/python -m pytest -q --ignore=$(LIVE_BROWSER_TESTS)
+
+# The fast tier (under a minute): lint and every test but the slow modules (tests/conftest.py
+# SLOW_MODULES: C builds, servers, browsers, Dask, Monte Carlo and fuzz loops). make test runs all.
+quick: $(STAMP) lint
+	$(BIN)/python -m pytest -q -m "not slow" --ignore=$(LIVE_BROWSER_TESTS)
 
 # rumbo live's page in a real browser: Playwright driving Debian's /usr/bin/chromium (about a minute;
 # skipped without chromium, failed instead under RUMBO_REQUIRE_TOOLCHAINS=1). .ci/run runs it after make test.

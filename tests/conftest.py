@@ -1,4 +1,5 @@
-"""Shared fixtures: a seeded random generator and access to ../shared/data (skipped when absent)."""
+"""Shared fixtures: a seeded random generator and access to ../shared/data (skipped when absent);
+and the slow tier: the modules ``make quick`` leaves to ``make test``."""
 
 from __future__ import annotations
 
@@ -7,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
+from support.tiers import SLOW_MODULES
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -36,3 +39,11 @@ def shared_data():
         return path
 
     return locate
+
+
+def pytest_collection_modifyitems(config, items):
+    tests = Path(__file__).resolve().parent
+    for item in items:
+        path = Path(str(item.fspath)).resolve()
+        if path.is_relative_to(tests) and path.relative_to(tests).as_posix() in SLOW_MODULES:
+            item.add_marker(pytest.mark.slow)
