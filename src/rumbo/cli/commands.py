@@ -14,6 +14,7 @@ __all__ = ["COMMANDS", "ArgumentParser", "add_command"]
 
 #: Command name → its one-line help, in the order ``rumbo --help`` lists them.
 COMMANDS: dict[str, str] = {
+    "inspect": "show how a log is read and what it holds: format, columns, units, frame, rate, sensors",
     "fit": "fit a calibration to raw magnetometer (or accelerometer) samples",
     "apply": "calibrate the samples of a log with a calibration file",
     "compare": "compare two calibrations on the same log",

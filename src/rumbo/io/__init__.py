@@ -20,7 +20,7 @@ from typing import Any
 from ..errors import FileFormatError
 from .bounded import time_limit
 from .fields import GYROSCOPE_UNITS
-from .formats import EXTENSIONS, FORMATS, detect_format, reader, sniff
+from .formats import EXTENSIONS, FORMATS, detect_format, format_reason, reader, sniff
 from .formats.delimited import STDIN, format_delimited, log_columns, read_delimited, write_delimited
 from .frames import TEXT_FORMATS, check_body_frame, in_body_frame
 from .log import SensorLog, join_logs
@@ -131,11 +131,50 @@ def read_log(
             )
     with time_limit(path, name):
         log = function(path, columns, **options) if name == "csv" else function(path, **options)
+    read_units = (log.magnetometer_units, log.accelerometer_units)
     log = with_units(log, units, accelerometer_units)
     if name in TEXT_FORMATS:
         log = in_body_frame(log, body_frame)
         check_body_frame(log, body_frame)
-    return log
+    return dataclasses.replace(
+        log,
+        reading=_how_read(log, name, format_reason(path, format), read_units, units, accelerometer_units, body_frame),
+    )
+
+
+def _how_read(
+    log: SensorLog,
+    name: str,
+    reason: str,
+    read_units: tuple[str, str],
+    units: str | None,
+    accelerometer_units: str | None,
+    body_frame: str | None,
+) -> dict[str, str]:
+    """:attr:`SensorLog.reading`: the reader's own decisions, with the format's and the
+    units' and frame's that :func:`read_log` made."""
+    reading = {"format": name, "format_by": reason, **log.reading}
+
+    def unit_by(read: str, given: str | None, option: str, key: str) -> str:
+        if given is not None:
+            return f"given, {option} {given}" + (f"; converted from {read}" if read not in ("counts", given) else "")
+        if read != "counts":
+            return reading.get(key, f"the {name} file records it")
+        return "not known"
+
+    reading["magnetometer_units"] = log.magnetometer_units
+    reading["magnetometer_units_by"] = unit_by(read_units[0], units, "--units", "magnetometer_units_by")
+    if log.accelerometer is not None:
+        reading["accelerometer_units"] = log.accelerometer_units
+        reading["accelerometer_units_by"] = unit_by(
+            read_units[1], accelerometer_units, "--accelerometer-units", "accelerometer_units_by"
+        )
+    if name in TEXT_FORMATS:
+        reading["body_frame"] = (body_frame or "frd").lower()
+        reading["body_frame_by"] = "given (--body-frame)" if body_frame else "the default for text logs"
+    else:
+        reading["body_frame"], reading["body_frame_by"] = "frd", f"the {name} reader turns its frame into FRD"
+    return reading
 
 
 def _read_stdin(columns: Mapping[str, str] | None, format: str | None, **options: Any) -> SensorLog:

@@ -88,6 +88,11 @@ class SensorLog:
     metadata : mapping of str to str
         What the log says about where it came from: ``vehicle`` (system id or serial),
         ``compass`` (device id), ``format``, ... (keys present only when known).
+    reading : mapping of str to str
+        How the file was read, for ``rumbo inspect``: ``format`` and ``format_by`` (why that
+        reader), and where known ``columns`` / ``columns_by`` (which column is which sensor
+        and why), ``header``, ``magnetometer_units_by``, ``accelerometer_units_by``,
+        ``body_frame`` / ``body_frame_by``. Empty for a log not read from a file.
     """
 
     magnetometer: np.ndarray
@@ -108,6 +113,7 @@ class SensorLog:
     throttle: np.ndarray | None = None
     metadata: Mapping[str, str] = dataclasses.field(default_factory=dict)
     magnetometer_sensitivity: Sensitivity | None = None
+    reading: Mapping[str, str] = dataclasses.field(default_factory=dict)
 
     def __len__(self) -> int:
         return int(self.magnetometer.shape[0])

@@ -19,6 +19,7 @@ from ..io import SensorLog
 from ..io.atomic import write_text_atomic
 from ..model import Calibration
 from ..pipeline import Result
+from ..pipeline.inspect import inspect_log
 from ..pipeline.interference import compensated_log
 from ..pipeline.orient import MotionComparison
 from . import html
@@ -27,6 +28,7 @@ from .sections import (
     SECTIONS,
     command_section,
     exports_section,
+    log_section,
     motion_section,
     parameters_section,
     plots_section,
@@ -107,6 +109,7 @@ def build_report(
     from .. import __version__
 
     report_progress = progress or (lambda done, total, what: None)
+    inspection = inspect_log(log)
     calibration, quality = result.calibration, result.quality
     plotted = calibration.without_interference()  # on samples with the motors' field removed
     if calibration.interference is not None:
@@ -131,6 +134,7 @@ def build_report(
         "<nav>" + "".join(f'<a href="#{key}">{html.escape(heading)}</a>' for key, heading in SECTIONS) + "</nav>",
         "</header>",
         "<main>",
+        log_section(inspection),
         verdict_section(quality, log.source),
         parameters_section(calibration),
         quality_section(quality, calibration.raw_units),

@@ -13,12 +13,14 @@ from ..conventions import wrap180
 from ..errors import RumboError
 from ..export import EXPORTERS
 from ..model import INTERFERENCE_MODEL_EQUATION, MODEL_EQUATION, Calibration
+from ..pipeline.inspect import LogInspection
 from ..pipeline.orient import MotionComparison
 from . import html
 from .figures import ReportFigure
 
 __all__ = [
     "SECTIONS",
+    "log_section",
     "verdict_section",
     "parameters_section",
     "quality_section",
@@ -32,6 +34,7 @@ __all__ = [
 
 #: ``(id, heading)`` of every section, in page order.
 SECTIONS = (
+    ("log", "What was read"),
     ("verdict", "Verdict"),
     ("parameters", "Parameters"),
     ("quality", "Quality numbers"),
@@ -50,6 +53,18 @@ def what_to_do(quality: Quality) -> list[str]:
     if not advice:
         advice.append("Nothing to do: this calibration fits its samples well; use it.")
     return advice
+
+
+def log_section(inspection: LogInspection) -> str:
+    """How the log was read and what it holds, as ``rumbo inspect`` shows it."""
+    body = [
+        html.paragraph(
+            "How rumbo read the log and what its samples hold; in brackets, the option that changes a decision "
+            "(rumbo inspect prints the same)."
+        ),
+        html.table(("", "read"), inspection.rows()),
+    ]
+    return html.section("log", _HEADINGS["log"], body)
 
 
 def verdict_section(quality: Quality, source: str) -> str:

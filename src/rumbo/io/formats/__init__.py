@@ -21,7 +21,7 @@ from pathlib import Path
 
 from ...errors import FileFormatError
 
-__all__ = ["FORMATS", "EXTENSIONS", "detect_format", "reader", "sniff"]
+__all__ = ["FORMATS", "EXTENSIONS", "detect_format", "format_reason", "reader", "sniff"]
 
 #: Format name → (module, function) of its reader, imported only when used.
 FORMATS: dict[str, tuple[str, str]] = {
@@ -94,6 +94,21 @@ def detect_format(path: str | os.PathLike[str], format: str | None = None) -> st
     >>> detect_format("x.dat", "mongoose")
     'mongoose'
     """
+    return _detect(path, format)[0]
+
+
+def format_reason(path: str | os.PathLike[str], format: str | None = None) -> str:
+    """Why :func:`detect_format` chose its reader, in words (``rumbo inspect`` shows it).
+
+    Examples
+    --------
+    >>> format_reason("flight.ulg"), format_reason("x.dat", "mongoose")
+    ('its extension .ulg', 'given (--format mongoose)')
+    """
+    return _detect(path, format)[1]
+
+
+def _detect(path: str | os.PathLike[str], format: str | None) -> tuple[str, str]:
     if format is not None:
         name = format.lower()
         if name in ("tsv", "text"):
@@ -104,7 +119,7 @@ def detect_format(path: str | os.PathLike[str], format: str | None = None) -> st
             name = "hdf5"
         if name not in FORMATS:
             raise FileFormatError(f"unknown log format {format!r}; use one of {', '.join(FORMATS)}")
-        return name
+        return name, f"given (--format {format})"
     source = Path(path)
     if source.is_dir():  # a rosbag2 folder (metadata.yaml + storage files)
         if not any(source.glob("metadata.yaml")) and not any(source.glob("*.mcap")) and not any(source.glob("*.db3")):
@@ -112,11 +127,14 @@ def detect_format(path: str | os.PathLike[str], format: str | None = None) -> st
             raise FileFormatError(
                 f"{source} is a folder and {contents}: give a log file, or a rosbag2 bag's folder (ros2 bag record)"
             )
-        return "ros2"
+        return "ros2", "a folder holding a rosbag2 bag"
     sniffed = _sniff_text(source)
     if sniffed is not None:
-        return sniffed
-    return EXTENSIONS.get(source.suffix.lower(), "csv")
+        return sniffed, f"its first bytes, {sniffed}'s signature"
+    suffix = source.suffix.lower()
+    if suffix in EXTENSIONS:
+        return EXTENSIONS[suffix], f"its extension {suffix}"
+    return "csv", "no known first bytes or extension: read as delimited text"
 
 
 def reader(name: str) -> Callable:

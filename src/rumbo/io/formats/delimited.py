@@ -310,7 +310,48 @@ def parse_delimited(
         gyroscope_units=gyroscope_units,
         rows=len(data_lines),
     )
-    return dataclasses.replace(log, notes=(*notes, *log.notes)) if notes else log
+    reading = _how_read(roles, header, columns, units, delimiter, preamble + skip_rows, rows_of_header)
+    return dataclasses.replace(log, notes=(*notes, *log.notes), reading=reading)
+
+
+def _how_read(
+    roles: Mapping[str, int],
+    header: Sequence[str] | None,
+    columns: Mapping[str, str] | None,
+    units: Mapping[str, str],
+    delimiter: str | None,
+    skipped: int,
+    header_rows: int,
+) -> dict[str, str]:
+    """What the CSV reader decided (:attr:`rumbo.io.SensorLog.reading`)."""
+
+    def named(index: int) -> str:
+        return repr(header[index]) if header is not None and header[index] else f"column {index + 1}"
+
+    given = set(columns or ())
+    mapped = ", ".join(f"{role}={named(index)}" for role, index in roles.items())
+    if header is None and not given:
+        how = "no header: three bare columns"
+    else:
+        how = "; ".join(
+            part
+            for part in (
+                f"--columns for {', '.join(role for role in roles if role in given)}" if given else "",
+                "the header's names" if any(role not in given for role in roles) else "",
+            )
+            if part
+        )
+    reading = {
+        "columns": mapped,
+        "columns_by": how,
+        "delimiter": {None: "whitespace", ",": "comma", ";": "semicolon", "\t": "tab"}.get(delimiter, repr(delimiter)),
+        "header": f"{header_rows} row{'s' if header_rows != 1 else ''} after {skipped} skipped line"
+        + ("s" if skipped != 1 else ""),
+    }
+    for role, key in (("mx", "magnetometer_units_by"), ("ax", "accelerometer_units_by")):
+        if role in units:
+            reading[key] = f"the header ({units[role]})"
+    return reading
 
 
 def log_columns(log: SensorLog, magnetometer: np.ndarray | None = None) -> dict[str, np.ndarray]:
