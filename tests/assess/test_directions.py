@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rumbo.assess.directions import BODY_DIRECTIONS, CONE_DEG, VISITS, missing_directions, unvisited
+from rumbo.assess.coverage import SphereCells
+from rumbo.assess.directions import BODY_DIRECTIONS, VISITED_SHARE, direction_cells, missing_directions, unvisited
 from rumbo.sim import Accelerometer, Magnetometer, simulate_recording
 
 
@@ -30,14 +31,26 @@ def test_a_missing_cap_is_named_by_its_axis(rng, direction):
     assert "tipped down 40°" in gap.advice
 
 
-def test_the_rule_counts_samples_within_the_cone(rng):
-    axis = np.array([1.0, 0.0, 0.0])
-    u = unit(rng)
-    inside = np.cos(np.radians(CONE_DEG))
-    away = u[u @ axis <= inside]
-    near = u[u @ axis > inside]
-    assert [d.name for d in unvisited(np.vstack([away, near[: VISITS - 1]]))] == ["+x"]
-    assert unvisited(np.vstack([away, near[:VISITS]])) == ()
+def test_the_rule_counts_the_coverage_cells_nearest_each_direction():
+    # the cells of +x, each visited by its centre: +x is missing until VISITED_SHARE of them hold a sample
+    cells = SphereCells()
+    centres, owner = cells.centres(), direction_cells(cells)
+    others = centres[owner != 0]
+    mine = centres[owner == 0]
+    enough = int(np.ceil(VISITED_SHARE * len(mine)))
+    assert [d.name for d in unvisited(np.vstack([others, mine[: enough - 1]]))] == ["+x"]
+    assert unvisited(np.vstack([others, mine[:enough]])) == ()
+
+
+def test_poor_coverage_always_names_a_missing_direction(rng):
+    # the coverage is the cells' average over the six directions, so below the limit one of them is short
+    from rumbo.assess.coverage import coverage_fraction
+
+    for _ in range(20):
+        u = unit(rng, 400)
+        kept = u[u @ unit(rng, 1)[0] > rng.uniform(-0.3, 0.9)]
+        if coverage_fraction(kept) < VISITED_SHARE:
+            assert unvisited(kept)
 
 
 def test_vehicle_tilting_30_degrees_never_sees_the_field_through_its_bottom():

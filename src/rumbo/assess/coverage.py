@@ -8,11 +8,12 @@ Coverage is the fraction of cells that hold at least one sample.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 
 import numpy as np
 
-__all__ = ["SphereCells", "coverage_fraction", "DEFAULT_CELLS"]
+__all__ = ["SphereCells", "coverage_fraction", "occupied_fraction", "DEFAULT_CELLS"]
 
 #: Cells of the default partition; about 20° across each.
 DEFAULT_CELLS = 100
@@ -72,7 +73,34 @@ class SphereCells:
 
     def occupancy(self, directions: np.ndarray) -> np.ndarray:
         """Number of samples in each cell (length ``n``)."""
-        return np.bincount(self.index(directions), minlength=self.n)
+        v = np.asarray(directions, dtype=float).reshape(-1, 3)
+        return np.bincount(self.index(v), minlength=self.n) if len(v) else np.zeros(self.n, dtype=np.int64)
+
+    def centres(self) -> np.ndarray:
+        """The (n, 3) unit vector at the middle of each cell (mid ``z`` and mid longitude of its zone)."""
+        return _centres(self.n)
+
+
+@functools.lru_cache(maxsize=8)
+def _centres(n: int) -> np.ndarray:
+    cells = SphereCells(n)
+    out = []
+    for zone, count in enumerate(cells.counts):
+        top, bottom = cells.boundaries[zone], cells.boundaries[zone + 1]
+        z = 0.5 * (top + bottom) if count > 1 else float(np.sign(top + bottom))
+        ring = math.sqrt(max(0.0, 1.0 - z * z))
+        for sector in range(count):
+            longitude = 2 * math.pi * (sector + 0.5) / count
+            out.append((ring * math.cos(longitude), ring * math.sin(longitude), z))
+    centres = np.array(out)
+    centres.flags.writeable = False
+    return centres
+
+
+def occupied_fraction(counts: np.ndarray) -> float:
+    """Fraction of the cells of an occupancy (samples per cell) that hold a sample."""
+    counts = np.asarray(counts)
+    return float(np.count_nonzero(counts) / counts.size)
 
 
 def coverage_fraction(directions: np.ndarray, cells: int = DEFAULT_CELLS) -> float:
@@ -86,5 +114,4 @@ def coverage_fraction(directions: np.ndarray, cells: int = DEFAULT_CELLS) -> flo
     >>> coverage_fraction(np.tile([0.0, 0.0, 1.0], (50, 1)))
     0.01
     """
-    partition = SphereCells(cells)
-    return float(np.count_nonzero(partition.occupancy(directions)) / partition.n)
+    return occupied_fraction(SphereCells(cells).occupancy(directions))

@@ -2,22 +2,27 @@
 
 An ellipsoid fit sees the sensor only where the field pointed: a direction of the body
 (FRD: x nose, y right, z down) that the field never took is where the fit extrapolates.
-There is one rule (:func:`unvisited`): a body direction is visited when at least
-:data:`VISITS` samples lie within :data:`CONE_DEG` of it. :func:`missing_directions`
-applies it to the calibrated field's directions and says, for each missing one, which way
-to turn the board: point that part of it along the Earth's field — toward magnetic north,
-tipped down by the site's inclination (up in the southern hemisphere).
+There is one rule (:func:`unvisited`), on the cells the coverage counts
+(:class:`rumbo.assess.coverage.SphereCells`): each cell belongs to the body direction
+nearest its centre (six faces of a cube, 16 to 18 cells each), and a direction is missing
+when fewer than :data:`VISITED_SHARE` of its cells hold a sample — the coverage's own
+"poor" limit, so a coverage graded poor always names where it is short (the coverage is
+the cells' average over the six). :func:`missing_directions` applies it to the calibrated
+field's directions and says, for each missing one, which way to turn the board: point
+that part of it along the Earth's field — toward magnetic north, tipped down by the site's
+inclination (up in the southern hemisphere).
 """
 
 from __future__ import annotations
 
 import dataclasses
-import math
 from typing import Any
 
 import numpy as np
 
 from .._validate import as_vectors
+from .coverage import DEFAULT_CELLS, SphereCells
+from .grading import LIMITS
 
 __all__ = [
     "BodyDirection",
@@ -25,14 +30,14 @@ __all__ = [
     "MissingDirection",
     "unvisited",
     "missing_directions",
-    "VISITS",
-    "CONE_DEG",
+    "unvisited_cells",
+    "direction_cells",
+    "VISITED_SHARE",
 ]
 
-#: A direction counts as visited when this many samples lie within :data:`CONE_DEG` of it.
-VISITS = 3
-#: Half-angle of the cone around a direction, in degrees.
-CONE_DEG = 45.0
+#: A direction counts as visited when at least this share of its coverage cells hold a sample
+#: (the coverage's "poor" limit).
+VISITED_SHARE = LIMITS["coverage_fraction"].poor
 
 
 @dataclasses.dataclass(frozen=True)
@@ -68,9 +73,31 @@ class MissingDirection:
         return f"the field along the {self.direction.part} ({self.direction.name})"
 
 
+def direction_cells(cells: SphereCells | None = None) -> np.ndarray:
+    """For each cell of ``cells`` (default :data:`~rumbo.assess.coverage.DEFAULT_CELLS`), the
+    index in :data:`BODY_DIRECTIONS` of the direction nearest its centre.
+
+    Examples
+    --------
+    >>> np.bincount(direction_cells()).tolist()
+    [16, 16, 16, 16, 18, 18]
+    """
+    centres = (SphereCells(DEFAULT_CELLS) if cells is None else cells).centres()
+    return np.argmax(centres @ np.array([d.axis for d in BODY_DIRECTIONS]).T, axis=1)
+
+
+def unvisited_cells(counts: Any) -> tuple[BodyDirection, ...]:
+    """The body directions fewer than :data:`VISITED_SHARE` of whose cells hold a sample, for
+    ``counts``, the samples in each coverage cell (``Quality.coverage_counts``)."""
+    counts = np.asarray(counts)
+    owner = direction_cells(SphereCells(counts.size))
+    share = np.bincount(owner, weights=counts > 0, minlength=6) / np.bincount(owner, minlength=6)
+    return tuple(d for d, visited in zip(BODY_DIRECTIONS, share) if visited < VISITED_SHARE)
+
+
 def unvisited(vectors: Any) -> tuple[BodyDirection, ...]:
-    """The body directions that fewer than :data:`VISITS` of ``vectors`` (N×3, any length)
-    lie within :data:`CONE_DEG` of.
+    """The body directions ``vectors`` (N×3, any length) leave short of samples: fewer than
+    :data:`VISITED_SHARE` of the coverage cells nearest each hold one.
 
     Examples
     --------
@@ -81,10 +108,7 @@ def unvisited(vectors: Any) -> tuple[BodyDirection, ...]:
     ['+x']
     """
     x = as_vectors(vectors, "vectors")
-    length = np.linalg.norm(x, axis=1)
-    unit = x[length > 0] / length[length > 0, None]
-    cone = math.cos(math.radians(CONE_DEG))
-    return tuple(d for d in BODY_DIRECTIONS if np.count_nonzero(unit @ np.asarray(d.axis) > cone) < VISITS)
+    return unvisited_cells(SphereCells(DEFAULT_CELLS).occupancy(x))
 
 
 def _advice(direction: BodyDirection, inclination_deg: float | None) -> str:
@@ -96,8 +120,13 @@ def _advice(direction: BodyDirection, inclination_deg: float | None) -> str:
     return f"point the board's {direction.part} along the Earth's field — {along} — and turn slowly about it while recording"
 
 
-def missing_directions(calibrated: Any, *, inclination_deg: float | None = None) -> tuple[MissingDirection, ...]:
-    """The field directions calibrated samples (body frame, any scale) never took, with advice.
+def missing_directions(
+    calibrated: Any, *, inclination_deg: float | None = None, counts: Any = None
+) -> tuple[MissingDirection, ...]:
+    """The field directions calibrated samples (body frame, any scale) left short, with advice.
+
+    ``counts``, the samples in each coverage cell when they are already counted
+    (``Quality.coverage_counts``), is used instead of counting ``calibrated`` again.
 
     ``inclination_deg``, the site's dip (measured with the accelerometer, or from the World
     Magnetic Model), makes the advice say how far to tip the board.
@@ -112,4 +141,5 @@ def missing_directions(calibrated: Any, *, inclination_deg: float | None = None)
     >>> print(gap.advice)
     point the board's top along the Earth's field — toward magnetic north, tipped up 35° (the dip here) — and turn slowly about it while recording
     """
-    return tuple(MissingDirection(d, _advice(d, inclination_deg)) for d in unvisited(calibrated))
+    directions = unvisited(calibrated) if counts is None else unvisited_cells(counts)
+    return tuple(MissingDirection(d, _advice(d, inclination_deg)) for d in directions)

@@ -8,6 +8,9 @@ For calibrated samples normalised to unit field strength:
   what the model could not remove (disturbances, a wrong model);
 - **coverage**: fraction of equal-area cells of the sphere of directions that hold
   samples; below about half, a full ellipsoid is guesswork in the missing directions.
+  The samples in each cell (``Quality.coverage_counts``) are kept: the coverage maps of
+  the report and the live page, and the missing directions, read them rather than
+  counting again on other samples.
 """
 
 from __future__ import annotations
@@ -19,7 +22,7 @@ import numpy as np
 
 from .._validate import as_vectors
 from ..model import Calibration
-from .coverage import coverage_fraction
+from .coverage import DEFAULT_CELLS, SphereCells, occupied_fraction
 from .grading import grade, verdict_of
 
 __all__ = ["SphereFit", "Quality", "fit_sphere", "assess", "with_numbers_of"]
@@ -96,6 +99,9 @@ class Quality:
     #: The motors' field, for a calibration with an interference term (a
     #: :class:`rumbo.assess.interference.InterferenceReport`, set by ``with_interference``).
     interference: Any = None
+    #: Samples in each of the :data:`~rumbo.assess.coverage.DEFAULT_CELLS` coverage cells (the
+    #: samples judged, calibrated): what ``coverage_fraction`` counts and every coverage map shows.
+    coverage_counts: np.ndarray | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """Every number (:data:`rumbo.assess.reported_numbers.NUMBERS`), the verdict and warnings, and
@@ -124,7 +130,9 @@ def assess(
     radius = np.linalg.norm(calibrated, axis=1)
     spread = float(100.0 * radius.std() / radius.mean())
     rms = float(100.0 * np.sqrt(np.mean((radius - 1.0) ** 2)))
-    coverage = coverage_fraction(calibrated)
+    counts = SphereCells(DEFAULT_CELLS).occupancy(calibrated)
+    counts.flags.writeable = False
+    coverage = occupied_fraction(counts)
     offset = float(np.linalg.norm(sphere.centre))
     grades: list[int] = []
     warnings: list[str] = []
@@ -157,6 +165,7 @@ def assess(
         radial_rms_error_percent=rms,
         coverage_fraction=coverage,
         rotation_deg=calibration.rotation_deg,
+        coverage_counts=counts,
         condition_number=condition_number,
         verdict=verdict_of(grades),
         warnings=tuple(warnings),

@@ -275,7 +275,7 @@ def assess_fit(
     heading_error = None
     if inclination_deg is not None and withheld is None:
         heading_error = expected_heading_error(calibration, spread, inclination_deg)
-    missing = missing_directions(calibrated[inliers], inclination_deg=inclination_deg)
+    missing = missing_directions(calibrated[inliers], inclination_deg=inclination_deg, counts=base.coverage_counts)
     report = TrustReport(
         rejected_fraction=float(1.0 - used.shape[0] / x.shape[0]),
         findings=findings,
@@ -371,7 +371,7 @@ def assess_calibration(
         inclination_deg=inclination,
         inclination_source=source,
         heading_error_deg=None,
-        missing_directions=missing_directions(calibrated, inclination_deg=inclination),
+        missing_directions=missing_directions(calibrated, inclination_deg=inclination, counts=base.coverage_counts),
     )
     fitted = model_of_calibration(calibration)
     return _graded(base, report, "ellipsoid" if fitted is None else fitted.name)

@@ -13,7 +13,6 @@ is shallow, "nose toward magnetic north".
 from __future__ import annotations
 
 import dataclasses
-import functools
 import itertools
 import math
 from typing import Any
@@ -62,22 +61,6 @@ def _board_directions() -> tuple[BoardDirection, ...]:
 BOARD_DIRECTIONS = _board_directions()
 
 
-@functools.lru_cache(maxsize=8)
-def _centres(n: int) -> np.ndarray:
-    cells = SphereCells(n)
-    out = []
-    for zone, count in enumerate(cells.counts):
-        top, bottom = cells.boundaries[zone], cells.boundaries[zone + 1]
-        z = 0.5 * (top + bottom) if count > 1 else float(np.sign(top + bottom))
-        ring = math.sqrt(max(0.0, 1.0 - z * z))
-        for sector in range(count):
-            longitude = 2 * math.pi * (sector + 0.5) / count
-            out.append((ring * math.cos(longitude), ring * math.sin(longitude), z))
-    centres = np.array(out)
-    centres.flags.writeable = False
-    return centres
-
-
 def cell_centres(cells: SphereCells) -> np.ndarray:
     """The (n, 3) unit vector at the middle of each cell (mid ``z`` and mid longitude of its zone).
 
@@ -89,14 +72,13 @@ def cell_centres(cells: SphereCells) -> np.ndarray:
     >>> bool(np.all(SphereCells(100).index(centres) == np.arange(100)))
     True
     """
-    return _centres(cells.n)
+    return cells.centres()
 
 
 def occupancy(calibrated: Any, cells: SphereCells | None = None) -> np.ndarray:
     """Samples in each cell for calibrated field directions (N×3, any scale)."""
     cells = SphereCells(DEFAULT_CELLS) if cells is None else cells
-    x = np.asarray(calibrated, dtype=float).reshape(-1, 3)
-    return cells.occupancy(x) if len(x) else np.zeros(cells.n, dtype=int)
+    return cells.occupancy(calibrated)
 
 
 @dataclasses.dataclass(frozen=True)
