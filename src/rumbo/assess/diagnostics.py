@@ -37,6 +37,7 @@ __all__ = [
     "dip_segments",
     "saturation",
     "repeats",
+    "RepeatCount",
     "sample_rate",
     "diagnose",
 ]
@@ -309,8 +310,55 @@ def saturation(raw: Any) -> list[Finding]:
     ]
 
 
-def repeats(raw: Any, *, time: np.ndarray | None = None) -> list[Finding]:
+class RepeatCount:
+    """Rows repeating the previous one exactly, counted chunk by chunk over a whole log (what
+    :func:`repeats` counts, for a log whose assessment reads only a thinned copy).
+
+    Examples
+    --------
+    >>> x = np.repeat(np.random.default_rng(0).normal(size=(500, 3)), 2, axis=0)
+    >>> count = RepeatCount().add(x[:301]).merge(RepeatCount().add(x[301:]))
+    >>> count.rows, count.repeated, count.share
+    (1000, 500, 0.5)
+    """
+
+    def __init__(self) -> None:
+        self.rows, self.repeated = 0, 0
+        self.first: np.ndarray | None = None
+        self.last: np.ndarray | None = None
+
+    def add(self, samples: Any) -> RepeatCount:
+        x = np.asarray(samples, dtype=float).reshape(-1, 3)
+        if not len(x):
+            return self
+        self.repeated += int(np.count_nonzero(np.all(x[1:] == x[:-1], axis=1)))
+        if self.last is not None and np.all(x[0] == self.last):
+            self.repeated += 1
+        if self.first is None:
+            self.first = x[0].copy()
+        self.last = x[-1].copy()
+        self.rows += len(x)
+        return self
+
+    def merge(self, other: RepeatCount) -> RepeatCount:
+        """The count of this log followed by ``other`` (joined, as :func:`rumbo.io.join_logs` does)."""
+        if other.rows:
+            self.repeated += other.repeated + int(self.last is not None and np.all(other.first == self.last))
+            self.first = other.first if self.first is None else self.first
+            self.last, self.rows = other.last, self.rows + other.rows
+        return self
+
+    @property
+    def share(self) -> float:
+        """The fraction of the rows repeating the previous one (0 for no rows)."""
+        return self.repeated / self.rows if self.rows else 0.0
+
+
+def repeats(raw: Any, *, time: np.ndarray | None = None, share: float | None = None) -> list[Finding]:
     """Samples equal to the previous one (sample-and-hold) and frozen stretches.
+
+    ``share``, the fraction of every row of the log repeating the previous row when ``raw``
+    is a thinned copy of it (every k-th row has no repeats left to see), replaces the copy's.
 
     Examples
     --------
@@ -324,7 +372,7 @@ def repeats(raw: Any, *, time: np.ndarray | None = None) -> list[Finding]:
         return []
     same = np.concatenate([[False], np.all(x[1:] == x[:-1], axis=1)])
     findings = []
-    share = float(same.mean())
+    share = float(same.mean()) if share is None else float(share)
     if share > REPEAT_LIMIT:
         findings.append(
             Finding(
@@ -403,8 +451,10 @@ def diagnose(
     *,
     accelerometer: Any = None,
     time: Any = None,
+    repeated_share: float | None = None,
 ) -> tuple[Finding, ...]:
     """Every detector of this module, in order; ``accelerometer`` enables the dip check.
+    ``repeated_share`` is :func:`repeats`' ``share`` (for a thinned copy of a log).
 
     Examples
     --------
@@ -419,7 +469,7 @@ def diagnose(
         *magnitude_segments(c, time=t),
         *(dip_segments(c, accelerometer, time=t) if accelerometer is not None else []),
         *saturation(raw),
-        *repeats(raw, time=t),
+        *repeats(raw, time=t, share=repeated_share),
         *sample_rate(c, time=t),
     ]
     return tuple(findings)

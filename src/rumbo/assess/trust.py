@@ -215,6 +215,7 @@ def assess_fit(
     uncertainty: str = "jacobian",
     method_choice: MethodChoice | None = None,
     safer_method: MethodChoice | None = None,
+    repeated_share: float | None = None,
 ) -> Quality:
     """The quality of a fitted ``calibrator`` on its raw ``samples`` (N×3), with trust findings.
 
@@ -237,6 +238,8 @@ def assess_fit(
         Recorded in the report when ``--method auto`` chose the model.
     safer_method : MethodChoice, optional
         A simpler model found safer for this data (see :func:`needs_advice`), recorded as advice.
+    repeated_share : float, optional
+        When ``samples`` thin a longer log: the share of all its rows repeating the previous one.
 
     Examples
     --------
@@ -261,7 +264,7 @@ def assess_fit(
     calibrated = calibration.apply(x) / calibration.field_strength
     located = _located_against(calibrator, model_of(calibrator), x, calibrated, base)
     model = model_of(calibrator).name
-    findings = diagnose(located, x, accelerometer=acc, time=time)
+    findings = diagnose(located, x, accelerometer=acc, time=time, repeated_share=repeated_share)
     if uncertainty == "bootstrap":
         spread = bootstrap_covariance(x, calibrator)
     else:

@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..assess.diagnostics import RepeatCount
 from ..errors import OutputError
 from ..fit.accumulate import MomentAccumulator
 from ..fit.moments import DesignMoments
@@ -82,6 +83,9 @@ class Snapshot:
         The thinning of ``log``.
     segment : int
         Which segment (1, 2, ... after resets).
+    repeated_share : float or None
+        With ``stride`` above 1: the share of every sample repeating the previous one (the
+        thinned copy has none left to see; ``rumbo fit`` on the CSV sees them all).
     """
 
     log: SensorLog
@@ -89,6 +93,7 @@ class Snapshot:
     count: int
     stride: int
     segment: int
+    repeated_share: float | None = None
 
 
 def _segment_stem(folder: Path, segment: int) -> str:
@@ -154,6 +159,7 @@ class Session:
         self._accelerometer: _Columns | None = None
         self._time = _Columns(1)
         self._accumulator: MomentAccumulator | None = None
+        self._repeats = RepeatCount()
         self._framed_spread = 0.0
         self.has_accelerometer: bool | None = None
 
@@ -183,6 +189,7 @@ class Session:
             if self._accelerometer is not None:
                 self._accelerometer.extend(np.array([sample.accelerometer for _, sample in kept], dtype=float))
             self._accumulate(magnetometer)
+            self._repeats.add(magnetometer)
             return len(kept)
 
     def _accumulate(self, magnetometer: np.ndarray) -> None:
@@ -230,7 +237,14 @@ class Session:
                 source=str(self.csv_path),
             )
             moments = None if self._accumulator is None else self._accumulator.moments
-            return Snapshot(log=log, moments=moments, count=count, stride=stride, segment=self.segment)
+            return Snapshot(
+                log=log,
+                moments=moments,
+                count=count,
+                stride=stride,
+                segment=self.segment,
+                repeated_share=self._repeats.share if stride > 1 else None,
+            )
 
     def reset(self) -> Path:
         """Close this segment's CSV (it stays) and start a new segment; returns its CSV's path."""

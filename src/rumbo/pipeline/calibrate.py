@@ -34,6 +34,7 @@ def calibrate(
     *,
     moments: DesignMoments | None = None,
     simpler: bool | MethodChoice = True,
+    repeated_share: float | None = None,
 ) -> Result:
     """Fit, assess and (when asked) align a calibration of ``log``.
 
@@ -53,6 +54,9 @@ def calibrate(
         them (up to six models refitted on five folds), False not to, or the advice an
         earlier call found on (most of) the same samples, given again without refitting
         (``rumbo live`` weighs them every few seconds and refits twice a second).
+    repeated_share : float, optional
+        With ``moments``: the share of every row repeating the previous one exactly, which
+        the thinned copy cannot show (the diagnosis of sample-and-hold repeats reads it).
 
     Examples
     --------
@@ -66,7 +70,7 @@ def calibrate(
     settings.check()
     streamed = None
     if isinstance(log, Loaded):
-        log, moments, streamed = log.log, log.moments, log.streamed
+        log, moments, streamed, repeated_share = log.log, log.moments, log.streamed, log.repeated_share
     if moments is not None and not settings.plain:
         raise InputError("only a plain fit (no --align, --robust, --reject or bootstrap) can use a log's moments")
     # On absurd input (values near the float range, identical samples) numpy warns about
@@ -81,7 +85,7 @@ def calibrate(
                 "--method deviation makes a deviation card, not a calibration: rumbo fit writes it "
                 "(rumbo.pipeline.deviation_card from Python)"
             )
-        result = fit_plain(log, settings, moments, simpler)
+        result = fit_plain(log, settings, moments, simpler, repeated_share)
     return result if streamed is None else dataclasses.replace(result, streamed=streamed)
 
 

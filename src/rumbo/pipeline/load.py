@@ -15,6 +15,7 @@ import os
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
+from ..assess.diagnostics import RepeatCount
 from ..fit.accumulate import MomentAccumulator
 from ..fit.moments import DesignMoments
 from ..io import SensorLog, detect_format, join_logs, read_log
@@ -46,12 +47,33 @@ class Loaded:
         What the readers (and the streaming) want the user to know, each naming its log.
     streamed : dict or None
         When streamed: ``rows``, ``assessed_every`` (the stride) and ``reader``.
+    repeated_share : float or None
+        When streamed: the share of every row repeating the previous one (the thinned copy
+        has none left to see).
     """
 
     log: SensorLog
     moments: DesignMoments | None = None
     notes: tuple[str, ...] = ()
     streamed: dict[str, Any] | None = None
+    repeated_share: float | None = None
+
+
+class _Summary:
+    """The moments of every row and the rows repeating the previous one (a :class:`rumbo.io.stream.Summary`)."""
+
+    def __init__(self) -> None:
+        self.accumulator, self.repeats = MomentAccumulator(), RepeatCount()
+
+    def add(self, samples: Any) -> _Summary:
+        self.accumulator.add(samples)
+        self.repeats.add(samples)
+        return self
+
+    def merge(self, other: _Summary) -> _Summary:
+        self.accumulator = self.accumulator.merge(other.accumulator)
+        self.repeats.merge(other.repeats)
+        return self
 
 
 def streamable(paths: Sequence[str], reading: Mapping[str, Any], settings: Settings) -> bool:
@@ -88,7 +110,7 @@ def load_logs(
         streamed = stream_csv(
             [str(path) for path in paths],
             reading.get("columns"),
-            summary=MomentAccumulator,
+            summary=_Summary,
             units=reading.get("units"),
             accelerometer_units=reading.get("accelerometer_units"),
             progress=progress,
@@ -101,7 +123,8 @@ def load_logs(
             )
         return Loaded(
             log=streamed.thinned,
-            moments=streamed.summary.moments,
+            moments=streamed.summary.accumulator.moments,
+            repeated_share=streamed.summary.repeats.share,
             notes=tuple(notes),
             streamed={"rows": streamed.rows, "assessed_every": streamed.stride, "reader": streamed.backend},
         )

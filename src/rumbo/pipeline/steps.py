@@ -61,14 +61,18 @@ def judge_plain(log: SensorLog, calibration: Calibration, *, condition_number: f
 
 
 def fit_plain(
-    log: SensorLog, settings: Settings, moments: DesignMoments | None = None, simpler: bool | MethodChoice = True
+    log: SensorLog,
+    settings: Settings,
+    moments: DesignMoments | None = None,
+    simpler: bool | MethodChoice = True,
+    repeated_share: float | None = None,
 ) -> Result:
     """The pipeline without a motors' field: known orientations, or a model fitted, assessed,
     advised and aligned (:func:`rumbo.pipeline.calibrate` runs it, and
     :mod:`rumbo.pipeline.interference` on the compensated samples)."""
     if settings.method == "orientations":
         return _known_orientations(log, settings)
-    return _fit(log, settings, moments, simpler)
+    return _fit(log, settings, moments, simpler, repeated_share)
 
 
 def poses_of(log: SensorLog) -> np.ndarray:
@@ -233,7 +237,11 @@ def _choose(log: SensorLog, samples: np.ndarray, settings: Settings, magnitude: 
 
 
 def _fit(
-    log: SensorLog, settings: Settings, moments: DesignMoments | None, simpler: bool | MethodChoice = True
+    log: SensorLog,
+    settings: Settings,
+    moments: DesignMoments | None,
+    simpler: bool | MethodChoice = True,
+    repeated_share: float | None = None,
 ) -> Result:
     magnetic = settings.sensor == "magnetometer"
     samples = log.magnetometer if magnetic else _accelerometer_of(log)
@@ -259,6 +267,7 @@ def _fit(
         inclination_deg=inclination,
         uncertainty=settings.uncertainty,
         method_choice=choice,
+        repeated_share=repeated_share,
     )
     rank = simplicity(name, fixed_radius is not None)
     if choice is None and rank > 0 and len(samples) >= ADVICE_MIN_SAMPLES and needs_advice(quality) and simpler:
