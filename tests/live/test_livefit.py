@@ -52,7 +52,7 @@ def test_too_few_samples_is_a_wait_not_an_error(tmp_path, recording):
     session.add([(0.0, Sample((1.0, 2.0, 3.0), (0.0, 0.0, -1.0)))])
     fit = refit(session.snapshot(), Settings())
     assert fit.result is None and fit.error.startswith("waiting for samples")
-    assert fit_message(fit, session.magnetometer())["error"] == fit.error
+    assert fit_message(fit)["error"] == fit.error
 
 
 def test_save_is_rumbo_fit_on_the_session_csv(tmp_path, recording):
@@ -99,7 +99,7 @@ def test_the_alignment_status_says_why_not_then_aligns(tmp_path, recording):
 def test_the_message_has_what_the_page_draws(tmp_path, recording):
     session = _filled(Session(tmp_path), recording)
     fit = refit(session.snapshot(), Settings())
-    message = fit_message(fit, session.magnetometer())
+    message = fit_message(fit)
     assert message["verdict"] == "good" and message["coverage"]["fraction"] == 1.0
     assert message["turns"] == [] and message["disturbances"] == []
     calibration = fit.result.calibration

@@ -132,7 +132,7 @@ class Controller:
         if weigh and fit.result is not None:
             trust = fit.result.quality.trust
             self._advice = (snapshot.segment, time.monotonic(), None if trust is None else trust.safer_method)
-        message = fit_message(fit, self.session.magnetometer(), self.cells)
+        message = fit_message(fit)
         if self.settings.align == "gravity":
             alignment = None if fit.result is None else fit.result.alignment
             if alignment is not None:

@@ -20,13 +20,13 @@ from typing import Any
 
 import numpy as np
 
-from ..assess.coverage import DEFAULT_CELLS, SphereCells
+from ..assess.coverage import SphereCells
 from ..assess.reported_numbers import rows
 from ..errors import RumboError, one_line
 from ..fit.base import MIN_SAMPLES
 from ..fit.select import MethodChoice
 from ..pipeline import Result, Settings, calibrate
-from .guidance import next_turns, occupancy
+from .guidance import next_turns
 from .session import Snapshot
 
 __all__ = [
@@ -37,7 +37,6 @@ __all__ = [
     "ALIGN_EVERY_S",
     "ALIGN_ROWS",
     "ADVICE_EVERY_S",
-    "COVERAGE_ROWS",
 ]
 
 #: Seconds between two alignment attempts, and the most rows they read (every k-th of the copy).
@@ -45,8 +44,6 @@ ALIGN_EVERY_S = 10.0
 ALIGN_ROWS = 1500
 #: Seconds between two weighings of the simpler models (the advice of a safer model).
 ADVICE_EVERY_S = 5.0
-#: The coverage map counts at most this many samples (every k-th beyond).
-COVERAGE_ROWS = 50_000
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -88,7 +85,9 @@ def refit(snapshot: Snapshot, settings: Settings, simpler: bool | MethodChoice =
     else:
         try:
             moments = snapshot.moments if settings.plain else None
-            result = calibrate(snapshot.log, settings, moments=moments, simpler=simpler)
+            result = calibrate(
+                snapshot.log, settings, moments=moments, simpler=simpler, repeated_share=snapshot.repeated_share
+            )
         except RumboError as exc:
             error = one_line(exc)
     return LiveFit(snapshot.count, snapshot.stride, snapshot.segment, result, error, time.perf_counter() - began)
@@ -131,11 +130,11 @@ def _samples_text(fit: LiveFit, text: str) -> str:
     return f"{fit.count} fitted; the numbers below read every {fit.stride}th ({text})"
 
 
-def fit_message(fit: LiveFit, magnetometer: np.ndarray, cells: SphereCells | None = None) -> dict[str, Any]:
+def fit_message(fit: LiveFit) -> dict[str, Any]:
     """The page's view of a refit: the calibration and its ellipsoid, the numbers, the
-    verdict, warnings and disturbances, the coverage cells of ``magnetometer`` (the
-    segment's raw samples) and the next turns."""
-    cells = SphereCells(DEFAULT_CELLS) if cells is None else cells
+    verdict, warnings and disturbances, the coverage cells and the next turns — each as the
+    pipeline's result has it (the header, the table and the map show one coverage: that of
+    the samples the numbers read)."""
     message: dict[str, Any] = {
         "type": "fit",
         "count": fit.count,
@@ -149,9 +148,8 @@ def fit_message(fit: LiveFit, magnetometer: np.ndarray, cells: SphereCells | Non
     result = fit.result
     calibration, quality = result.calibration, result.quality
     strength = float(calibration.field_strength)
-    thin = max(1, -(-len(magnetometer) // COVERAGE_ROWS))
-    calibrated = calibration.apply(magnetometer[::thin]) / strength if len(magnetometer) else np.zeros((0, 3))
-    counts = occupancy(calibrated, cells)
+    counts = quality.coverage_counts
+    cells = SphereCells(len(counts))
     trust = quality.trust
     inclination = None if trust is None else trust.inclination_deg
     message.update(
@@ -182,11 +180,7 @@ def fit_message(fit: LiveFit, magnetometer: np.ndarray, cells: SphereCells | Non
             {"kind": f.kind, "message": f.message, "severity": f.severity, "start": f.start, "stop": f.stop}
             for f in trust.findings
         ],
-        coverage={
-            "fraction": float(np.count_nonzero(counts) / cells.n),
-            "quality_fraction": quality.coverage_fraction,
-            "counts": counts.tolist(),
-        },
+        coverage={"fraction": quality.coverage_fraction, "counts": counts.tolist()},
         missing=[] if trust is None else [{"words": m.words, "advice": m.advice} for m in trust.missing_directions],
         turns=[turn.to_dict() for turn in next_turns(counts, inclination_deg=inclination, cells=cells)],
         inclination_deg=inclination,
