@@ -64,7 +64,12 @@ def cell_rectangles(cells: SphereCells) -> list[tuple[float, float, float, float
 
 
 def coverage_map(
-    directions: Any, ax: Any = None, *, cells: int = DEFAULT_CELLS, max_points: int | None = MAX_POINTS
+    directions: Any,
+    ax: Any = None,
+    *,
+    cells: int = DEFAULT_CELLS,
+    max_points: int | None = MAX_POINTS,
+    counts: Any = None,
 ) -> Any:
     """Equal-area map of the sphere of field directions, empty cells marked.
 
@@ -73,6 +78,9 @@ def coverage_map(
     direction's ``z`` component up, so every cell of the :class:`~rumbo.assess.coverage.SphereCells`
     partition is a rectangle of the same area. Cells holding samples are shaded by their
     count; empty cells are hatched red. The title gives the coverage percentage.
+    ``counts``, the samples in each cell as the quality counted them
+    (``Quality.coverage_counts``), shades the cells and gives the title instead of
+    counting ``directions`` again, so the map says the coverage the numbers say.
 
     Examples
     --------
@@ -81,8 +89,12 @@ def coverage_map(
     'Coverage: 1% of 100 equal-area cells'
     """
     vectors = as_vectors(directions, "directions")
-    partition = SphereCells(cells)
-    occupancy = partition.occupancy(vectors)
+    if counts is None:
+        partition = SphereCells(cells)
+        occupancy = partition.occupancy(vectors)
+    else:
+        occupancy = np.asarray(counts)
+        partition = SphereCells(occupancy.size)
     ax = new_axes(ax, size=(6.5, 3.6))
     from matplotlib import colormaps
     from matplotlib.patches import Rectangle

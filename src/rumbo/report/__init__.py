@@ -117,7 +117,12 @@ def build_report(
         report_progress(0, 0, "reference")
         analysis = analyse_reference(reference, plotted, declination_deg=declination_deg)
     plan = figure_plan(
-        log.magnetometer, plotted, None if reference is None else reference.magnetometer, analysis, motion
+        log.magnetometer,
+        plotted,
+        None if reference is None else reference.magnetometer,
+        analysis,
+        motion,
+        coverage_counts=quality.coverage_counts,
     )
     total = len(plan) + 2  # the numbers, each figure, the page
     figures = tuple(render(plan, lambda position, name: report_progress(1 + position, total, name)))

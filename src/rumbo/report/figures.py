@@ -30,8 +30,11 @@ def figure_plan(
     reference_raw: np.ndarray | None,
     reference: ReferenceAnalysis | None,
     motion: MotionComparison | None = None,
+    coverage_counts: np.ndarray | None = None,
 ) -> list[tuple[str, str, Callable[[], object]]]:
-    """``(name, caption, draw)`` for every figure this report can show; ``draw()`` returns axes."""
+    """``(name, caption, draw)`` for every figure this report can show; ``draw()`` returns axes.
+    ``coverage_counts`` (``Quality.coverage_counts``) shades the coverage map's cells, so its
+    title is the quality table's coverage."""
     plan: list[tuple[str, str, Callable[[], object]]] = [
         (
             "raw-ellipsoid",
@@ -50,8 +53,8 @@ def figure_plan(
         ),
         (
             "coverage-map",
-            "Directions the field took in sensor axes, on an equal-area map; hatched cells were never visited.",
-            lambda: plot.coverage_map(calibration.apply(raw)),
+            "Directions the field took in sensor axes, on an equal-area map; hatched cells hold none of the samples the quality numbers judge (its title is their coverage).",
+            lambda: plot.coverage_map(calibration.apply(raw), counts=coverage_counts),
         ),
     ]
     if reference_raw is not None:
