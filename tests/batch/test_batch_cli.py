@@ -39,7 +39,7 @@ def test_summary_health_and_merged_calibrations(fleet, capsys):
     captured = capsys.readouterr()
     assert status == 0 and captured.err == ""
     out = captured.out
-    assert "6 logs: 6 processed (6 rows, 1 with an error)" in out and "in a plain loop" in out
+    assert "6 logs: 6 processed (6 rows, 1 of them with an error)" in out and "in a plain loop" in out
     assert ["csv", "6", "5", "0", "0", "1"] in [line.split() for line in out.splitlines()]
     assert "broken.csv: " in out and "no magnetometer column" in out
     assert "uav-1: flight-02.csv -> flight-03.csv: offset +45." in out

@@ -38,7 +38,18 @@ from ..io import SensorLog
 from ..pipeline import Result
 from .moments import pack_moments, thinned
 
-__all__ = ["log_columns", "result_columns", "merge_columns", "field_radius", "field_radius_std", "AXES"]
+__all__ = [
+    "log_columns",
+    "result_columns",
+    "merge_columns",
+    "field_radius",
+    "field_radius_std",
+    "AXES",
+    "has_error",
+    "OUTCOMES",
+    "outcome",
+    "outcome_counts",
+]
 
 AXES = "xyz"
 _UPPER = np.triu_indices(3)
@@ -201,3 +212,40 @@ def merge_columns(log: SensorLog, moments: Any, keep: int) -> dict[str, Any]:
     if log.accelerometer is not None:
         columns["samples_accelerometer"] = np.asarray(log.accelerometer[rows], dtype=np.float32).ravel()
     return columns
+
+
+#: What a row's outcome is counted as: its verdict, or ``"failed"`` (a row with an error).
+OUTCOMES = ("good", "marginal", "poor", "failed")
+
+
+def has_error(row: Mapping[str, Any]) -> bool:
+    """Whether a row records an error (the log, or this instance of it, could not be calibrated)."""
+    return bool(row.get("error"))
+
+
+def outcome(row: Mapping[str, Any]) -> str:
+    """What a row counts as in :data:`OUTCOMES`: its verdict, or ``"failed"`` with an error (or no verdict)."""
+    return "failed" if has_error(row) or row.get("verdict") not in OUTCOMES[:3] else row["verdict"]
+
+
+def outcome_counts(records: Any) -> dict[str, dict[str, int]]:
+    """Rows by format (``"unreadable"`` without one) and outcome (:data:`OUTCOMES`), and
+    ``"all"``: the one count of rows and failed rows every summary of an output prints.
+
+    Examples
+    --------
+    >>> counts = outcome_counts([{"format": "csv", "verdict": "good"}, {"format": "csv", "error": "no data"}, {"error": "junk"}])
+    >>> counts["all"]
+    {'rows': 3, 'good': 1, 'marginal': 0, 'poor': 0, 'failed': 2}
+    >>> sorted(counts)
+    ['all', 'csv', 'unreadable']
+    """
+    counts: dict[str, dict[str, int]] = {}
+    total = dict.fromkeys(("rows", *OUTCOMES), 0)
+    for record in records:
+        counted = outcome(record)
+        by_format = counts.setdefault(record.get("format") or "unreadable", dict.fromkeys(("rows", *OUTCOMES), 0))
+        for place in (by_format, total):
+            place["rows"] += 1
+            place[counted] += 1
+    return {**dict(sorted(counts.items())), "all": total}

@@ -33,6 +33,7 @@ from typing import Any
 from .._optional import require
 from ..errors import InputError, RumboError, one_line
 from .files import LogFile
+from .rows import has_error
 from .store import ResultStore
 from .work import Outcome, Plan, process_logs
 
@@ -84,7 +85,10 @@ class BatchReport:
     failed : int
         Of those, logs with an error in a row.
     rows : int
-        Rows this run added.
+        Rows this run added (a log gives one per compass instance).
+    error_rows : int
+        Of those, rows with an error (:func:`rumbo.batch.rows.has_error`): what ``rumbo batch``
+        prints beside ``rows``, in the same unit.
     seconds : float
         Wall-clock time of the run.
     workers : int
@@ -102,6 +106,7 @@ class BatchReport:
     processed: int = 0
     failed: int = 0
     rows: int = 0
+    error_rows: int = 0
     seconds: float = 0.0
     workers: int = 0
     interrupted: bool = False
@@ -166,8 +171,9 @@ class _Collector:
                 if outcome.content_hash is not None:
                     self.seen.add(outcome.content_hash)
                 self.report.processed += 1
-                self.report.failed += any(row.get("error") for row in outcome.rows)
+                self.report.failed += any(has_error(row) for row in outcome.rows)
                 self.report.rows += len(outcome.rows)
+                self.report.error_rows += sum(has_error(row) for row in outcome.rows)
                 self.buffer.extend(self._stamped(row) for row in outcome.rows)
             if self.progress is not None:
                 self.progress(self.finished, total, os.path.basename(os.path.normpath(outcome.log.path)))

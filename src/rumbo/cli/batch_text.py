@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from collections import Counter
 from collections.abc import Sequence
 from typing import Any
 
@@ -31,11 +30,12 @@ def format_run(report: BatchReport, output: str) -> str:
 
     Examples
     --------
-    >>> print(format_run(BatchReport(found=3, processed=2, failed=1, unchanged=1, rows=2, seconds=2.0, workers=2), "f.parquet"))
-    batch             3 logs: 2 processed (2 rows, 1 with an error), 1 unchanged since the output's run
+    >>> report = BatchReport(found=3, processed=2, failed=1, unchanged=1, rows=2, error_rows=1, seconds=2.0, workers=2)
+    >>> print(format_run(report, "f.parquet"))
+    batch             3 logs: 2 processed (2 rows, 1 of them with an error), 1 unchanged since the output's run
                       2.0 s on 2 Dask workers, 1.0 logs/s
     """
-    parts = [f"{report.processed} processed ({report.rows} rows, {report.failed} with an error)"]
+    parts = [f"{report.processed} processed ({report.rows} rows, {report.error_rows} of them with an error)"]
     if report.unchanged:
         parts.append(f"{report.unchanged} unchanged since the output's run")
     if report.already_done:
@@ -55,27 +55,19 @@ def format_run(report: BatchReport, output: str) -> str:
 
 def format_table(table: Any) -> str:
     """The output's rows counted by format and verdict, then the failed logs."""
+    from ..batch.rows import outcome, outcome_counts
+
     rows = table.select([c for c in ("name", "path", "format", "verdict", "error") if c in table.column_names])
     records = rows.to_pylist()
-    by_format: dict[str, Counter] = {}
-    for record in records:
-        counts = by_format.setdefault(record.get("format") or "unreadable", Counter())
-        counts["rows"] += 1
-        counts["failed" if record.get("error") else (record.get("verdict") or "failed")] += 1
+    counts = outcome_counts(records)
     lines = [f"written           {len(records)} rows in the output"]
-    body = [
-        (name, c["rows"], c["good"], c["marginal"], c["poor"], c["failed"]) for name, c in sorted(by_format.items())
-    ]
-    total = Counter()
-    for counts in by_format.values():
-        total.update(counts)
-    body.append(("all", total["rows"], total["good"], total["marginal"], total["poor"], total["failed"]))
+    body = [(name, c["rows"], c["good"], c["marginal"], c["poor"], c["failed"]) for name, c in counts.items()]
     lines += ["", *_columns(body, ("format", "rows", "good", "marginal", "poor", "failed"))]
-    failed = [record for record in records if record.get("error")]
+    failed = [record for record in records if outcome(record) == "failed"]
     if failed:
-        lines += ["", f"failed ({len(failed)}):"]
+        lines += ["", f"failed ({len(failed)} rows of the output):"]
         for record in failed[:FAILURES_SHOWN]:
-            lines.append(f"  {record.get('name') or record.get('path')}: {record['error']}")
+            lines.append(f"  {record.get('name') or record.get('path')}: {record.get('error') or 'no verdict'}")
         if len(failed) > FAILURES_SHOWN:
             lines.append(
                 f"  ... and {len(failed) - FAILURES_SHOWN} more (SELECT name, error FROM 'OUTPUT' WHERE error IS NOT NULL)"
