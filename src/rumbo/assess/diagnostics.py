@@ -452,9 +452,12 @@ def diagnose(
     accelerometer: Any = None,
     time: Any = None,
     repeated_share: float | None = None,
+    every_row: tuple[Any, Any] | None = None,
 ) -> tuple[Finding, ...]:
     """Every detector of this module, in order; ``accelerometer`` enables the dip check.
-    ``repeated_share`` is :func:`repeats`' ``share`` (for a thinned copy of a log).
+    For a thinned copy of a log, ``repeated_share`` is :func:`repeats`' ``share`` and
+    ``every_row`` the calibrated samples and times (or None) of every row, which
+    :func:`sample_rate` reads (every k-th row is k times sparser than the log).
 
     Examples
     --------
@@ -470,6 +473,6 @@ def diagnose(
         *(dip_segments(c, accelerometer, time=t) if accelerometer is not None else []),
         *saturation(raw),
         *repeats(raw, time=t, share=repeated_share),
-        *sample_rate(c, time=t),
+        *(sample_rate(c, time=t) if every_row is None else sample_rate(every_row[0], time=every_row[1])),
     ]
     return tuple(findings)

@@ -117,20 +117,28 @@ class Quality:
 
 
 def assess(
-    calibration: Calibration, raw: Any, *, condition_number: float | None = None, coverage_needed: bool = True
+    calibration: Calibration,
+    raw: Any,
+    *,
+    condition_number: float | None = None,
+    coverage_needed: bool = True,
+    coverage_of: Any = None,
 ) -> Quality:
     """Evaluate ``calibration`` on raw samples and say whether it can be trusted.
 
     The verdict is ``"good"``, ``"marginal"`` or ``"poor"``; each warning says what is
     wrong and what to do. ``coverage_needed=False`` leaves the coverage out of the verdict
     (known orientations fix K in the directions they visit whatever the coverage).
+    ``coverage_of``, the raw samples of the whole log when ``raw`` thins it, is what the
+    coverage counts (a thinned copy misses cells the log visited briefly).
     """
     calibrated = calibration.apply(raw) / calibration.field_strength
     sphere = fit_sphere(calibrated)
     radius = np.linalg.norm(calibrated, axis=1)
     spread = float(100.0 * radius.std() / radius.mean())
     rms = float(100.0 * np.sqrt(np.mean((radius - 1.0) ** 2)))
-    counts = SphereCells(DEFAULT_CELLS).occupancy(calibrated)
+    counted = calibrated if coverage_of is None else calibration.apply(coverage_of) / calibration.field_strength
+    counts = SphereCells(DEFAULT_CELLS).occupancy(counted)
     counts.flags.writeable = False
     coverage = occupied_fraction(counts)
     offset = float(np.linalg.norm(sphere.centre))

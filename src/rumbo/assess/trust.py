@@ -216,6 +216,8 @@ def assess_fit(
     method_choice: MethodChoice | None = None,
     safer_method: MethodChoice | None = None,
     repeated_share: float | None = None,
+    every_sample: Any = None,
+    every_time: Any = None,
 ) -> Quality:
     """The quality of a fitted ``calibrator`` on its raw ``samples`` (N×3), with trust findings.
 
@@ -240,6 +242,10 @@ def assess_fit(
         A simpler model found safer for this data (see :func:`needs_advice`), recorded as advice.
     repeated_share : float, optional
         When ``samples`` thin a longer log: the share of all its rows repeating the previous one.
+    every_sample, every_time : array_like, shape (M, 3) and (M,), optional
+        When ``samples`` thin a longer log (fitted from its moments): all its raw samples
+        (and their times), which the coverage, the missing directions and the sample-rate
+        check count.
 
     Examples
     --------
@@ -259,12 +265,20 @@ def assess_fit(
     calibration = calibrator._check_fitted()
     inliers = getattr(calibrator, "inlier_mask_", np.ones(x.shape[0], dtype=bool))
     used = x[inliers]
-    base = assess(calibration, used, condition_number=getattr(calibrator, "condition_number_", None))
+    base = assess(
+        calibration, used, condition_number=getattr(calibrator, "condition_number_", None), coverage_of=every_sample
+    )
     acc = None if accelerometer is None else _accelerometer(accelerometer, x.shape[0])
     calibrated = calibration.apply(x) / calibration.field_strength
     located = _located_against(calibrator, model_of(calibrator), x, calibrated, base)
     model = model_of(calibrator).name
-    findings = diagnose(located, x, accelerometer=acc, time=time, repeated_share=repeated_share)
+    every_row = None
+    if every_sample is not None:
+        every_row = (
+            calibration.apply(as_vectors(every_sample, "every_sample")) / calibration.field_strength,
+            every_time,
+        )
+    findings = diagnose(located, x, accelerometer=acc, time=time, repeated_share=repeated_share, every_row=every_row)
     if uncertainty == "bootstrap":
         spread = bootstrap_covariance(x, calibrator)
     else:

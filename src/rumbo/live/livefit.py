@@ -85,9 +85,7 @@ def refit(snapshot: Snapshot, settings: Settings, simpler: bool | MethodChoice =
     else:
         try:
             moments = snapshot.moments if settings.plain else None
-            result = calibrate(
-                snapshot.log, settings, moments=moments, simpler=simpler, repeated_share=snapshot.repeated_share
-            )
+            result = calibrate(snapshot.log, settings, moments=moments, simpler=simpler, every_row=snapshot.every_row)
         except RumboError as exc:
             error = one_line(exc)
     return LiveFit(snapshot.count, snapshot.stride, snapshot.segment, result, error, time.perf_counter() - began)
@@ -124,10 +122,14 @@ def _numbers(value: Any) -> list[float | None]:
 
 
 def _samples_text(fit: LiveFit, text: str) -> str:
-    """The samples row: every sample is fitted (by its moments); the numbers read every stride-th."""
+    """The samples row: every sample is fitted (by its moments) and counted by the coverage and
+    the repeats; the other numbers read every stride-th."""
     if fit.stride == 1:
         return text
-    return f"{fit.count} fitted; the numbers below read every {fit.stride}th ({text})"
+    return (
+        f"{fit.count} fitted, all counted by the coverage and the repeats; the other numbers read "
+        f"every {fit.stride}th ({text})"
+    )
 
 
 def fit_message(fit: LiveFit) -> dict[str, Any]:

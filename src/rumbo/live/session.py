@@ -29,6 +29,7 @@ from ..fit.moments import DesignMoments
 from ..io import SensorLog
 from ..io.capture import SampleWriter
 from ..io.lines import Sample
+from ..pipeline.load import EveryRow
 
 __all__ = ["Session", "Snapshot", "TimedSample", "KEEP_ROWS", "REFRAME_SPREAD"]
 
@@ -83,9 +84,10 @@ class Snapshot:
         The thinning of ``log``.
     segment : int
         Which segment (1, 2, ... after resets).
-    repeated_share : float or None
-        With ``stride`` above 1: the share of every sample repeating the previous one (the
-        thinned copy has none left to see; ``rumbo fit`` on the CSV sees them all).
+    every_row : EveryRow or None
+        With ``stride`` above 1, what ``rumbo fit`` on the CSV sees and the thinned copy does
+        not: every raw magnetometer sample (for the coverage) and the share repeating the
+        previous one.
     """
 
     log: SensorLog
@@ -93,7 +95,7 @@ class Snapshot:
     count: int
     stride: int
     segment: int
-    repeated_share: float | None = None
+    every_row: EveryRow | None = None
 
 
 def _segment_stem(folder: Path, segment: int) -> str:
@@ -228,10 +230,11 @@ class Session:
                 stride *= 2
             rows = slice(0, count, stride)
             accelerometer = None if self._accelerometer is None else self._accelerometer.values[rows].copy()
+            times = self._time.values[:, 0] - (self._time.values[0, 0] if count else 0.0)
             log = SensorLog(
                 self._magnetometer.values[rows].copy(),
                 accelerometer=accelerometer,
-                time=self._time.values[rows, 0] - (self._time.values[0, 0] if count else 0.0),
+                time=times[rows],
                 magnetometer_units=self.units[0],
                 accelerometer_units=self.units[1] if accelerometer is not None else "counts",
                 source=str(self.csv_path),
@@ -243,7 +246,11 @@ class Session:
                 count=count,
                 stride=stride,
                 segment=self.segment,
-                repeated_share=self._repeats.share if stride > 1 else None,
+                every_row=None
+                if stride == 1
+                else EveryRow(
+                    repeated_share=self._repeats.share, magnetometer=self._magnetometer.values.copy(), time=times
+                ),
             )
 
     def reset(self) -> Path:

@@ -20,7 +20,7 @@ from ..fit.select import MethodChoice
 from ..io import SensorLog
 from ..model import Calibration
 from .interference import calibrate_compensated, judge_compensated
-from .load import Loaded
+from .load import EveryRow, Loaded
 from .result import Result
 from .settings import Settings
 from .steps import fit_plain, judge_plain
@@ -34,7 +34,7 @@ def calibrate(
     *,
     moments: DesignMoments | None = None,
     simpler: bool | MethodChoice = True,
-    repeated_share: float | None = None,
+    every_row: EveryRow | None = None,
 ) -> Result:
     """Fit, assess and (when asked) align a calibration of ``log``.
 
@@ -54,9 +54,9 @@ def calibrate(
         them (up to six models refitted on five folds), False not to, or the advice an
         earlier call found on (most of) the same samples, given again without refitting
         (``rumbo live`` weighs them every few seconds and refits twice a second).
-    repeated_share : float, optional
-        With ``moments``: the share of every row repeating the previous one exactly, which
-        the thinned copy cannot show (the diagnosis of sample-and-hold repeats reads it).
+    every_row : EveryRow, optional
+        With ``moments``: what the thinned copy cannot show of every row (the share of
+        repeated samples; every raw sample, for the coverage, when at hand).
 
     Examples
     --------
@@ -70,7 +70,7 @@ def calibrate(
     settings.check()
     streamed = None
     if isinstance(log, Loaded):
-        log, moments, streamed, repeated_share = log.log, log.moments, log.streamed, log.repeated_share
+        log, moments, streamed, every_row = log.log, log.moments, log.streamed, log.every_row
     if moments is not None and not settings.plain:
         raise InputError("only a plain fit (no --align, --robust, --reject or bootstrap) can use a log's moments")
     # On absurd input (values near the float range, identical samples) numpy warns about
@@ -85,7 +85,7 @@ def calibrate(
                 "--method deviation makes a deviation card, not a calibration: rumbo fit writes it "
                 "(rumbo.pipeline.deviation_card from Python)"
             )
-        result = fit_plain(log, settings, moments, simpler, repeated_share)
+        result = fit_plain(log, settings, moments, simpler, every_row)
     return result if streamed is None else dataclasses.replace(result, streamed=streamed)
 
 

@@ -15,6 +15,8 @@ import os
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
+import numpy as np
+
 from ..assess.diagnostics import RepeatCount
 from ..fit.accumulate import MomentAccumulator
 from ..fit.moments import DesignMoments
@@ -22,7 +24,7 @@ from ..io import SensorLog, detect_format, join_logs, read_log
 from ..io.selection import select_rows
 from .settings import Settings
 
-__all__ = ["Loaded", "load_logs", "streamable", "STREAM_BYTES"]
+__all__ = ["EveryRow", "Loaded", "load_logs", "streamable", "STREAM_BYTES"]
 
 #: Logs (all CSV, together) at least this large are streamed (~1e6 rows of 3-7 columns).
 STREAM_BYTES = 32 << 20
@@ -31,6 +33,28 @@ STREAM_BYTES = 32 << 20
 _STREAM_OPTIONS = {"columns", "format", "units", "accelerometer_units"}
 #: Options of :func:`rumbo.io.selection.select_rows`, applied to the logs joined.
 _SELECTION_OPTIONS = ("select", "exclude", "drop_repeats")
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class EveryRow:
+    """What a thinned copy of a log cannot show of every row, for a fit from the log's moments.
+
+    Attributes
+    ----------
+    repeated_share : float or None
+        The share of the rows repeating the previous one exactly (every k-th row has no
+        repeats left to see); the diagnosis of sample-and-hold repeats reads it.
+    magnetometer : ndarray or None
+        Every raw magnetometer sample, when they are at hand (``rumbo live``'s session; not
+        a streamed file): the coverage, the missing directions and the sample-rate check
+        count them, as ``rumbo fit`` does on the whole log.
+    time : ndarray or None
+        Their times in seconds, with ``magnetometer`` (for the sample-rate check).
+    """
+
+    repeated_share: float | None = None
+    magnetometer: np.ndarray | None = None
+    time: np.ndarray | None = None
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -47,16 +71,15 @@ class Loaded:
         What the readers (and the streaming) want the user to know, each naming its log.
     streamed : dict or None
         When streamed: ``rows``, ``assessed_every`` (the stride) and ``reader``.
-    repeated_share : float or None
-        When streamed: the share of every row repeating the previous one (the thinned copy
-        has none left to see).
+    every_row : EveryRow or None
+        When streamed: what the thinned copy cannot show (the share of repeated rows).
     """
 
     log: SensorLog
     moments: DesignMoments | None = None
     notes: tuple[str, ...] = ()
     streamed: dict[str, Any] | None = None
-    repeated_share: float | None = None
+    every_row: EveryRow | None = None
 
 
 class _Summary:
@@ -124,7 +147,7 @@ def load_logs(
         return Loaded(
             log=streamed.thinned,
             moments=streamed.summary.accumulator.moments,
-            repeated_share=streamed.summary.repeats.share,
+            every_row=EveryRow(repeated_share=streamed.summary.repeats.share),
             notes=tuple(notes),
             streamed={"rows": streamed.rows, "assessed_every": streamed.stride, "reader": streamed.backend},
         )

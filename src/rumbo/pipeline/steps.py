@@ -30,6 +30,7 @@ from ..fit.select import MethodChoice, choose_method, simplicity
 from ..io import SensorLog, in_units_of
 from ..model import Calibration
 from .flight_log import POSE_COLUMNS, attitude_summary, attitude_weights, body_rates, field_of_log, logged_poses
+from .load import EveryRow
 from .result import Result
 from .settings import EarthField, Settings
 
@@ -65,14 +66,14 @@ def fit_plain(
     settings: Settings,
     moments: DesignMoments | None = None,
     simpler: bool | MethodChoice = True,
-    repeated_share: float | None = None,
+    every_row: EveryRow | None = None,
 ) -> Result:
     """The pipeline without a motors' field: known orientations, or a model fitted, assessed,
     advised and aligned (:func:`rumbo.pipeline.calibrate` runs it, and
     :mod:`rumbo.pipeline.interference` on the compensated samples)."""
     if settings.method == "orientations":
         return _known_orientations(log, settings)
-    return _fit(log, settings, moments, simpler, repeated_share)
+    return _fit(log, settings, moments, simpler, every_row)
 
 
 def poses_of(log: SensorLog) -> np.ndarray:
@@ -241,7 +242,7 @@ def _fit(
     settings: Settings,
     moments: DesignMoments | None,
     simpler: bool | MethodChoice = True,
-    repeated_share: float | None = None,
+    every_row: EveryRow | None = None,
 ) -> Result:
     magnetic = settings.sensor == "magnetometer"
     samples = log.magnetometer if magnetic else _accelerometer_of(log)
@@ -267,7 +268,9 @@ def _fit(
         inclination_deg=inclination,
         uncertainty=settings.uncertainty,
         method_choice=choice,
-        repeated_share=repeated_share,
+        repeated_share=None if every_row is None else every_row.repeated_share,
+        every_sample=None if every_row is None or not magnetic else every_row.magnetometer,
+        every_time=None if every_row is None else every_row.time,
     )
     rank = simplicity(name, fixed_radius is not None)
     if choice is None and rank > 0 and len(samples) >= ADVICE_MIN_SAMPLES and needs_advice(quality) and simpler:
