@@ -193,6 +193,8 @@ def test_the_corpus_covers_what_it_should(fitted):
     assert said["cap.csv"]["missing"] and said["cap.csv"]["coverage"] < 65
     assert any("repeat the previous one" in w for w in said["repeats.csv"]["warnings"])
     assert said["magnet.csv"]["verdict"] != "good"
+    for shown in said.values():  # the missing directions are counted on the coverage's cells
+        assert shown["missing"] or shown["coverage"] >= 40, shown
 
 
 @pytest.mark.parametrize("name", REPORTED)

@@ -81,9 +81,9 @@ def test_poor_coverage_names_the_missing_directions():
     quality = assess_fit(fit, rec.magnetometer, accelerometer=rec.accelerometer)
     # Montevideo's field points 40° up: a board within 45° of level never has it through its underside.
     assert quality.to_dict()["missing_directions"] == ["the field along the underside (+z)"]
-    assert any("no samples with the field along the underside (+z)" in warning for warning in quality.warnings)
+    assert any("few samples with the field along the underside (+z)" in warning for warning in quality.warnings)
     sphere = assess_fit(SphereCalibrator().fit(rec.magnetometer), rec.magnetometer, accelerometer=rec.accelerometer)
-    assert not any("no samples with" in warning for warning in sphere.warnings)
+    assert not any("few samples with" in warning for warning in sphere.warnings)
 
 
 def test_bad_arguments(sweep):

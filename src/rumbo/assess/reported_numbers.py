@@ -493,7 +493,8 @@ NUMBERS: tuple[Number, ...] = (
         lambda q: [m.words for m in q.trust.missing_directions],
         lambda q, u: "; ".join(m.words for m in q.trust.missing_directions) or "none",
         "",
-        "Field directions the recording never visited; the fit extrapolates there.",
+        f"Field directions the recording hardly visited (under {LIMITS['coverage_fraction'].poor:.0%} of the "
+        "coverage cells nearest each hold a sample, the coverage's poor limit); the fit extrapolates there.",
         needs="trust",
     ),
 )

@@ -23,7 +23,7 @@ from ..fit.models import Model, model_of, model_of_calibration
 from ..fit.uncertainty import Uncertainty, bootstrap_covariance, fit_uncertainty
 from ..model import Calibration
 from .diagnostics import Finding, diagnose, dip_angles_deg, usable_accelerometer
-from .directions import MissingDirection, missing_directions
+from .directions import VISITED_SHARE, MissingDirection, missing_directions
 from .grading import VERDICTS, grade
 from .quality import Quality, assess
 from .uncertainty import expected_heading_error
@@ -69,7 +69,9 @@ class TrustReport:
         Why the uncertainty's numbers are not given (the data do not determine the model,
         or do not lie on one ellipsoid); None when they are.
     missing_directions : tuple of MissingDirection
-        Field directions never visited, each with which way to turn the board.
+        Field directions hardly visited (:func:`rumbo.assess.directions.unvisited`: under
+        :data:`~rumbo.assess.directions.VISITED_SHARE` of their coverage cells hold a sample),
+        each with which way to turn the board.
     method_choice : MethodChoice or None
         What ``--method auto`` chose and why.
     safer_method : MethodChoice or None
@@ -143,7 +145,8 @@ class TrustReport:
             out.append(
                 (
                     1,
-                    f"no samples with {words}: the {model} fit extrapolates there; {advice}; "
+                    f"few samples with {words} (under {VISITED_SHARE:.0%} of the coverage cells around it hold one): "
+                    f"the {model} fit extrapolates there; {advice}; "
                     "or use --method sphere (or --method auto)",
                 )
             )

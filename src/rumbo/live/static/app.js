@@ -94,7 +94,7 @@ function onFit(fit) {
   });
   const missing = $('missing');
   missing.replaceChildren();
-  for (const m of fit.missing) missing.append(Object.assign(document.createElement('p'), { className: 'small', textContent: `No samples with ${m.words}: ${m.advice}.` }));
+  for (const m of fit.missing) missing.append(Object.assign(document.createElement('p'), { className: 'small', textContent: `Few samples with ${m.words}: ${m.advice}.` }));
   const alignment = fit.alignment;
   $('alignment-box').hidden = !alignment;
   $('aligned-label').hidden = !(alignment && alignment.ok);
