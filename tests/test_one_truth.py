@@ -85,9 +85,34 @@ def _run(capsys, *argv):
 # ---- what each surface says, in one shape: samples, coverage %, verdict, warnings, missing directions ----
 
 
+def _uncertainty(heading, heading_95, percent, withheld):
+    """The uncertainty as every surface words it: the heading error's bounds and the offset's std, or why not."""
+    if withheld is not None:
+        return f"not given: {withheld}"
+    bounds = "unknown" if heading is None else f"{heading:.2f} {heading_95:.2f}"
+    return f"{bounds}; {percent:.2g}%"
+
+
+def _uncertainty_shown(heading, offset):
+    """The same from the text of the "heading error" and "offset std" rows."""
+    if offset.startswith("not given: "):
+        return offset
+    found = re.match(r"up to ([\d.]+) deg \(68 %\), ([\d.]+) deg \(95 %\)", heading)
+    bounds = "unknown" if found is None else f"{found.group(1)} {found.group(2)}"
+    percent = re.search(r"\(([\d.e+-]+)% of ", offset).group(1)
+    return f"{bounds}; {percent}%"
+
+
 def _from_document(quality):
+    uncertainty = quality["uncertainty"]
     return {
         "samples": quality["n_samples"],
+        "uncertainty": _uncertainty(
+            uncertainty["heading_error_deg"],
+            uncertainty["heading_error_95_deg"],
+            uncertainty.get("offset_std_percent"),
+            uncertainty["withheld"],
+        ),
         "coverage": round(100 * quality["coverage_fraction"]),
         "verdict": quality["verdict"],
         "warnings": list(quality["warnings"]),
@@ -105,6 +130,7 @@ def _from_text(out):
     missing = value("missing directions")
     return {
         "samples": int(value("samples").split()[0]),
+        "uncertainty": _uncertainty_shown(value("heading error"), value("offset std")),
         "coverage": int(re.match(r"(\d+)%", value("coverage")).group(1)),
         "verdict": value("verdict"),
         "warnings": [re.split(r"\s{2,}", line, maxsplit=1)[1] for line in lines if line.startswith("warning ")],
@@ -155,6 +181,7 @@ def _from_report(page):
     verdict = re.search(r"the worst of them and of the warnings: (\w+)\.", " ".join(page.text["quality"].split()))
     return {
         "samples": int(table["samples"].split()[0]),
+        "uncertainty": _uncertainty_shown(table["heading error"], table["offset std"]),
         "coverage": int(re.match(r"(\d+)%", table["coverage"]).group(1)),
         "verdict": verdict.group(1),
         "missing": [] if missing == "none" else missing.split("; "),
@@ -205,9 +232,8 @@ def test_the_report_says_what_fit_says(corpus, fitted, tmp_path, name):
     page.feed(page_path.read_text())
     shown = _from_report(page)
     expected = _from_document(fitted[name][1]["quality"])
-    assert {key: shown[key] for key in ("samples", "coverage", "verdict", "missing")} == {
-        key: expected[key] for key in ("samples", "coverage", "verdict", "missing")
-    }
+    keys = ("samples", "uncertainty", "coverage", "verdict", "missing")
+    assert {key: shown[key] for key in keys} == {key: expected[key] for key in keys}
     for warning in expected["warnings"]:
         assert warning[0].upper() + warning[1:] in shown["to do"]
 
@@ -248,6 +274,12 @@ def test_batch_rows_say_what_fit_says(fitted, batched, name):
     assert row["error"] is None
     assert {
         "samples": row["n_samples"],
+        "uncertainty": _uncertainty(
+            row["uncertainty_heading_error_deg"],
+            row["uncertainty_heading_error_95_deg"],
+            row["uncertainty_offset_std_percent"],
+            row["uncertainty_withheld"],
+        ),
         "coverage": round(100 * row["coverage_fraction"]),
         "verdict": row["verdict"],
         "warnings": list(row["warnings"]),
@@ -306,6 +338,7 @@ def test_the_live_page_says_what_its_save_and_fit_say(corpus, tmp_path, capsys, 
     assert int(re.match(r"(\d+)%", table["coverage"]).group(1)) == round(100 * fit["coverage"]["fraction"])
     assert np.count_nonzero(fit["coverage"]["counts"]) / len(fit["coverage"]["counts"]) == fit["coverage"]["fraction"]
     header = {
+        "uncertainty": _uncertainty_shown(table["heading error"], table["offset std"]),
         "coverage": round(100 * fit["coverage"]["fraction"]),
         "verdict": fit["verdict"],
         "warnings": fit["warnings"],
@@ -326,5 +359,6 @@ def test_the_live_page_says_what_its_save_and_fit_say(corpus, tmp_path, capsys, 
         assert "all counted by the coverage and the repeats; the other numbers read every" in table["samples"]
         for shown in (said, header):
             shown["warnings"] = [w for w in shown["warnings"] if not w.startswith("for this data a ")]
+            del shown["uncertainty"]
     for key in header:
         assert said[key] == header[key], key
