@@ -74,6 +74,7 @@ def run(args: argparse.Namespace) -> int:
         print(file=sys.stderr)
     print(
         f"recorded {status.samples} samples to {args.output} ({_ENDINGS.get(status.ended_by, status.ended_by)}); "
-        f"{status.parse_errors} lines skipped, coverage {status.coverage:.0%}"
+        f"{status.parse_errors} lines skipped, rough coverage {status.coverage:.0%} (of the raw directions about "
+        "their box's centre; rumbo fit counts the calibrated ones)"
     )
     return 0

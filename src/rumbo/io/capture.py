@@ -62,7 +62,7 @@ class CaptureStatus:
         """The one-line progress report."""
         return (
             f"samples {self.samples}  rate {self.rate_hz:.1f} Hz  parse errors {self.parse_errors}  "
-            f"coverage {self.coverage:.0%}"
+            f"rough coverage {self.coverage:.0%}"
         )
 
 
