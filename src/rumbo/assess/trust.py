@@ -23,7 +23,7 @@ from ..fit.models import Model, model_of, model_of_calibration
 from ..fit.uncertainty import Uncertainty, bootstrap_covariance, fit_uncertainty
 from ..model import Calibration
 from .diagnostics import Finding, diagnose, dip_angles_deg, usable_accelerometer
-from .directions import MissingDirection, missing_directions
+from .directions import VISITED_SHARE, MissingDirection, missing_directions
 from .grading import VERDICTS, grade
 from .quality import Quality, assess
 from .uncertainty import expected_heading_error
@@ -69,7 +69,9 @@ class TrustReport:
         Why the uncertainty's numbers are not given (the data do not determine the model,
         or do not lie on one ellipsoid); None when they are.
     missing_directions : tuple of MissingDirection
-        Field directions never visited, each with which way to turn the board.
+        Field directions hardly visited (:func:`rumbo.assess.directions.unvisited`: under
+        :data:`~rumbo.assess.directions.VISITED_SHARE` of their coverage cells hold a sample),
+        each with which way to turn the board.
     method_choice : MethodChoice or None
         What ``--method auto`` chose and why.
     safer_method : MethodChoice or None
@@ -143,7 +145,8 @@ class TrustReport:
             out.append(
                 (
                     1,
-                    f"no samples with {words}: the {model} fit extrapolates there; {advice}; "
+                    f"few samples with {words} (under {VISITED_SHARE:.0%} of the coverage cells around it hold one): "
+                    f"the {model} fit extrapolates there; {advice}; "
                     "or use --method sphere (or --method auto)",
                 )
             )
@@ -215,6 +218,9 @@ def assess_fit(
     uncertainty: str = "jacobian",
     method_choice: MethodChoice | None = None,
     safer_method: MethodChoice | None = None,
+    repeated_share: float | None = None,
+    every_sample: Any = None,
+    every_time: Any = None,
 ) -> Quality:
     """The quality of a fitted ``calibrator`` on its raw ``samples`` (N×3), with trust findings.
 
@@ -237,6 +243,12 @@ def assess_fit(
         Recorded in the report when ``--method auto`` chose the model.
     safer_method : MethodChoice, optional
         A simpler model found safer for this data (see :func:`needs_advice`), recorded as advice.
+    repeated_share : float, optional
+        When ``samples`` thin a longer log: the share of all its rows repeating the previous one.
+    every_sample, every_time : array_like, shape (M, 3) and (M,), optional
+        When ``samples`` thin a longer log (fitted from its moments): all its raw samples
+        (and their times), which the coverage, the missing directions and the sample-rate
+        check count.
 
     Examples
     --------
@@ -256,12 +268,20 @@ def assess_fit(
     calibration = calibrator._check_fitted()
     inliers = getattr(calibrator, "inlier_mask_", np.ones(x.shape[0], dtype=bool))
     used = x[inliers]
-    base = assess(calibration, used, condition_number=getattr(calibrator, "condition_number_", None))
+    base = assess(
+        calibration, used, condition_number=getattr(calibrator, "condition_number_", None), coverage_of=every_sample
+    )
     acc = None if accelerometer is None else _accelerometer(accelerometer, x.shape[0])
     calibrated = calibration.apply(x) / calibration.field_strength
     located = _located_against(calibrator, model_of(calibrator), x, calibrated, base)
     model = model_of(calibrator).name
-    findings = diagnose(located, x, accelerometer=acc, time=time)
+    every_row = None
+    if every_sample is not None:
+        every_row = (
+            calibration.apply(as_vectors(every_sample, "every_sample")) / calibration.field_strength,
+            every_time,
+        )
+    findings = diagnose(located, x, accelerometer=acc, time=time, repeated_share=repeated_share, every_row=every_row)
     if uncertainty == "bootstrap":
         spread = bootstrap_covariance(x, calibrator)
     else:
@@ -275,7 +295,7 @@ def assess_fit(
     heading_error = None
     if inclination_deg is not None and withheld is None:
         heading_error = expected_heading_error(calibration, spread, inclination_deg)
-    missing = missing_directions(calibrated[inliers], inclination_deg=inclination_deg)
+    missing = missing_directions(calibrated[inliers], inclination_deg=inclination_deg, counts=base.coverage_counts)
     report = TrustReport(
         rejected_fraction=float(1.0 - used.shape[0] / x.shape[0]),
         findings=findings,
@@ -371,7 +391,7 @@ def assess_calibration(
         inclination_deg=inclination,
         inclination_source=source,
         heading_error_deg=None,
-        missing_directions=missing_directions(calibrated, inclination_deg=inclination),
+        missing_directions=missing_directions(calibrated, inclination_deg=inclination, counts=base.coverage_counts),
     )
     fitted = model_of_calibration(calibration)
     return _graded(base, report, "ellipsoid" if fitted is None else fitted.name)

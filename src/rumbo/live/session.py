@@ -22,12 +22,14 @@ from pathlib import Path
 
 import numpy as np
 
+from ..assess.diagnostics import RepeatCount
 from ..errors import OutputError
 from ..fit.accumulate import MomentAccumulator
 from ..fit.moments import DesignMoments
 from ..io import SensorLog
 from ..io.capture import SampleWriter
 from ..io.lines import Sample
+from ..pipeline.load import EveryRow
 
 __all__ = ["Session", "Snapshot", "TimedSample", "KEEP_ROWS", "REFRAME_SPREAD"]
 
@@ -82,6 +84,10 @@ class Snapshot:
         The thinning of ``log``.
     segment : int
         Which segment (1, 2, ... after resets).
+    every_row : EveryRow or None
+        With ``stride`` above 1, what ``rumbo fit`` on the CSV sees and the thinned copy does
+        not: every raw magnetometer sample (for the coverage) and the share repeating the
+        previous one.
     """
 
     log: SensorLog
@@ -89,6 +95,7 @@ class Snapshot:
     count: int
     stride: int
     segment: int
+    every_row: EveryRow | None = None
 
 
 def _segment_stem(folder: Path, segment: int) -> str:
@@ -154,6 +161,7 @@ class Session:
         self._accelerometer: _Columns | None = None
         self._time = _Columns(1)
         self._accumulator: MomentAccumulator | None = None
+        self._repeats = RepeatCount()
         self._framed_spread = 0.0
         self.has_accelerometer: bool | None = None
 
@@ -183,6 +191,7 @@ class Session:
             if self._accelerometer is not None:
                 self._accelerometer.extend(np.array([sample.accelerometer for _, sample in kept], dtype=float))
             self._accumulate(magnetometer)
+            self._repeats.add(magnetometer)
             return len(kept)
 
     def _accumulate(self, magnetometer: np.ndarray) -> None:
@@ -221,16 +230,28 @@ class Session:
                 stride *= 2
             rows = slice(0, count, stride)
             accelerometer = None if self._accelerometer is None else self._accelerometer.values[rows].copy()
+            times = self._time.values[:, 0] - (self._time.values[0, 0] if count else 0.0)
             log = SensorLog(
                 self._magnetometer.values[rows].copy(),
                 accelerometer=accelerometer,
-                time=self._time.values[rows, 0] - (self._time.values[0, 0] if count else 0.0),
+                time=times[rows],
                 magnetometer_units=self.units[0],
                 accelerometer_units=self.units[1] if accelerometer is not None else "counts",
                 source=str(self.csv_path),
             )
             moments = None if self._accumulator is None else self._accumulator.moments
-            return Snapshot(log=log, moments=moments, count=count, stride=stride, segment=self.segment)
+            return Snapshot(
+                log=log,
+                moments=moments,
+                count=count,
+                stride=stride,
+                segment=self.segment,
+                every_row=None
+                if stride == 1
+                else EveryRow(
+                    repeated_share=self._repeats.share, magnetometer=self._magnetometer.values.copy(), time=times
+                ),
+            )
 
     def reset(self) -> Path:
         """Close this segment's CSV (it stays) and start a new segment; returns its CSV's path."""
