@@ -19,7 +19,7 @@ import pytest
 from rumbo.assess.world_field import world_field
 from rumbo.cli import main
 from rumbo.earth.geomag import field as geomagnetic_field
-from rumbo.errors import InputError
+from rumbo.errors import InputError, MirrorImageError
 from rumbo.fit.known_orientations import OrientationCalibrator
 from rumbo.io import SensorLog, read_log
 from rumbo.model import Calibration
@@ -120,16 +120,17 @@ def test_without_the_heading_offset_the_yaw_bias_stays_in_the_heading(ulog):
     assert YAW_BIAS_DEG / 2 < np.mean(error) < YAW_BIAS_DEG and rms(error) > 5 * HEADING_RMS_DEG
 
 
-def test_an_explicit_field_overrides_the_log_and_the_residuals_say_when_it_is_wrong(ulog):
-    berlin = EarthField.from_model(geomagnetic_field(52.51, 13.32, 0.0, "2012-07-01"))  # dip +68°, not -40°
-    result = calibrate(ulog, Settings(method="orientations", heading_offset=True, earth_field=berlin))
-    assert result.earth_field is berlin
-    assert result.orientations["field_ned"] == pytest.approx(list(berlin.ned))
-    # A full K absorbs much of the wrong field, not all: the residual angle is over ten times the
-    # right field's (0.9°), and a note says what to check.
-    assert result.orientations["attitude"]["residual_angle_rms_deg"] > 10.0
-    assert any("check the field" in note for note in result.notes)
+def test_an_explicit_field_overrides_the_log_and_a_wrong_one_is_refused(ulog):
+    moved = EarthField.from_model(geomagnetic_field(-36.0, -57.0, 0.0, "2012-07-01"))  # 1° from Montevideo
+    result = calibrate(ulog, Settings(method="orientations", heading_offset=True, earth_field=moved))
+    assert result.earth_field is moved
+    assert result.orientations["field_ned"] == pytest.approx(list(moved.ned))
     assert not any("the log's median GPS position" in note for note in result.notes)
+    # Berlin's field (dip +68°, not -40°): a full K absorbs it only by mirroring the frame, which
+    # no sensor does, so the result is refused, naming the field as what to check.
+    berlin = EarthField.from_model(geomagnetic_field(52.51, 13.32, 0.0, "2012-07-01"))
+    with pytest.raises(MirrorImageError, match="check the field"):
+        calibrate(ulog, Settings(method="orientations", heading_offset=True, earth_field=berlin))
 
 
 def error_line(argv: list[str], capsys) -> str:

@@ -63,6 +63,7 @@ def run(args: argparse.Namespace) -> int:
     from ..export.uquad import BLOCKS
     from ..io.atomic import read_text
     from ..model import Calibration
+    from ..pipeline.calibrate import check_document
 
     check_outputs(args, [args.output], inputs=[args.calibration])
     text = read_text(args.calibration, what="calibration file")
@@ -75,6 +76,7 @@ def run(args: argparse.Namespace) -> int:
     if args.export_format not in EXPORTERS:
         raise InputError(f"--format {args.export_format} is for deviation cards; {args.calibration} is a calibration")
     calibration = Calibration.from_dict(document)
+    check_document(calibration, document)
     exporter = EXPORTERS[args.export_format]
     options = {}
     for option, value in (("instance", args.instance), ("name", args.name)):

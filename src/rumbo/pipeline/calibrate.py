@@ -14,7 +14,10 @@ import dataclasses
 
 import numpy as np
 
-from ..errors import InputError
+from ..conventions import FIELD_UNITS, unit_scale
+from ..errors import ImplausibleResultError, InputError, RumboError
+from ..fit.checks import check_moved, check_plausible
+from ..fit.models import model_of_calibration
 from ..fit.moments import DesignMoments
 from ..fit.select import MethodChoice
 from ..io import SensorLog
@@ -25,7 +28,7 @@ from .result import Result
 from .settings import Settings
 from .steps import fit_plain, judge_plain
 
-__all__ = ["calibrate", "judge"]
+__all__ = ["calibrate", "judge", "check_result", "check_document"]
 
 
 def calibrate(
@@ -72,17 +75,86 @@ def calibrate(
     # On absurd input (values near the float range, identical samples) numpy warns about
     # overflow on the way to the specific error the checks raise; the user sees only that.
     with np.errstate(all="ignore"):
-        if settings.compensate is not None:
-            return calibrate_compensated(log, settings)
-        if settings.method == "orientations":
-            return fit_plain(log, settings)
         if settings.method == "deviation":
             raise InputError(
                 "--method deviation makes a deviation card, not a calibration: rumbo fit writes it "
                 "(rumbo.pipeline.deviation_card from Python)"
             )
-        result = fit_plain(log, settings, moments, simpler)
+        if settings.sensor == "magnetometer":
+            check_moved(log.magnetometer)
+        elif log.accelerometer is not None:
+            check_moved(log.accelerometer, "accelerometer")
+        if settings.compensate is not None:
+            result = calibrate_compensated(log, settings)
+        elif settings.method == "orientations":
+            result = fit_plain(log, settings)
+        else:
+            result = fit_plain(log, settings, moments, simpler)
+        check_result(result, settings)
     return result if streamed is None else dataclasses.replace(result, streamed=streamed)
+
+
+def check_result(result: Result, settings: Settings) -> None:
+    """Refuse a result no sensor can have, whatever method made it (one check for every
+    method: :func:`rumbo.fit.checks.check_plausible`): K that mirrors the frame, an offset
+    far beyond the field, a fit from too few samples for its parameters."""
+    magnitude = None
+    calibration = result.calibration
+    if calibration.sensor == "magnetometer" and settings.earth_field is not None:
+        magnitude = settings.earth_field.magnitude_in(calibration.raw_units)
+    _check(calibration, result.quality.n_samples, result.orientations, magnitude)
+
+
+def check_document(calibration: Calibration, document: dict) -> None:
+    """:func:`check_result` for a calibration file (``rumbo export``, ``rumbo apply``): the
+    samples it was fitted from and its field are read from the document when it has them."""
+    orientations = document.get("orientations") if isinstance(document.get("orientations"), dict) else None
+    quality = document.get("quality") if isinstance(document.get("quality"), dict) else {}
+    sphere = document.get("sphere_fit") if isinstance(document.get("sphere_fit"), dict) else {}
+    n_samples = quality.get("n_samples", sphere.get("n_samples"))
+    if orientations is not None:
+        n_samples = orientations.get("n_poses", n_samples)
+    n_samples = n_samples if isinstance(n_samples, int) and not isinstance(n_samples, bool) else None
+    magnitude = None
+    field = orientations.get("field_ned") if orientations is not None else None
+    if calibration.sensor == "magnetometer" and field is not None and calibration.raw_units in FIELD_UNITS:
+        try:  # the field is in the calibration's output unit
+            magnitude = float(np.linalg.norm(np.asarray(field, dtype=float)))
+            magnitude *= unit_scale(calibration.units, calibration.raw_units)
+        except (TypeError, ValueError, RumboError):
+            magnitude = None
+    _check(calibration, n_samples, orientations, magnitude)
+
+
+def _check(calibration: Calibration, n_samples: int | None, orientations: dict | None, magnitude: float | None) -> None:
+    if orientations is not None:
+        # Known orientations: each sample gives the whole vector; K (9) and b (3), and a heading offset.
+        parameters: int | None = 12 + (1 if orientations.get("heading_offset_deg") is not None else 0)
+        per_sample = 3
+    else:
+        fitted = model_of_calibration(calibration)
+        parameters = None if fitted is None else fitted.parameters - ("known-radius" in calibration.method)
+        per_sample = 1
+    if calibration.interference is not None and parameters is not None:
+        parameters += 3  # the motors' field per unit of current or throttle
+    if calibration.raw_units not in FIELD_UNITS:
+        magnitude = None
+    try:
+        check_plausible(
+            calibration,
+            n_samples=n_samples,
+            parameters=parameters,
+            equations_per_sample=per_sample,
+            field_magnitude=magnitude,
+        )
+    except ImplausibleResultError as error:
+        if orientations is None:
+            raise
+        # Known poses fit whatever field they are given: a wrong one is the likeliest cause.
+        raise type(error)(
+            f"{error}; with known orientations also check the field (the site and date, or --field) and the "
+            "poses' frame (body FRD relative to NED, yaw from true north)"
+        ) from None
 
 
 def judge(log: SensorLog, calibration: Calibration, *, condition_number: float | None = None) -> Result:

@@ -18,10 +18,11 @@ from ..assess.quality import assess, with_numbers_of
 from ..assess.trust import assess_calibration, assess_fit, needs_advice, with_safer_method
 from ..assess.wording import in_words_of
 from ..conventions import FIELD_UNITS, unit_scale
-from ..errors import DegenerateDataError, InputError, RumboError
+from ..errors import DegenerateDataError, FieldStrengthError, InputError, RumboError
 from ..fit.alignment import Alignment, align_to_poses
 from ..fit.alignment_check import AlignmentCheck, check_gravity_alignment
 from ..fit.base import with_sensitivity
+from ..fit.checks import readings_field_strength
 from ..fit.known_orientations import OrientationCalibrator
 from ..fit.models import MODELS, model
 from ..fit.moments import DesignMoments
@@ -243,13 +244,16 @@ def _fit(
     fixed_radius, magnitude = _known_magnitude(settings, raw_units) if magnetic else (None, None)
     choice = None
     name = settings.method
-    if name == "auto":
-        choice = _choose(log, samples, settings, magnitude)
-        name, fixed_radius = choice.method, choice.known_radius
-    if fixed_radius is not None:
-        base["known_radius"] = fixed_radius
-    calibrator = model(name).calibrator_for(**_calibrator_settings(name, settings, base))
-    calibrator = calibrator.fit(samples) if moments is None else calibrator.fit(samples, moments=moments)
+    try:
+        if name == "auto":
+            choice = _choose(log, samples, settings, magnitude)
+            name, fixed_radius = choice.method, choice.known_radius
+        if fixed_radius is not None:
+            base["known_radius"] = fixed_radius
+        calibrator = model(name).calibrator_for(**_calibrator_settings(name, settings, base))
+        calibrator = calibrator.fit(samples) if moments is None else calibrator.fit(samples, moments=moments)
+    except FieldStrengthError as error:
+        raise readings_field_strength(error, samples, raw_units, magnitude) from None
     inclination = _site_inclination(settings) if magnetic else None
     quality = assess_fit(
         calibrator,
