@@ -255,8 +255,7 @@ def test_a_table_rumbo_apply_wrote_keeps_the_attitude(ulog, tmp_path, capsys):
 
 
 def test_a_log_whose_attitude_is_never_known():
-    log = SensorLog(
-        np.ones((20, 3)), attitude=np.full((20, 4), np.nan), attitude_source="ArduPilot ATT", source="x.bin"
-    )
+    turned = np.random.default_rng(0).normal(size=(20, 3))  # a sensor that moved (one that did not is told so first)
+    log = SensorLog(turned, attitude=np.full((20, 4), np.nan), attitude_source="ArduPilot ATT", source="x.bin")
     with pytest.raises(InputError, match="x.bin: its attitude .ArduPilot ATT. is unknown at every sample"):
         calibrate(log, Settings(method="orientations", earth_field=EarthField(np.array([17.0, -3.0, -15.0]))))
