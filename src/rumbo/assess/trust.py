@@ -271,7 +271,7 @@ def assess_fit(
         source = "given"
     else:
         inclination_deg, source = _measured_inclination(calibrated, acc, inliers)
-    withheld = _withheld(spread, base)
+    withheld = _withheld(spread, base, model)
     heading_error = None
     if inclination_deg is not None and withheld is None:
         heading_error = expected_heading_error(calibration, spread, inclination_deg)
@@ -312,8 +312,18 @@ def _located_against(calibrator: Any, model: Model, x: np.ndarray, calibrated: n
     return reference.apply(x) / reference.field_strength
 
 
-def _withheld(spread: Uncertainty, base: Quality) -> str | None:
+#: Why the identity has no heading error: its covariance is that of one scale, which moves no
+#: heading, so it would print 0.00° for a sensor nobody has shown to be exact.
+IDENTITY_WITHHELD = (
+    "no calibration was fitted (the identity), so the sensor's own error is not estimated: choosing no "
+    "calibration does not make the sensor exact"
+)
+
+
+def _withheld(spread: Uncertainty, base: Quality, model: str | None = None) -> str | None:
     """Why no error estimate should be printed for this fit, or None."""
+    if model == "identity":
+        return IDENTITY_WITHHELD
     if not spread.trusted:
         return f"these samples do not determine the model (its offset is known only to ±{spread.offset_std_percent:.2g}% of the field)"
     if grade("radial_spread_percent", base.radial_spread_percent) == 2:
