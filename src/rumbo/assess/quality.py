@@ -111,13 +111,22 @@ class Quality:
 
 
 def assess(
-    calibration: Calibration, raw: Any, *, condition_number: float | None = None, coverage_needed: bool = True
+    calibration: Calibration,
+    raw: Any,
+    *,
+    condition_number: float | None = None,
+    coverage_needed: bool = True,
+    fitted: str | None = None,
+    chosen: bool = False,
 ) -> Quality:
     """Evaluate ``calibration`` on raw samples and say whether it can be trusted.
 
     The verdict is ``"good"``, ``"marginal"`` or ``"poor"``; each warning says what is
     wrong and what to do. ``coverage_needed=False`` leaves the coverage out of the verdict
     (known orientations fix K in the directions they visit whatever the coverage).
+    ``fitted``: the model the calibration was fitted with on these very samples (None: a
+    calibration made earlier, judged on a new log), and ``chosen`` whether ``--method auto``
+    chose it, so that the advice never proposes what was done already.
     """
     calibrated = calibration.apply(raw) / calibration.field_strength
     sphere = fit_sphere(calibrated)
@@ -130,10 +139,15 @@ def assess(
     warnings: list[str] = []
     grades.append(grade("coverage_fraction", coverage) if coverage_needed else 0)
     if grades[-1]:
+        simplest = chosen or fitted in ("identity", "sphere")
         warnings.append(
             f"the samples cover only {coverage:.0%} of the sphere of directions: rotate the sensor through "
-            "more orientations (nose up and down, each side down, upside down) before trusting a full "
-            "ellipsoid; with this data a sphere fit (--method sphere) is safer"
+            "more orientations (nose up and down, each side down, upside down) "
+            + (
+                "before trusting any fit of them"
+                if simplest
+                else "before trusting a full ellipsoid; with this data a sphere fit (--method sphere) is safer"
+            )
         )
     grades.append(grade("radial_spread_percent", spread))
     if grades[-1]:
@@ -144,8 +158,7 @@ def assess(
     grades.append(grade("centre_offset", offset))
     if grades[-1]:
         warnings.append(
-            f"the calibrated samples are centred {offset:.3f} field units off the origin: this calibration "
-            "does not fit these samples; refit on them"
+            f"the calibrated samples are centred {offset:.3f} field units off the origin: {_off_centre(fitted, chosen)}"
         )
     if calibration.is_reflection:
         grades.append(2)
@@ -160,6 +173,26 @@ def assess(
         condition_number=condition_number,
         verdict=verdict_of(grades),
         warnings=tuple(warnings),
+    )
+
+
+def _off_centre(fitted: str | None, chosen: bool) -> str:
+    """What a calibration whose samples are off-centre should be told: refit (a calibration made
+    earlier), fit an offset (the identity has none), or record more (a fit that cannot centre
+    its own samples)."""
+    if fitted is None:
+        return "this calibration does not fit these samples; refit on them"
+    if fitted == "identity":
+        if chosen:
+            return (
+                "the sensor has a hard-iron offset that no calibration (the identity, which --method auto kept "
+                "because no fitted model was trustworthy on these samples) removes; record a fuller sweep so that "
+                "one can be fitted"
+            )
+        return "the sensor has a hard-iron offset that no calibration (the identity) removes; fit one (--method auto)"
+    return (
+        f"the {fitted} fit does not centre its own samples (disturbances, or too few directions to fix the "
+        "offset); record a fuller sweep away from metal"
     )
 
 

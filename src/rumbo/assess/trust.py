@@ -140,13 +140,11 @@ class TrustReport:
         if self.missing_directions and model != "sphere":
             words = "; ".join(missing.words for missing in self.missing_directions)
             advice = "; ".join(f"for {missing.words}, {missing.advice}" for missing in self.missing_directions)
-            out.append(
-                (
-                    1,
-                    f"no samples with {words}: the {model} fit extrapolates there; {advice}; "
-                    "or use --method sphere (or --method auto)",
-                )
-            )
+            # Never propose what was done: --method auto chose this model, and the identity fits nothing.
+            other = "; or use --method sphere (or --method auto)"
+            if self.method_choice is not None or model == "identity":
+                other = "" if self.method_choice is not None else "; or use --method auto"
+            out.append((1, f"no samples with {words}: the {model} fit extrapolates there; {advice}{other}"))
         if self.safer_method is not None:
             out.append(_safer_warning(self.safer_method, model))
         return out
@@ -154,7 +152,11 @@ class TrustReport:
 
 def _safer_warning(safer: MethodChoice, model: str) -> tuple[int, str]:
     refit = f"--method {safer.method}" + (" --fix-radius" if safer.known_radius is not None else "")
-    return 1, f"for this data a {safer.label} fit is safer than the {model} fit (refit with {refit}): {safer.reason}"
+    article = "an" if safer.label[:1] in "aeiou" else "a"
+    return (
+        1,
+        f"for this data {article} {safer.label} fit is safer than the {model} fit (refit with {refit}): {safer.reason}",
+    )
 
 
 def with_safer_method(quality: Quality, safer: MethodChoice, model: str) -> Quality:
@@ -256,7 +258,13 @@ def assess_fit(
     calibration = calibrator._check_fitted()
     inliers = getattr(calibrator, "inlier_mask_", np.ones(x.shape[0], dtype=bool))
     used = x[inliers]
-    base = assess(calibration, used, condition_number=getattr(calibrator, "condition_number_", None))
+    base = assess(
+        calibration,
+        used,
+        condition_number=getattr(calibrator, "condition_number_", None),
+        fitted=model_of(calibrator).name,
+        chosen=method_choice is not None,
+    )
     acc = None if accelerometer is None else _accelerometer(accelerometer, x.shape[0])
     calibrated = calibration.apply(x) / calibration.field_strength
     located = _located_against(calibrator, model_of(calibrator), x, calibrated, base)
