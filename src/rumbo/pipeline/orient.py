@@ -206,15 +206,38 @@ def _accelerometer(log: SensorLog, settings: OrientationSettings) -> tuple[Senso
     """The log (its accelerometer in the accelerometer calibration's raw unit) and the
     accelerometer as used."""
     if log.accelerometer is None:
-        raise InputError(
-            f"{log.source or 'the log'} has no accelerometer columns (ax, ay, az); heading needs gravity: "
-            "map them with --columns ax=...,ay=...,az=..."
-        )
+        raise InputError(_no_accelerometer(log))
     calibration = settings.accelerometer_calibration
     if calibration is None:
         return log, log.accelerometer
     log, _ = in_units_of(log, calibration.raw_units, sensor="accelerometer")
     return log, calibration.apply(log.accelerometer)
+
+
+#: Where each binary format keeps its accelerometer (the readers set ``metadata["format"]``;
+#: CSV and the text formats do not, and only CSV columns can be mapped with --columns).
+_ACCELEROMETER_SOURCES = {
+    "ulog": "a sensor_accel or sensor_combined topic",
+    "dataflash": "an IMU or ACC message",
+    "ros2": "a sensor_msgs/Imu topic",
+    "hdf5": "an accelerometer dataset",
+}
+
+
+def _no_accelerometer(log: SensorLog) -> str:
+    """The line for a log without an accelerometer: --columns only where it applies (CSV)."""
+    name = log.source or "the log"
+    kind = log.metadata.get("format")
+    if kind is None or kind == "csv":
+        return (
+            f"{name} has no accelerometer columns (ax, ay, az); heading needs gravity: "
+            "map them with --columns ax=...,ay=...,az=..."
+        )
+    where = _ACCELEROMETER_SOURCES.get(kind, "an accelerometer")
+    return (
+        f"{name} has no accelerometer ({kind} logs keep it in {where}); heading needs gravity: log the "
+        "accelerometer with the magnetometer, or export both to CSV"
+    )
 
 
 def orient(log: SensorLog, settings: OrientationSettings) -> OrientationResult:

@@ -198,12 +198,24 @@ def _throttle_from_outputs(ulog) -> tuple[Stream | None, list[str]]:
     return Stream(stamps_of(data), throttle, f"actuator_outputs (mean of {len(motors)} PWM outputs)"), notes
 
 
+#: Smallest board offset (SENS_BOARD_X/Y/Z_OFF, degrees) worth a note: a hundredth of a degree
+#: moves a heading by less than any compass resolves (0.1° at best), and the note prints two decimals.
+BOARD_OFFSET_RESOLUTION_DEG = 0.01
+
+
 def _board_rotation_note(ulog) -> list[str]:
     """``sensor_*`` topics are in the board's frame; ``vehicle_attitude`` in the vehicle's, which
     ``SENS_BOARD_ROT`` and ``SENS_BOARD_X/Y/Z_OFF`` turn the board's into."""
     parameters = ulog.initial_parameters
     names = ("SENS_BOARD_ROT", "SENS_BOARD_X_OFF", "SENS_BOARD_Y_OFF", "SENS_BOARD_Z_OFF")
-    turned = [f"{name} = {parameters[name]:g}" for name in names if parameters.get(name, 0) not in (0, None)]
+    # ROT is an enumeration (0: none); the offsets are degrees stored as float32, whose rounding
+    # leaves values like 1e-06: below BOARD_OFFSET_RESOLUTION_DEG no board is rotated.
+    turned = [
+        f"{name} = {parameters[name]:.2f}" if name != "SENS_BOARD_ROT" else f"{name} = {parameters[name]:g}"
+        for name in names
+        if parameters.get(name) is not None
+        and abs(parameters[name]) >= (BOARD_OFFSET_RESOLUTION_DEG if name != "SENS_BOARD_ROT" else 0.5)
+    ]
     if not turned:
         return []
     return [
