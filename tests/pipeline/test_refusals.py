@@ -180,6 +180,10 @@ def test_export_refuses_a_calibration_file_no_sensor_can_have(tmp_path, capsys):
         error = error_line(["export", str(broken), "--format", "c-header", "-o", str(header)], capsys)
         assert ("mirrors" in error) if name == "mirror.json" else ("times the field's radius" in error)
         assert not header.exists()
+        # Every command that reads a calibration file refuses it the same way.
+        corrected = tmp_path / f"{name}.csv"
+        assert error_line(["apply", str(broken), str(path), "-o", str(corrected)], capsys) == error
+        assert not corrected.exists()
     short = tmp_path / "short.json"
     short.write_text(json.dumps({**document, "quality": {**document["quality"], "n_samples": 20}}))
     error = error_line(["export", str(short), "--format", "px4"], capsys)

@@ -5,7 +5,15 @@ from __future__ import annotations
 import argparse
 
 from .commands import add_command
-from .common import add_force_argument, add_log_arguments, check_outputs, emit_text, print_notes, read_log_of
+from .common import (
+    add_force_argument,
+    add_log_arguments,
+    check_outputs,
+    emit_text,
+    load_calibration,
+    print_notes,
+    read_log_of,
+)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -34,12 +42,11 @@ def run(args: argparse.Namespace) -> int:
 
     from ..errors import InputError
     from ..io import format_delimited, in_units_of, log_columns
-    from ..model import Calibration
     from ..pipeline.interference import compensated_field
     from .orientation_options import print_warnings
 
     check_outputs(args, [args.output], inputs=[args.log, args.calibration])
-    calibration = Calibration.load(args.calibration)
+    calibration = load_calibration(args.calibration)
     args.sensor = calibration.sensor  # an accelerometer calibration reads an accelerometer log
     log = read_log_of(args, args.log)
     log, converted = in_units_of(log, calibration.raw_units, calibration.raw_sensitivity, sensor=calibration.sensor)

@@ -20,6 +20,7 @@ from ..io.atomic import check_not_input, write_text_atomic
 from ..pipeline import Loaded, Settings, load_logs
 
 __all__ = [
+    "load_calibration",
     "parse_vector",
     "parse_columns",
     "parse_field_strength",
@@ -33,6 +34,24 @@ __all__ = [
     "emit_text",
     "json_text",
 ]
+
+
+def load_calibration(path: str):
+    """The calibration file at ``path``, refused (one line, exit 2) when no sensor can have it:
+    K that mirrors the frame, an offset far beyond the field, a fit from too few samples
+    (:func:`rumbo.pipeline.calibrate.check_document`, the check ``rumbo fit`` applies)."""
+    from ..io.atomic import read_text
+    from ..model import Calibration
+    from ..pipeline.calibrate import check_document
+
+    text = read_text(path, what="calibration file")
+    calibration = Calibration.from_json(text)
+    try:
+        document = json.loads(text)
+    except ValueError:
+        document = {}
+    check_document(calibration, document if isinstance(document, dict) else {})
+    return calibration
 
 
 def parse_vector(text: str, name: str, size: int = 3) -> np.ndarray:

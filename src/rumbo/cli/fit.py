@@ -9,7 +9,7 @@ from ..errors import InputError
 from ..fit.ellipsoid import ESTIMATORS
 from ..fit.forms import MATRIX_FORMS
 from ..fit.robust import LOSSES
-from ..model import INTERFERENCE_SOURCES, Calibration
+from ..model import INTERFERENCE_SOURCES
 from ..pipeline import HEADING_REFERENCES, METHODS, SENSORS, CardResult, Result, Settings, calibrate, deviation_card
 from .commands import add_command
 from .common import (
@@ -18,6 +18,7 @@ from .common import (
     check_outputs,
     emit_text,
     json_text,
+    load_calibration,
     parse_field_strength,
     print_notes,
     read_log_of,
@@ -198,7 +199,7 @@ def settings_of(args: argparse.Namespace) -> Settings:
         align=align,
         poses=poses,
         accelerometer_calibration=(
-            Calibration.load(args.accelerometer_calibration) if args.accelerometer_calibration else None
+            load_calibration(args.accelerometer_calibration) if args.accelerometer_calibration else None
         ),
         max_rate_dps=args.max_rate_dps if args.max_rate_dps > 0 else None,
         heading_offset=args.heading_offset,

@@ -10,7 +10,7 @@ import sys
 from ..errors import InputError
 from ..model import Calibration
 from ..pipeline.orient import FILTER_CHOICES, OrientationResult, OrientationSettings, orient
-from .common import add_log_arguments, print_notes, read_log_of
+from .common import add_log_arguments, load_calibration, print_notes, read_log_of
 from .earth_field import add_earth_field_arguments, location_field
 
 __all__ = ["add_orientation_arguments", "add_filter_arguments", "orientation_settings", "log_orientation"]
@@ -74,7 +74,7 @@ def _declination(args: argparse.Namespace) -> tuple[float | None, str]:
 
 
 def _calibration(path: str, sensor: str, option: str) -> Calibration:
-    calibration = Calibration.load(path)
+    calibration = load_calibration(path)
     if calibration.sensor != sensor:
         if sensor == "magnetometer":
             raise InputError(

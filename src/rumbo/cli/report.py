@@ -11,7 +11,15 @@ from ..model import Calibration
 from ..pipeline import OrientationSettings, calibrate, compare_in_motion, judge
 from ..report import build_report
 from .commands import add_command
-from .common import add_force_argument, add_log_arguments, check_outputs, print_notes, read_log_of, read_logs
+from .common import (
+    add_force_argument,
+    add_log_arguments,
+    check_outputs,
+    load_calibration,
+    print_notes,
+    read_log_of,
+    read_logs,
+)
 from .fit import add_fit_options, add_strict_argument, settings_of, verdict_status
 from .orientation_options import add_filter_arguments
 from .progress import ProgressBar, add_quiet_argument
@@ -92,7 +100,7 @@ def run(args: argparse.Namespace) -> int:
             reference = read_log_of(args, args.reference, columns_text=args.reference_columns, selection=False)
         bar(0, 0, "fitting" if args.calibration is None else "assessing")
         if args.calibration:
-            result = judge(log, Calibration.load(args.calibration))
+            result = judge(log, load_calibration(args.calibration))
         else:
             result = calibrate(log, settings)
         reference, note = _reference(reference, log, result.calibration)
