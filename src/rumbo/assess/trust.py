@@ -142,12 +142,15 @@ class TrustReport:
         if self.missing_directions and model != "sphere":
             words = "; ".join(missing.words for missing in self.missing_directions)
             advice = "; ".join(f"for {missing.words}, {missing.advice}" for missing in self.missing_directions)
+            # Never propose what was done: --method auto chose this model, and the identity fits nothing.
+            other = "; or use --method sphere (or --method auto)"
+            if self.method_choice is not None or model == "identity":
+                other = "" if self.method_choice is not None else "; or use --method auto"
             out.append(
                 (
                     1,
                     f"few samples with {words} (under {VISITED_SHARE:.0%} of the coverage cells around it hold one): "
-                    f"the {model} fit extrapolates there; {advice}; "
-                    "or use --method sphere (or --method auto)",
+                    f"the {model} fit extrapolates there; {advice}{other}",
                 )
             )
         if self.safer_method is not None:
@@ -157,7 +160,11 @@ class TrustReport:
 
 def _safer_warning(safer: MethodChoice, model: str) -> tuple[int, str]:
     refit = f"--method {safer.method}" + (" --fix-radius" if safer.known_radius is not None else "")
-    return 1, f"for this data a {safer.label} fit is safer than the {model} fit (refit with {refit}): {safer.reason}"
+    article = "an" if safer.label[:1] in "aeiou" else "a"
+    return (
+        1,
+        f"for this data {article} {safer.label} fit is safer than the {model} fit (refit with {refit}): {safer.reason}",
+    )
 
 
 def with_safer_method(quality: Quality, safer: MethodChoice, model: str) -> Quality:
@@ -269,7 +276,12 @@ def assess_fit(
     inliers = getattr(calibrator, "inlier_mask_", np.ones(x.shape[0], dtype=bool))
     used = x[inliers]
     base = assess(
-        calibration, used, condition_number=getattr(calibrator, "condition_number_", None), coverage_of=every_sample
+        calibration,
+        used,
+        condition_number=getattr(calibrator, "condition_number_", None),
+        coverage_of=every_sample,
+        fitted=model_of(calibrator).name,
+        chosen=method_choice is not None,
     )
     acc = None if accelerometer is None else _accelerometer(accelerometer, x.shape[0])
     calibrated = calibration.apply(x) / calibration.field_strength
@@ -291,7 +303,7 @@ def assess_fit(
         source = "given"
     else:
         inclination_deg, source = _measured_inclination(calibrated, acc, inliers)
-    withheld = _withheld(spread, base)
+    withheld = _withheld(spread, base, model)
     heading_error = None
     if inclination_deg is not None and withheld is None:
         heading_error = expected_heading_error(calibration, spread, inclination_deg)
@@ -332,8 +344,18 @@ def _located_against(calibrator: Any, model: Model, x: np.ndarray, calibrated: n
     return reference.apply(x) / reference.field_strength
 
 
-def _withheld(spread: Uncertainty, base: Quality) -> str | None:
+#: Why the identity has no heading error: its covariance is that of one scale, which moves no
+#: heading, so it would print 0.00° for a sensor nobody has shown to be exact.
+IDENTITY_WITHHELD = (
+    "no calibration was fitted (the identity), so the sensor's own error is not estimated: choosing no "
+    "calibration does not make the sensor exact"
+)
+
+
+def _withheld(spread: Uncertainty, base: Quality, model: str | None = None) -> str | None:
     """Why no error estimate should be printed for this fit, or None."""
+    if model == "identity":
+        return IDENTITY_WITHHELD
     if not spread.trusted:
         return f"these samples do not determine the model (its offset is known only to ±{spread.offset_std_percent:.2g}% of the field)"
     if grade("radial_spread_percent", base.radial_spread_percent) == 2:
