@@ -1,8 +1,9 @@
 """Exceptions raised by rumbo.
 
 Every error a user can cause derives from :class:`RumboError`. Its message is one
-sentence that names what is wrong and what to do; the command line prints exactly
-that line and exits with status 2. What the data make doubtful without being an error
+sentence that names what is wrong and what to do; the command line prints all of it
+(:func:`whole_line`: never cut, wrapped only on a terminal) and exits with status 2.
+A third-party parser's text embedded in such a message is cut (:func:`one_line`). What the data make doubtful without being an error
 is a :class:`DataWarning` (a Python warning, printed by the command line as
 ``rumbo: warning: ...``).
 """
@@ -10,6 +11,7 @@ is a :class:`DataWarning` (a Python warning, printed by the command line as
 from __future__ import annotations
 
 __all__ = [
+    "whole_line",
     "one_line",
     "RumboError",
     "InputError",
@@ -72,15 +74,30 @@ class DataWarning(UserWarning):
     declared body frame, gyroscope numbers that look like another unit, ..."""
 
 
+def whole_line(error: BaseException | str) -> str:
+    """``error``'s text on one printable line, whole: runs of whitespace made one space and
+    control bytes escaped, never cut (rumbo's own messages end with their advice).
+
+    Examples
+    --------
+    >>> print(whole_line(ValueError("tilt the board" + chr(10) + "  or align to known poses" + chr(7))))
+    tilt the board or align to known poses\\x07
+    """
+    text = " ".join(str(error).split())
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
 def one_line(error: BaseException | str, limit: int = 300) -> str:
-    """``error``'s text on one printable line (a third-party parser's message may hold
-    newlines or control bytes from the damaged file), cut to ``limit`` characters.
+    """A third-party parser's text (pyulog's, pymavlink's, h5py's, Dask's ...) on one
+    printable line, cut to ``limit`` characters: it may hold newlines, control bytes from the
+    damaged file, or a dump of it. Not for rumbo's own messages (:func:`whole_line`).
 
     Examples
     --------
     >>> print(one_line(ValueError("bad format char in" + chr(10) + "message FMT" + chr(0))))
     bad format char in message FMT\\x00
+    >>> len(one_line("x" * 1000))
+    300
     """
-    text = " ".join(str(error).split())
-    text = "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+    text = whole_line(error)
     return text if len(text) <= limit else text[: limit - 1] + "…"

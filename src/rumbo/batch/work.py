@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import RumboError, one_line
+from ..errors import RumboError, one_line, whole_line
 from ..io import SensorLog
 from ..io.bounded import limit_seconds
 from ..model import Calibration
@@ -111,7 +111,7 @@ class Outcome:
 
 def _error_text(exc: BaseException) -> str:
     if isinstance(exc, RumboError):
-        return one_line(exc)
+        return whole_line(exc)
     if isinstance(exc, MemoryError):
         return "out of memory reading or fitting this log"
     return f"internal error: {type(exc).__name__}: {one_line(exc)} (please report it)"

@@ -5,7 +5,8 @@ Every command module has ``register(subparsers)``, which adds its parser and set
 all), so ``rumbo --version`` and ``rumbo --help`` import no numpy.
 
 Exit status: 0 done; 1 an internal error (a bug in rumbo: please report it); 2 bad input
-(:class:`~rumbo.errors.RumboError`, unreadable files, a usage error), one line on stderr,
+(:class:`~rumbo.errors.RumboError`, unreadable files, a usage error), one line on stderr
+(the whole message; wrapped on a terminal narrower than it: :func:`~rumbo.cli.commands.error_text`),
 nothing left half-written; 3 a ``poor`` verdict under ``--strict`` (``rumbo fit``,
 ``rumbo report``); 130 interrupted.
 """
@@ -17,8 +18,8 @@ import os
 import sys
 from collections.abc import Sequence
 
-from ..errors import RumboError, one_line
-from .commands import COMMANDS, ArgumentParser
+from ..errors import RumboError, one_line, whole_line
+from .commands import COMMANDS, ArgumentParser, error_text
 
 __all__ = ["main", "build_parser", "command_of", "POOR_VERDICT_STATUS"]
 
@@ -71,7 +72,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         status = args.run(args)
         return int(status or 0)
     except RumboError as exc:
-        print(f"rumbo: error: {one_line(exc)}", file=sys.stderr)
+        sys.stderr.write(error_text("rumbo: error: ", whole_line(exc)))
         return 2
     except KeyboardInterrupt:
         print("rumbo: interrupted", file=sys.stderr)
@@ -84,10 +85,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except Exception as exc:  # a bug in rumbo, not in the user's input
         if os.environ.get("RUMBO_DEBUG"):
             raise
-        print(
-            f"rumbo: internal error: {type(exc).__name__}: {exc} (set RUMBO_DEBUG=1 for the traceback; please report it)",
-            file=sys.stderr,
-        )
+        message = f"{type(exc).__name__}: {one_line(exc)} (set RUMBO_DEBUG=1 for the traceback; please report it)"
+        sys.stderr.write(error_text("rumbo: internal error: ", message))
         return 1
 
 

@@ -8,9 +8,12 @@ only the command being run is imported (with numpy and what it needs), so ``rumb
 from __future__ import annotations
 
 import argparse
-from typing import NoReturn
+import shutil
+import sys
+import textwrap
+from typing import NoReturn, TextIO
 
-__all__ = ["COMMANDS", "ArgumentParser", "add_command"]
+__all__ = ["COMMANDS", "ArgumentParser", "add_command", "error_text"]
 
 #: Command name → its one-line help, in the order ``rumbo --help`` lists them.
 COMMANDS: dict[str, str] = {
@@ -36,8 +39,34 @@ def add_command(subparsers: argparse._SubParsersAction, name: str, **options) ->
     return subparsers.add_parser(name, help=COMMANDS[name], **options)
 
 
+def error_text(prefix: str, message: str, stream: TextIO | None = None) -> str:
+    """``prefix`` and ``message`` as the command line prints an error on ``stream`` (default
+    stderr): the whole message, never cut; one line, except on a terminal narrower than it,
+    where it is wrapped at spaces to the terminal's width with continuation lines indented
+    by two spaces (a word longer than a line, such as a path, is kept whole).
+
+    Examples
+    --------
+    >>> import io
+    >>> error_text("rumbo: error: ", "a long message " * 20, io.StringIO()).count(chr(10))
+    1
+    """
+    line = prefix + message
+    stream = sys.stderr if stream is None else stream
+    isatty = getattr(stream, "isatty", None)
+    if isatty is None or not isatty():
+        return line + "\n"
+    width = max(40, shutil.get_terminal_size().columns - 1)
+    if len(line) <= width:
+        return line + "\n"
+    return textwrap.fill(
+        line, width, subsequent_indent="  ", break_long_words=False, break_on_hyphens=False
+    ) + "\n"  # fmt: skip
+
+
 class ArgumentParser(argparse.ArgumentParser):
-    """An argparse parser whose usage errors are one line and exit status 2."""
+    """An argparse parser whose usage errors are one line (wrapped on a narrow terminal, see
+    :func:`error_text`) and exit status 2."""
 
     def error(self, message: str) -> NoReturn:
-        self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+        self.exit(2, error_text(f"{self.prog}: error: ", f"{message} (see '{self.prog} --help')"))

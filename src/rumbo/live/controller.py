@@ -16,7 +16,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from ..assess.coverage import DEFAULT_CELLS, SphereCells
-from ..errors import InputError, RumboError, one_line
+from ..errors import InputError, RumboError, whole_line
 from ..export import EXPORTERS
 from ..export.nxp import motioncal_packet
 from ..fit.select import MethodChoice
@@ -94,7 +94,7 @@ class Controller:
             try:
                 source.run(self.session.add, stop)
             except RumboError as exc:
-                source.state, source.message = "failed", one_line(exc)
+                source.state, source.message = "failed", whole_line(exc)
             except Exception as exc:  # a bug must not kill the page silently: say it there
                 source.state, source.message = "failed", f"internal error: {type(exc).__name__}: {exc}"
 

@@ -22,7 +22,7 @@ import numpy as np
 
 from ..assess.coverage import DEFAULT_CELLS, SphereCells
 from ..assess.reported_numbers import rows
-from ..errors import RumboError, one_line
+from ..errors import RumboError, whole_line
 from ..fit.base import MIN_SAMPLES
 from ..fit.select import MethodChoice
 from ..pipeline import Result, Settings, calibrate
@@ -90,7 +90,7 @@ def refit(snapshot: Snapshot, settings: Settings, simpler: bool | MethodChoice =
             moments = snapshot.moments if settings.plain else None
             result = calibrate(snapshot.log, settings, moments=moments, simpler=simpler)
         except RumboError as exc:
-            error = one_line(exc)
+            error = whole_line(exc)
     return LiveFit(snapshot.count, snapshot.stride, snapshot.segment, result, error, time.perf_counter() - began)
 
 
@@ -104,7 +104,7 @@ def align(snapshot: Snapshot, settings: Settings) -> dict[str, Any]:
     try:
         result = calibrate(log, settings.replace(align="gravity"))
     except RumboError as exc:
-        return {"ok": False, "message": one_line(exc)}
+        return {"ok": False, "message": whole_line(exc)}
     alignment = result.alignment.to_dict()
     return {
         "ok": True,

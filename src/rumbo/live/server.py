@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from .._optional import require
-from ..errors import RumboError, one_line
+from ..errors import RumboError, whole_line
 from .controller import Controller
 
 __all__ = ["Guard", "create_app", "open_socket", "serve", "is_loopback", "new_token", "CONTENT_SECURITY_POLICY"]
@@ -181,13 +181,13 @@ def create_app(controller: Controller, *, port: int, token: str | None = None) -
         try:
             return JSONResponse(await asyncio.to_thread(actions[name]))
         except RumboError as exc:
-            return JSONResponse({"ok": False, "message": one_line(exc)}, status_code=400)
+            return JSONResponse({"ok": False, "message": whole_line(exc)}, status_code=400)
 
     async def export(request: Request) -> Response:
         try:
             return JSONResponse(await asyncio.to_thread(controller.export, request.path_params["format"]))
         except RumboError as exc:
-            return JSONResponse({"ok": False, "message": one_line(exc)}, status_code=400)
+            return JSONResponse({"ok": False, "message": whole_line(exc)}, status_code=400)
 
     async def download(request: Request) -> Response:
         path = controller.files.get(request.path_params["name"])  # only what this session wrote
