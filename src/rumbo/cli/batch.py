@@ -15,9 +15,9 @@ from ..errors import InputError
 from ..io.atomic import check_not_input, open_atomic, write_text_atomic
 from .batch_text import format_health, format_run, format_steps, format_table
 from .commands import add_command
-from .common import add_log_arguments, json_text, reading_of
+from .common import add_log_arguments, json_text, print_notes, reading_of
 from .fit import add_fit_options, settings_of
-from .progress import ProgressBar, add_quiet_argument
+from .progress import ProgressBar
 
 __all__ = ["register", "run"]
 
@@ -91,7 +91,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--log-timeout", type=float, metavar="SECONDS",
         help="stop a log's work after this long (default: the reader's limit for its size plus 120 s)",
     )  # fmt: skip
-    add_quiet_argument(parser)
     parser.set_defaults(run=run)
 
 
@@ -173,10 +172,11 @@ def _health(args: argparse.Namespace, settings, store: ResultStore) -> None:
     print(format_health(health, merge=args.merge))
     print(format_steps(health, args.step_sigmas, args.step_floor))
     if unassigned:
-        print(
-            f"rumbo: note: {unassigned} rows name no vehicle and are left out of --by vehicle; "
-            "give --vehicle-from folder or a pattern",
-            file=sys.stderr,
+        print_notes(
+            args,
+            [
+                f"{unassigned} rows name no vehicle and are left out of --by vehicle; give --vehicle-from folder or a pattern"
+            ],
         )
     if args.health:
         from .._optional import require

@@ -35,8 +35,14 @@ COMMANDS: dict[str, str] = {
 
 
 def add_command(subparsers: argparse._SubParsersAction, name: str, **options) -> argparse.ArgumentParser:
-    """The parser of command ``name``, with its help line from :data:`COMMANDS`."""
-    return subparsers.add_parser(name, help=COMMANDS[name], **options)
+    """The parser of command ``name``, with its help line from :data:`COMMANDS` and the
+    options every command takes (``-q/--quiet``)."""
+    parser = subparsers.add_parser(name, help=COMMANDS[name], **options)
+    parser.add_argument(
+        "-q", "--quiet", action="store_true",
+        help="no notes and no progress display (warnings and errors are still printed)",
+    )  # fmt: skip
+    return parser
 
 
 def error_text(prefix: str, message: str, stream: TextIO | None = None) -> str:

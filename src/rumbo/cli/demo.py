@@ -17,7 +17,7 @@ from ..pipeline import Result
 from ..seed_study import DEMO_SITE, DemoResult, run_demo
 from .commands import add_command
 from .common import add_force_argument, check_outputs, json_text
-from .progress import ProgressBar, add_quiet_argument
+from .progress import ProgressBar
 from .text import format_calibration, format_quality
 
 INTRO = """\
@@ -53,7 +53,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--output-dir", default="rumbo-demo", metavar="DIR", help="folder for the outputs (default: ./rumbo-demo)"
     )
     add_force_argument(parser)
-    add_quiet_argument(parser)
     parser.set_defaults(run=run)
 
 

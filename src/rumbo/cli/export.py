@@ -5,10 +5,9 @@ from __future__ import annotations
 import argparse
 import inspect
 import json
-import sys
 
 from .commands import add_command
-from .common import add_force_argument, check_outputs, emit_text
+from .common import add_force_argument, check_outputs, emit_text, print_notes
 
 _TARGETS = {"ardupilot": "ArduPilot", "px4": "PX4", "nxp": "NXP"}
 #: Export formats (rumbo.export.EXPORTERS, named here so that the parser imports no exporter).
@@ -92,13 +91,11 @@ def run(args: argparse.Namespace) -> int:
     emit_text(text, args.output, inputs=[args.calibration], force=args.force)
     if args.export_format == "uquad":
         block = BLOCKS.get(calibration.sensor, "third")
-        print(
-            f"rumbo: note: this is the {block} block of uQuad's imu_calib.txt ({calibration.sensor})", file=sys.stderr
-        )
+        print_notes(args, [f"this is the {block} block of uQuad's imu_calib.txt ({calibration.sensor})"])
     if args.export_format in SYMMETRIC_ONLY:
         _, discarded = symmetric_part(calibration, _TARGETS[args.export_format])
         if discarded.angle_deg >= 0.005:  # below what the note prints (2 decimals) there is nothing to say
-            print(f"rumbo: note: {discarded.message(_TARGETS[args.export_format])}", file=sys.stderr)
+            print_notes(args, [discarded.message(_TARGETS[args.export_format])])
     return 0
 
 

@@ -24,7 +24,7 @@ from .common import (
     read_logs,
 )
 from .earth_field import add_earth_field_arguments, earth_field
-from .progress import ProgressBar, add_quiet_argument
+from .progress import ProgressBar
 from .text import format_alignment, format_calibration, format_orientations, format_quality
 
 #: ``--fix-radius`` given without a value: the magnitude of --field or --location/--date.
@@ -52,7 +52,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--json", action="store_true", help="print the calibration and quality as one JSON object")
     add_force_argument(parser)
     add_strict_argument(parser)
-    add_quiet_argument(parser)
     parser.set_defaults(run=run)
 
 

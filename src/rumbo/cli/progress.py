@@ -1,22 +1,17 @@
 """Progress bars for long commands: drawn on a terminal, silent otherwise.
 
-A bar appears only when standard error is a terminal, ``--quiet`` is not given and tqdm
+A bar appears only when standard error is a terminal, ``--quiet`` (every command's:
+:func:`rumbo.cli.commands.add_command`) is not given and tqdm
 is installed (``pip install 'rumbo[progress]'``); progress is never required, so without
 tqdm the commands simply run quietly.
 """
 
 from __future__ import annotations
 
-import argparse
 import sys
 from typing import Any, TextIO
 
-__all__ = ["ProgressBar", "add_quiet_argument"]
-
-
-def add_quiet_argument(parser: argparse.ArgumentParser) -> None:
-    """The ``--quiet`` flag of commands that draw progress."""
-    parser.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+__all__ = ["ProgressBar"]
 
 
 class ProgressBar:

@@ -42,7 +42,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--samples", type=int, help="stop after this many samples")
     parser.add_argument("--duration", type=float, metavar="SECONDS", help="stop after this long")
-    parser.add_argument("--quiet", action="store_true", help="no progress line")
     parser.set_defaults(run=run)
 
 

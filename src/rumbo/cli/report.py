@@ -14,7 +14,7 @@ from .commands import add_command
 from .common import add_force_argument, add_log_arguments, check_outputs, print_notes, read_log_of, read_logs
 from .fit import add_fit_options, add_strict_argument, settings_of, verdict_status
 from .orientation_options import add_filter_arguments
-from .progress import ProgressBar, add_quiet_argument
+from .progress import ProgressBar
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -64,7 +64,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     add_force_argument(parser)
     add_strict_argument(parser)
-    add_quiet_argument(parser)
     parser.set_defaults(run=run)
 
 
