@@ -24,6 +24,7 @@ __all__ = [
     "parse_columns",
     "parse_field_strength",
     "add_log_arguments",
+    "add_reading_arguments",
     "add_force_argument",
     "check_outputs",
     "reading_of",
@@ -82,7 +83,7 @@ def parse_field_strength(text: str | None, option: str = "--field-strength") -> 
 
 
 def add_log_arguments(parser: argparse.ArgumentParser, *, many: bool = False) -> None:
-    """The LOG argument(s) and the column mapping."""
+    """The LOG argument(s) and the options that read it (:func:`add_reading_arguments`)."""
     if many:
         parser.add_argument(
             "logs",
@@ -92,19 +93,32 @@ def add_log_arguments(parser: argparse.ArgumentParser, *, many: bool = False) ->
         )
     else:
         parser.add_argument("log", metavar="LOG", help="log file of raw samples (see --format)")
+    add_reading_arguments(parser)
+
+
+def add_reading_arguments(
+    parser: argparse.ArgumentParser | argparse._ArgumentGroup,
+    *,
+    format_flags: Sequence[str] = ("--format",),
+    units_flags: Sequence[str] = ("--units",),
+) -> None:
+    """The options that read a log (:func:`reading_of` collects them): the column mapping,
+    format, units, body frame, rows kept. Every command that reads a log takes them, under
+    these names; ``rumbo live --replay``, whose ``--format`` is the board's line format, names
+    the log's ``--log-format`` (``format_flags``) and also takes ``--log-units``."""
     parser.add_argument(
         "--columns",
         metavar="ROLE=COL,...",
         help="map columns to roles, e.g. mx=MagX,my=MagY,mz=MagZ (names, or 1-based numbers for header-less files)",
     )
     parser.add_argument(
-        "--format",
+        *format_flags,
         dest="log_format",
         choices=tuple(FORMATS),
         help="log format (default: from the file's first bytes and extension)",
     )
     parser.add_argument(
-        "--units",
+        *units_flags,
         dest="log_units",
         metavar="UNIT",
         help=f"magnetometer unit: what a text log holds, or the unit to convert a ULog/DataFlash/ROS/HDF5 log to "

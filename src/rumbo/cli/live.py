@@ -10,7 +10,7 @@ import webbrowser
 from ..errors import InputError
 from ..io.capture import LINE_FORMATS
 from .commands import add_command
-from .common import read_log_of
+from .common import add_reading_arguments, read_log_of, reading_of
 from .fit import add_fit_options, settings_of
 
 #: ``dest`` of the options add_fit_options adds (filled in by register), to repeat them as ``rumbo fit`` options.
@@ -48,8 +48,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )  # fmt: skip
     parser.add_argument("--duration", type=float, metavar="SECONDS", help="--simulate: stop after this long")
     parser.add_argument("--seed", type=int, default=0, help="--simulate: the simulation's seed (default 0)")
-    parser.add_argument("--log-format", help="--replay: the log's format (default: from the file)")
-    parser.add_argument("--log-units", help="--replay: the magnetometer unit of a text log (as rumbo fit --units)")
+    add_reading_arguments(
+        parser.add_argument_group(
+            "reading the --replay log (rumbo fit's options; --log-format is its --format, --log-units its --units)"
+        ),
+        format_flags=("--log-format",),
+        units_flags=("--units", "--log-units"),
+    )
     parser.add_argument(
         "-o", "--output-dir", metavar="DIR",
         help="the session folder, where everything is written (default: a new rumbo-live-DATE-TIME folder here)",
@@ -82,6 +87,19 @@ def fit_arguments(args: argparse.Namespace) -> list[str]:
     return words
 
 
+def _check_reading(args: argparse.Namespace) -> None:
+    """The log-reading options read --replay's log: refused with --port or --simulate rather than ignored."""
+    if args.replay:
+        return
+    flags = {"format": "--log-format", "sensor": "--sensor"}
+    given = [flags.get(key, "--" + key.replace("_", "-")) for key, value in reading_of(args).items() if value]
+    if given:
+        raise InputError(
+            f"{', '.join(given)} read{'s' if len(given) == 1 else ''} the log of --replay; drop "
+            f"{'it' if len(given) == 1 else 'them'} with --port or --simulate"
+        )
+
+
 def _source(args: argparse.Namespace):
     from ..live.sources import ReplaySource, SerialSource, SimulatedSource
 
@@ -110,8 +128,7 @@ def run(args: argparse.Namespace) -> int:
         raise InputError("rumbo live fits the magnetometer's ellipsoid: drop --sensor and --method orientations")
     if not 0 <= args.http_port <= 65535:
         raise InputError(f"--http-port must be a TCP port number (0 for any free one); got {args.http_port}")
-    args.columns = args.log_accelerometer_units = None  # the other LOG options read_log_of looks for
-    args.log_topic = args.log_imu_topic = args.log_instance = None
+    _check_reading(args)
     source = _source(args)
     token = None if is_loopback(args.host) else new_token()
     sock = open_socket(args.host, args.http_port)
