@@ -97,7 +97,8 @@ def figure_plan(
             (
                 "heading-error-over-time",
                 f"Heading error against the log's reference orientation over time, offset removed: {motion.method} "
-                "and the per-sample heading (none), on the raw and the calibrated field.",
+                "and the per-sample heading (none), on the raw and the calibrated field; a long log's as the median in time "
+                "windows over its 5–95 % band.",
                 lambda: plot.heading_error_over_time(
                     motion.time if motion.time is not None else np.arange(len(_first(motion))),
                     {
