@@ -43,13 +43,14 @@ def test_a_long_log_is_drawn_as_window_medians_over_bands():
     centre = lines["vqf, raw"].get_ydata()
     np.testing.assert_allclose(centre, 4 * np.sin(lines["vqf, raw"].get_xdata() / 30.0), atol=0.4)
     gap = lines["none, calibrated"].get_ydata()
-    assert np.isnan(gap).sum() >= 8 and np.isfinite(gap).sum() > WINDOWS - 15
+    inside = 2_000 // (50_000 // WINDOWS) - 1  # windows wholly inside the gap
+    assert np.isnan(gap).sum() >= inside and np.isfinite(gap).sum() >= WINDOWS - inside - 2
     bands = [c for c in ax.collections if c.get_alpha() is not None and c.get_alpha() < 0.5]
     assert len(bands) == len(errors)
     (low, high) = np.percentile(errors["none, raw"][:200], [5, 95])
     band = bands[2].get_paths()[0].vertices[:, 1]
     assert band.min() <= low + 2.0 and band.max() >= high - 2.0  # the band spans the noise
-    assert "median in windows of 2 s; bands: 5–95 %" in ax.get_title()
+    assert "median in windows of 3.3 s; bands: 5–95 %" in ax.get_title()
 
 
 def test_a_long_log_is_not_a_solid_block():

@@ -22,7 +22,7 @@ MAX_LINE_SAMPLES = 1500
 
 #: A longer log is cut into this many windows of consecutive samples, and each estimate is drawn
 #: as its median per window with the band from its 5th to its 95th percentile.
-WINDOWS = 250
+WINDOWS = 150
 
 
 def heading_error_over_time(time_s: Any, errors_deg: Mapping[str, Any], ax: Any = None) -> Any:
@@ -44,7 +44,7 @@ def heading_error_over_time(time_s: Any, errors_deg: Mapping[str, Any], ax: Any 
     >>> t = np.arange(50_000) / 100.0
     >>> ax = heading_error_over_time(t, {"none, raw": np.random.default_rng(0).normal(0.0, 5.0, t.size)})
     >>> len(ax.get_lines()[0].get_xdata()), ax.get_title().splitlines()[1]
-    (250, 'lines: the median in windows of 2 s; bands: 5–95 %')
+    (150, 'lines: the median in windows of 3.3 s; bands: 5–95 %')
     """
     time = np.array(time_s, dtype=float, copy=True).reshape(-1)
     if not errors_deg:
