@@ -229,3 +229,41 @@ def test_a_gauss_log_of_the_earths_size_is_not_told_its_unit_is_wrong(tmp_path, 
     write_poses_csv(tmp_path / "arc.csv", attitude, readings(attitude))
     error = error_line(["fit", str(tmp_path / "arc.csv"), "--units", "uT", "--method", "sphere"], capsys)
     assert "probably not uT" in error
+
+
+def _offset_z(span: float, tilt: float) -> np.ndarray:
+    from rumbo.fit.known_orientations import OrientationCalibrator
+
+    z = []
+    for seed in range(300):
+        attitude = attitudes(31, span, tilt, seed)
+        fit = OrientationCalibrator(field_ned=FIELD_GAUSS, units="gauss", robust=False).fit(
+            readings(attitude, seed), attitude
+        )
+        z.append((fit.calibration_.hard_iron_offset - OFFSET_GAUSS) / fit.offset_std_)
+    return np.abs(np.array(z))
+
+
+def test_the_offsets_standard_error_covers_its_error_where_the_poses_tilt():
+    """Monte Carlo over 300 logs of 31 poses (noise 3 mG): turning all round and tilting 30°,
+    the offset's error is within one first-order standard error about 68 % of the time and
+    within two about 95 %; turning 57° and tilting 3°, it understates the error (the noise in
+    the samples biases the fit), which is why it only decides whether the poses determine the
+    offset and is not printed as an uncertainty."""
+    tilted = _offset_z(6.0, 0.5)
+    # 900 components: a binomial's 3σ band around 68.3 % and 95.4 % is about ±4.7 % and ±2.1 %
+    assert 0.63 < np.mean(tilted < 1.0) < 0.74 and 0.93 < np.mean(tilted < 2.0) < 0.975
+    level = _offset_z(1.0, 0.05)
+    assert np.mean(level < 2.0) < 0.9
+
+
+def test_poses_that_turn_without_tilting_leave_the_offset_undetermined(tmp_path, capsys):
+    # 31 poses turning 30° with 1° of tilt: no runaway the other rules catch (the offset is a few
+    # fields, the frame is not mirrored), but its standard error is most of the field.
+    attitude = attitudes(31, 0.52, 0.02, 1)
+    path = tmp_path / "turned.ulg"
+    write_px4(path, attitude, readings(attitude, 1))
+    output = tmp_path / "cal.json"
+    error = error_line(["fit", str(path), "--method", "orientations", *FIELD, "-o", str(output)], capsys)
+    assert "the poses do not determine the hard-iron offset" in error and "tilt" in error
+    assert not output.exists()

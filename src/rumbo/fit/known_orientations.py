@@ -167,6 +167,14 @@ class OrientationCalibrator(BaseCalibrator):
         The field expected in each pose, ``Rᵀ F`` (``F`` turned by the heading offset), in ``units``.
     n_samples_, n_poses_ : int
         Rows used and distinct poses among them.
+    offset_std_ : ndarray, shape (3,)
+        Standard error of each offset component (raw units), to first order from the
+        residuals' scatter: what the poses determine of ``b`` (``b = -K⁻¹ c``). It covers
+        the error of poses that tilt well; of poses that tilt little it understates it
+        (the samples' noise is in the regressors and biases the fit), so it tests whether
+        the poses determine the offset rather than giving its uncertainty.
+    field_raw_ : float
+        The field's size in raw units, ``median |m - b|``, to judge ``offset_std_`` by.
 
     Examples
     --------
@@ -289,6 +297,8 @@ class OrientationCalibrator(BaseCalibrator):
         self.n_samples_ = int(len(x))
         self.n_poses_ = int(len(np.unique(np.round(rotation.as_quat(canonical=True), 9), axis=0)))
         self.condition_number_ = float(np.linalg.cond(design * np.sqrt(weights)[:, None]))
+        self.offset_std_ = _offset_std(design, weights, solution.residuals, matrix, offset)
+        self.field_raw_ = float(np.median(np.linalg.norm(x - offset, axis=1)))
         return self
 
 
@@ -311,6 +321,32 @@ class _Solution:
     residuals: np.ndarray
     angle: float
     angle_std_deg: float
+
+
+def _offset_std(
+    design: np.ndarray, weights: np.ndarray, residuals: np.ndarray, matrix: np.ndarray, offset: np.ndarray
+) -> np.ndarray:
+    """First-order standard errors of ``b = -K⁻¹ c`` from the weighted least squares of each
+    rows of ``[K | c]``: ``db = -K⁻¹ u`` with ``u_i = [b; 1] · dp_i``, the rows' parameters of
+    covariance ``S_ij (DᵀWD)⁻¹`` (the heading offset, when estimated, taken as known)."""
+    kept = weights > 0
+    dof = int(np.count_nonzero(kept)) - design.shape[1]
+    if dof <= 0:
+        return np.full(3, np.inf)
+    root = np.sqrt(weights)[:, None]
+    information = (design * root).T @ (design * root)
+    try:
+        inverse = np.linalg.inv(information)
+        k_inverse = np.linalg.inv(matrix)
+    except np.linalg.LinAlgError:
+        return np.full(3, np.inf)
+    g = np.zeros(design.shape[1])
+    g[:3], g[3] = offset, 1.0
+    # The rows' residuals are correlated (each is K times the same sample's noise): their 3×3
+    # covariance S, and cov(u) = (gᵀ (DᵀWD)⁻¹ g) S.
+    scatter = (residuals * weights[:, None]).T @ residuals / dof
+    covariance = float(g @ inverse @ g) * (k_inverse @ scatter @ k_inverse.T)
+    return np.sqrt(np.maximum(np.diag(covariance), 0.0))
 
 
 def _solve(

@@ -151,6 +151,8 @@ def _check(calibration: Calibration, n_samples: int | None, orientations: dict |
             equations_per_sample=per_sample,
             field_magnitude=magnitude,
         )
+        if orientations is not None:
+            _check_offset_determined(orientations)
     except ImplausibleResultError as error:
         if orientations is None:
             raise
@@ -159,6 +161,26 @@ def _check(calibration: Calibration, n_samples: int | None, orientations: dict |
             f"{error}; with known orientations also check the field (the site and date, or --field) and the "
             "poses' frame (body FRD relative to NED, yaw from true north)"
         ) from None
+
+
+#: Known orientations whose offset's standard error exceeds this fraction of the field do not
+#: determine the offset: its 2σ interval spans the field itself, so the calibration is a guess.
+UNDETERMINED_OFFSET_FRACTION = 0.25
+
+
+def _check_offset_determined(orientations: dict) -> None:
+    """Refuse known orientations that leave the offset undetermined (poses that turn about
+    one axis and tilt too little: the fit then finds an offset of many fields, as plausible
+    to the equations as the true one)."""
+    ratio = orientations.get("offset_determination")
+    if not isinstance(ratio, (int, float)) or isinstance(ratio, bool):
+        return  # an older calibration file, written before the test
+    if not ratio <= UNDETERMINED_OFFSET_FRACTION:
+        raise ImplausibleResultError(
+            f"the poses do not determine the hard-iron offset: its standard error is {ratio:.3g} times the "
+            f"field (at most {UNDETERMINED_OFFSET_FRACTION:g} is usable); record poses that tilt (nose up and "
+            "down, each side down) as well as turn"
+        )
 
 
 def judge(log: SensorLog, calibration: Calibration, *, condition_number: float | None = None) -> Result:

@@ -120,6 +120,9 @@ def _known_orientations(log: SensorLog, settings: Settings) -> Result:
         "heading_offset_deg": calibrator.heading_offset_deg_ if settings.heading_offset else None,
         "heading_offset_std_deg": calibrator.heading_offset_std_deg_ if settings.heading_offset else None,
         "downweighted_rows": int(np.count_nonzero(calibrator.robust_weights_ < 0.5)),
+        # A test of determination, not an uncertainty to quote: the first-order standard error
+        # understates the error of poses that tilt little (the samples' noise biases the fit).
+        "offset_determination": float(np.max(calibrator.offset_std_) / calibrator.field_raw_),
         "attitude": attitude_summary(log, samples, poses, calibrator, rates, prior),
     }
     notes = tuple(note for note in (field_note,) if note)
