@@ -50,6 +50,10 @@ MAX_POSES = 60
 #: Samples whose nose is within this angle of vertical have no defined heading; they are
 #: left out of the heading comparison (the seed's poses 1–6 stand the board on its tail).
 VERTICAL_NOSE_DEG = 15.0
+#: A reference sample turning slower than this (by its own attitudes) is at rest: the
+#: accelerometer then measures gravity alone, and the per-sample heading is a check of the
+#: calibration. In motion its tilt is off by degrees and the heading error is the motion's.
+REST_RATE_DPS = 5.0
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -157,6 +161,19 @@ def _heading(
     return np.asarray(measured, dtype=float), note
 
 
+def _at_rest(log: SensorLog, attitude: Rotation) -> np.ndarray | None:
+    """Samples turning slower than :data:`REST_RATE_DPS` by the reference's own attitudes
+    (None without sample times)."""
+    if log.time is None or len(log) < 2:
+        return None
+    steps = np.diff(np.asarray(log.time, dtype=float))
+    turned = np.degrees((attitude[1:] * attitude[:-1].inv()).magnitude())
+    rate = np.where(steps > 0, turned / np.where(steps > 0, steps, 1.0), np.inf)
+    slow = rate < REST_RATE_DPS
+    # a sample rests when the steps on both sides of it are slow
+    return np.concatenate([[slow[0]], slow[:-1] & slow[1:], [slow[-1]]])
+
+
 def analyse_reference(log: SensorLog, calibration: Calibration, *, declination_deg: float = 0.0) -> ReferenceAnalysis:
     """Compare ``calibration`` applied to a known-orientation ``log`` with its true attitudes.
 
@@ -182,10 +199,22 @@ def analyse_reference(log: SensorLog, calibration: Calibration, *, declination_d
     nose_down = matrices[:, 2, 0]  # down component of the body x axis = -sin(pitch)
     level_enough = np.abs(nose_down) < np.cos(np.radians(VERTICAL_NOSE_DEG))
     reference_heading = np.mod(np.asarray(log.extra["yaw_deg"], dtype=float), 360.0)
+    at_rest = _at_rest(log, attitude)
+    moving = None if at_rest is None else int(np.count_nonzero(~at_rest))
+    if moving is not None and moving > len(log) / 2:  # a recording in motion: compare its rests only
+        level_enough = level_enough & at_rest
+    else:
+        moving = None
     measured, note = _heading(log, calibrated, level_enough, float(declination_deg))
-    left_out = int(np.count_nonzero(~level_enough))
-    if measured is not None and left_out:
+    left_out = int(np.count_nonzero(~level_enough)) - (moving or 0)
+    if measured is not None and left_out > 0:
         note += f"; {left_out} samples with the nose within {VERTICAL_NOSE_DEG:g}° of vertical left out"
+    if moving is not None:
+        note += (
+            f"; {moving} of {len(log)} samples turn faster than {REST_RATE_DPS:g}°/s and are left out: in motion "
+            "the accelerometer's tilt is off and the per-sample heading measures the motion, not the calibration "
+            "(rumbo report --reference-orientation compares the fused heading in motion)"
+        )
     world = np.einsum("nij,nj->ni", matrices, calibrated).mean(axis=0)
     field = world / np.linalg.norm(world)
     labels = direction_error = magnitude_error = None

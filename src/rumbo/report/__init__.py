@@ -13,6 +13,8 @@ import dataclasses
 import os
 from collections.abc import Callable
 
+import numpy as np
+
 from ..assess.quality import Quality
 from ..assess.reference import ReferenceAnalysis, analyse_reference
 from ..io import SensorLog
@@ -60,6 +62,14 @@ class Report:
     def save(self, path: str | os.PathLike[str]) -> None:
         """Write the HTML file atomically."""
         write_text_atomic(path, self.html)
+
+
+def _same_samples(reference: SensorLog, log: SensorLog) -> bool:
+    """Whether the reference recording is the log the calibration was judged on (the same
+    file, or the same samples)."""
+    if reference.source and reference.source == log.source:
+        return True
+    return len(reference) == len(log) and bool(np.array_equal(reference.magnetometer, log.magnetometer))
 
 
 def build_report(
@@ -110,6 +120,7 @@ def build_report(
 
     report_progress = progress or (lambda done, total, what: None)
     inspection = inspect_log(log)
+    reference_fitted = reference is not None and _same_samples(reference, log)
     calibration, quality = result.calibration, result.quality
     plotted = calibration.without_interference()  # on samples with the motors' field removed
     if calibration.interference is not None:
@@ -126,6 +137,7 @@ def build_report(
         analysis,
         motion,
         coverage_counts=quality.coverage_counts,
+        reference_fitted=reference_fitted,
     )
     total = len(plan) + 2  # the numbers, each figure, the page
     figures = tuple(render(plan, lambda position, name: report_progress(1 + position, total, name)))
@@ -144,7 +156,7 @@ def build_report(
         parameters_section(calibration),
         quality_section(quality, calibration.raw_units),
         plots_section(main),
-        reference_section(analysis, beside_reference),
+        reference_section(analysis, beside_reference, fitted=reference_fitted),
         motion_section(motion, beside_motion),
         exports_section(calibration),
         command_section(command, __version__),

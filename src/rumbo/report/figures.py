@@ -31,10 +31,12 @@ def figure_plan(
     reference: ReferenceAnalysis | None,
     motion: MotionComparison | None = None,
     coverage_counts: np.ndarray | None = None,
+    reference_fitted: bool = False,
 ) -> list[tuple[str, str, Callable[[], object]]]:
     """``(name, caption, draw)`` for every figure this report can show; ``draw()`` returns axes.
     ``coverage_counts`` (``Quality.coverage_counts``) shades the coverage map's cells, so its
-    title is the quality table's coverage."""
+    title is the quality table's coverage; ``reference_fitted`` says the reference recording
+    is the log the calibration was fitted on (its captions then do not call it unseen data)."""
     plan: list[tuple[str, str, Callable[[], object]]] = [
         (
             "raw-ellipsoid",
@@ -61,8 +63,13 @@ def figure_plan(
         plan.append(
             (
                 "cross-application",
-                "This calibration applied to the reference recording, which it was not fitted on, normalised as "
-                "in the seed's figure 1.1c, with the sphere fitted to it.",
+                "This calibration applied to the reference recording"
+                + (
+                    " (the log it was fitted on: not an independent check)"
+                    if reference_fitted
+                    else ", which it was not fitted on"
+                )
+                + ", normalised as in the seed's figure 1.1c, with the sphere fitted to it.",
                 lambda: plot.cross_application(reference_raw, calibration, label="reference data"),
             )
         )

@@ -147,7 +147,11 @@ def plots_section(figures: Sequence[ReportFigure]) -> str:
     return html.section("plots", _HEADINGS["plots"], body or [html.paragraph("No plots.")])
 
 
-def reference_section(reference: ReferenceAnalysis | None, figures: Sequence[ReportFigure]) -> str:
+def reference_section(
+    reference: ReferenceAnalysis | None, figures: Sequence[ReportFigure], *, fitted: bool = False
+) -> str:
+    """The calibration against a recording of known attitudes; ``fitted``: that recording is
+    the log the calibration was fitted on (then no independent check, and said so)."""
     if reference is None:
         body = [
             html.paragraph(
@@ -159,7 +163,13 @@ def reference_section(reference: ReferenceAnalysis | None, figures: Sequence[Rep
         return html.section("reference", _HEADINGS["reference"], body)
     body = [
         html.paragraph(
-            f"Reference recording: {reference.source or '(unnamed)'}, which the calibration was not fitted on."
+            f"Reference recording: {reference.source or '(unnamed)'}, "
+            + (
+                "the log the calibration was fitted on: these numbers show how well it fits its own samples, not "
+                "how it does on data it has not seen (give a recording made apart from the fit)."
+                if fitted
+                else "which the calibration was not fitted on."
+            )
         ),
         html.paragraph(
             f"Field direction estimated from it (NED): inclination {reference.field_inclination_deg:+.2f}°, "
