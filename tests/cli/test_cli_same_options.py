@@ -1,5 +1,5 @@
 """The same options wherever they apply: ``-q`` on every command, ``rumbo fit``'s reading options
-on ``rumbo live --replay`` and ``rumbo batch``, and taking effect there."""
+on every command that reads a log (``live --replay`` and ``batch`` included), and taking effect there."""
 
 from __future__ import annotations
 
@@ -36,8 +36,12 @@ def test_every_command_takes_quiet(name):
     assert options["-q"] is options["--quiet"] and options["-q"].dest == "quiet"
 
 
-@pytest.mark.parametrize("name", ["live", "batch"])
-def test_live_and_batch_take_the_reading_options_of_fit(name):
+#: Every command that reads a log (issue 26: the same reading options, from one definition).
+READERS = ["apply", "compare", "heading", "evaluate", "report", "live", "batch", "inspect"]
+
+
+@pytest.mark.parametrize("name", READERS)
+def test_every_command_that_reads_a_log_takes_the_reading_options_of_fit(name):
     fit = {a.dest: a for a in subparser("fit")._actions if a.dest in READING}
     other = {a.dest: a for a in subparser(name)._actions if a.dest in READING}
     assert fit.keys() == other.keys() == READING
