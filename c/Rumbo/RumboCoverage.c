@@ -8,6 +8,7 @@
 // Includes
 
 #include "RumboCoverage.h"
+#include "RumboFlash.h"
 #include <float.h>
 
 //------------------------------------------------------------------------------
@@ -24,7 +25,7 @@
  * sign. c·|c| is monotonic in c and needs no square root: dz·|dz| / |direction|².
  * A direction is in zone k when k of these edges are ≥ c·|c| (Python's searchsorted).
  */
-static const float zoneEdgeSigned[NUMBER_OF_ZONES - 1] = {
+static const float zoneEdgeSigned[NUMBER_OF_ZONES - 1] RUMBO_FLASH = {
     0.9604f, 0.7396f, 0.4096f, 0.1156f, 0.0f, -0.1156f, -0.4096f, -0.7396f, -0.9604f,
 };
 
@@ -32,9 +33,9 @@ static const float zoneEdgeSigned[NUMBER_OF_ZONES - 1] = {
  * @brief Cells in each zone (SphereCells(100).counts) as a quarter (sectors per unit of
  * diamond angle), index of each zone's first cell, and of its first edge in cellEdge.
  */
-static const float zoneQuarterCells[NUMBER_OF_ZONES] = {0.25f, 1.5f, 2.75f, 3.75f, 4.25f, 4.25f, 3.75f, 2.75f, 1.5f, 0.25f};
-static const unsigned char zoneFirstCell[NUMBER_OF_ZONES] = {0, 1, 7, 18, 33, 50, 67, 82, 93, 99};
-static const unsigned char zoneFirstEdge[NUMBER_OF_ZONES] = {0, 3, 11, 24, 41, 60, 79, 96, 109, 117};
+static const float zoneQuarterCells[NUMBER_OF_ZONES] RUMBO_FLASH = {0.25f, 1.5f, 2.75f, 3.75f, 4.25f, 4.25f, 3.75f, 2.75f, 1.5f, 0.25f};
+static const unsigned char zoneFirstCell[NUMBER_OF_ZONES] RUMBO_FLASH = {0, 1, 7, 18, 33, 50, 67, 82, 93, 99};
+static const unsigned char zoneFirstEdge[NUMBER_OF_ZONES] RUMBO_FLASH = {0, 3, 11, 24, 41, 60, 79, 96, 109, 117};
 
 /**
  * @brief Edge value above every diamond angle (they are at most 4).
@@ -48,7 +49,7 @@ static const unsigned char zoneFirstEdge[NUMBER_OF_ZONES] = {0, 3, 11, 24, 41, 6
  * ends with two values above every angle, so that neither neighbour of an estimate
  * (0 … n) needs a bounds check.
  */
-static const float cellEdge[RUMBO_COVERAGE_NUMBER_OF_CELLS + 2 * NUMBER_OF_ZONES] = {
+static const float cellEdge[RUMBO_COVERAGE_NUMBER_OF_CELLS + 2 * NUMBER_OF_ZONES] RUMBO_FLASH = {
         0.0f, PAST_THE_END, PAST_THE_END,
         0.0f, 0.633974596f, 1.3660254f, 2.0f, 2.6339746f, 3.3660254f, PAST_THE_END, PAST_THE_END,
         0.0f, 0.391231658f, 0.686490358f, 1.12570469f, 1.46423929f, 1.77302066f, 2.22697934f, 2.53576071f, 2.87429531f, 3.31350964f, 3.60876834f, PAST_THE_END, PAST_THE_END,
@@ -92,8 +93,8 @@ static inline void Locate(const float x, const float y, const float z, int *cons
     const float squared = x * x + y * y + z * z;
     const int valid = (squared > 0.0f) & (squared <= FLT_MAX);
     const float c = (z * (float) fabsf(z)) / (squared + (float) (squared == 0.0f)); // c·|c|, never 0/0 ((float): avr-libc's fabsf is its fabs)
-    const int edges = (zoneEdgeSigned[0] >= c) + (zoneEdgeSigned[1] >= c) + (zoneEdgeSigned[2] >= c) + (zoneEdgeSigned[3] >= c) + (zoneEdgeSigned[4] >= c) +
-                      (zoneEdgeSigned[5] >= c) + (zoneEdgeSigned[6] >= c) + (zoneEdgeSigned[7] >= c) + (zoneEdgeSigned[8] >= c);
+    const int edges = (RumboFlashFloat(&zoneEdgeSigned[0]) >= c) + (RumboFlashFloat(&zoneEdgeSigned[1]) >= c) + (RumboFlashFloat(&zoneEdgeSigned[2]) >= c) + (RumboFlashFloat(&zoneEdgeSigned[3]) >= c) + (RumboFlashFloat(&zoneEdgeSigned[4]) >= c) +
+                      (RumboFlashFloat(&zoneEdgeSigned[5]) >= c) + (RumboFlashFloat(&zoneEdgeSigned[6]) >= c) + (RumboFlashFloat(&zoneEdgeSigned[7]) >= c) + (RumboFlashFloat(&zoneEdgeSigned[8]) >= c);
     *zone = edges - (1 - valid) * 1000;
     // Diamond angle: 1 - r for y >= 0 (including -0), 3 + r below, r = x / (|x| + |y|)
     // (the quadrant formulas y / (x + y), 1 - x / (y - x), ... in one expression).
@@ -109,9 +110,9 @@ static inline void Locate(const float x, const float y, const float z, int *cons
  * comparison with each neighbouring edge corrects it.
  */
 static inline int CellOf(const int zone, const float angle) {
-    const int estimate = (int) (angle * zoneQuarterCells[zone]); // 0 … n
-    const float *const edge = &cellEdge[zoneFirstEdge[zone] + estimate];
-    return zoneFirstCell[zone] + estimate + (angle >= edge[1]) - (angle < edge[0]);
+    const int estimate = (int) (angle * RumboFlashFloat(&zoneQuarterCells[zone])); // 0 … n
+    const float *const edge = &cellEdge[RumboFlashByte(&zoneFirstEdge[zone]) + estimate];
+    return RumboFlashByte(&zoneFirstCell[zone]) + estimate + (angle >= RumboFlashFloat(&edge[1])) - (angle < RumboFlashFloat(&edge[0]));
 }
 
 /**

@@ -8,6 +8,7 @@
 // Includes
 
 #include "RumboEllipsoid.h"
+#include "RumboFlash.h"
 #include "RumboLinearAlgebra.h"
 #include "RumboQuadric.h"
 
@@ -23,6 +24,9 @@
 //------------------------------------------------------------------------------
 // Function declarations
 
+static RUMBO_NOT_INLINED RumboResult Prepare(const RumboOnlineCalibrator *const calibrator, RumboMomentsCentred *const centred, float *const smallestVariance);
+static RUMBO_NOT_INLINED RumboResult Finish(const RumboOnlineCalibrator *const calibrator, const RumboMomentsCentred *const centred, const float quadric[DESIGN_TERMS],
+                                            const float fieldStrength, RumboCalibration *const calibration);
 static RumboResult CalibrationFromEllipsoid(const RumboMomentsFrame *const frame, const RumboMomentsCentred *const centred, const RumboQuadricEllipsoid *const ellipsoid,
                                             const float fieldStrength, RumboCalibration *const calibration);
 static int CalibrationIsFinite(const RumboCalibration *const calibration);
@@ -34,6 +38,9 @@ static int CalibrationIsFinite(const RumboCalibration *const calibration);
  * @brief Solve's steps with the quadric fit given: moments of every sample → centred
  * moments (and the refusal of a point, a line or a plane) → the quadric (fit) → centre
  * and shape (refused unless an ellipsoid) → calibration, written only on success.
+ * The steps before and after the fit are functions of their own (not inlined), so that
+ * their locals are off the stack while the fit runs: the deepest stack is this frame
+ * (the centred moments and the quadric) and the fit's.
  */
 RumboResult RumboEllipsoidFit(const RumboOnlineCalibrator *const calibrator, const float fieldStrength, const RumboEllipsoidQuadricFit fit, RumboCalibration *const calibration) {
     if ((calibrator == NULL) || (calibration == NULL)) {
@@ -45,18 +52,9 @@ RumboResult RumboEllipsoidFit(const RumboOnlineCalibrator *const calibrator, con
     if (calibrator->sampleCount < RUMBO_ONLINE_CALIBRATOR_MINIMUM_SAMPLES) {
         return RumboResultNotEnoughSamples;
     }
-    const RumboMomentsFrame frame = RumboMomentsSolveFrame(calibrator);
     RumboMomentsCentred centred;
-    {
-        float moments[MOMENTS];
-        RumboMomentsGather(calibrator, &frame, moments);
-        const RumboResult result = RumboMomentsCentre(moments, &centred);
-        if (result != RumboResultOk) {
-            return result;
-        }
-    }
     float smallestVariance;
-    RumboResult result = RumboQuadricCheckSpread(centred.covariance, &smallestVariance);
+    RumboResult result = Prepare(calibrator, &centred, &smallestVariance);
     if (result != RumboResultOk) {
         return result;
     }
@@ -67,13 +65,39 @@ RumboResult RumboEllipsoidFit(const RumboOnlineCalibrator *const calibrator, con
     if (result != RumboResultOk) {
         return result;
     }
-    RumboQuadricEllipsoid ellipsoid;
-    result = RumboQuadricToEllipsoid(quadric, &ellipsoid);
+    return Finish(calibrator, &centred, quadric, fieldStrength, calibration);
+}
+
+/**
+ * @brief The moments of every sample, centred, and the refusal of a point, a line or a
+ * plane (with the samples' smallest variance).
+ */
+static RumboResult Prepare(const RumboOnlineCalibrator *const calibrator, RumboMomentsCentred *const centred, float *const smallestVariance) {
+    const RumboMomentsFrame frame = RumboMomentsSolveFrame(calibrator);
+    float moments[MOMENTS];
+    float covariance[9];
+    RumboMomentsGather(calibrator, &frame, moments);
+    const RumboResult result = RumboMomentsCentre(moments, covariance, centred);
     if (result != RumboResultOk) {
         return result;
     }
+    return RumboQuadricCheckSpread(covariance, smallestVariance);
+}
+
+/**
+ * @brief The quadric as an ellipsoid (refused unless one), then the calibration, written
+ * only on success.
+ */
+static RumboResult Finish(const RumboOnlineCalibrator *const calibrator, const RumboMomentsCentred *const centred, const float quadric[DESIGN_TERMS],
+                          const float fieldStrength, RumboCalibration *const calibration) {
+    RumboQuadricEllipsoid ellipsoid;
+    RumboResult result = RumboQuadricToEllipsoid(quadric, &ellipsoid);
+    if (result != RumboResultOk) {
+        return result;
+    }
+    const RumboMomentsFrame frame = RumboMomentsSolveFrame(calibrator);
     RumboCalibration fitted;
-    result = CalibrationFromEllipsoid(&frame, &centred, &ellipsoid, fieldStrength, &fitted);
+    result = CalibrationFromEllipsoid(&frame, centred, &ellipsoid, fieldStrength, &fitted);
     if (result != RumboResultOk) {
         return result;
     }

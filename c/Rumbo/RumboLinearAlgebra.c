@@ -77,6 +77,61 @@ void RumboLinearAlgebraSolveLowerTransposed(const float *const lower, const int 
 }
 
 /**
+ * @brief RumboLinearAlgebraCholesky on packed storage (RumboLinearAlgebraPacked): the
+ * same operations in the same order, in half the memory.
+ */
+int RumboLinearAlgebraCholeskyPacked(float *const matrix, const int size) {
+    for (int j = 0; j < size; j++) {
+        float *const rowJ = &matrix[RumboLinearAlgebraPacked(j, 0)];
+        float pivot = rowJ[j];
+        for (int k = 0; k < j; k++) {
+            pivot -= rowJ[k] * rowJ[k];
+        }
+        if ((pivot > 0.0f) == 0 || isfinite(pivot) == 0) {
+            return 0;
+        }
+        const float root = sqrtf(pivot);
+        rowJ[j] = root;
+        for (int i = j + 1; i < size; i++) {
+            float *const rowI = &matrix[RumboLinearAlgebraPacked(i, 0)];
+            float value = rowI[j];
+            for (int k = 0; k < j; k++) {
+                value -= rowI[k] * rowJ[k];
+            }
+            rowI[j] = value / root;
+        }
+    }
+    return 1;
+}
+
+/**
+ * @brief Solves L x = b in place (L packed, from RumboLinearAlgebraCholeskyPacked).
+ */
+void RumboLinearAlgebraSolveLowerPacked(const float *const lower, const int size, float *const vector) {
+    for (int i = 0; i < size; i++) {
+        const float *const row = &lower[RumboLinearAlgebraPacked(i, 0)];
+        float value = vector[i];
+        for (int k = 0; k < i; k++) {
+            value -= row[k] * vector[k];
+        }
+        vector[i] = value / row[i];
+    }
+}
+
+/**
+ * @brief Solves Lᵀ x = b in place (L packed, from RumboLinearAlgebraCholeskyPacked).
+ */
+void RumboLinearAlgebraSolveLowerTransposedPacked(const float *const lower, const int size, float *const vector) {
+    for (int i = size - 1; i >= 0; i--) {
+        float value = vector[i];
+        for (int k = i + 1; k < size; k++) {
+            value -= lower[RumboLinearAlgebraPacked(k, i)] * vector[k];
+        }
+        vector[i] = value / lower[RumboLinearAlgebraPacked(i, i)];
+    }
+}
+
+/**
  * @brief Solves a 3×3 system by Gaussian elimination with partial pivoting.
  * @return 1 on success, 0 if the matrix is singular.
  */

@@ -21,6 +21,16 @@
  */
 #define RUMBO_LINEAR_ALGEBRA_MAXIMUM_SIZE (10)
 
+/**
+ * @brief Packed storage of a symmetric or lower-triangular size×size matrix: the lower
+ * triangle row by row, entry (i, j), j ≤ i, at RumboLinearAlgebraPacked(i, j); size(size + 1)/2 floats.
+ */
+#define RUMBO_LINEAR_ALGEBRA_PACKED_LENGTH(size) (((size) * ((size) + 1)) / 2)
+
+static inline int RumboLinearAlgebraPacked(const int i, const int j) {
+    return ((i * (i + 1)) / 2) + j;
+}
+
 //------------------------------------------------------------------------------
 // Function declarations
 
@@ -35,6 +45,12 @@ void RumboLinearAlgebraSolveLower(const float *const lower, const int size, floa
 void RumboLinearAlgebraSolveLowerTransposed(const float *const lower, const int size, float *const vector);
 
 int RumboLinearAlgebraSolve3(const float matrix[3][3], const float vector[3], float solution[3]);
+
+int RumboLinearAlgebraCholeskyPacked(float *const matrix, const int size);
+
+void RumboLinearAlgebraSolveLowerPacked(const float *const lower, const int size, float *const vector);
+
+void RumboLinearAlgebraSolveLowerTransposedPacked(const float *const lower, const int size, float *const vector);
 
 void RumboLinearAlgebraEigenSymmetric(float *const matrix, const int size, float *const eigenvalues, float *const eigenvectors);
 

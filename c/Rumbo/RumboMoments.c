@@ -8,6 +8,7 @@
 //------------------------------------------------------------------------------
 // Includes
 
+#include "RumboFlash.h"
 #include "RumboMoments.h"
 
 //------------------------------------------------------------------------------
@@ -25,23 +26,14 @@
 #define LANES (4)
 
 /**
- * @brief Keeps the once-per-buffer work out of AddSample's every-sample path (an inlined
- * copy would make every call save registers for it). Only a hint: empty for compilers
- * other than GCC and Clang.
- */
-#if defined(__GNUC__)
-#define NOT_INLINED __attribute__((noinline))
-#else
-#define NOT_INLINED
-#endif
-
-/**
  * @brief Compile-time checks: the buffer is whole groups of lanes and divides the block,
  * and the block sums hold the moments in whole groups of lanes.
  */
-typedef char BufferIsWholeLanes[((BUFFER % LANES) == 0) ? 1 : -1];
 typedef char BufferDividesBlock[((RUMBO_ONLINE_CALIBRATOR_BLOCK_SIZE % BUFFER) == 0) ? 1 : -1];
 typedef char BlockLengthIsWholeLanes[((BLOCK_LENGTH % LANES) == 0) && (BLOCK_LENGTH >= MOMENTS) ? 1 : -1];
+#if RUMBO_ONLINE_CALIBRATOR_VECTORISED
+typedef char BufferIsWholeLanes[((BUFFER % LANES) == 0) ? 1 : -1];
+#endif
 
 /**
  * @brief The frame moves when the mean is more than 1/8 of the spread from the shift
@@ -54,7 +46,7 @@ typedef char BlockLengthIsWholeLanes[((BLOCK_LENGTH % LANES) == 0) && (BLOCK_LEN
 /**
  * @brief Exponents (i, j, k) of each moment Σ y1^i y2^j y3^k: by degree, then i and j descending.
  */
-const unsigned char rumboMomentsExponents[MOMENTS][3] = {
+const unsigned char rumboMomentsExponents[MOMENTS][3] RUMBO_FLASH = {
     {0, 0, 0},
     {1, 0, 0}, {0, 1, 0}, {0, 0, 1},
     {2, 0, 0}, {1, 1, 0}, {1, 0, 1}, {0, 2, 0}, {0, 1, 1}, {0, 0, 2},
@@ -66,7 +58,7 @@ const unsigned char rumboMomentsExponents[MOMENTS][3] = {
 /**
  * @brief Binomial coefficients C(n, k) for n ≤ 4.
  */
-static const float binomial[5][5] = {
+static const float binomial[5][5] RUMBO_FLASH = {
     {1.0f, 0.0f, 0.0f, 0.0f, 0.0f},
     {1.0f, 1.0f, 0.0f, 0.0f, 0.0f},
     {1.0f, 2.0f, 1.0f, 0.0f, 0.0f},
@@ -78,17 +70,19 @@ static const float binomial[5][5] = {
  * @brief The design vector v(y) = [y1², y2², y3², 2y2y3, 2y1y3, 2y1y2, 2y1, 2y2, 2y3, 1]
  * (RUMBO_MOMENTS_DESIGN_TERMS): exponents and coefficient of each term.
  */
-static const unsigned char designExponents[DESIGN_TERMS][3] = {
+static const unsigned char designExponents[DESIGN_TERMS][3] RUMBO_FLASH = {
     {2, 0, 0}, {0, 2, 0}, {0, 0, 2}, {0, 1, 1}, {1, 0, 1}, {1, 1, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0, 0, 0},
 };
-static const float designCoefficients[DESIGN_TERMS] = {1.0f, 1.0f, 1.0f, 2.0f, 2.0f, 2.0f, 2.0f, 2.0f, 2.0f, 1.0f};
+static const float designCoefficients[DESIGN_TERMS] RUMBO_FLASH = {1.0f, 1.0f, 1.0f, 2.0f, 2.0f, 2.0f, 2.0f, 2.0f, 2.0f, 1.0f};
 
 //------------------------------------------------------------------------------
 // Function declarations
 
+#if RUMBO_ONLINE_CALIBRATOR_VECTORISED
 static inline void FoldLanes(float partial[LANES], const float a[BUFFER]);
 static inline void FoldLanesProduct(float partial[LANES], const float a[BUFFER], const float b[BUFFER]);
 static void AddBuffer(float block[BLOCK_LENGTH], const float raw1[BUFFER], const float raw2[BUFFER], const float raw3[BUFFER], const float shift[3], const float inverseScale);
+#endif
 static RumboMomentsFrame FirstSampleFrame(const RumboOnlineCalibrator *const calibrator);
 
 //------------------------------------------------------------------------------
@@ -112,14 +106,14 @@ void RumboMomentsChangeFrame(const float *const source, const float gain, const 
         }
     }
     for (int index = 0; index < MOMENTS; index++) {
-        const int p = rumboMomentsExponents[index][0];
-        const int q = rumboMomentsExponents[index][1];
-        const int r = rumboMomentsExponents[index][2];
+        const int p = RumboFlashByte(&rumboMomentsExponents[index][0]);
+        const int q = RumboFlashByte(&rumboMomentsExponents[index][1]);
+        const int r = RumboFlashByte(&rumboMomentsExponents[index][2]);
         float sum = 0.0f;
         for (int i = 0; i <= p; i++) {
             for (int j = 0; j <= q; j++) {
                 for (int k = 0; k <= r; k++) {
-                    const float weight = binomial[p][i] * binomial[q][j] * binomial[r][k] * gainPower[i + j + k] *
+                    const float weight = RumboFlashFloat(&binomial[p][i]) * RumboFlashFloat(&binomial[q][j]) * RumboFlashFloat(&binomial[r][k]) * gainPower[i + j + k] *
                                          offsetPower[0][p - i] * offsetPower[1][q - j] * offsetPower[2][r - k];
                     sum += weight * source[RumboMomentsIndex(i, j, k)];
                 }
@@ -163,6 +157,7 @@ void RumboMomentsFoldBlock(RumboOnlineCalibrator *const calibrator) {
     calibrator->inverseScale = newInverseScale;
 }
 
+#if RUMBO_ONLINE_CALIBRATOR_VECTORISED
 /**
  * @brief partial[lane] = Σ_j a[lane + 4j]: the buffer's values folded onto 4 lanes.
  */
@@ -257,6 +252,8 @@ static void AddBuffer(float block[BLOCK_LENGTH], const float raw1[BUFFER], const
     }
 }
 
+#endif
+
 /**
  * @brief The frame at the first sample (the first in the buffer while the sums are still
  * empty), scaled by its distance from the coverage centre (or from zero), so that the
@@ -295,7 +292,7 @@ void RumboMomentsStartFrame(RumboOnlineCalibrator *const calibrator) {
  * putting the frame at the first sample), and the block to the totals when it is full.
  * @return RumboResultOk.
  */
-NOT_INLINED RumboResult RumboMomentsEmptyBuffer(RumboOnlineCalibrator *const calibrator) {
+RUMBO_NOT_INLINED RumboResult RumboMomentsEmptyBuffer(RumboOnlineCalibrator *const calibrator) {
     if (RumboMomentsSumsAreEmpty(calibrator)) {
         RumboMomentsStartFrame(calibrator);
     }
@@ -333,6 +330,7 @@ RumboMomentsFrame RumboMomentsSolveFrame(const RumboOnlineCalibrator *const cali
  */
 void RumboMomentsGather(const RumboOnlineCalibrator *const calibrator, const RumboMomentsFrame *const frame, float moments[MOMENTS]) {
     const uint32_t buffered = calibrator->bufferCount;
+#if RUMBO_ONLINE_CALIBRATOR_VECTORISED
     float block[BLOCK_LENGTH];
     for (int index = 0; index < BLOCK_LENGTH; index++) {
         block[index] = calibrator->block[index];
@@ -344,6 +342,10 @@ void RumboMomentsGather(const RumboOnlineCalibrator *const calibrator, const Rum
         }
     }
     AddBuffer(block, buffer[0], buffer[1], buffer[2], frame->shift, frame->inverseScale);
+#else
+    (void) frame; // the straight-line path adds each sample at once: the buffer is empty
+    const float *const block = calibrator->block;
+#endif
     const float count = calibrator->total[0] + (float) (calibrator->blockCount + buffered);
     for (int index = 0; index < MOMENTS; index++) {
         moments[index] = (calibrator->total[index] + block[index]) / count;
@@ -353,12 +355,12 @@ void RumboMomentsGather(const RumboOnlineCalibrator *const calibrator, const Rum
 
 /**
  * @brief Centres the moments on the mean and scales them to unit RMS distance from it
- * (DesignMoments.centred), keeping the mean, covariance and spread for the way back.
+ * (DesignMoments.centred), keeping the mean and spread for the way back; the covariance
+ * (of y in the frame) for the spread check.
  * @return RumboResultOk, or RumboResultSamplesOnAPoint (no spread).
  */
-RumboResult RumboMomentsCentre(const float moments[MOMENTS], RumboMomentsCentred *const centred) {
+RumboResult RumboMomentsCentre(const float moments[MOMENTS], float covariance[9], RumboMomentsCentred *const centred) {
     float *const mean = centred->mean;
-    float *const covariance = centred->covariance;
     for (int axis = 0; axis < 3; axis++) {
         mean[axis] = moments[1 + axis];
     }
@@ -389,11 +391,30 @@ RumboResult RumboMomentsCentre(const float moments[MOMENTS], RumboMomentsCentred
 void RumboMomentsScatter(const float moments[MOMENTS], float scatter[DESIGN_TERMS * DESIGN_TERMS]) {
     for (int i = 0; i < DESIGN_TERMS; i++) {
         for (int j = 0; j < DESIGN_TERMS; j++) {
-            const int index = RumboMomentsIndex(designExponents[i][0] + designExponents[j][0], designExponents[i][1] + designExponents[j][1],
-                                            designExponents[i][2] + designExponents[j][2]);
-            scatter[i * DESIGN_TERMS + j] = designCoefficients[i] * designCoefficients[j] * moments[index];
+            scatter[i * DESIGN_TERMS + j] = RumboMomentsScatterEntry(moments, i, j);
         }
     }
+}
+
+/**
+ * @brief Entry (i, j) of the scatter matrix of RumboMomentsScatter, without the matrix.
+ */
+float RumboMomentsScatterEntry(const float moments[MOMENTS], const int i, const int j) {
+    const int index = RumboMomentsIndex(RumboFlashByte(&designExponents[i][0]) + RumboFlashByte(&designExponents[j][0]),
+                                        RumboFlashByte(&designExponents[i][1]) + RumboFlashByte(&designExponents[j][1]),
+                                        RumboFlashByte(&designExponents[i][2]) + RumboFlashByte(&designExponents[j][2]));
+    return RumboFlashFloat(&designCoefficients[i]) * RumboFlashFloat(&designCoefficients[j]) * moments[index];
+}
+
+/**
+ * @brief Exponents (a, b, c) of the monomial of scatter entry (i, j) and its coefficient
+ * (1, 2 or 4): entry = coefficient · Σ y1^a y2^b y3^c.
+ */
+float RumboMomentsScatterMonomial(const int i, const int j, int exponents[3]) {
+    for (int axis = 0; axis < 3; axis++) {
+        exponents[axis] = RumboFlashByte(&designExponents[i][axis]) + RumboFlashByte(&designExponents[j][axis]);
+    }
+    return RumboFlashFloat(&designCoefficients[i]) * RumboFlashFloat(&designCoefficients[j]);
 }
 
 //------------------------------------------------------------------------------

@@ -19,21 +19,6 @@
 // Definitions
 
 /**
- * @brief 1: AddSample stores the sample in the 12-sample buffer, and every 12th call adds
- * the buffer to the sums in loops that compilers vectorise (SIMD targets at -O2 or -O3).
- * 0: AddSample adds each sample to the sums at once, in straight-line code: cores without
- * SIMD and -Os, where compilers do not vectorise and the buffered loops would cost more.
- * Define it (-DRUMBO_ONLINE_CALIBRATOR_VECTORISED=0 or 1) to choose; same results either way.
- */
-#ifndef RUMBO_ONLINE_CALIBRATOR_VECTORISED
-#if (defined(__SSE2__) || defined(__ARM_NEON) || defined(__ARM_NEON__)) && !defined(__OPTIMIZE_SIZE__)
-#define RUMBO_ONLINE_CALIBRATOR_VECTORISED (1)
-#else
-#define RUMBO_ONLINE_CALIBRATOR_VECTORISED (0)
-#endif
-#endif
-
-/**
  * @brief Terms of the design vector v(y) = [y1², y2², y3², 2y2y3, 2y1y3, 2y1y2, 2y1, 2y2,
  * 2y3, 1] of rumbo.fit.moments: the quadric's coefficients, and the order of the 10×10
  * scatter matrix.
@@ -50,11 +35,10 @@ typedef struct {
 
 /**
  * @brief The moments of every sample re-centred for the fit (DesignMoments.centred):
- * z = (y - mean) / spread, with the mean, covariance and spread of y in the frame.
+ * z = (y - mean) / spread, with the mean and spread of y in the frame.
  */
 typedef struct {
     float mean[3];
-    float covariance[9];
     float spread;
     float moments[RUMBO_ONLINE_CALIBRATOR_NUMBER_OF_MOMENTS];
 } RumboMomentsCentred;
@@ -103,9 +87,13 @@ RumboMomentsFrame RumboMomentsSolveFrame(const RumboOnlineCalibrator *const cali
 
 void RumboMomentsGather(const RumboOnlineCalibrator *const calibrator, const RumboMomentsFrame *const frame, float moments[RUMBO_ONLINE_CALIBRATOR_NUMBER_OF_MOMENTS]);
 
-RumboResult RumboMomentsCentre(const float moments[RUMBO_ONLINE_CALIBRATOR_NUMBER_OF_MOMENTS], RumboMomentsCentred *const centred);
+RumboResult RumboMomentsCentre(const float moments[RUMBO_ONLINE_CALIBRATOR_NUMBER_OF_MOMENTS], float covariance[9], RumboMomentsCentred *const centred);
 
 void RumboMomentsScatter(const float moments[RUMBO_ONLINE_CALIBRATOR_NUMBER_OF_MOMENTS], float scatter[RUMBO_MOMENTS_DESIGN_TERMS * RUMBO_MOMENTS_DESIGN_TERMS]);
+
+float RumboMomentsScatterEntry(const float moments[RUMBO_ONLINE_CALIBRATOR_NUMBER_OF_MOMENTS], const int i, const int j);
+
+float RumboMomentsScatterMonomial(const int i, const int j, int exponents[3]);
 
 #endif
 

@@ -162,10 +162,14 @@ uint32_t RumboOnlineCalibratorSampleCount(const RumboOnlineCalibrator *const cal
  * coverage centre) that hold a sample; Python's quality thresholds: above 0.65 good.
  */
 float RumboOnlineCalibratorCoverageFraction(const RumboOnlineCalibrator *const calibrator) {
+#if RUMBO_ONLINE_CALIBRATOR_VECTORISED
     RumboCoverage coverage = calibrator->coverage; // with the samples still in the buffer
     RumboCoverageAddBatch(&coverage, calibrator->buffer[0], calibrator->buffer[1], calibrator->buffer[2], calibrator->coverageCentre,
                           (int) calibrator->bufferCount);
     return RumboCoverageFraction(&coverage);
+#else
+    return RumboCoverageFraction(&calibrator->coverage); // each sample is added at once: no buffer
+#endif
 }
 
 //------------------------------------------------------------------------------

@@ -33,13 +33,33 @@
 #define RUMBO_ONLINE_CALIBRATOR_BLOCK_SIZE (96)
 
 /**
+ * @brief 1: AddSample stores the sample in the 12-sample buffer, and every 12th call adds
+ * the buffer to the sums in loops that compilers vectorise (SIMD targets at -O2 or -O3).
+ * 0: AddSample adds each sample to the sums at once, in straight-line code: cores without
+ * SIMD and -Os, where compilers do not vectorise and the buffered loops would cost more
+ * (and the state is 132 bytes smaller: no buffer).
+ * Define it (-DRUMBO_ONLINE_CALIBRATOR_VECTORISED=0 or 1) to choose; same results either way.
+ */
+#ifndef RUMBO_ONLINE_CALIBRATOR_VECTORISED
+#if (defined(__SSE2__) || defined(__ARM_NEON) || defined(__ARM_NEON__)) && !defined(__OPTIMIZE_SIZE__)
+#define RUMBO_ONLINE_CALIBRATOR_VECTORISED (1)
+#else
+#define RUMBO_ONLINE_CALIBRATOR_VECTORISED (0)
+#endif
+#endif
+
+/**
  * @brief Samples held in the calibrator before their monomials join the block sums and
  * their directions the coverage, all at once: the update is then loops over the buffered
- * samples that the compiler vectorises (see RUMBO_ONLINE_CALIBRATOR_VECTORISED in RumboMoments.h
- * for targets where it does not). A multiple of 4 that divides
- * RUMBO_ONLINE_CALIBRATOR_BLOCK_SIZE.
+ * samples that the compiler vectorises. A multiple of 4 that divides
+ * RUMBO_ONLINE_CALIBRATOR_BLOCK_SIZE. On the straight-line path
+ * (RUMBO_ONLINE_CALIBRATOR_VECTORISED 0) one slot: the first sample, which sets the frame.
  */
+#if RUMBO_ONLINE_CALIBRATOR_VECTORISED
 #define RUMBO_ONLINE_CALIBRATOR_BUFFER_SIZE (RUMBO_COVERAGE_BATCH_SIZE)
+#else
+#define RUMBO_ONLINE_CALIBRATOR_BUFFER_SIZE (1)
+#endif
 
 /**
  * @brief Length of the block sums: the 35 moments and one unused slot, so that they are
@@ -53,7 +73,8 @@
 #define RUMBO_ONLINE_CALIBRATOR_MINIMUM_SAMPLES (10)
 
 /**
- * @brief Calibrator state. Treat as opaque; sizeof is under 512 bytes.
+ * @brief Calibrator state. Treat as opaque; sizeof is under 512 bytes (340 on the
+ * straight-line path, e.g. an AVR).
  *
  * The moments are of y = (raw - shift) · inverseScale, summed in blocks of 96 (block),
  * then in the totals. The last bufferCount raw samples wait in buffer (by axis) until
