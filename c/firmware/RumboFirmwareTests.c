@@ -28,6 +28,15 @@
 #define RUMBO_FIRMWARE_ONLINE (1)
 #endif
 
+/**
+ * @brief Whether this image holds the checks of apply, heading, TRIAD and coverage (0 in
+ * the ATmega328P's online image: the runner with every check is more than its 32 KB of
+ * flash, so it runs two images).
+ */
+#ifndef RUMBO_FIRMWARE_BASIC
+#define RUMBO_FIRMWARE_BASIC (1)
+#endif
+
 //------------------------------------------------------------------------------
 // Function declarations
 
@@ -111,6 +120,7 @@ static int ReadSample(void *const source, float sample[3]) {
  */
 static int RunRecord(RumboChecks *const checks, const uint8_t tag) {
     switch (tag) {
+#if RUMBO_FIRMWARE_BASIC
         case 'A': {
             RumboApplyCase vector;
             return ReadName(vector.name) && ReadFloats(vector.hardIronOffset, 3) && ReadFloats(&vector.softIronMatrix[0][0], 9) && ReadFloats(vector.raw, 3) &&
@@ -130,6 +140,7 @@ static int RunRecord(RumboChecks *const checks, const uint8_t tag) {
             RumboCoverageCase vector;
             return ReadFloats(vector.direction, 3) && ReadInteger(&vector.cell) && (RumboChecksCoverage(checks, &vector), 1);
         }
+#endif
 #if RUMBO_FIRMWARE_ONLINE
         case 'O': {
             RumboOnlineCase vector;

@@ -64,7 +64,8 @@ TARGETS = {
         "flash": 32 * 1024,
         "ram": 2 * 1024,
         "flags": ["-mmcu=atmega328p"],
-        "kinds": ("apply", "heading", "triad", "coverage"),
+        "kinds": KINDS,
+        "images": (("apply", "heading", "triad", "coverage"), ("online",)),
         "description": "ATmega328P, 8-bit AVR at 16 MHz, 32 KB flash, 2 KB RAM (the seed's Mongoose board); avr-gcc, avr-libc",
         "counter": "cycles (simavr's cycle counter)",
     },
@@ -76,8 +77,8 @@ TARGETS = {
         "ram": 8 * 1024,
         "flags": ["-mmcu=atmega2560"],
         "kinds": ("online",),
-        "description": "ATmega2560, the same 8-bit AVR core and avr-libc with 256 KB flash and 8 KB RAM: the online "
-        "calibrator's vectors on the 8-bit core, since it does not fit an ATmega328P",
+        "description": "ATmega2560, the same 8-bit AVR core and avr-libc with 256 KB flash and 8 KB RAM (3-byte "
+        "return addresses): the online calibrator's vectors on a larger AVR too",
         "counter": "cycles (simavr's cycle counter)",
     },
     "cortex-m4f": {
@@ -336,26 +337,41 @@ def size_images(name: str, target: dict, directory: pathlib.Path) -> dict:
                 "RumboOnlineCalibratorCoverageFraction",
             ],
         ),
-        "online_calibrator": (2, LIBRARY, ["RumboOnlineCalibratorAddSample", "RumboOnlineCalibratorSolve"]),
+        "online_calibrator": (
+            3,
+            [C_DIR / "Rumbo" / f"{stem}.c" for stem in ONLINE_PARTS],
+            [
+                "RumboOnlineCalibratorInitialise",
+                "RumboOnlineCalibratorAddSample",
+                "RumboOnlineCalibratorSolve",
+                "RumboOnlineCalibratorCoverageFraction",
+            ],
+        ),
     }
     for part, (level, sources, roots) in parts.items():
         image_dir = directory / f"size-{part}"
-        if part == "online_calibrator":
-            image_dir = directory / "size-library"  # the same image; its own deepest chain
-        else:
-            build(
-                part,
-                target,
-                [FIRMWARE / "RumboSize.c", *startup_sources(target), *sources],
-                image_dir,
-                [f"-DRUMBO_SIZE_PART={level}"],
-            )
-        elf = image_dir / ("library.elf" if part != "apply_heading" else "apply_heading.elf")
+        elf = build(
+            part,
+            target,
+            [FIRMWARE / "RumboSize.c", *startup_sources(target), *sources],
+            image_dir,
+            [f"-DRUMBO_SIZE_PART={level}"],
+        )
         flash, ram = sections(target, elf)
-        if part != "online_calibrator":
-            result["flash_bytes"][part] = flash - base_flash
-            result["ram_bytes"][part] = ram - base_ram
+        result["flash_bytes"][part] = flash - base_flash
+        result["ram_bytes"][part] = ram - base_ram
         result["stack_bytes"][part] = stack_depth(target, elf, image_dir, roots)
+    nm = "avr-nm" if target["family"] == "avr" else "arm-none-eabi-nm"
+    symbols = run([nm, "-S", str(image_dir / "online_calibrator.elf")]).stdout
+    result["size_image_variables_bytes"] = sum(  # RumboSize.c's volatile input and output, not the library's
+        int(m.group(1), 16) for m in re.finditer(r"^[0-9a-f]+ ([0-9a-f]+) [bBdD] (?:input|output)$", symbols, re.MULTILINE)
+    )
+    result["stack_bytes"]["online_calibrator_solve"] = stack_depth(
+        target, image_dir / "online_calibrator.elf", image_dir, ["RumboOnlineCalibratorSolve"]
+    )
+    result["stack_bytes"]["online_calibrator_add_sample"] = stack_depth(
+        target, image_dir / "online_calibrator.elf", image_dir, ["RumboOnlineCalibratorAddSample"]
+    )
     result["module_flash_bytes"] = module_sizes(target, directory / "size-library")
     return result
 
@@ -421,6 +437,22 @@ def parse(output: str) -> dict:
     return parsed
 
 
+def merge(parts: list[dict]) -> dict:
+    """The results of a target's images as one: vectors and checks added, largest errors."""
+    merged = {"failures": [], "vectors": {}, "worst": {}, "timing": {}, "checks": 0, "failed_checks": 0}
+    for part in parts:
+        merged["failures"] += part["failures"]
+        for kind, (passed, total) in part["vectors"].items():
+            before = merged["vectors"].get(kind, [0, 0])
+            merged["vectors"][kind] = [before[0] + passed, before[1] + total]
+        for error, value in part["worst"].items():
+            merged["worst"][error] = max(merged["worst"].get(error, 0.0), value)
+        merged["timing"].update(part["timing"])
+        merged["checks"] += part.get("checks", 0)
+        merged["failed_checks"] += part.get("failed_checks", 0)
+    return merged
+
+
 def simavr_harness(directory: pathlib.Path) -> pathlib.Path:
     """Builds c/firmware/avr/RumboSimavr.c against libsimavr (pkg-config simavr)."""
     directory.mkdir(parents=True, exist_ok=True)
@@ -473,7 +505,7 @@ def budgets(report: dict[str, dict]) -> list[dict]:
                 "met": flash <= 6144,
             }
         )
-        online = report.get("atmega2560", {}).get("cycles", {}).get("RumboOnlineCalibratorAddSample")
+        online = avr["cycles"].get("RumboOnlineCalibratorAddSample")
         if online:
             per_sample = (
                 online["mean"]
@@ -484,23 +516,37 @@ def budgets(report: dict[str, dict]) -> list[dict]:
             rows.append(
                 {
                     "target": "atmega328p",
-                    "budget": "AddSample + apply + heading at 50 Hz < 10 % of the CPU (mean calls; "
-                    "AddSample measured on the ATmega2560's identical core)",
+                    "budget": "AddSample + apply + heading at 50 Hz < 10 % of the CPU (mean calls, simavr cycles)",
                     "limit": 10.0,
                     "measured": round(100 * share, 2),
                     "unit": "% CPU",
                     "met": share < 0.10,
                 }
             )
+        solve = avr["cycles"].get("RumboOnlineCalibratorSolve")
+        if solve:
+            seconds = solve["max"] / avr["frequency"]
+            rows.append(
+                {
+                    "target": "atmega328p",
+                    "budget": "Solve <= 2 s at 16 MHz (longest call, simavr cycles)",
+                    "limit": 2.0,
+                    "measured": round(seconds, 3),
+                    "unit": "s",
+                    "met": seconds <= 2.0,
+                }
+            )
         fits = avr["online_calibrator_fits"]
         rows.append(
             {
                 "target": "atmega328p",
-                "budget": "the online calibrator fits beside the rest (2 KB RAM, 32 KB flash)",
-                "limit": None,
-                "measured": fits["why"],
-                "unit": None,
+                "budget": f"the online calibrator's state + deepest stack + tables in RAM <= {ONLINE_RAM_BUDGET} B "
+                "(half the RAM), its code within the flash",
+                "limit": ONLINE_RAM_BUDGET,
+                "measured": fits["ram_bytes"],
+                "unit": "bytes",
                 "met": fits["fits"],
+                "detail": fits["why"],
             }
         )
     m4 = report.get("cortex-m4f")
@@ -548,19 +594,35 @@ def state_size(target: dict, directory: pathlib.Path) -> int:
     return int(re.search(r"^[0-9a-f]+ ([0-9a-f]+) \w rumboOnlineCalibratorState$", symbols, re.MULTILINE).group(1), 16)
 
 
-def online_fit_on(target: dict, sizes: dict, avr2560: dict | None) -> dict:
-    """Whether the online calibrator fits an ATmega328P: its state, Solve's stack and its
-    constant tables (in RAM on AVR) against 2 KB; its code against 32 KB."""
+# The issue's RAM budget for the online calibrator on the ATmega328P (issue 28): half the chip.
+ONLINE_RAM_BUDGET = 1024
+
+
+def online_fit_on(target: dict, sizes: dict) -> dict:
+    """Whether the online calibrator fits an ATmega328P, from the build's numbers: its state
+    (sizeof), its deepest stack (Solve's chain, -fstack-usage) and its constant data in RAM
+    (.data + .bss of the calibrator-alone image above an empty one) against half the RAM;
+    its code (the same image) against the flash."""
     state = sizes["online_calibrator_state_bytes"]
     stack = sizes["stack_bytes"]["online_calibrator"]
-    ram = sizes["ram_bytes"]["library"]
-    need = state + stack + ram
-    fits = need <= target["ram"] and sizes["flash_bytes"]["library"] <= target["flash"]
+    tables = sizes["ram_bytes"]["online_calibrator"] - sizes["size_image_variables_bytes"]
+    ram = state + stack + tables
+    flash = sizes["flash_bytes"]["online_calibrator"]
+    fits = ram <= ONLINE_RAM_BUDGET and flash <= target["flash"]
     why = (
-        f"RAM: state {state} B + deepest stack {stack} B (Solve) + library tables and strings in RAM {ram} B = {need} B "
-        f"of {target['ram']} B; flash: whole library {sizes['flash_bytes']['library']} B of {target['flash']} B"
+        f"RAM: state {state} B + deepest stack {stack} B (Solve) + constant tables in RAM {tables} B = {ram} B "
+        f"(budget {ONLINE_RAM_BUDGET} B of {target['ram']} B); flash: {flash} B of {target['flash']} B"
     )
-    return {"fits": fits, "why": why}
+    return {
+        "fits": fits,
+        "ram_bytes": ram,
+        "ram_budget_bytes": ONLINE_RAM_BUDGET,
+        "state_bytes": state,
+        "stack_bytes": stack,
+        "tables_in_ram_bytes": tables,
+        "flash_bytes": flash,
+        "why": why,
+    }
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -586,25 +648,33 @@ def main(argv: list[str] | None = None) -> int:
     for name in chosen:
         target = TARGETS[name]
         directory = output / name
-        stream = directory / "RumboVectors.bin"
         directory.mkdir(parents=True, exist_ok=True)
-        stream.write_bytes(vector_stream(target["kinds"]))
-        defines = [] if "online" in target["kinds"] else ["-DRUMBO_FIRMWARE_ONLINE=0"]
-        if target["family"] == "arm":
-            defines += [
-                f"-DRUMBO_PLATFORM_TICK_NUMERATOR={target['tick'][0]}u",
-                f"-DRUMBO_PLATFORM_TICK_DENOMINATOR={target['tick'][1]}u",
+        parts = []
+        runner = {}
+        for kinds in target.get("images", (target["kinds"],)):  # the ATmega328P: two images (32 KB of flash)
+            image = "tests" if len(kinds) > 1 or kinds == target["kinds"] else f"tests-{'-'.join(kinds)}"
+            stream = directory / f"RumboVectors-{image}.bin"
+            stream.write_bytes(vector_stream(kinds))
+            defines = [] if "online" in kinds else ["-DRUMBO_FIRMWARE_ONLINE=0"]
+            if not set(kinds) & {"apply", "heading", "triad", "coverage"}:
+                defines.append("-DRUMBO_FIRMWARE_BASIC=0")
+            if target["family"] == "arm":
+                defines += [
+                    f"-DRUMBO_PLATFORM_TICK_NUMERATOR={target['tick'][0]}u",
+                    f"-DRUMBO_PLATFORM_TICK_DENOMINATOR={target['tick'][1]}u",
+                ]
+            sources = [
+                FIRMWARE / "RumboFirmwareTests.c",
+                C_DIR / "tests" / "RumboVectorChecks.c",
+                *platform_sources(target),
+                *LIBRARY,
             ]
-        sources = [
-            FIRMWARE / "RumboFirmwareTests.c",
-            C_DIR / "tests" / "RumboVectorChecks.c",
-            *platform_sources(target),
-            *LIBRARY,
-        ]
-        elf = build("RumboFirmwareTests", target, sources, directory / "tests", defines)
-        runner_flash, runner_ram = sections(target, elf)
-        print(f"firmware: {name}: running the vectors ({', '.join(target['kinds'])}) ...", flush=True)
-        parsed = parse(simulate(name, target, elf, stream, harness))
+            elf = build("RumboFirmwareTests", target, sources, directory / image, defines)
+            flash, ram = sections(target, elf)
+            runner[image] = {"vectors": list(kinds), "flash_bytes": flash, "ram_bytes": ram}
+            print(f"firmware: {name}: running the vectors ({', '.join(kinds)}) ...", flush=True)
+            parts.append(parse(simulate(name, target, elf, stream, harness)))
+        parsed = merge(parts)
         expected = vector_counts(target["kinds"])
         sizes = size_images(name, target, directory)
         entry = {
@@ -619,7 +689,7 @@ def main(argv: list[str] | None = None) -> int:
             "largest_error_over_tolerance": parsed["worst"],
             **{key: value for key, value in sizes.items()},
             "online_calibrator_state_bytes": state_size(target, directory / "state"),
-            "test_runner": {"flash_bytes": runner_flash, "ram_bytes": runner_ram},
+            "test_runner": runner if len(runner) > 1 else next(iter(runner.values())),
             "cycles_unit": target["counter"],
             "cycles": parsed["timing"],
         }
@@ -632,13 +702,7 @@ def main(argv: list[str] | None = None) -> int:
         report[name] = entry
         print(f"firmware: {name}: {entry['vectors_passed']} of {entry['vectors_total']} vectors passed", flush=True)
     if "atmega328p" in report:
-        report["atmega328p"]["online_calibrator_fits"] = online_fit_on(
-            TARGETS["atmega328p"], report["atmega328p"], report.get("atmega2560")
-        )
-        report["atmega328p"]["not_run_here"] = {
-            "online.json": "the online calibrator does not fit an ATmega328P (see "
-            "online_calibrator_fits); its vectors run on the atmega2560 target"
-        }
+        report["atmega328p"]["online_calibrator_fits"] = online_fit_on(TARGETS["atmega328p"], report["atmega328p"])
     rows = budgets(report)
     entries = list(report.values())
     for entry in entries:
