@@ -85,8 +85,9 @@ c-test:
 
 # The C library on microcontrollers (docs/c-library.md): ATmega328P and ATmega2560 in simavr,
 # Cortex-M4F and Cortex-M0+ in qemu-system-arm; every shared vector on each, sizes, stack and
-# cycles in build/firmware/report.json. Toolchains: tools/install_toolchains.sh (Debian).
-firmware: arduino
+# cycles in build/firmware/report.json; then the firmware in the loop on the ATmega328P (its
+# capture read by rumbo in the venv). Toolchains: tools/install_toolchains.sh (Debian).
+firmware: $(STAMP) arduino
 	python3 c/firmware/firmware.py --output build/firmware
 
 # The Arduino / PlatformIO library (build/arduino/Rumbo and Rumbo.zip): c/arduino's metadata and

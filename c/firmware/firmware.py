@@ -1,12 +1,19 @@
 """Build the C library for microcontrollers, run the shared test vectors on each, and report.
 
-``make firmware`` runs this script (Python's standard library only). For each target it
+``make firmware`` runs this script (Python's standard library only; the in-the-loop check runs
+in the venv). For each target it
 builds the library with ``-std=c99 -Os`` and the strict warnings as errors, links a test
 runner (``c/firmware/RumboFirmwareTests.c`` with the checks of ``c/tests/RumboVectorChecks.c``),
 streams ``vectors/*.json`` to it as binary records (simavr's UART on AVR, semihosting on
 ARM: the targets parse no JSON) and reads its results; it links sizing images (nothing,
 apply + heading, the whole library) for flash and RAM, adds up ``-fstack-usage`` frames
 along the deepest call chain, and writes ``build/firmware/report.json``.
+
+On the ATmega328P it also runs the firmware in the loop: ``c/firmware/loop/RumboInTheLoop.ino``,
+built with the Debian Arduino AVR core, reads a recorded sweep compiled into flash, prints the
+Mongoose firmware's lines on the simulated UART and calibrates itself; ``c/firmware/loop_check.py``
+(run with the repository's ``.venv``, which has rumbo) reads the capture with rumbo's mongoose
+reader, runs ``rumbo fit`` on it and compares the board's calibration.
 
 Counters: simavr's cycle counter on AVR (exact cycles). qemu models no cycle counter on
 Cortex-M; run with ``-icount``, every instruction advances the virtual clock by a fixed
@@ -364,7 +371,8 @@ def size_images(name: str, target: dict, directory: pathlib.Path) -> dict:
     nm = "avr-nm" if target["family"] == "avr" else "arm-none-eabi-nm"
     symbols = run([nm, "-S", str(image_dir / "online_calibrator.elf")]).stdout
     result["size_image_variables_bytes"] = sum(  # RumboSize.c's volatile input and output, not the library's
-        int(m.group(1), 16) for m in re.finditer(r"^[0-9a-f]+ ([0-9a-f]+) [bBdD] (?:input|output)$", symbols, re.MULTILINE)
+        int(m.group(1), 16)
+        for m in re.finditer(r"^[0-9a-f]+ ([0-9a-f]+) [bBdD] (?:input|output)$", symbols, re.MULTILINE)
     )
     result["stack_bytes"]["online_calibrator_solve"] = stack_depth(
         target, image_dir / "online_calibrator.elf", image_dir, ["RumboOnlineCalibratorSolve"]
@@ -475,6 +483,198 @@ def simavr_harness(directory: pathlib.Path) -> pathlib.Path:
     return harness
 
 
+# --------------------------------------------------------------------------- firmware in the loop
+ARDUINO_CORE = pathlib.Path("/usr/share/arduino/hardware/arduino/avr")
+# The Arduino IDE's flags for an Uno (the seed's ATmega328P at 16 MHz), as tests/c/test_arduino.py builds the examples.
+ARDUINO_FLAGS = [
+    "-mmcu=atmega328p",
+    "-DF_CPU=16000000L",
+    "-DARDUINO=10807",
+    "-DARDUINO_AVR_UNO",
+    "-DARDUINO_ARCH_AVR",
+    "-Os",
+    "-ffunction-sections",
+    "-fdata-sections",
+]
+ARDUINO_CORE_CXX = [
+    "-w",
+    "-std=gnu++11",
+    "-fpermissive",
+    "-fno-exceptions",
+    "-fno-threadsafe-statics",
+    "-DDECIMAL_DIG=9",
+]
+UNO_FLASH = 32 * 1024 - 512  # less the Optiboot boot loader
+LOOP_RECORDING = ROOT / "src" / "rumbo" / "data" / "montevideo_sweep.csv"
+LOOP_EVERY = 16  # every 16th sample of the 3000 of the recording: 188 samples, 3.8 s at 50 Hz, 2.2 KB of flash
+ACCELEROMETER_COUNTS_PER_G = 256  # ADXL345 at full resolution, the Mongoose firmware's GRAVITY
+
+
+def loop_samples_header(path: pathlib.Path) -> int:
+    """RumboLoopSamples.h: the recording's magnetometer counts and accelerometer (as ADXL345
+    counts) of every LOOP_EVERY-th sample, as an int16 table in flash. Returns the count."""
+    lines = LOOP_RECORDING.read_text(encoding="utf-8").splitlines()
+    header = lines[0].split(",")
+    columns = [header.index(name) for name in ("mx", "my", "mz", "ax", "ay", "az")]
+    rows = []
+    for line in lines[1:][::LOOP_EVERY]:
+        fields = line.split(",")
+        values = [float(fields[index]) for index in columns]
+        rows.append(
+            [round(values[0]), round(values[1]), round(values[2])]
+            + [round(v * ACCELEROMETER_COUNTS_PER_G) for v in values[3:]]
+        )
+    body = ",\n".join("    {" + ", ".join(str(value) for value in row) + "}" for row in rows)
+    path.write_text(
+        "/* Written by c/firmware/firmware.py from src/rumbo/data/montevideo_sweep.csv (every "
+        f"{LOOP_EVERY}th sample): mx, my, mz (HMC5883L counts), ax, ay, az (ADXL345 counts, "
+        f"{ACCELEROMETER_COUNTS_PER_G} per g). */\n"
+        "#include <avr/pgmspace.h>\n#include <stdint.h>\n"
+        f"#define RUMBO_LOOP_SAMPLES ({len(rows)}u)\n"
+        f"static const int16_t rumboLoopSamples[RUMBO_LOOP_SAMPLES][6] PROGMEM = {{\n{body}\n}};\n",
+        encoding="utf-8",
+    )
+    return len(rows)
+
+
+def build_loop_sketch(directory: pathlib.Path) -> tuple[pathlib.Path, int]:
+    """The in-the-loop sketch built as the Arduino IDE builds an Uno sketch: the Debian
+    Arduino AVR core (warnings off, as its platform.txt), the library as C99 with every
+    strict warning an error, the sketch with -Wall -Wextra -Werror."""
+    directory.mkdir(parents=True, exist_ok=True)
+    samples = loop_samples_header(directory / "RumboLoopSamples.h")
+    core = ARDUINO_CORE / "cores" / "arduino"
+    includes = ["-I", str(core), "-I", str(ARDUINO_CORE / "variants" / "standard")]
+    objects = []
+    for index, source in enumerate(sorted(core.glob("*.c*")) + sorted(core.glob("*.S"))):
+        obj = directory / f"core-{index}-{source.stem}.o"
+        if source.suffix == ".cpp":
+            command = ["avr-g++", *ARDUINO_FLAGS, *ARDUINO_CORE_CXX]
+        elif source.suffix == ".S":
+            command = ["avr-gcc", *ARDUINO_FLAGS, "-w", "-x", "assembler-with-cpp"]
+        else:
+            command = ["avr-gcc", *ARDUINO_FLAGS, "-w", "-std=gnu11"]
+        run([*command, *includes, "-c", str(source), "-o", str(obj)])
+        objects.append(obj)
+    for source in LIBRARY:
+        obj = directory / f"{source.stem}.o"
+        run(
+            [
+                "avr-gcc",
+                *ARDUINO_FLAGS,
+                *WARNINGS,
+                "-fstack-usage",
+                "-I",
+                str(C_DIR / "Rumbo"),
+                "-c",
+                str(source),
+                "-o",
+                str(obj),
+            ]
+        )
+        objects.append(obj)
+    sketch = FIRMWARE / "loop" / "RumboInTheLoop.ino"
+    program = directory / "RumboInTheLoop.cpp"  # the IDE's preprocessing: Arduino.h first
+    program.write_text(
+        f'#include <Arduino.h>\n#line 1 "{sketch}"\n' + sketch.read_text(encoding="utf-8"), encoding="utf-8"
+    )
+    obj = directory / "RumboInTheLoop.o"
+    run(
+        [
+            "avr-g++",
+            *ARDUINO_FLAGS,
+            "-std=gnu++11",
+            "-fno-exceptions",
+            "-fno-threadsafe-statics",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            *includes,
+            "-I",
+            str(C_DIR / "Rumbo"),
+            "-I",
+            str(directory),
+            "-c",
+            str(program),
+            "-o",
+            str(obj),
+        ]
+    )
+    elf = directory / "RumboInTheLoop.elf"
+    run(
+        ["avr-gcc", "-mmcu=atmega328p", "-Os", "-Wl,--gc-sections", "-o", str(elf), str(obj), *map(str, objects), "-lm"]
+    )
+    return elf, samples
+
+
+def loop_python() -> str | None:
+    """A Python with rumbo installed (the repository's .venv, else this one), or None."""
+    for candidate in (ROOT / ".venv" / "bin" / "python", pathlib.Path(sys.executable)):
+        if (
+            candidate.exists()
+            and subprocess.run([str(candidate), "-c", "import rumbo"], capture_output=True).returncode == 0
+        ):
+            return str(candidate)
+    return None
+
+
+def firmware_in_the_loop(directory: pathlib.Path, harness: pathlib.Path) -> dict:
+    """Builds the in-the-loop sketch, runs it in simavr on an ATmega328P at 16 MHz with its
+    UART captured (what the board would send over USB), and checks the capture with
+    rumbo's reader and rumbo fit (c/firmware/loop_check.py)."""
+    if not (ARDUINO_CORE / "cores" / "arduino" / "Arduino.h").exists() or shutil.which("avr-g++") is None:
+        return {
+            "passed": False,
+            "why": f"no Arduino AVR core at {ARDUINO_CORE} or no avr-g++ (tools/install_toolchains.sh)",
+        }
+    elf, samples = build_loop_sketch(directory)
+    sizes = {
+        m.group(1): int(m.group(2))
+        for m in re.finditer(r"^(\.\w+)\s+(\d+)", run(["avr-size", "-A", str(elf)]).stdout, re.MULTILINE)
+    }
+    flash = sizes[".text"] + sizes.get(".data", 0)
+    completed = subprocess.run(
+        [str(harness), "atmega328p", "16000000", str(elf)], capture_output=True, text=True, timeout=1800
+    )
+    capture = directory / "board.txt"
+    capture.write_text(completed.stdout, encoding="ascii", errors="replace")
+    entry = {
+        "sketch": "c/firmware/loop/RumboInTheLoop.ino",
+        "samples_in_flash": samples,
+        "recording": f"src/rumbo/data/montevideo_sweep.csv, every {LOOP_EVERY}th sample, at 50 Hz",
+        "capture": str(capture.relative_to(ROOT)) if capture.is_relative_to(ROOT) else str(capture),
+        "flash_bytes": flash,
+        "flash_limit_bytes": UNO_FLASH,
+        "static_ram_bytes": sizes.get(".data", 0) + sizes.get(".bss", 0),
+        "simavr_exit": completed.returncode,
+    }
+    python = loop_python()
+    if python is None:
+        entry.update({"passed": False, "why": "no Python with rumbo installed (make venv) to read the capture"})
+        return entry
+    checked = subprocess.run(
+        [python, str(FIRMWARE / "loop_check.py"), str(capture), str(directory)], capture_output=True, text=True
+    )
+    if checked.returncode != 0:
+        entry.update({"passed": False, "why": checked.stderr[-2000:]})
+        return entry
+    result = json.loads(checked.stdout)
+    board = result.pop("board", {})
+    if board:
+        entry["ram_peak_bytes"] = TARGETS["atmega328p"]["ram"] - board.get("never_used_ram", 0)
+        entry["cpu_share_calibrator_percent"] = round(100 * board["calibrator_us"] / board["elapsed_us"], 2)
+        entry["cpu_share_loop_with_printing_percent"] = round(100 * board["loop_us"] / board["elapsed_us"], 2)
+        entry["board"] = board
+    entry.update(result)
+    entry["passed"] = bool(
+        result["passed"]
+        and completed.returncode == 0
+        and flash <= UNO_FLASH
+        and entry.get("ram_peak_bytes", 1e9) <= 2048
+    )
+    return entry
+
+
 # --------------------------------------------------------------------------- budgets and report
 def budgets(report: dict[str, dict]) -> list[dict]:
     """The issue's budgets, measured: each with its limit, the number and whether it is met."""
@@ -534,6 +734,30 @@ def budgets(report: dict[str, dict]) -> list[dict]:
                     "measured": round(seconds, 3),
                     "unit": "s",
                     "met": seconds <= 2.0,
+                }
+            )
+        loop = avr.get("firmware_in_the_loop", {})
+        if "flash_bytes" in loop:
+            rows.append(
+                {
+                    "target": "atmega328p",
+                    "budget": "the in-the-loop sketch (Arduino core, calibrator, apply, heading, samples) within "
+                    f"{UNO_FLASH} B of flash (32 KB less the 0.5 KB Optiboot boot loader)",
+                    "limit": UNO_FLASH,
+                    "measured": loop["flash_bytes"],
+                    "unit": "bytes",
+                    "met": loop["flash_bytes"] <= UNO_FLASH,
+                }
+            )
+        if "ram_peak_bytes" in loop:
+            rows.append(
+                {
+                    "target": "atmega328p",
+                    "budget": "the in-the-loop sketch's peak RAM (static + deepest stack, painted) within the 2 KB",
+                    "limit": TARGETS["atmega328p"]["ram"],
+                    "measured": loop["ram_peak_bytes"],
+                    "unit": "bytes",
+                    "met": loop["ram_peak_bytes"] <= TARGETS["atmega328p"]["ram"],
                 }
             )
         fits = avr["online_calibrator_fits"]
@@ -703,6 +927,18 @@ def main(argv: list[str] | None = None) -> int:
         print(f"firmware: {name}: {entry['vectors_passed']} of {entry['vectors_total']} vectors passed", flush=True)
     if "atmega328p" in report:
         report["atmega328p"]["online_calibrator_fits"] = online_fit_on(TARGETS["atmega328p"], report["atmega328p"])
+        print("firmware: atmega328p: firmware in the loop (the in-the-loop sketch in simavr) ...", flush=True)
+        loop = firmware_in_the_loop(output / "atmega328p" / "loop", harness)
+        report["atmega328p"]["firmware_in_the_loop"] = loop
+        if not loop["passed"]:
+            report["atmega328p"]["failures"].append(
+                f"firmware in the loop: {loop.get('why', 'see firmware_in_the_loop')}"
+            )
+        print(
+            f"firmware: atmega328p: firmware in the loop: {loop.get('lines_read', 0)} lines read, agreement "
+            f"{loop.get('agreement')}, {'passed' if loop['passed'] else 'FAILED'}",
+            flush=True,
+        )
     rows = budgets(report)
     entries = list(report.values())
     for entry in entries:
