@@ -529,7 +529,7 @@ def loop_samples_header(path: pathlib.Path) -> int:
         "/* Written by c/firmware/firmware.py from src/rumbo/data/montevideo_sweep.csv (every "
         f"{LOOP_EVERY}th sample): mx, my, mz (HMC5883L counts), ax, ay, az (ADXL345 counts, "
         f"{ACCELEROMETER_COUNTS_PER_G} per g). */\n"
-        "#include <avr/pgmspace.h>\n#include <stdint.h>\n"
+        "#include <stdint.h>\n#if defined(__AVR__)\n#include <avr/pgmspace.h>\n#else\n#define PROGMEM\n#endif\n"
         f"#define RUMBO_LOOP_SAMPLES ({len(rows)}u)\n"
         f"static const int16_t rumboLoopSamples[RUMBO_LOOP_SAMPLES][6] PROGMEM = {{\n{body}\n}};\n",
         encoding="utf-8",
@@ -648,17 +648,10 @@ def firmware_in_the_loop(directory: pathlib.Path, harness: pathlib.Path) -> dict
         "static_ram_bytes": sizes.get(".data", 0) + sizes.get(".bss", 0),
         "simavr_exit": completed.returncode,
     }
-    python = loop_python()
-    if python is None:
-        entry.update({"passed": False, "why": "no Python with rumbo installed (make venv) to read the capture"})
+    result = check_capture(capture, directory)
+    if "why" in result:
+        entry.update(result)
         return entry
-    checked = subprocess.run(
-        [python, str(FIRMWARE / "loop_check.py"), str(capture), str(directory)], capture_output=True, text=True
-    )
-    if checked.returncode != 0:
-        entry.update({"passed": False, "why": checked.stderr[-2000:]})
-        return entry
-    result = json.loads(checked.stdout)
     board = result.pop("board", {})
     if board:
         entry["ram_peak_bytes"] = TARGETS["atmega328p"]["ram"] - board.get("never_used_ram", 0)
@@ -672,6 +665,60 @@ def firmware_in_the_loop(directory: pathlib.Path, harness: pathlib.Path) -> dict
         and flash <= UNO_FLASH
         and entry.get("ram_peak_bytes", 1e9) <= 2048
     )
+    return entry
+
+
+def check_capture(capture: pathlib.Path, directory: pathlib.Path) -> dict:
+    """c/firmware/loop_check.py on a capture: rumbo's reader and rumbo fit against the board."""
+    python = loop_python()
+    if python is None:
+        return {"passed": False, "why": "no Python with rumbo installed (make venv) to read the capture"}
+    checked = subprocess.run(
+        [python, str(FIRMWARE / "loop_check.py"), str(capture), str(directory)], capture_output=True, text=True
+    )
+    if checked.returncode != 0:
+        return {"passed": False, "why": checked.stderr[-2000:]}
+    return json.loads(checked.stdout)
+
+
+def firmware_in_the_loop_arm(name: str, target: dict, directory: pathlib.Path) -> dict:
+    """The same run on a Cortex-M in qemu (c/firmware/loop/RumboInTheLoop.c): the lines leave
+    by semihosting, the counts are instructions (qemu -icount)."""
+    directory.mkdir(parents=True, exist_ok=True)
+    samples = loop_samples_header(directory / "RumboLoopSamples.h")
+    defines = [
+        f"-DRUMBO_PLATFORM_TICK_NUMERATOR={target['tick'][0]}u",
+        f"-DRUMBO_PLATFORM_TICK_DENOMINATOR={target['tick'][1]}u",
+        "-I",
+        str(directory),
+    ]
+    sources = [FIRMWARE / "loop" / "RumboInTheLoop.c", *platform_sources(target), *LIBRARY]
+    elf = build("RumboInTheLoop", target, sources, directory, defines)
+    flash, ram = sections(target, elf)
+    empty = directory / "empty.bin"
+    empty.write_bytes(b"")
+    text = simulate(name, target, elf, empty, None)
+    capture = directory / "board.txt"
+    capture.write_text(
+        "".join(line + "\n" for line in text.splitlines() if line.startswith(("!", "#"))), encoding="ascii"
+    )
+    entry = {
+        "program": "c/firmware/loop/RumboInTheLoop.c",
+        "samples_in_flash": samples,
+        "recording": f"src/rumbo/data/montevideo_sweep.csv, every {LOOP_EVERY}th sample",
+        "capture": str(capture.relative_to(ROOT)) if capture.is_relative_to(ROOT) else str(capture),
+        "flash_bytes": flash,
+        "static_ram_bytes": ram,
+        "counter": target["counter"],
+    }
+    result = check_capture(capture, directory)
+    board = result.pop("board", {})
+    if board:
+        entry["instructions_per_sample_calibrator"] = round(board["calibrator_instructions"] / board["samples"], 1)
+        entry["instructions_per_sample_loop_with_printing"] = round(board["loop_instructions"] / board["samples"], 1)
+        entry["instructions_solve"] = board["solve_instructions"]
+        entry["board"] = board
+    entry.update(result)
     return entry
 
 
@@ -936,6 +983,19 @@ def main(argv: list[str] | None = None) -> int:
             )
         print(
             f"firmware: atmega328p: firmware in the loop: {loop.get('lines_read', 0)} lines read, agreement "
+            f"{loop.get('agreement')}, {'passed' if loop['passed'] else 'FAILED'}",
+            flush=True,
+        )
+    if "cortex-m4f" in report:
+        print("firmware: cortex-m4f: firmware in the loop (RumboInTheLoop.c in qemu) ...", flush=True)
+        loop = firmware_in_the_loop_arm("cortex-m4f", TARGETS["cortex-m4f"], output / "cortex-m4f" / "loop")
+        report["cortex-m4f"]["firmware_in_the_loop"] = loop
+        if not loop["passed"]:
+            report["cortex-m4f"]["failures"].append(
+                f"firmware in the loop: {loop.get('why', 'see firmware_in_the_loop')}"
+            )
+        print(
+            f"firmware: cortex-m4f: firmware in the loop: {loop.get('lines_read', 0)} lines read, agreement "
             f"{loop.get('agreement')}, {'passed' if loop['passed'] else 'FAILED'}",
             flush=True,
         )
