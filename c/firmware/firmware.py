@@ -227,12 +227,22 @@ def build(
         objects.append(obj)
     elf = directory / f"{name}.elf"
     if target["family"] == "avr":
-        link = [*AVR_GCC, *target["flags"], "-Wl,--gc-sections", "-o", str(elf), *map(str, objects), "-lm"]
+        link = [
+            *AVR_GCC,
+            *target["flags"],
+            "-Wl,--gc-sections",
+            f"-Wl,-Map={directory / name}.map",
+            "-o",
+            str(elf),
+            *map(str, objects),
+            "-lm",
+        ]
     else:
         link = [
             *ARM_GCC,
             *target["flags"],
             *ARM_LINK,
+            f"-Wl,-Map={directory / name}.map",
             "-L",
             str(FIRMWARE / "arm"),
             "-T",
@@ -272,8 +282,13 @@ INDIRECT_CALLS = {"RumboEllipsoidFit": ("RumboAlsFitQuadric", "RumboQuadricFitLi
 
 
 def stack_depth(target: dict, elf: pathlib.Path, directory: pathlib.Path, roots: list[str]) -> int:
-    """Deepest stack of the roots' call trees: -fstack-usage frames along the calls in the
-    disassembly and those of INDIRECT_CALLS (libm's and libgcc's assembly routines have no
+    """The deepest stack of the roots' call trees, in bytes (stack_chain)."""
+    return sum(frame for _, frame in stack_chain(target, elf, directory, roots))
+
+
+def stack_chain(target: dict, elf: pathlib.Path, directory: pathlib.Path, roots: list[str]) -> list[tuple[str, int]]:
+    """Deepest call chain of the roots' call trees, each function with its frame: -fstack-usage
+    frames along the calls in the disassembly and those of INDIRECT_CALLS (libm's and libgcc's assembly routines have no
     .su entry and count 0; on AVR each call also pushes a 2- or 3-byte return address,
     counted in)."""
     frames: dict[str, int] = {}
@@ -299,13 +314,14 @@ def stack_depth(target: dict, elf: pathlib.Path, directory: pathlib.Path, roots:
             calls[caller].update(callee for callee in callees if callee in calls)
     address = 3 if target.get("mcu") == "atmega2560" else (2 if target["family"] == "avr" else 0)
 
-    def depth(function: str, seen: frozenset) -> int:
+    def chain(function: str, seen: frozenset) -> list[tuple[str, int]]:
         if function in seen:
-            return 0
-        below = [depth(callee, seen | {function}) for callee in calls.get(function, ())]
-        return frames.get(function, 0) + address + max(below, default=0)
+            return []
+        below = [chain(callee, seen | {function}) for callee in sorted(calls.get(function, ()))]
+        deepest = max(below, key=lambda links: sum(frame for _, frame in links), default=[])
+        return [(function, frames.get(function, 0) + address), *deepest]
 
-    return max(depth(root, frozenset()) for root in roots)
+    return max((chain(root, frozenset()) for root in roots), key=lambda links: sum(frame for _, frame in links))
 
 
 def size_images(name: str, target: dict, directory: pathlib.Path) -> dict:
@@ -374,14 +390,50 @@ def size_images(name: str, target: dict, directory: pathlib.Path) -> dict:
         int(m.group(1), 16)
         for m in re.finditer(r"^[0-9a-f]+ ([0-9a-f]+) [bBdD] (?:input|output)$", symbols, re.MULTILINE)
     )
-    result["stack_bytes"]["online_calibrator_solve"] = stack_depth(
-        target, image_dir / "online_calibrator.elf", image_dir, ["RumboOnlineCalibratorSolve"]
-    )
+    solve = stack_chain(target, image_dir / "online_calibrator.elf", image_dir, ["RumboOnlineCalibratorSolve"])
+    result["stack_bytes"]["online_calibrator_solve"] = sum(frame for _, frame in solve)
+    result["solve_stack_chain"] = [{"function": function, "bytes": frame} for function, frame in solve]
+    result["online_module_bytes"] = module_memory(target, image_dir)
+    result["online_image_bytes"] = {"flash_bytes": flash, "ram_bytes": ram}
     result["stack_bytes"]["online_calibrator_add_sample"] = stack_depth(
         target, image_dir / "online_calibrator.elf", image_dir, ["RumboOnlineCalibratorAddSample"]
     )
     result["module_flash_bytes"] = module_sizes(target, directory / "size-library")
     return result
+
+
+def module_memory(target: dict, directory: pathlib.Path) -> dict[str, dict[str, int]]:
+    """Flash (.text, .rodata, .progmem, .data's initial values) and RAM (.data, .bss) of each
+    object of an image's directory, as linked: the sections --gc-sections kept, read from the
+    link map of the image (<name>.map)."""
+    sizes: dict[str, dict[str, int]] = {}
+    for obj in sorted(directory.glob("*.o")):
+        size = "avr-size" if target["family"] == "avr" else "arm-none-eabi-size"
+        text = run([size, "-A", str(obj)]).stdout
+        table = {m.group(1): int(m.group(2)) for m in re.finditer(r"^(\.\S+)\s+(\d+)", text, re.MULTILINE)}
+        kept = linked_sections(directory, obj.name)
+        flash = sum(
+            v for k, v in table.items() if k in kept and k.startswith((".text", ".rodata", ".progmem", ".data"))
+        )
+        ram = sum(v for k, v in table.items() if k in kept and k.startswith((".data", ".bss")))
+        sizes[obj.stem] = {"flash_bytes": flash, "ram_bytes": ram}
+    return sizes
+
+
+def linked_sections(directory: pathlib.Path, object_name: str) -> set[str]:
+    """The input sections of one object that the link kept (from the image's link map)."""
+    kept = set()
+    for map_file in directory.glob("*.map"):
+        text = map_file.read_text(encoding="utf-8", errors="replace")
+        text = text[text.find("Linker script and memory map") :]
+        for m in re.finditer(
+            r"^ (\.[\w.]+)\s*\n?\s+0x[0-9a-f]+\s+0x([0-9a-f]+)\s+\S*" + re.escape(object_name) + r"$",
+            text,
+            re.MULTILINE,
+        ):
+            if int(m.group(2), 16):
+                kept.add(m.group(1))
+    return kept
 
 
 def module_sizes(target: dict, directory: pathlib.Path) -> dict[str, int]:
@@ -896,6 +948,112 @@ def online_fit_on(target: dict, sizes: dict) -> dict:
     }
 
 
+# The memory map in docs/c-library.md, between these markers, is written by memory_map() on every
+# full run (all targets): the build's own numbers, never edited by hand.
+DOCS = ROOT / "docs" / "c-library.md"
+MAP_BEGIN = "<!-- memory map: written by c/firmware/firmware.py (make firmware); do not edit -->"
+MAP_END = "<!-- end of the memory map -->"
+
+
+def memory_map(report: dict[str, dict]) -> str:
+    """The online calibrator's flash per module on each target, and the ATmega328P's RAM:
+    state, Solve's deepest call chain, tables; the in-the-loop images."""
+    targets = [name for name in TARGETS if name in report and "online_module_bytes" in report[name]]
+    heads = {
+        "atmega328p": "ATmega328P",
+        "atmega2560": "ATmega2560",
+        "cortex-m4f": "Cortex-M4F",
+        "cortex-m0plus": "Cortex-M0+",
+    }
+    lines = [
+        MAP_BEGIN,
+        "",
+        "The online calibrator linked alone (`Initialise`, `AddSample`, `Solve`, `CoverageFraction`;",
+        "`c/firmware/RumboSize.c` part 3, `-Os`), bytes of flash per module as linked (the sections",
+        "`--gc-sections` kept, from the link map), then what the image adds from libm and libgcc",
+        "(float arithmetic on cores without an FPU, `sqrtf`, `atan2f`), and the RAM of its constant",
+        "tables (`.data` + `.bss` of the library's objects):",
+        "",
+        "| module | " + " | ".join(heads[name] for name in targets) + " |",
+        "| --- | " + " | ".join("---:" for _ in targets) + " |",
+    ]
+    modules = [
+        module for module in ONLINE_PARTS if any(module in report[name]["online_module_bytes"] for name in targets)
+    ]
+    for module in modules:
+        cells = [str(report[name]["online_module_bytes"].get(module, {}).get("flash_bytes", 0)) for name in targets]
+        lines.append(f"| `{module}.c` | " + " | ".join(cells) + " |")
+    own, total, tables = [], [], []
+    for name in targets:
+        entry = report[name]
+        objects = entry["online_module_bytes"]
+        library = sum(objects.get(module, {}).get("flash_bytes", 0) for module in modules)
+        image = entry["online_image_bytes"]["flash_bytes"] - entry["empty_image"]["flash_bytes"]
+        # RumboSize.c's main (and the ARM start-up code, in the empty image too) are not the calibrator's
+        harness = objects.get("RumboSize", {}).get("flash_bytes", 0)
+        own.append(str(image - library - harness))
+        total.append(str(image - harness))
+        tables.append(str(sum(objects.get(module, {}).get("ram_bytes", 0) for module in modules)))
+    lines += [
+        "| libm and libgcc | " + " | ".join(own) + " |",
+        "| **flash in all** | " + " | ".join(f"**{value}**" for value in total) + " |",
+        "| RAM of the constant tables | " + " | ".join(tables) + " |",
+        "",
+    ]
+    avr = report.get("atmega328p")
+    if avr and "solve_stack_chain" in avr:
+        fits = avr["online_calibrator_fits"]
+        lines += [
+            "RAM on the ATmega328P: the state (`sizeof(RumboOnlineCalibrator)`), the deepest stack",
+            "(`Solve`'s deepest call chain: `-fstack-usage` frames, return addresses included) and the",
+            "tables, against the budget of half the chip's RAM:",
+            "",
+            "| what | bytes |",
+            "| --- | ---: |",
+            f"| state | {fits['state_bytes']} |",
+        ]
+        for link in avr["solve_stack_chain"]:
+            if link["bytes"]:
+                lines.append(f"| stack: `{link['function']}` | {link['bytes']} |")
+        lines += [
+            f"| constant tables in RAM | {fits['tables_in_ram_bytes']} |",
+            f"| **in all** (budget {fits['ram_budget_bytes']}) | **{fits['ram_bytes']}** |",
+            "",
+        ]
+    loops = [
+        (name, report[name]["firmware_in_the_loop"])
+        for name in TARGETS
+        if "firmware_in_the_loop" in report.get(name, {})
+    ]
+    if loops:
+        lines += [
+            "Firmware in the loop (the whole program: runtime, calibrator, apply, heading, printing and the",
+            "samples):",
+            "",
+            "| target | flash | static RAM | peak RAM (painted) |",
+            "| --- | ---: | ---: | ---: |",
+        ]
+        for name, loop in loops:
+            peak = loop.get("ram_peak_bytes", "—")
+            lines.append(f"| {heads[name]} | {loop.get('flash_bytes')} | {loop.get('static_ram_bytes')} | {peak} |")
+        lines.append("")
+    lines.append(MAP_END)
+    return "\n".join(lines)
+
+
+def write_memory_map(report: dict[str, dict], output: pathlib.Path) -> None:
+    """build/firmware/memory-map.md always; docs/c-library.md's block on a run of every target."""
+    text = memory_map(report)
+    (output / "memory-map.md").write_text(text + "\n", encoding="utf-8")
+    if set(report) != set(TARGETS):
+        return
+    docs = DOCS.read_text(encoding="utf-8")
+    if MAP_BEGIN in docs and MAP_END in docs:
+        before, rest = docs.split(MAP_BEGIN, 1)
+        after = rest.split(MAP_END, 1)[1]
+        DOCS.write_text(before + text + after, encoding="utf-8")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument(
@@ -1004,6 +1162,7 @@ def main(argv: list[str] | None = None) -> int:
     for entry in entries:
         entry["budgets"] = [row for row in rows if row["target"] == entry["target"]]
     (output / "report.json").write_text(json.dumps(entries, indent=1) + "\n", encoding="utf-8")
+    write_memory_map(report, output)
     passed = sum(entry["vectors_passed"] == entry["vectors_total"] and not entry["failures"] for entry in entries)
     for row in rows:
         print(
