@@ -700,10 +700,14 @@ def firmware_in_the_loop(directory: pathlib.Path, harness: pathlib.Path) -> dict
         "static_ram_bytes": sizes.get(".data", 0) + sizes.get(".bss", 0),
         "simavr_exit": completed.returncode,
     }
-    result = check_capture(capture, directory)
+    recorded = record_over_pty(elf, directory, harness, samples)
+    result = check_capture(capture, directory, recorded)
     if "why" in result:
         entry.update(result)
         return entry
+    if recorded is None:
+        result["rumbo_record"] = {"passed": False, "why": "rumbo record over the pseudo-terminal failed"}
+        result["passed"] = False
     board = result.pop("board", {})
     if board:
         entry["ram_peak_bytes"] = TARGETS["atmega328p"]["ram"] - board.get("never_used_ram", 0)
@@ -720,13 +724,66 @@ def firmware_in_the_loop(directory: pathlib.Path, harness: pathlib.Path) -> dict
     return entry
 
 
-def check_capture(capture: pathlib.Path, directory: pathlib.Path) -> dict:
-    """c/firmware/loop_check.py on a capture: rumbo's reader and rumbo fit against the board."""
+def record_over_pty(
+    elf: pathlib.Path, directory: pathlib.Path, harness: pathlib.Path, samples: int
+) -> pathlib.Path | None:
+    """Runs the sketch again with its UART on a pseudo-terminal (RumboSimavr --pty) and
+    records it with "rumbo record --port", as from the real board; returns the CSV (None
+    if there is no rumbo to run)."""
+    python = loop_python()
+    if python is None:
+        return None
+    link = directory / "board-port"
+    recorded = directory / "rumbo-record.csv"
+    link.unlink(missing_ok=True)
+    board = subprocess.Popen(
+        [str(harness), "atmega328p", "16000000", str(elf), "--pty", str(link)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        for _ in range(200):
+            if link.is_symlink() or board.poll() is not None:
+                break
+            subprocess.run(["sleep", "0.05"])
+        rumbo = pathlib.Path(python).parent / "rumbo"
+        record = subprocess.run(
+            [
+                str(rumbo),
+                "record",
+                "--port",
+                str(link),
+                "--samples",
+                str(samples),
+                "-o",
+                str(recorded),
+                "--force",
+                "--quiet",
+            ],
+            capture_output=True,
+            text=True,
+            timeout=300,
+        )
+        board.wait(timeout=120)
+    finally:
+        if board.poll() is None:
+            board.kill()
+            board.wait()
+        link.unlink(missing_ok=True)
+    return recorded if record.returncode == 0 and recorded.exists() else None
+
+
+def check_capture(capture: pathlib.Path, directory: pathlib.Path, recorded: pathlib.Path | None = None) -> dict:
+    """c/firmware/loop_check.py on a capture (and what rumbo record saved): rumbo's reader and
+    rumbo fit against the board."""
     python = loop_python()
     if python is None:
         return {"passed": False, "why": "no Python with rumbo installed (make venv) to read the capture"}
     checked = subprocess.run(
-        [python, str(FIRMWARE / "loop_check.py"), str(capture), str(directory)], capture_output=True, text=True
+        [python, str(FIRMWARE / "loop_check.py"), str(capture), str(directory), *([str(recorded)] if recorded else [])],
+        capture_output=True,
+        text=True,
     )
     if checked.returncode != 0:
         return {"passed": False, "why": checked.stderr[-2000:]}

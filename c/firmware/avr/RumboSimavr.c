@@ -5,7 +5,11 @@
  * counter through GPIOR0 (a write latches the 32-bit count, then four reads return it,
  * least significant byte first).
  *
- * Usage: RumboSimavr MCU FREQUENCY FIRMWARE.elf [INPUT]
+ * Usage: RumboSimavr MCU FREQUENCY FIRMWARE.elf [INPUT] [--pty LINK]
+ * With --pty the UART output also goes to a new pseudo-terminal (raw, as a USB serial
+ * adapter's port), LINK a symbolic link to it: "rumbo record --port LINK" reads the
+ * simulated board as it would read the real one. Writes block while the terminal's
+ * buffer is full, so the simulation waits for its reader.
  * Exit status: 0 when the firmware stops (exit() or sleep with interrupts disabled),
  * 1 when it crashes or runs past the cycle limit, 2 on a usage or file error.
  */
@@ -13,6 +17,10 @@
 //------------------------------------------------------------------------------
 // Includes
 
+#define _DEFAULT_SOURCE // posix_openpt, grantpt, unlockpt, ptsname, cfmakeraw, symlink
+#define _XOPEN_SOURCE 600
+#include <fcntl.h>
+#include <poll.h>
 #include <simavr/avr_uart.h>
 #include <simavr/sim_avr.h>
 #include <simavr/sim_elf.h>
@@ -22,6 +30,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <termios.h>
+#include <unistd.h>
 
 //------------------------------------------------------------------------------
 // Definitions
@@ -45,6 +55,7 @@ typedef struct {
     int paused;
     uint32_t latched;
     int byteIndex;
+    int terminal; // the pseudo-terminal's master side, or -1
 } Harness;
 
 //------------------------------------------------------------------------------
@@ -57,10 +68,70 @@ static void Log(avr_t *const avr, const int level, const char *const format, va_
     }
 }
 
+/**
+ * @brief Returns 1 while a reader has the pseudo-terminal's slave side open.
+ */
+static int TerminalHasReader(const int terminal) {
+    struct pollfd descriptor = {.fd = terminal, .events = POLLOUT, .revents = 0};
+    return (poll(&descriptor, 1, 0) >= 0) && ((descriptor.revents & POLLHUP) == 0);
+}
+
 static void Output(struct avr_irq_t *const irq, const uint32_t value, void *const parameter) {
     (void) irq;
-    (void) parameter;
+    Harness *const harness = parameter;
     putchar((int) (value & 0xFF));
+    if (harness->terminal >= 0) {
+        const unsigned char byte = (unsigned char) (value & 0xFF);
+        while (write(harness->terminal, &byte, 1) != 1) { // waits while the reader lags
+            if (TerminalHasReader(harness->terminal) == 0) {
+                harness->terminal = -1; // the reader has gone: the rest only to stdout
+                break;
+            }
+            struct pollfd descriptor = {.fd = harness->terminal, .events = POLLOUT, .revents = 0};
+            (void) poll(&descriptor, 1, 100);
+        }
+    }
+}
+
+/**
+ * @brief Waits up to seconds for the reader to open (wanted 1) or close (0) the terminal.
+ */
+static void WaitForReader(const int terminal, const int wanted, const int seconds) {
+    for (int step = 0; (step < seconds * 20) && (TerminalHasReader(terminal) != wanted); step++) {
+        usleep(50000);
+    }
+}
+
+/**
+ * @brief Opens a raw pseudo-terminal and links LINK to its slave side (kept open here, so
+ * that the output buffers until a reader opens it). Returns the master side, or -1.
+ */
+static int OpenTerminal(const char *const link) {
+    const int master = posix_openpt(O_RDWR | O_NOCTTY);
+    if ((master < 0) || (grantpt(master) != 0) || (unlockpt(master) != 0)) {
+        return -1;
+    }
+    const char *const name = ptsname(master);
+    const int slave = (name == NULL) ? -1 : open(name, O_RDWR | O_NOCTTY);
+    struct termios settings;
+    if ((slave < 0) || (tcgetattr(slave, &settings) != 0)) {
+        return -1;
+    }
+    cfmakeraw(&settings); // no echo, no line editing: a serial port's bytes
+    cfsetispeed(&settings, B115200);
+    cfsetospeed(&settings, B115200);
+    if (tcsetattr(slave, TCSANOW, &settings) != 0) {
+        return -1;
+    }
+    close(slave); // the settings stay with the terminal; no reader until one opens it
+    if (fcntl(master, F_SETFL, O_NONBLOCK) != 0) {
+        return -1;
+    }
+    unlink(link);
+    if (symlink(name, link) != 0) {
+        return -1;
+    }
+    return master;
 }
 
 static void Resume(struct avr_irq_t *const irq, const uint32_t value, void *const parameter) {
@@ -116,12 +187,22 @@ static unsigned char *ReadFile(const char *const path, size_t *const length) {
 }
 
 int main(int argc, char *argv[]) {
-    if ((argc != 4) && (argc != 5)) {
-        fprintf(stderr, "usage: RumboSimavr MCU FREQUENCY FIRMWARE.elf [INPUT]\n");
+    Harness harness = {0};
+    harness.terminal = -1;
+    int arguments = argc;
+    if ((argc >= 6) && (strcmp(argv[argc - 2], "--pty") == 0)) {
+        harness.terminal = OpenTerminal(argv[argc - 1]);
+        if (harness.terminal < 0) {
+            fprintf(stderr, "RumboSimavr: cannot open a pseudo-terminal at %s\n", argv[argc - 1]);
+            return 2;
+        }
+        arguments -= 2;
+    }
+    if ((arguments != 4) && (arguments != 5)) {
+        fprintf(stderr, "usage: RumboSimavr MCU FREQUENCY FIRMWARE.elf [INPUT] [--pty LINK]\n");
         return 2;
     }
-    Harness harness = {0};
-    if (argc == 5) {
+    if ((arguments == 5) && (strcmp(argv[4], "-") != 0)) {
         harness.bytes = ReadFile(argv[4], &harness.length);
         if (harness.bytes == NULL) {
             fprintf(stderr, "RumboSimavr: cannot read %s\n", argv[4]);
@@ -156,11 +237,18 @@ int main(int argc, char *argv[]) {
     avr_register_io_write(avr, CYCLE_REGISTER, LatchCycles, &harness);
     avr_register_io_read(avr, CYCLE_REGISTER, ReadCycles, &harness);
 
+    if (harness.terminal >= 0) { // the board starts when its reader is there, as one plugged in
+        WaitForReader(harness.terminal, 1, 60);
+        usleep(500000); // and has flushed its input, as rumbo record does after opening
+    }
     int state = cpu_Running;
     while ((state != cpu_Done) && (state != cpu_Crashed) && (avr->cycle < CYCLE_LIMIT)) {
         state = avr_run(avr);
     }
     fflush(stdout);
+    if (harness.terminal >= 0) { // until the reader has read what it wanted and closed the port
+        WaitForReader(harness.terminal, 0, 30);
+    }
     if (state != cpu_Done) {
         fprintf(stderr, "RumboSimavr: %s after %llu cycles\n", (state == cpu_Crashed) ? "crashed" : "cycle limit reached", (unsigned long long) avr->cycle);
         return 1;
