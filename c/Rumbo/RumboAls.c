@@ -7,7 +7,6 @@
 // Includes
 
 #include "RumboAls.h"
-#include "RumboFlash.h"
 #include "RumboLinearAlgebra.h"
 
 //------------------------------------------------------------------------------

@@ -95,12 +95,10 @@ RumboResult RumboQuadricCheckSpread(const float covariance[9], float *const smal
  * @return 1, or 0 if S22 (the linear terms and the constant) is not positive definite.
  */
 static int ReduceScatter(const float moments[MOMENTS], ReducedScatter *const reduced) {
-    float scatter[DESIGN_TERMS * DESIGN_TERMS];
-    RumboMomentsScatter(moments, scatter);
-    float s22[16];
+    float s22[16]; // the scatter matrix's entries are read from the moments when needed (RumboMomentsScatterEntry): no 10×10 matrix on the stack
     for (int i = 0; i < 4; i++) {
         for (int j = 0; j < 4; j++) {
-            s22[i * 4 + j] = scatter[(6 + i) * DESIGN_TERMS + 6 + j];
+            s22[i * 4 + j] = RumboMomentsScatterEntry(moments, 6 + i, 6 + j);
         }
     }
     if (RumboLinearAlgebraCholesky(s22, 4) == 0) {
@@ -109,7 +107,7 @@ static int ReduceScatter(const float moments[MOMENTS], ReducedScatter *const red
     float (*const x)[4] = reduced->linear;
     for (int column = 0; column < 6; column++) {
         for (int i = 0; i < 4; i++) {
-            x[column][i] = scatter[(6 + i) * DESIGN_TERMS + column];
+            x[column][i] = RumboMomentsScatterEntry(moments, 6 + i, column);
         }
         RumboLinearAlgebraSolveLower(s22, 4, x[column]);
         RumboLinearAlgebraSolveLowerTransposed(s22, 4, x[column]);
@@ -117,9 +115,9 @@ static int ReduceScatter(const float moments[MOMENTS], ReducedScatter *const red
     reduced->trace = 0.0f;
     for (int i = 0; i < 6; i++) {
         for (int j = 0; j < 6; j++) {
-            float value = scatter[i * DESIGN_TERMS + j];
+            float value = RumboMomentsScatterEntry(moments, i, j);
             for (int k = 0; k < 4; k++) {
-                value -= 0.5f * (scatter[i * DESIGN_TERMS + 6 + k] * x[j][k] + scatter[j * DESIGN_TERMS + 6 + k] * x[i][k]);
+                value -= 0.5f * (RumboMomentsScatterEntry(moments, i, 6 + k) * x[j][k] + RumboMomentsScatterEntry(moments, j, 6 + k) * x[i][k]);
             }
             reduced->matrix[i * 6 + j] = value;
         }
