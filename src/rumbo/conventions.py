@@ -36,6 +36,9 @@ __all__ = [
     "flu_enu_to_frd_ned",
     "body_frame_matrix",
     "BODY_FRAME_EXAMPLES",
+    "ReferenceConvention",
+    "DEFAULT_REFERENCE_CONVENTION",
+    "reference_to_frd_ned",
     "Sensitivity",
     "wrap180",
     "wrap_heading",
@@ -182,16 +185,116 @@ def flu_enu_to_frd_ned(quaternions_wxyz: np.ndarray) -> np.ndarray:
     >>> flu_enu_to_frd_ned(np.array([[1.0, 0.0, 0.0, 0.0]])).round(6) + 0.0
     array([[0.707107, 0.      , 0.      , 0.707107]])
     """
+    return reference_to_frd_ned(quaternions_wxyz, ReferenceConvention(Frame.ENU, "flu"))
+
+
+@dataclasses.dataclass(frozen=True)
+class ReferenceConvention:
+    """How a log's reference attitude quaternions are written.
+
+    Attributes
+    ----------
+    world : Frame
+        The world frame the attitude maps into (NED, or the z-up ENU and NWU).
+    body : str or None
+        The body frame it maps from, as :func:`body_frame_matrix` names it (``frd``, ``flu``, ...);
+        None: the log's own body frame (``--body-frame``, FRD by default).
+    scalar_first : bool
+        ``w x y z`` (True) or ``x y z w`` (scipy, ROS messages' field order, Eigen's storage).
+    body_to_world : bool
+        Whether the quaternion rotates body vectors into the world (True, rumbo's and ROS's
+        meaning) or world vectors into the body (its inverse, as some motion-capture exports).
+
+    The text form is ``WORLD-BODY-ORDER-DIRECTION``, e.g. ``enu-flu-wxyz-body2world``; trailing
+    parts may be left out (``enu-flu`` is ``enu-flu-wxyz-body2world``), and ``body`` for BODY is the
+    log's body frame.
+
+    Examples
+    --------
+    >>> convention = ReferenceConvention.parse("enu-flu-xyzw")
+    >>> convention.label(), ReferenceConvention.parse("ned").label("flu")
+    ('enu-flu-xyzw-body2world', 'ned-flu-wxyz-body2world')
+    """
+
+    world: Frame = Frame.NED
+    body: str | None = None
+    scalar_first: bool = True
+    body_to_world: bool = True
+
+    def label(self, body_frame: str | None = None) -> str:
+        """The text form, the log's ``body_frame`` (default frd) standing for an unstated body."""
+        body = (self.body or body_frame or "frd").lower()
+        order = "wxyz" if self.scalar_first else "xyzw"
+        direction = "body2world" if self.body_to_world else "world2body"
+        return f"{Frame(self.world).value.lower()}-{body}-{order}-{direction}"
+
+    def with_body(self, body_frame: str | None) -> ReferenceConvention:
+        """This convention with an unstated body taken as ``body_frame`` (FRD when None)."""
+        return self if self.body is not None else dataclasses.replace(self, body=(body_frame or "frd").lower())
+
+    @classmethod
+    def parse(cls, text: str) -> ReferenceConvention:
+        """``"enu-flu-wxyz-body2world"`` → the convention; one clear line for anything else."""
+        from .errors import InputError
+
+        parts = [part for part in str(text).strip().lower().replace(",", "-").split("-")]
+        usage = (
+            "--reference-convention takes WORLD-BODY-ORDER-DIRECTION: WORLD ned, enu or nwu; BODY three letters "
+            "such as frd or flu (or 'body': the log's --body-frame); ORDER wxyz or xyzw; DIRECTION body2world or "
+            f"world2body; trailing parts may be left out (e.g. enu-flu); got {text!r}"
+        )
+        if not 1 <= len(parts) <= 4 or parts[0].upper() not in Frame.__members__:
+            raise InputError(usage)
+        body = parts[1] if len(parts) > 1 else "body"
+        order = parts[2] if len(parts) > 2 else "wxyz"
+        direction = parts[3] if len(parts) > 3 else "body2world"
+        if order not in ("wxyz", "xyzw") or direction not in ("body2world", "world2body"):
+            raise InputError(usage)
+        if body != "body":
+            try:
+                body_frame_matrix(body)
+            except InputError as exc:
+                raise InputError(f"{usage} ({exc})") from None
+        return cls(
+            Frame(parts[0].upper()), None if body == "body" else body, order == "wxyz", direction == "body2world"
+        )
+
+
+#: What a reference attitude is unless stated: body → NED, scalar first, the body the log's own.
+DEFAULT_REFERENCE_CONVENTION = ReferenceConvention()
+
+
+def reference_to_frd_ned(
+    quaternions: np.ndarray, convention: ReferenceConvention, body_frame: str | None = None
+) -> np.ndarray:
+    """Reference quaternions (N×4) written in ``convention`` as rumbo's attitudes: body FRD → NED,
+    ``w x y z``, ``w >= 0``: ``R = T_world · R_given · M_bodyᵀ`` (``T_world`` the world frame's
+    axes in NED, ``M_body`` = :func:`body_frame_matrix`), ``R_given`` inverted first when it maps
+    world to body. ``body_frame`` is the log's, for a convention that leaves its body unstated.
+    Rows that are not finite or have a norm below 0.5 become NaN rows.
+
+    Examples
+    --------
+    A z-up body level in ENU heading east, scalar last, world → body: a 90° turn about down in NED.
+
+    >>> q = np.array([[0.0, 0.0, 0.0, 1.0]])  # identity, x y z w
+    >>> reference_to_frd_ned(q, ReferenceConvention.parse("enu-flu-xyzw-world2body")).round(6) + 0.0
+    array([[0.707107, 0.      , 0.      , 0.707107]])
+    """
     from scipy.spatial.transform import Rotation
 
-    q = np.asarray(quaternions_wxyz, dtype=float).reshape(-1, 4)
+    q = np.asarray(quaternions, dtype=float).reshape(-1, 4)
     out = np.full(q.shape, np.nan)
     with np.errstate(over="ignore", invalid="ignore"):
         norm = np.linalg.norm(q, axis=1)
     good = np.isfinite(q).all(axis=1) & np.isfinite(norm) & (norm > 0.5)
     if good.any():
-        attitude = Rotation.from_quat(q[good][:, [1, 2, 3, 0]] / norm[good, None])
-        converted = Rotation.from_matrix(ENU_TO_NED) * attitude * Rotation.from_matrix(FLU_TO_FRD)
+        unit = q[good] / norm[good, None]
+        attitude = Rotation.from_quat(unit[:, [1, 2, 3, 0]] if convention.scalar_first else unit)
+        if not convention.body_to_world:
+            attitude = attitude.inv()
+        body = body_frame_matrix(convention.with_body(body_frame).body or "frd")
+        converted = Rotation.from_matrix(_TO_NED[Frame(convention.world)]) * attitude * Rotation.from_matrix(body.T)
         wxyz = converted.as_quat()[:, [3, 0, 1, 2]]
         wxyz *= np.where(wxyz[:, :1] < 0, -1.0, 1.0)
         out[good] = wxyz

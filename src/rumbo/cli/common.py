@@ -133,6 +133,15 @@ def add_log_arguments(parser: argparse.ArgumentParser, *, many: bool = False) ->
         "reads (0, 0, -1 g))",
     )
     parser.add_argument(
+        "--reference-convention",
+        dest="log_reference_convention",
+        metavar="CONV",
+        help="how a text log's reference attitude (reference_qw..qz) is written: WORLD-BODY-ORDER-DIRECTION, WORLD "
+        "ned, enu or nwu, BODY frd, flu, ... (or body: the --body-frame), ORDER wxyz or xyzw, DIRECTION body2world "
+        "or world2body, e.g. enu-flu-wxyz-body2world (trailing parts may be left out: enu-flu); auto: the one that "
+        "fits the accelerometer and gyroscope; default ned-body-wxyz-body2world (a misfit is warned of)",
+    )
+    parser.add_argument(
         "--skip-rows", dest="log_skip_rows", type=int, metavar="N", help="CSV: skip the first N lines of the file"
     )
     parser.add_argument(
@@ -189,6 +198,7 @@ def reading_of(args: argparse.Namespace, columns_text: str | None = None) -> dic
     if getattr(args, "sensor", "magnetometer") == "accelerometer":
         options["sensor"] = "accelerometer"
     names = ("topic", "imu_topic", "instance", "gyroscope_units", "body_frame", "skip_rows", "header_rows")
+    names += ("reference_convention",)
     names += ("select", "exclude", "drop_repeats")
     for name in names:  # passed only when given
         value = getattr(args, f"log_{name}", None)

@@ -17,6 +17,7 @@ import tempfile
 from collections.abc import Mapping
 from typing import Any
 
+from ..conventions import DEFAULT_REFERENCE_CONVENTION, ReferenceConvention
 from ..errors import FileFormatError
 from .bounded import time_limit
 from .fields import GYROSCOPE_UNITS
@@ -24,6 +25,7 @@ from .formats import EXTENSIONS, FORMATS, detect_format, reader, sniff
 from .formats.delimited import STDIN, format_delimited, log_columns, read_delimited, write_delimited
 from .frames import TEXT_FORMATS, check_body_frame, in_body_frame
 from .log import SensorLog, join_logs
+from .reference import check_reference_convention, in_reference_convention, raw_reference
 from .sensitivity import PARTS, parse_units
 from .units import ACCELEROMETER_UNITS, MAGNETOMETER_UNITS, in_units_of, with_units
 
@@ -61,6 +63,7 @@ def read_log(
     skip_rows: int | None = None,
     header_rows: int | None = None,
     sensor: str = "magnetometer",
+    reference_convention: str | None = None,
     **options: Any,
 ) -> SensorLog:
     """Read a log of raw samples, choosing the reader from ``format`` or the file.
@@ -90,6 +93,12 @@ def read_log(
     sensor : {"magnetometer", "accelerometer"}
         Which sensor the log must have: a CSV of ``ax, ay, az`` alone (or three bare
         columns) is an accelerometer log.
+    reference_convention : str, optional
+        Text logs: how the reference attitude columns are written, ``WORLD-BODY-ORDER-DIRECTION``
+        (:meth:`rumbo.conventions.ReferenceConvention.parse`, default ``ned-BODY-wxyz-body2world``
+        with BODY the ``body_frame``), or ``auto``: the one that fits the accelerometer and gyroscope
+        (:mod:`rumbo.io.reference`). A reference that fits another convention better gives a
+        :class:`~rumbo.errors.DataWarning` naming it.
     **options
         Passed to the reader (e.g. ``topic=`` for ``ros2``, ``instance=`` for
         ``ulog`` and ``dataflash``).
@@ -106,7 +115,8 @@ def read_log(
     if str(path) == STDIN:
         return _read_stdin(columns, format, units=units, accelerometer_units=accelerometer_units,
                            gyroscope_units=gyroscope_units, body_frame=body_frame, skip_rows=skip_rows,
-                           header_rows=header_rows, sensor=sensor, **options)  # fmt: skip
+                           header_rows=header_rows, sensor=sensor, reference_convention=reference_convention,
+                           **options)  # fmt: skip
     name = detect_format(path, format)
     if columns and name != "csv":
         raise FileFormatError(f"--columns applies to CSV logs only; {path} is read as {name}")
@@ -119,6 +129,14 @@ def read_log(
             f"--body-frame applies to text logs ({', '.join(TEXT_FORMATS)}); {path} is read as {name}, whose reader "
             "knows its frame"
         )
+    if reference_convention is not None and name not in TEXT_FORMATS:
+        raise FileFormatError(
+            f"--reference-convention applies to text logs ({', '.join(TEXT_FORMATS)}); {path} is read as {name}, "
+            "whose reader knows its reference's convention"
+        )
+    convention = None
+    if reference_convention is not None and reference_convention.strip().lower() != "auto":
+        convention = ReferenceConvention.parse(reference_convention)
     if name == "csv":
         options.update({key: value for key, value in csv_options.items() if value is not None}, sensor=sensor)
     function = reader(name)
@@ -135,7 +153,25 @@ def read_log(
     if name in TEXT_FORMATS:
         log = in_body_frame(log, body_frame)
         check_body_frame(log, body_frame)
+        log = _with_reference(log, convention, body_frame, auto=reference_convention is not None and convention is None)
     return log
+
+
+def _with_reference(
+    log: SensorLog, convention: ReferenceConvention | None, body_frame: str | None, *, auto: bool
+) -> SensorLog:
+    """A text log's reference turned into body FRD → NED from ``convention`` (checked against the
+    sensors, :func:`rumbo.io.reference.check_reference_convention`); with ``auto``, from the
+    convention that fits best."""
+    if raw_reference(log) is None:
+        return log
+    fitting, _ = check_reference_convention(log, convention, body_frame, warn=not auto)
+    if auto:
+        chosen = fitting or DEFAULT_REFERENCE_CONVENTION.with_body(body_frame)
+        how = "fits the accelerometer and gyroscope best" if fitting else "nothing to tell conventions apart: default"
+        log = dataclasses.replace(log, notes=(*log.notes, f"reference convention {chosen.label()} ({how})"))
+        return in_reference_convention(log, chosen, body_frame)
+    return in_reference_convention(log, convention, body_frame)
 
 
 def _read_stdin(columns: Mapping[str, str] | None, format: str | None, **options: Any) -> SensorLog:
