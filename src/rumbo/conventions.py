@@ -39,6 +39,7 @@ __all__ = [
     "ReferenceConvention",
     "DEFAULT_REFERENCE_CONVENTION",
     "reference_to_frd_ned",
+    "reference_from_frd_ned",
     "Sensitivity",
     "wrap180",
     "wrap_heading",
@@ -298,6 +299,37 @@ def reference_to_frd_ned(
         wxyz = converted.as_quat()[:, [3, 0, 1, 2]]
         wxyz *= np.where(wxyz[:, :1] < 0, -1.0, 1.0)
         out[good] = wxyz
+    return out
+
+
+def reference_from_frd_ned(
+    quaternions_wxyz: np.ndarray, convention: ReferenceConvention, body_frame: str | None = None
+) -> np.ndarray:
+    """The inverse of :func:`reference_to_frd_ned`: body FRD → NED attitudes (N×4, w x y z) written
+    in ``convention`` (NaN rows stay NaN).
+
+    Examples
+    --------
+    >>> q = np.array([[0.9, 0.1, -0.3, 0.2]]) / np.linalg.norm([0.9, 0.1, -0.3, 0.2])
+    >>> convention = ReferenceConvention.parse("enu-flu-xyzw-world2body")
+    >>> bool(np.allclose(reference_to_frd_ned(reference_from_frd_ned(q, convention), convention), q))
+    True
+    """
+    from scipy.spatial.transform import Rotation
+
+    q = np.asarray(quaternions_wxyz, dtype=float).reshape(-1, 4)
+    out = np.full(q.shape, np.nan)
+    with np.errstate(over="ignore", invalid="ignore"):
+        norm = np.linalg.norm(q, axis=1)
+    good = np.isfinite(q).all(axis=1) & np.isfinite(norm) & (norm > 0.5)
+    if good.any():
+        attitude = Rotation.from_quat(q[good][:, [1, 2, 3, 0]] / norm[good, None])
+        body = body_frame_matrix(convention.with_body(body_frame).body or "frd")
+        given = Rotation.from_matrix(_TO_NED[Frame(convention.world)].T) * attitude * Rotation.from_matrix(body)
+        if not convention.body_to_world:
+            given = given.inv()
+        xyzw = given.as_quat()
+        out[good] = xyzw[:, [3, 0, 1, 2]] if convention.scalar_first else xyzw
     return out
 
 

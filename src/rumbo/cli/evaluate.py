@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -103,7 +104,8 @@ def run(args: argparse.Namespace) -> int:
             "raw": world_field(log.magnetometer, reference),
             "calibrated": world_field(oriented.magnetometer, reference),
         }
-        motion = compare_in_motion(log, settings)
+        motion = compare_in_motion(log, settings, align=True)
+        _check_dip(args, log, oriented.magnetometer, reference)
     if args.json:
         document = {
             "declination_deg": result.declination_deg,
@@ -141,22 +143,87 @@ def run(args: argparse.Namespace) -> int:
         lines.append(
             "a perfect calibration of an undisturbed field has no spread: the field is one vector in the world"
         )
-        lines += ["", *_motion_lines(motion)]
+        lines += ["", *_motion_lines(motion), *_alignment_lines(motion)]
     emit_text("\n".join(lines) + "\n", args.output, inputs=inputs, force=args.force)
     return 0
 
 
+def _check_dip(args: argparse.Namespace, log, field: np.ndarray, reference: np.ndarray) -> None:
+    """With --location: the calibrated field's dip in the reference's world against the World
+    Magnetic Model's, warned of (naming the convention that fits) when more than 10 deg off."""
+    from ..conventions import ReferenceConvention, reference_from_frd_ned
+    from ..io.reference import DIP_LIMIT_DEG, check_reference_convention
+    from .earth_field import location_field
+
+    used = log.metadata.get("reference_convention")
+    wmm = location_field(args) if getattr(args, "location", None) is not None else None
+    if wmm is None or used is None:
+        return
+    convention = ReferenceConvention.parse(used)
+    fitting, scores = check_reference_convention(
+        log,
+        convention,
+        raw=reference_from_frd_ned(reference, convention),
+        field=field,
+        expected_dip_deg=wmm.inclination_deg,
+        warn=False,
+    )
+    mine = next((score for score in scores if score.convention == convention), None)
+    if mine is None or not abs(mine.dip_error_deg) > DIP_LIMIT_DEG:
+        return
+    advice = (
+        f"read as {fitting.label()} it fits: give --reference-convention {fitting.label()}"
+        if fitting is not None and fitting != convention
+        else "no common convention fits it: check the reference columns, and the calibration"
+    )
+    print(
+        f"rumbo: warning: {log.source or 'the log'}: the calibrated field's dip in the reference's world is "
+        f"{mine.dip_error_deg:.1f} deg (median) off the World Magnetic Model's ({wmm.inclination_deg:.1f} deg) with the "
+        f"reference read as {convention.label()}; {advice}",
+        file=sys.stderr,
+    )
+
+
+def _alignment_lines(motion: MotionComparison) -> list[str]:
+    a = motion.alignment
+    if a is None:
+        return []
+    lines = [
+        f"aligned: the reference turned by the constant world and body rotations that best fit {motion.method} "
+        f"calibrated ({a.n} samples, {a.n_rejected} left out as outliers, residual {a.residual_rms_deg:.2f} deg rms): "
+        f"world {a.world_angle_deg:.2f} deg (heading {a.world_heading_deg:.2f}, tilt {a.world_tilt_deg:.2f}), "
+        f"body {a.body_angle_deg:.2f} deg"
+    ]
+    if not a.identifiable:
+        lines.append(
+            "the motion turned about one axis only: the split of the alignment between world and body is arbitrary"
+        )
+    if a.world_tilt_deg > 20.0 or a.body_angle_deg > 20.0:
+        lines.append(
+            "a large constant turn: the reference is probably in another convention (see --reference-convention); "
+            "the aligned errors hold either way"
+        )
+    return lines
+
+
 def _motion_lines(motion: MotionComparison) -> list[str]:
+    aligned = motion.aligned_errors
     lines = [
         f"{'filter':<8}{'field':<12}{'n':>7}{'heading rms':>13}{'max':>8}{'offset':>9}{'inclination rms':>17}{'max':>8}"
-        "   (degrees, BROAD's errors against the reference orientation)"
+        + (f"{'aligned: heading':>18}{'inclination':>13}" if aligned is not None else "")
+        + "   (degrees, BROAD's errors against the reference orientation)"
     ]
     for name, fields in motion.errors.items():
         for field, e in fields.items():
-            lines.append(
+            line = (
                 f"{name:<8}{field:<12}{e.n:>7}{e.heading_rms_deg:>13.2f}{e.heading_max_deg:>8.2f}"
                 f"{e.heading_offset_deg:>9.2f}{e.inclination_rms_deg:>17.2f}{e.inclination_max_deg:>8.2f}"
             )
+            if aligned is not None:
+                line += (
+                    f"{aligned[name][field].heading_rms_deg:>18.2f}{aligned[name][field].inclination_rms_deg:>13.2f}"
+                )
+            lines.append(line)
     lines.append(
         "heading errors after removing each row's offset (the reference frame's turn from magnetic north); "
         "none: each sample's accelerometer and magnetometer alone"

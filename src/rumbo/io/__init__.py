@@ -165,13 +165,20 @@ def _with_reference(
     convention that fits best."""
     if raw_reference(log) is None:
         return log
+    log = _stating(log, convention, body_frame)
     fitting, _ = check_reference_convention(log, convention, body_frame, warn=not auto)
     if auto:
         chosen = fitting or DEFAULT_REFERENCE_CONVENTION.with_body(body_frame)
         how = "fits the accelerometer and gyroscope best" if fitting else "nothing to tell conventions apart: default"
         log = dataclasses.replace(log, notes=(*log.notes, f"reference convention {chosen.label()} ({how})"))
-        return in_reference_convention(log, chosen, body_frame)
+        return in_reference_convention(_stating(log, chosen, body_frame), chosen, body_frame)
     return in_reference_convention(log, convention, body_frame)
+
+
+def _stating(log: SensorLog, convention: ReferenceConvention | None, body_frame: str | None) -> SensorLog:
+    """``log`` with ``metadata["reference_convention"]``: how its reference was read."""
+    label = (convention or DEFAULT_REFERENCE_CONVENTION).with_body(body_frame).label()
+    return dataclasses.replace(log, metadata={**log.metadata, "reference_convention": label})
 
 
 def _read_stdin(columns: Mapping[str, str] | None, format: str | None, **options: Any) -> SensorLog:

@@ -21,8 +21,8 @@ convention states it, so ``--body-frame flu`` turns the reference's body as it t
   ``|ω_gyro|`` (samples turning faster than 0.2 rad/s). This separates body → world from
   world → body and a wrong scalar position, which gravity cannot for turns about the vertical.
 - **dip** (given the field and the expected inclination, e.g. the World Magnetic Model's at
-  ``--location``): the calibrated field turned into the reference's world, its median dip
-  against the expected one.
+  ``--location``): the calibrated field turned into the reference's world, the median of its
+  dip's distance from the expected one (a wrong world smears the dip, whose median alone may still be near).
 
 World frames with the same vertical (ENU and NWU) differ only by a turn about it, which no
 check sees and which ``rumbo evaluate`` removes as the reference frame's constant heading
@@ -113,8 +113,8 @@ class ConventionScore:
     """How well one convention agrees with the sensors (NaN: that check could not run).
 
     ``gravity_deg``: median angle between the reference's and the accelerometer's down;
-    ``rate``: median relative disagreement with the gyroscope; ``dip_error_deg``: the field's
-    dip in the reference's world minus the expected dip."""
+    ``rate``: median relative disagreement with the gyroscope; ``dip_error_deg``: the median
+    distance of the field's dip in the reference's world from the expected dip."""
 
     convention: ReferenceConvention
     gravity_deg: float = float("nan")
@@ -147,7 +147,7 @@ class ConventionScore:
         if np.isfinite(self.rate):
             out.append(f"its turn rate {self.rate:.0%} off the gyroscope's")
         if np.isfinite(self.dip_error_deg):
-            out.append(f"the field's dip in its world {self.dip_error_deg:+.0f} deg off the expected")
+            out.append(f"the field's dip in its world {self.dip_error_deg:.0f} deg off the expected")
         return ", ".join(out) or "nothing to check it against"
 
 
@@ -185,6 +185,7 @@ def convention_scores(
     field: np.ndarray | None = None,
     expected_dip_deg: float | None = None,
     max_samples: int = 20000,
+    checks: Sequence[str] = ("gravity", "rate", "dip"),
 ) -> list[ConventionScore]:
     """How well each convention's reading of the reference (``raw``: the log's as held, by
     default) agrees with the log's accelerometer and gyroscope (in FRD), and with ``field``
@@ -195,7 +196,7 @@ def convention_scores(
     n = len(raw)
     stride = max(1, int(np.ceil(n / max_samples)))
     index = np.arange(0, n, stride)
-    still = _static(log)
+    still = _static(log) if "gravity" in checks else None
     gravity_rows = None
     if still is not None:
         a = np.asarray(log.accelerometer, dtype=float)
@@ -205,7 +206,7 @@ def convention_scores(
             gravity_rows = rows
             down_acc = -a[rows] / np.linalg.norm(a[rows], axis=1)[:, None]
     rate_pairs = None
-    if log.gyroscope is not None and log.time is not None and n > 2:
+    if "rate" in checks and log.gyroscope is not None and log.time is not None and n > 2:
         t = np.asarray(log.time, dtype=float)
         first = index[index < n - 1]
         dt = t[first + 1] - t[first]
@@ -217,7 +218,7 @@ def convention_scores(
         if np.count_nonzero(moving) >= 10:
             rate_pairs = (first[moving], dt[moving], mid[moving])
     dip_rows = None
-    if field is not None and expected_dip_deg is not None:
+    if "dip" in checks and field is not None and expected_dip_deg is not None:
         f = np.asarray(field, dtype=float)
         rows = index[np.isfinite(f[index]).all(axis=1)]
         if rows.size >= 10:
@@ -252,7 +253,7 @@ def convention_scores(
             if np.count_nonzero(known) >= 10:
                 world = np.einsum("nij,nj->ni", _matrices(rq[known]), field_rows[known])
                 dips = np.degrees(np.arctan2(world[:, 2], np.hypot(world[:, 0], world[:, 1])))
-                dip = float(np.median(dips) - expected_dip_deg)
+                dip = float(np.median(np.abs(dips - expected_dip_deg)))
         scores.append(ConventionScore(convention, gravity, rate, dip))
     return scores
 
@@ -287,16 +288,19 @@ def check_reference_convention(
     field: np.ndarray | None = None,
     expected_dip_deg: float | None = None,
     warn: bool = True,
+    raw: np.ndarray | None = None,
+    checks: Sequence[str] = ("gravity", "rate", "dip"),
 ) -> tuple[ReferenceConvention | None, list[ConventionScore]]:
     """The convention of ``log``'s raw reference (as held, before :func:`in_reference_convention`)
     that fits the sensors best, and every candidate's score; a :class:`DataWarning` naming the
     fitting one (and ``option``) when the declared ``convention`` (None: the default) does not fit.
-    Returns (None, scores) when nothing can be checked or nothing fits."""
+    ``raw`` is the reference as written (default: the log's, :func:`raw_reference`); ``checks`` the
+    checks to run. Returns (None, scores) when nothing can be checked or nothing fits."""
     given = (convention or DEFAULT_REFERENCE_CONVENTION).with_body(body_frame)
     candidates = candidate_conventions(body_frame)
     if given not in candidates:
         candidates.insert(0, given)
-    scores = convention_scores(log, candidates, field=field, expected_dip_deg=expected_dip_deg)
+    scores = convention_scores(log, candidates, raw=raw, field=field, expected_dip_deg=expected_dip_deg, checks=checks)
     if not scores or all(s.badness == float("inf") for s in scores):
         return None, scores
     mine = next(s for s in scores if s.convention == given)

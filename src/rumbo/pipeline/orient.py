@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from ..assess.orientation_errors import OrientationErrors, orientation_errors
+from ..assess.reference_alignment import ReferenceAlignment, align_reference, aligned_reference
 from ..errors import InputError
 from ..io import SensorLog, in_units_of
 from ..model import Calibration
@@ -293,22 +294,32 @@ class MotionComparison:
     method: str
     errors: dict[str, dict[str, OrientationErrors]]
     time: np.ndarray | None
+    alignment: ReferenceAlignment | None = None
+    aligned_errors: dict[str, dict[str, OrientationErrors]] | None = None
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready: ``{"filter": method, "errors": {filter: {field: numbers}}}``."""
-        return {
-            "filter": self.method,
-            "errors": {
-                name: {field: e.to_dict() for field, e in fields.items()} for name, fields in self.errors.items()
-            },
-        }
+        """JSON-ready: ``{"filter": method, "errors": {filter: {field: numbers}}}``, and with the
+        alignment ``"alignment"`` and ``"aligned_errors"`` (the same, against the aligned reference)."""
+
+        def table(errors: dict[str, dict[str, OrientationErrors]]) -> dict[str, Any]:
+            return {name: {field: e.to_dict() for field, e in fields.items()} for name, fields in errors.items()}
+
+        out: dict[str, Any] = {"filter": self.method, "errors": table(self.errors)}
+        if self.alignment is not None and self.aligned_errors is not None:
+            out["alignment"] = self.alignment.to_dict()
+            out["aligned_errors"] = table(self.aligned_errors)
+        return out
 
 
-def compare_in_motion(log: SensorLog, settings: OrientationSettings) -> MotionComparison:
+def compare_in_motion(log: SensorLog, settings: OrientationSettings, *, align: bool = False) -> MotionComparison:
     """BROAD's heading and inclination errors of the settings' filter and of the per-sample
     heading, on the raw and the calibrated field of ``log``, against its reference orientation
     (:attr:`rumbo.io.SensorLog.reference_attitude`). With a motors' field, on the samples
-    where it can be removed (:func:`rumbo.pipeline.interference.compensated_log`)."""
+    where it can be removed (:func:`rumbo.pipeline.interference.compensated_log`).
+
+    With ``align``, also the constant world and body rotations between the reference and the
+    chosen filter's calibrated estimate (:func:`rumbo.assess.reference_alignment.align_reference`,
+    as BROAD's evaluation removes them) and every error again against the reference so aligned."""
     settings.check()
     reference = log.reference_attitude
     if reference is None:
@@ -327,6 +338,7 @@ def compare_in_motion(log: SensorLog, settings: OrientationSettings) -> MotionCo
     method = settings.filter or default_filter(log)
     fields = {"raw": log.magnetometer, "calibrated": calibration.apply(log.magnetometer)}
     errors: dict[str, dict[str, OrientationErrors]] = {}
+    estimates: dict[tuple[str, str], np.ndarray] = {}
     for name in dict.fromkeys((method, "none")):
         errors[name] = {}
         for field, magnetometer in fields.items():
@@ -340,5 +352,14 @@ def compare_in_motion(log: SensorLog, settings: OrientationSettings) -> MotionCo
                     gravity=settings.gravity,
                     causal=settings.causal,
                 )
+            estimates[name, field] = estimate.quaternion
             errors[name][field] = orientation_errors(estimate.quaternion, reference)
-    return MotionComparison(method=method, errors=errors, time=log.time)
+    if not align:
+        return MotionComparison(method=method, errors=errors, time=log.time)
+    alignment = align_reference(estimates[method, "calibrated"], reference)
+    turned = aligned_reference(reference, alignment)
+    aligned = {
+        name: {field: orientation_errors(estimates[name, field], turned) for field in fields}
+        for name, fields in errors.items()
+    }
+    return MotionComparison(method=method, errors=errors, time=log.time, alignment=alignment, aligned_errors=aligned)
