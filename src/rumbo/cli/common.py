@@ -173,6 +173,29 @@ def add_log_arguments(parser: argparse.ArgumentParser, *, many: bool = False) ->
         help="drop samples that repeat the previous one exactly (a sample-and-hold driver polled too fast)",
     )
     parser.add_argument(
+        "--with",
+        dest="log_with",
+        action="append",
+        metavar="FILE",
+        help="another file of the same recording on its own clock (e.g. the IMU's CSV beside the magnetometer's): "
+        "merged on time, its accelerometer, gyroscope, attitude, ... resampled onto LOG's time stamps; repeat for "
+        "several (see --with-clock)",
+    )
+    parser.add_argument(
+        "--with-columns",
+        dest="log_with_columns",
+        metavar="ROLE=COL,...",
+        help="columns of the --with files, as --columns (default: found by their header)",
+    )
+    parser.add_argument(
+        "--with-clock",
+        dest="log_with_clock",
+        metavar="HOW",
+        help="how a --with file's clock maps onto LOG's: auto (default: one epoch when both times are absolute, "
+        "else from the motion), shared (the time columns count on one clock), epoch, motion (cross-correlating "
+        "how fast each file's sensor turns; estimates offset and drift), or SECONDS added to its times",
+    )
+    parser.add_argument(
         "--topic", dest="log_topic", help="ROS 2: the MagneticField topic; ULog: sensor_mag or vehicle_magnetometer"
     )
     parser.add_argument(
@@ -195,11 +218,18 @@ def reading_of(args: argparse.Namespace, columns_text: str | None = None) -> dic
     columns = parse_columns(columns_text if columns_text is not None else getattr(args, "columns", None))
     if columns:
         options["columns"] = columns
+    with_columns = parse_columns(getattr(args, "log_with_columns", None))
+    if with_columns:
+        options["with_columns"] = with_columns
+    if getattr(args, "log_with_clock", None) is not None:
+        from ..io.merge import parse_clock
+
+        parse_clock(args.log_with_clock)  # refused before any log is read
     if getattr(args, "sensor", "magnetometer") == "accelerometer":
         options["sensor"] = "accelerometer"
     names = ("topic", "imu_topic", "instance", "gyroscope_units", "body_frame", "skip_rows", "header_rows")
     names += ("reference_convention",)
-    names += ("select", "exclude", "drop_repeats")
+    names += ("select", "exclude", "drop_repeats", "with", "with_clock")
     for name in names:  # passed only when given
         value = getattr(args, f"log_{name}", None)
         if value not in (None, False, []):
@@ -218,11 +248,12 @@ def read_logs(
 ) -> Loaded:
     """Read ``paths`` with the command line's LOG options (streamed when ``settings`` allow),
     printing the readers' warnings, and their notes unless ``--quiet``, on stderr.
-    ``selection=False`` leaves out --select, --exclude and --drop-repeats (they count LOG's
-    samples, not another recording's)."""
+    ``selection=False`` leaves out --select, --exclude, --drop-repeats and --with (they count LOG's
+    samples, or merge into LOG, not another recording)."""
     reading = reading_of(args, columns_text)
     if not selection:
-        reading = {key: value for key, value in reading.items() if key not in ("select", "exclude", "drop_repeats")}
+        dropped = ("select", "exclude", "drop_repeats", "with", "with_columns", "with_clock")
+        reading = {key: value for key, value in reading.items() if key not in dropped}
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", DataWarning)
         loaded = load_logs(paths, reading, settings=settings, progress=progress)

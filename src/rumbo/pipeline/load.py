@@ -30,6 +30,10 @@ STREAM_BYTES = 32 << 20
 _STREAM_OPTIONS = {"columns", "format", "units", "accelerometer_units"}
 #: Options of :func:`rumbo.io.selection.select_rows`, applied to the logs joined.
 _SELECTION_OPTIONS = ("select", "exclude", "drop_repeats")
+#: Options of the files merged on time into LOG (:func:`rumbo.io.merge.merge_on_time`).
+_WITH_OPTIONS = ("with", "with_columns", "with_clock")
+#: LOG's reading options a --with file is read with too (the rest are LOG's own).
+_SHARED_WITH_LOG = ("accelerometer_units", "gyroscope_units", "body_frame", "reference_convention")
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -105,10 +109,51 @@ def load_logs(
             notes=tuple(notes),
             streamed={"rows": streamed.rows, "assessed_every": streamed.stride, "reader": streamed.backend},
         )
-    options = {key: value for key, value in reading.items() if key != "columns" and key not in _SELECTION_OPTIONS}
+    options = {
+        key: value
+        for key, value in reading.items()
+        if key != "columns" and key not in _SELECTION_OPTIONS and key not in _WITH_OPTIONS
+    }
     logs = [read_log(path, reading.get("columns"), **options) for path in paths]
+    if reading.get("with"):
+        logs = [_merged(paths, logs, reading)]
     notes = [f"{log.source}: {note}" for log in logs for note in log.notes]
     log, selected = select_rows(
         join_logs(logs), **{key: reading[key] for key in _SELECTION_OPTIONS if reading.get(key)}
     )
     return Loaded(log=log, notes=(*notes, *selected))
+
+
+def _read_with(path: str, reading: Mapping[str, Any]) -> SensorLog:
+    """A --with file, read with LOG's shared options and --with-columns: an IMU's CSV needs no
+    magnetometer columns."""
+    from ..errors import FileFormatError
+
+    options = {key: reading[key] for key in _SHARED_WITH_LOG if reading.get(key) is not None}
+    columns = reading.get("with_columns")
+    try:
+        if detect_format(path, None) == "csv":
+            try:
+                return read_log(path, columns, sensor="accelerometer", **options)
+            except FileFormatError as first:
+                try:
+                    return read_log(path, columns, **options)
+                except FileFormatError:
+                    raise first from None
+        return read_log(path, **options)
+    except FileFormatError as exc:
+        raise FileFormatError(f"{exc} (a --with file; map its columns with --with-columns)") from None
+
+
+def _merged(paths: Sequence[str], logs: Sequence[SensorLog], reading: Mapping[str, Any]) -> SensorLog:
+    """LOG with the --with files merged on time (:func:`rumbo.io.merge.merge_on_time`)."""
+    from ..errors import InputError
+    from ..io.merge import merge_on_time, parse_clock
+
+    if len(logs) != 1:
+        raise InputError(
+            f"--with merges files of one recording onto one LOG's clock; give one LOG (got {len(logs)}), "
+            "or fit the recordings separately"
+        )
+    others = [_read_with(str(path), reading) for path in reading["with"]]
+    return merge_on_time(logs[0], others, parse_clock(reading.get("with_clock")))

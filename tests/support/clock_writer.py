@@ -1,0 +1,61 @@
+"""One simulated recording written as two files with their own clocks (issue 26): the
+magnetometer at one rate on the true clock, the accelerometer and gyroscope at another on a
+clock that starts elsewhere and drifts."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from rumbo.io import write_delimited
+from rumbo.sim import Accelerometer, Magnetometer, simulate_recording
+from rumbo.sim.gyroscope import Gyroscope
+
+BASE_HZ = 300.0
+
+
+@dataclasses.dataclass
+class TwoClocks:
+    recording: object
+    mag_rows: np.ndarray  # indices into the recording
+    imu_rows: np.ndarray
+    offset_s: float  # true: t_mag = t_imu + offset + drift (t_imu - t_imu,0)
+    drift: float
+
+
+def write_two_clocks(
+    folder, *, seconds=60.0, mag_hz=75.0, imu_hz=100.0, start_s=-3.7, ppm=400.0, seed=4, mag_start_s=0.0
+) -> TwoClocks:
+    n = int(seconds * BASE_HZ)
+    rec = simulate_recording(
+        Magnetometer(hard_iron=(25.0, -12.0, 6.0), noise=0.05),
+        accelerometer=Accelerometer(noise=0.002, gravity=1.0),
+        gyroscope=Gyroscope(noise=0.002),
+        n=n,
+        attitude="tumble",
+        rate_hz=BASE_HZ,
+        seed=seed,
+    )
+    t = rec.time
+    mag_rows = np.arange(0, n, int(BASE_HZ / mag_hz))
+    imu_rows = np.arange(0, n, int(BASE_HZ / imu_hz))
+    scale = 1.0 + ppm * 1e-6
+    imu_clock = (t[imu_rows] - t[imu_rows[0]]) * scale + start_s  # the IMU's own stamps
+    mag_clock = t[mag_rows] + mag_start_s
+    write_delimited(
+        folder / "mag.csv",
+        {"t": mag_clock, **{f"m{a}": rec.magnetometer[mag_rows, k] for k, a in enumerate("xyz")}},
+    )
+    write_delimited(
+        folder / "imu.csv",
+        {
+            "time": imu_clock,
+            **{f"a{a}": rec.accelerometer[imu_rows, k] for k, a in enumerate("xyz")},
+            **{f"g{a}": rec.gyroscope[imu_rows, k] for k, a in enumerate("xyz")},
+        },
+    )
+    # t_mag = t_true + mag_start; t_true = (t_imu - start) / scale  (+ t_imu,0 = start)
+    drift = 1.0 / scale - 1.0
+    offset = mag_start_s - start_s  # at the IMU's first sample (t_true = 0)
+    return TwoClocks(rec, mag_rows, imu_rows, offset, drift)
