@@ -127,6 +127,9 @@ def test_the_command_line_merges_and_refuses(two, tmp_path, capsys):
         (["--with", str(folder / "imu.csv"), "--with-clock", "later"], "--with-clock takes"),
         ([str(folder / "mag.csv"), "--with", str(folder / "imu.csv")], "give one LOG"),
     ]
+    assert main(["batch", str(folder), "--with", str(folder / "imu.csv"), "-o", str(tmp_path / "b.parquet")]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and "rumbo batch reads many recordings" in lines[0]
     for extra, message in cases:
         assert main(["fit", str(folder / "mag.csv"), *extra]) == 2
         lines = capsys.readouterr().err.strip().splitlines()
@@ -140,3 +143,23 @@ def test_an_accelerometer_alone_gives_a_rougher_offset_within_its_bound(tmp_path
     mag, imu = logs(tmp_path)
     fit = clock_fit(mag, dataclasses.replace(imu, gyroscope=None))  # tilt changes only: the accelerometer's direction
     assert fit.method == "motion" and abs(fit.offset_s - truth.offset_s) < max(fit.bound_s, 0.005)
+
+
+def test_evaluate_a_magnetometer_against_a_z_up_reference_logged_on_another_clock(tmp_path, capsys):
+    import json
+
+    truth = write_two_clocks(tmp_path, seconds=40.0, reference="enu-flu-wxyz-body2world", ppm=200.0, seed=5)
+    truth.recording.truth.save(tmp_path / "cal.json")
+    command = ["evaluate", str(tmp_path / "mag.csv"), "--with", str(tmp_path / "imu.csv"), "--calibration",
+               str(tmp_path / "cal.json"), "--accelerometer-units", "g", "--filter", "none", "--json"]  # fmt: skip
+    assert main([*command, "--reference-convention", "enu-flu"]) == 0
+    captured = capsys.readouterr()
+    assert "warning" not in captured.err and "imu.csv (--with) on the magnetometer clock" in captured.err
+    errors = json.loads(captured.out)["orientation_errors"]
+    raw = errors["errors"]["none"]["calibrated"]
+    assert raw["heading_rms_deg"] < 2.0 and raw["inclination_rms_deg"] < 1.0
+    assert main(command) == 0  # read as NED/FRD: warned of, and the alignment still recovers the errors
+    captured = capsys.readouterr()
+    assert "give --reference-convention enu-flu-wxyz-body2world" in captured.err
+    aligned = json.loads(captured.out)["orientation_errors"]["aligned_errors"]["none"]["calibrated"]
+    assert aligned["heading_rms_deg"] < 2.0 and aligned["inclination_rms_deg"] < 1.0

@@ -25,8 +25,19 @@ class TwoClocks:
 
 
 def write_two_clocks(
-    folder, *, seconds=60.0, mag_hz=75.0, imu_hz=100.0, start_s=-3.7, ppm=400.0, seed=4, mag_start_s=0.0
+    folder,
+    *,
+    seconds=60.0,
+    mag_hz=75.0,
+    imu_hz=100.0,
+    start_s=-3.7,
+    ppm=400.0,
+    seed=4,
+    mag_start_s=0.0,
+    reference: str | None = None,
 ) -> TwoClocks:
+    """``reference``: also write the true attitude into the IMU's file, in that convention (a
+    motion-capture system logging beside the IMU)."""
     n = int(seconds * BASE_HZ)
     rec = simulate_recording(
         Magnetometer(hard_iron=(25.0, -12.0, 6.0), noise=0.05),
@@ -53,9 +64,19 @@ def write_two_clocks(
             "time": imu_clock,
             **{f"a{a}": rec.accelerometer[imu_rows, k] for k, a in enumerate("xyz")},
             **{f"g{a}": rec.gyroscope[imu_rows, k] for k, a in enumerate("xyz")},
+            **(_reference_columns(rec, imu_rows, reference) if reference else {}),
         },
     )
     # t_mag = t_true + mag_start; t_true = (t_imu - start) / scale  (+ t_imu,0 = start)
     drift = 1.0 / scale - 1.0
     offset = mag_start_s - start_s  # at the IMU's first sample (t_true = 0)
     return TwoClocks(rec, mag_rows, imu_rows, offset, drift)
+
+
+def _reference_columns(rec, rows, convention):
+    from rumbo.conventions import ReferenceConvention
+
+    from support.reference_writer import encode
+
+    q = encode(rec.attitude[rows], ReferenceConvention.parse(convention).with_body("frd"))
+    return {f"reference_q{axis}": q[:, k] for k, axis in enumerate("wxyz")}

@@ -133,6 +133,11 @@ def run(args: argparse.Namespace) -> int:
             "--merge fits the merged moments of a vehicle's logs, which only a plain fit can: --method sphere, "
             "diagonal or ellipsoid, without --robust, --reject, --align or --uncertainty bootstrap"
         )
+    if getattr(args, "log_with", None):
+        raise InputError(
+            "--with merges other files of one recording onto its LOG's clock; rumbo batch reads many recordings: "
+            "merge each with rumbo fit LOG --with FILE"
+        )
     outputs = [args.output, *(path for path in (args.health,) if path)]
     logs = find_logs(args.logs, vehicle_from=args.vehicle_from, exclude=outputs)
     for output in outputs:
