@@ -261,6 +261,16 @@ class ReferenceConvention:
         )
 
 
+def _unit_rows(quaternions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Quaternion rows (N×4) normalised, and which are attitudes (finite, norm over 0.5)."""
+    q = np.asarray(quaternions, dtype=float).reshape(-1, 4)
+    with np.errstate(over="ignore", invalid="ignore"):
+        norm = np.linalg.norm(q, axis=1)
+        good = np.isfinite(q).all(axis=1) & np.isfinite(norm) & (norm > 0.5)
+        unit = np.where(good[:, None], q / np.where(good, norm, 1.0)[:, None], np.nan)
+    return unit, good
+
+
 #: What a reference attitude is unless stated: body → NED, scalar first, the body the log's own.
 DEFAULT_REFERENCE_CONVENTION = ReferenceConvention()
 
@@ -284,14 +294,10 @@ def reference_to_frd_ned(
     """
     from scipy.spatial.transform import Rotation
 
-    q = np.asarray(quaternions, dtype=float).reshape(-1, 4)
-    out = np.full(q.shape, np.nan)
-    with np.errstate(over="ignore", invalid="ignore"):
-        norm = np.linalg.norm(q, axis=1)
-    good = np.isfinite(q).all(axis=1) & np.isfinite(norm) & (norm > 0.5)
+    unit, good = _unit_rows(quaternions)
+    out = np.full(unit.shape, np.nan)
     if good.any():
-        unit = q[good] / norm[good, None]
-        attitude = Rotation.from_quat(unit[:, [1, 2, 3, 0]] if convention.scalar_first else unit)
+        attitude = Rotation.from_quat(unit[good][:, [1, 2, 3, 0]] if convention.scalar_first else unit[good])
         if not convention.body_to_world:
             attitude = attitude.inv()
         body = body_frame_matrix(convention.with_body(body_frame).body or "frd")
@@ -317,13 +323,10 @@ def reference_from_frd_ned(
     """
     from scipy.spatial.transform import Rotation
 
-    q = np.asarray(quaternions_wxyz, dtype=float).reshape(-1, 4)
-    out = np.full(q.shape, np.nan)
-    with np.errstate(over="ignore", invalid="ignore"):
-        norm = np.linalg.norm(q, axis=1)
-    good = np.isfinite(q).all(axis=1) & np.isfinite(norm) & (norm > 0.5)
+    unit, good = _unit_rows(quaternions_wxyz)
+    out = np.full(unit.shape, np.nan)
     if good.any():
-        attitude = Rotation.from_quat(q[good][:, [1, 2, 3, 0]] / norm[good, None])
+        attitude = Rotation.from_quat(unit[good][:, [1, 2, 3, 0]])
         body = body_frame_matrix(convention.with_body(body_frame).body or "frd")
         given = Rotation.from_matrix(_TO_NED[Frame(convention.world)].T) * attitude * Rotation.from_matrix(body)
         if not convention.body_to_world:

@@ -9,8 +9,8 @@ import dataclasses
 import numpy as np
 
 from rumbo.io import write_delimited
-from rumbo.sim import Accelerometer, Magnetometer, simulate_recording
-from rumbo.sim.gyroscope import Gyroscope
+
+from support.reference_writer import recording
 
 BASE_HZ = 300.0
 
@@ -39,15 +39,7 @@ def write_two_clocks(
     """``reference``: also write the true attitude into the IMU's file, in that convention (a
     motion-capture system logging beside the IMU)."""
     n = int(seconds * BASE_HZ)
-    rec = simulate_recording(
-        Magnetometer(hard_iron=(25.0, -12.0, 6.0), noise=0.05),
-        accelerometer=Accelerometer(noise=0.002, gravity=1.0),
-        gyroscope=Gyroscope(noise=0.002),
-        n=n,
-        attitude="tumble",
-        rate_hz=BASE_HZ,
-        seed=seed,
-    )
+    rec = recording(n, seed, BASE_HZ, hard_iron=(25.0, -12.0, 6.0), noise=0.05, gyro_noise=0.002)
     t = rec.time
     mag_rows = np.arange(0, n, int(BASE_HZ / mag_hz))
     imu_rows = np.arange(0, n, int(BASE_HZ / imu_hz))

@@ -22,12 +22,14 @@ def encode(attitude: Rotation, convention: ReferenceConvention) -> np.ndarray:
     return xyzw[:, [3, 0, 1, 2]] if convention.scalar_first else xyzw
 
 
-def recording(n: int = 1500, seed: int = 1, rate_hz: float = 50.0):
+def recording(
+    n: int = 1500, seed: int = 1, rate_hz: float = 50.0, *, hard_iron=(10.0, -5.0, 3.0), noise=0.1, gyro_noise=0.001
+):
     """A hand-tumbled recording with accelerometer (g) and gyroscope (rad/s)."""
     return simulate_recording(
-        Magnetometer(hard_iron=(10.0, -5.0, 3.0), noise=0.1),
+        Magnetometer(hard_iron=hard_iron, noise=noise),
         accelerometer=Accelerometer(noise=0.002, gravity=1.0),
-        gyroscope=Gyroscope(noise=0.001),
+        gyroscope=Gyroscope(noise=gyro_noise),
         n=n,
         attitude="tumble",
         rate_hz=rate_hz,
