@@ -301,8 +301,8 @@ def reference_to_frd_ned(
         if not convention.body_to_world:
             attitude = attitude.inv()
         body = body_frame_matrix(convention.with_body(body_frame).body or "frd")
-        converted = Rotation.from_matrix(_TO_NED[Frame(convention.world)]) * attitude * Rotation.from_matrix(body.T)
-        wxyz = converted.as_quat()[:, [3, 0, 1, 2]]
+        matrices = _TO_NED[Frame(convention.world)] @ attitude.as_matrix() @ body.T  # (scipy's * is slow here)
+        wxyz = Rotation.from_matrix(matrices).as_quat()[:, [3, 0, 1, 2]]
         wxyz *= np.where(wxyz[:, :1] < 0, -1.0, 1.0)
         out[good] = wxyz
     return out
@@ -328,7 +328,7 @@ def reference_from_frd_ned(
     if good.any():
         attitude = Rotation.from_quat(unit[good][:, [1, 2, 3, 0]])
         body = body_frame_matrix(convention.with_body(body_frame).body or "frd")
-        given = Rotation.from_matrix(_TO_NED[Frame(convention.world)].T) * attitude * Rotation.from_matrix(body)
+        given = Rotation.from_matrix(_TO_NED[Frame(convention.world)].T @ attitude.as_matrix() @ body)
         if not convention.body_to_world:
             given = given.inv()
         xyzw = given.as_quat()

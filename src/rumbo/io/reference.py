@@ -184,7 +184,7 @@ def convention_scores(
     raw: np.ndarray | None = None,
     field: np.ndarray | None = None,
     expected_dip_deg: float | None = None,
-    max_samples: int = 20000,
+    max_samples: int = 3000,
     checks: Sequence[str] = ("gravity", "rate", "dip"),
 ) -> list[ConventionScore]:
     """How well each convention's reading of the reference (``raw``: the log's as held, by
@@ -223,9 +223,11 @@ def convention_scores(
         rows = index[np.isfinite(f[index]).all(axis=1)]
         if rows.size >= 10:
             dip_rows, field_rows = rows, f[rows]
+    used = np.unique(np.concatenate([index, index[index < n - 1] + 1]))  # the rows any check reads
     scores = []
     for convention in conventions:
-        q = reference_to_frd_ned(raw, convention)
+        q = np.full(raw.shape, np.nan)
+        q[used] = reference_to_frd_ned(raw[used], convention)
         gravity = rate = dip = float("nan")
         if gravity_rows is not None:
             rq = q[gravity_rows]
