@@ -163,3 +163,28 @@ def test_evaluate_a_magnetometer_against_a_z_up_reference_logged_on_another_cloc
     assert "give --reference-convention enu-flu-wxyz-body2world" in captured.err
     aligned = json.loads(captured.out)["orientation_errors"]["aligned_errors"]["none"]["calibrated"]
     assert aligned["heading_rms_deg"] < 2.0 and aligned["inclination_rms_deg"] < 1.0
+
+
+def test_a_reference_beside_the_magnetometer_is_checked_against_the_merged_imu(tmp_path):
+    import warnings
+
+    from rumbo.errors import DataWarning
+    from rumbo.io import read_delimited
+    from rumbo.pipeline import load_logs
+
+    from support.reference_writer import write_reference_log
+
+    write_reference_log(tmp_path / "all.csv", "enu-flu-wxyz-body2world")
+    table = read_delimited(tmp_path / "all.csv")
+    columns = {"t": table.time, **{f"m{a}": table.magnetometer[:, k] for k, a in enumerate("xyz")}}
+    columns.update({name: table.extra[name] for name in table.extra if name.startswith("reference_q")})
+    write_delimited(tmp_path / "mag.csv", columns)
+    imu = {"t": table.time, **{f"a{a}": table.accelerometer[:, k] for k, a in enumerate("xyz")}}
+    imu.update({f"g{a}": table.gyroscope[:, k] for k, a in enumerate("xyz")})
+    write_delimited(tmp_path / "imu.csv", imu)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", DataWarning)
+        load_logs([str(tmp_path / "mag.csv")], {"with": [str(tmp_path / "imu.csv")], "with_clock": "shared",
+                                               "accelerometer_units": "g"})  # fmt: skip
+    messages = [str(w.message) for w in caught if issubclass(w.category, DataWarning)]
+    assert len(messages) == 1 and "give --reference-convention enu-flu-wxyz-body2world" in messages[0]

@@ -156,4 +156,14 @@ def _merged(paths: Sequence[str], logs: Sequence[SensorLog], reading: Mapping[st
             "or fit the recordings separately"
         )
     others = [_read_with(str(path), reading) for path in reading["with"]]
-    return merge_on_time(logs[0], others, parse_clock(reading.get("with_clock")))
+    merged = merge_on_time(logs[0], others, parse_clock(reading.get("with_clock")))
+    used = merged.metadata.get("reference_convention")
+    if logs[0].accelerometer is None and logs[0].gyroscope is None and used and logs[0].reference_attitude is not None:
+        # LOG's reference could not be checked by itself: check it against the merged sensors
+        from ..conventions import ReferenceConvention, reference_from_frd_ned
+        from ..io.reference import check_reference_convention
+
+        convention = ReferenceConvention.parse(used)
+        raw = reference_from_frd_ned(merged.reference_attitude, convention)
+        check_reference_convention(merged, convention, raw=raw)
+    return merged
