@@ -139,6 +139,7 @@ def align_reference(estimate: Any, reference: Any, *, max_samples: int = 20000) 
     --------
     A reference in a world turned 30° about down, of a body mounted 10° off about x:
 
+    >>> from scipy.spatial.transform import Rotation
     >>> turns = Rotation.random(200, random_state=0)
     >>> world, body = Rotation.from_euler("z", 30, degrees=True), Rotation.from_euler("x", 10, degrees=True)
     >>> reference = (world.inv() * turns * body.inv()).as_quat()[:, [3, 0, 1, 2]]
