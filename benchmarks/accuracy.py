@@ -4,6 +4,8 @@
     python benchmarks/accuracy.py --seeds 4      # a quick look
     python benchmarks/accuracy.py --target       # the vehicle target: ±30°, 1 %, 5000 samples, 100 seeds
     python benchmarks/accuracy.py --sqrt-n       # whole-sphere radial error from 10³ to 10⁶ samples
+    python benchmarks/accuracy.py --write        # all three at full size into BENCHMARKS.md (over an hour)
+    python benchmarks/accuracy.py --check        # all three at the smallest size (1 seed), nothing written
 
 Coverage (whole sphere; vehicle ±30°; rover ±10°; a missing 60° cap) × noise (0.3, 1, 3 % of
 the field per axis) × N (300, 3 000, 30 000), five distortions (rumbo.sim.cases) in turn.
@@ -24,7 +26,6 @@ counts as an infinite error. Estimators:
 
 from __future__ import annotations
 
-import argparse
 import itertools
 import sys
 from collections.abc import Callable
@@ -33,6 +34,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+import _harness  # noqa: E402
 from suite import li_griffiths, peer_fits  # noqa: E402
 
 from rumbo.errors import RumboError  # noqa: E402
@@ -150,11 +152,11 @@ def target(seeds: int, fits: dict[str, Fit]) -> None:
         )
 
 
-def sqrt_n(seeds: int) -> None:
+def sqrt_n(seeds: int, sizes: tuple[int, ...] = (1000, 10_000, 100_000, 1_000_000)) -> None:
     fits = {"rumbo (als)": _calibrator(), "rumbo li-griffiths": _calibrator(estimator="li-griffiths")}
     print("| N | " + " | ".join(f"{name} median radial" for name in fits) + " | als × √(N / 1000) |")
     print("| ---: | " + " | ".join("---:" for _ in fits) + " | ---: |")
-    for n in (1000, 10_000, 100_000, 1_000_000):
+    for n in sizes:
         table = run([("whole sphere", 1.0, n)], seeds, fits)[("whole sphere", 1.0, n)]
         als = float(np.median(table["rumbo (als)"][:, 1]))
         cells = " | ".join(f"{np.median(table[name][:, 1]):.2e}" for name in fits)
@@ -162,18 +164,32 @@ def sqrt_n(seeds: int) -> None:
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser = _harness.parser(__doc__)
     parser.add_argument("--seeds", type=int, default=20)
     parser.add_argument("--target", action="store_true", help="the vehicle target (100 seeds unless --seeds)")
     parser.add_argument("--sqrt-n", action="store_true", help="whole-sphere radial error from 1e3 to 1e6 samples")
     args = parser.parse_args(argv)
     fits = estimators()
-    if args.target:
+    if args.check:  # one cell per coverage and noise at the smallest N, one seed; every estimator
+        with _harness.section(args, __file__):
+            matrix_tables(run(list(itertools.product(COVERAGES, NOISES, SIZES[:1])), 1, fits), fits)
+            target(1, fits)
+            sqrt_n(1, sizes=(1000, 10_000))
+        return
+    if args.write or not (args.target or args.sqrt_n):
+        with _harness.section(args, __file__, packages=("scipy", "magcal", "circuitpython-mag-cal")):
+            print(f"**The matrix**, {args.seeds} seeds × 5 distortions per cell "
+                  "(median offset error % / median direction error °):\n")  # fmt: skip
+            matrix_tables(run(list(itertools.product(COVERAGES, NOISES, SIZES)), args.seeds, fits), fits)
+            if args.write:
+                print("\n**The vehicle target** (every heading, tilt ≤ 30°, 1 % noise, N = 5000; 100 seeds):\n")
+                target(100, fits)
+                print("\n**1/√N on the whole sphere** (1 % noise, 5 seeds, radial error over the whole sphere):\n")
+                sqrt_n(5)
+    elif args.target:
         target(args.seeds if args.seeds != 20 else 100, fits)
-    elif args.sqrt_n:
-        sqrt_n(args.seeds if args.seeds != 20 else 5)
     else:
-        matrix_tables(run(list(itertools.product(COVERAGES, NOISES, SIZES)), args.seeds, fits), fits)
+        sqrt_n(args.seeds if args.seeds != 20 else 5)
 
 
 if __name__ == "__main__":

@@ -16,11 +16,15 @@ tilts (0°, 15°, 30°; 36 headings, 4 tilt directions), with
 
 from __future__ import annotations
 
-import argparse
+import sys
 import warnings
+from pathlib import Path
 
 import numpy as np
 from scipy.spatial.transform import Rotation
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import _harness  # noqa: E402
 
 from rumbo.assess.angle_errors import angle_errors
 from rumbo.earth.geomag import field
@@ -127,18 +131,21 @@ def run(seed: int) -> dict[str, list[float]]:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seeds", type=int, default=5, help="independent simulations (default 5)")
+    parser = _harness.parser(__doc__)
+    parser.add_argument("--seeds", type=int, help="independent simulations (default 10; 1 with --check)")
     args = parser.parse_args()
-    runs = [run(seed) for seed in range(args.seeds)]
-    print(f"heading RMS error (deg) on noise-free held-out static poses, {args.seeds} seeds: mean [worst]")
-    print(f"{'calibration':44s}" + "".join(f"{f'tilt {t:g}°':>16s}" for t in TILTS_DEG) + f"{'all':>16s}")
-    for name in runs[0]:
-        table = np.array([r[name] for r in runs])  # seeds × tilts
-        overall = np.sqrt(np.mean(table**2, axis=1))  # equal weight per tilt
-        cells = [f"{table[:, i].mean():7.3f} [{table[:, i].max():5.3f}]" for i in range(table.shape[1])]
-        cells.append(f"{overall.mean():7.3f} [{overall.max():5.3f}]")
-        print(f"{name:44s}" + "".join(f"{cell:>16s}" for cell in cells))
+    seeds = args.seeds or (1 if args.check else 10)
+    with _harness.section(args, __file__, packages=("scipy",)):
+        runs = [run(seed) for seed in range(seeds)]
+        print(f"Heading RMS (°) on noise-free held-out static poses, mean over {seeds} seeds [worst seed]:\n")
+        print("| calibration | " + " | ".join(f"tilt {t:g}°" for t in TILTS_DEG) + " | all |")
+        print("| --- | " + " | ".join("---" for _ in TILTS_DEG) + " | --- |")
+        for name in runs[0]:
+            table = np.array([r[name] for r in runs])  # seeds × tilts
+            overall = np.sqrt(np.mean(table**2, axis=1))  # equal weight per tilt
+            cells = [f"{table[:, i].mean():.3f} [{table[:, i].max():.3f}]" for i in range(table.shape[1])]
+            cells.append(f"{overall.mean():.3f} [{overall.max():.3f}]")
+            print(f"| {name} | " + " | ".join(cells) + " |")
 
 
 if __name__ == "__main__":

@@ -21,14 +21,14 @@ memory after 10 %, 50 % and 100 % of the two-worker run (bounded: it does not gr
 the logs). ``--repeat`` runs the plain loop and the one-worker cluster again, alternately,
 so the machine's load drifts across both.
 
-Run: ``.venv/bin/python benchmarks/batch.py [--logs 1000] [--repeat 1] [--folder DIR]``; and
+Run: ``.venv/bin/python benchmarks/batch.py [--logs 1000] [--repeat 1] [--folder DIR]`` (``--check``: 20 logs;
+``--write``: 1 000 logs, ``--repeat 2``, into BENCHMARKS.md); and
 ``.venv/bin/python benchmarks/batch.py --fleet-folder logs/`` writes the mixed demo folder
 of docs/batch.md (CSV, ULog, DataFlash .bin and .log, a damaged file, a jump) and exits.
 """
 
 from __future__ import annotations
 
-import argparse
 import logging
 import os
 import resource
@@ -39,12 +39,19 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))  # the fleet writer and the ULog/DataFlash writers the tests use
+sys.path.insert(0, str(ROOT / "benchmarks"))
+import _harness  # noqa: E402
 
 from rumbo.batch import Plan, find_logs, run_batch  # noqa: E402
 from rumbo.batch.run import LOCAL_CONFIG  # noqa: E402
 from rumbo.pipeline import Settings  # noqa: E402
 
 from support.fleet_writer import write_fleet  # noqa: E402
+
+
+def say(text: str, flush: bool = True) -> None:
+    """One line of the result, as a Markdown list item."""
+    print(f"- {text}", flush=flush)
 
 
 def _peak_rss_mb() -> float:
@@ -131,46 +138,48 @@ def _line(name: str, run: dict, logs: int, plain: dict | None) -> str:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--logs", type=int, default=1000, help="simulated logs (default 1000)")
-    parser.add_argument("--repeat", type=int, default=1, help="times to run the plain loop and the 1-worker cluster")
+    parser = _harness.parser(__doc__)
+    parser.add_argument("--logs", type=int, help="simulated logs (default 1000; 20 with --check)")
+    parser.add_argument("--repeat", type=int, help="times to run the plain loop and the 1-worker cluster (default 1)")
     parser.add_argument("--folder", type=Path, help="keep the simulated fleet here (written when missing)")
     parser.add_argument("--fleet-folder", type=Path, help="only write the mixed demo folder here and exit")
     args = parser.parse_args()
+    args.logs = args.logs or (20 if args.check else 1000)
+    args.repeat = args.repeat or (2 if args.write else 1)
     if args.fleet_folder is not None:
         flights = write_fleet(args.fleet_folder, vehicles=("csv", "ulog", "dataflash", "dataflash-text"),
                               flights=(8, 6, 5, 3), samples=300, jump=(1, 3, 0.2))  # fmt: skip
         print(f"wrote {len(flights)} flights of 4 vehicles and 2 damaged files in {args.fleet_folder}")
         print("uav-1's offset jumps by 20 % of the field between flight-002.csv and flight-003.csv")
         return
-    with tempfile.TemporaryDirectory() as scratch:
+    with _harness.section(args, __file__, packages=("dask", "distributed", "pyarrow")), tempfile.TemporaryDirectory() as scratch:
         folder = args.folder or Path(scratch) / "fleet"
         if not folder.exists():
             started = time.perf_counter()
             _write(folder, args.logs)
-            print(f"fleet written in {time.perf_counter() - started:.1f} s", flush=True)
+            print(f"fleet written in {time.perf_counter() - started:.1f} s", file=sys.stderr, flush=True)
         logs = find_logs([str(folder)], vehicle_from="folder")
-        print(f"{len(logs)} logs ({sum(log.size for log in logs) / 2**20:.1f} MiB); {os.cpu_count()} CPUs", flush=True)
+        say(f"{len(logs)} logs ({sum(log.size for log in logs) / 2**20:.1f} MiB); {os.cpu_count()} CPUs", flush=True)
         warm = [next(log for log in logs if log.path.endswith(suffix)) for suffix in (".csv", ".ulg")]
         _warm_up(warm)
         plain, one = [], []
         for k in range(args.repeat):
-            print(f"load average {os.getloadavg()[0]:.1f}", flush=True)
+            say(f"load average {os.getloadavg()[0]:.1f}", flush=True)
             plain.append(_plain(logs, Path(scratch) / f"plain-{k}.parquet"))
-            print(_line("plain loop", plain[-1], len(logs), None) + f"  ({plain[-1]['rows']} rows)", flush=True)
+            say(_line("plain loop", plain[-1], len(logs), None) + f"  ({plain[-1]['rows']} rows)", flush=True)
             one.append(_dask(logs, Path(scratch) / f"one-{k}.parquet", 1, warm))
-            print(_line("Dask, 1 worker", one[-1], len(logs), plain[-1]), flush=True)
+            say(_line("Dask, 1 worker", one[-1], len(logs), plain[-1]), flush=True)
         memory: list = []
-        print(f"load average {os.getloadavg()[0]:.1f}", flush=True)
+        say(f"load average {os.getloadavg()[0]:.1f}", flush=True)
         two = _dask(logs, Path(scratch) / "two.parquet", 2, warm, memory)
-        print(_line("Dask, 2 workers", two, len(logs), plain[-1]), flush=True)
+        say(_line("Dask, 2 workers", two, len(logs), plain[-1]), flush=True)
         wall = [run["seconds"] / base["seconds"] - 1.0 for run, base in zip(one, plain)]
         cpu = [run["cpu"] / base["cpu"] - 1.0 for run, base in zip(one, plain)]
-        print(f"Dask overhead at 1 worker: wall {', '.join(f'{100 * o:+.1f} %' for o in wall)}; "
+        say(f"Dask overhead at 1 worker: wall {', '.join(f'{100 * o:+.1f} %' for o in wall)}; "
               f"CPU {', '.join(f'{100 * o:+.1f} %' for o in cpu)} (target <= +10 %)")  # fmt: skip
-        print(f"speed-up of 2 workers over 1: x{min(r['seconds'] for r in one) / two['seconds']:.2f}")
+        say(f"speed-up of 2 workers over 1: x{min(r['seconds'] for r in one) / two['seconds']:.2f}")
         for done, values in memory:
-            print(f"  2 workers after {done:5d} logs: RSS {', '.join(f'{v:.0f}' for v in values)} MB")
+            say(f"2 workers after {done:5d} logs: RSS {', '.join(f'{v:.0f}' for v in values)} MB")
 
 
 if __name__ == "__main__":

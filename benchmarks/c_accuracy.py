@@ -19,12 +19,12 @@ Two tables:
    a numerical error starts to matter; and the same for the noise estimate is not
    available from C (Solve returns the calibration only).
 
-Run: ``.venv/bin/python benchmarks/c_accuracy.py [--seeds N] [--quick]``.
+Run: ``.venv/bin/python benchmarks/c_accuracy.py [--seeds N] [--quick]`` (``--check``: one seed, 3 000
+samples, 1 % noise; ``--write``: the full run into BENCHMARKS.md).
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import pathlib
 import shutil
@@ -33,6 +33,9 @@ import sys
 import tempfile
 
 import numpy as np
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import _harness  # noqa: E402
 
 from rumbo.errors import RumboError
 from rumbo.fit import EllipsoidCalibrator
@@ -50,6 +53,11 @@ FLAGS = [
     "-O2",
     *(line.strip() for line in (ROOT / "c" / "strict-warnings.txt").read_text().splitlines() if line.startswith("-")),
 ]
+
+
+def _compiler() -> str:
+    found = subprocess.run(["gcc", "--version"], capture_output=True, text=True, check=False).stdout.splitlines()
+    return f"Compiler: {found[0] if found else 'gcc'}, {' '.join(FLAGS[:2])} and c/strict-warnings.txt."
 
 
 def build(directory: pathlib.Path) -> pathlib.Path:
@@ -93,16 +101,18 @@ def rms(errors: list[float]) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = _harness.parser(__doc__)
     parser.add_argument("--seeds", type=int, default=5, help="seeds per cell (default 5)")
     parser.add_argument("--quick", action="store_true", help="at most 30 000 samples")
     args = parser.parse_args(argv)
     if shutil.which("gcc") is None:
         print("c_accuracy: gcc is needed", file=sys.stderr)
         return 2
-    sizes = (3_000, 30_000) if args.quick else (3_000, 30_000, 300_000)
-    noises = (0.003, 0.01, 0.03)
-    with tempfile.TemporaryDirectory() as name:
+    sizes = (3_000,) if args.check else (3_000, 30_000) if args.quick else (3_000, 30_000, 300_000)
+    noises = (0.01,) if args.check else (0.003, 0.01, 0.03)
+    if args.check:
+        args.seeds = 1
+    with _harness.section(args, __file__, note=_compiler()), tempfile.TemporaryDirectory() as name:
         program = build(pathlib.Path(name))
         accuracy = []
         limits = []

@@ -82,6 +82,7 @@ int main(int argc, char *argv[]) {
     BenchAddSample(&calibrator, magnetometer, samples);
     RumboCalibration fitted;
     const RumboResult result = BenchSolve(&calibrator, &fitted);
+    printf("state %u bytes\n", (unsigned) sizeof(RumboOnlineCalibrator));
     printf("%d samples, heading sum %.1f, solve %s, offset %.2f %.2f %.2f\n", samples, (double) sum, RumboResultToString(result),
            (double) fitted.hardIronOffset[0], (double) fitted.hardIronOffset[1], (double) fitted.hardIronOffset[2]);
     return result == RumboResultOk ? 0 : 1;

@@ -4,18 +4,22 @@ Builds ``benchmarks/c_cost.c`` with the library, runs it under callgrind once pe
 measured function (``--toggle-collect``: only instructions executed inside that function
 and its callees are counted, libm's atan2f included) and divides by the number of calls.
 Instruction counts do not depend on the machine's load, unlike times. Code size is the
-``.text`` of each module's object file. Run: ``make c-bench`` (needs gcc and valgrind).
+``.text`` of each module's object file; the online calibrator's state is ``sizeof`` as the
+program prints it. Run: ``make c-bench`` (needs gcc and valgrind); ``--check`` runs 1 000 samples
+and writes nothing, ``--write`` puts the tables in BENCHMARKS.md.
 """
 
 from __future__ import annotations
 
-import argparse
 import pathlib
 import re
 import shutil
 import subprocess
 import sys
 import tempfile
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import _harness  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 LIBRARY = ROOT / "c" / "Rumbo"
@@ -43,7 +47,7 @@ def _run(command: list[str], **kwargs) -> subprocess.CompletedProcess:
     return subprocess.run(command, check=True, capture_output=True, text=True, **kwargs)
 
 
-def instructions(program: pathlib.Path, function: str, directory: pathlib.Path) -> int:
+def instructions(program: pathlib.Path, function: str, directory: pathlib.Path, samples: int) -> int:
     output = directory / f"callgrind.{function}"
     _run(
         [
@@ -52,7 +56,7 @@ def instructions(program: pathlib.Path, function: str, directory: pathlib.Path) 
             f"--toggle-collect={function}",
             f"--callgrind-out-file={output}",
             str(program),
-            str(SAMPLES),
+            str(samples),
         ]
     )
     match = re.search(r"^totals:\s+(\d+)", output.read_text(), re.MULTILINE)
@@ -74,7 +78,7 @@ def code_sizes(flags: list[str], directory: pathlib.Path) -> dict[str, tuple[int
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = _harness.parser(__doc__)
     parser.add_argument("--flags", default="-O2", help="compiler flags of the measured build (default -O2)")
     args = parser.parse_args(argv)
     for tool in ("gcc", "valgrind", "size"):
@@ -82,8 +86,9 @@ def main(argv: list[str] | None = None) -> int:
             print(f"c_cost: {tool} is needed", file=sys.stderr)
             return 2
     flags = args.flags.split()
+    samples = 1000 if args.check else SAMPLES
     compiler = _run(["gcc", "--version"]).stdout.splitlines()[0]
-    with tempfile.TemporaryDirectory() as name:
+    with _harness.section(args, __file__), tempfile.TemporaryDirectory() as name:
         directory = pathlib.Path(name)
         program = directory / "c_cost"
         _run(
@@ -99,12 +104,16 @@ def main(argv: list[str] | None = None) -> int:
                 "-lm",
             ]
         )
-        print(f"C library cost, {compiler}, {' '.join(flags)}, x86-64, valgrind callgrind (instructions)\n")
+        print(f"{compiler}, {' '.join(flags)}, x86-64, valgrind callgrind instruction counts (libm included), "
+              f"{samples:,} samples:\n")  # fmt: skip
         print("| function | instructions per call |\n| --- | ---: |")
         for function, calls, label in MEASURED:
-            count = instructions(program, function, directory)
+            count = instructions(program, function, directory, samples)
             if count > 0:  # one of the two coverage paths is not compiled in
-                print(f"| {label} | {count / calls:,.0f} |")
+                per_call = count / (samples if calls == SAMPLES else calls)
+                print(f"| {label.replace('10^5', f'{samples:,}')} | {per_call:,.0f} |")
+        state = re.search(r"^state (\d+) bytes", _run([str(program), str(samples)]).stdout, re.MULTILINE)
+        print(f"\nRumboOnlineCalibrator state (sizeof, this build): {int(state.group(1)):,} bytes")
         print("\n| module | .text bytes (-O2) | .text bytes (-Os) | .rodata bytes |\n| --- | ---: | ---: | ---: |")
         o2, os_ = code_sizes(["-O2"], directory), code_sizes(["-Os"], directory)
         for module in o2:

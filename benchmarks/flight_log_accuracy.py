@@ -8,16 +8,16 @@
 2. ``--method deviation`` on the simulated rover (±2° of roll and pitch, 3 m/s, GPS wandering
    1 m over 30 s): the card's error against the level compass's true deviation, against the
    logged attitude and the GPS course; a heeling sailing boat with and without levelling.
-3. BROAD trials (``../shared/data/broad``, skipped when absent) with ``opt_quat`` as the
+3. BROAD trials (``../shared/data/broad``; the script fails without them) with ``opt_quat`` as the
    logged attitude: world-frame heading spread raw and calibrated, the offset and the lag.
 
-Run: ``.venv/bin/python benchmarks/flight_log_accuracy.py`` (about a minute).
+Run: ``.venv/bin/python benchmarks/flight_log_accuracy.py`` (about a minute; ``--check``: one BROAD
+trial; ``--write``: into BENCHMARKS.md).
 """
 
 from __future__ import annotations
 
 import dataclasses
-import os
 import sys
 import tempfile
 from pathlib import Path
@@ -27,6 +27,8 @@ from scipy.spatial.transform import Rotation
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
+sys.path.insert(0, str(ROOT / "benchmarks"))
+import _harness  # noqa: E402
 
 from rumbo.assess.world_field import world_field  # noqa: E402
 from rumbo.earth.geomag import field as geomagnetic_field  # noqa: E402
@@ -158,16 +160,13 @@ def deviation(folder: Path) -> None:
     )
 
 
-def broad() -> None:
-    data = Path(os.environ.get("RUMBO_SHARED_DATA", ROOT.parent / "shared" / "data")) / "broad"
-    if not data.exists():
-        print(f"\nBROAD: {data} not found, skipped")
-        return
+def broad(check: bool) -> None:
+    data = _harness.shared_data("broad")
     berlin = EarthField.from_model(geomagnetic_field(52.512, 13.327, 50.0, "2020-06-01"))
     print(f"\nBROAD, WMM-2020 at TU Berlin (declination {berlin.geomagnetic.declination_deg:+.2f}°):")
     print("| trial | heading spread raw | calibrated | offset | residual angle RMS | lag estimate |")
     print("| --- | ---: | ---: | ---: | ---: | ---: |")
-    for path in sorted(data.glob("*.hdf5")):
+    for path in sorted(data.glob("*.hdf5"))[: 1 if check else None]:
         log = read_log(path)
         result = calibrate(log, Settings(method="orientations", earth_field=berlin, heading_offset=True))
         known = np.isfinite(log.attitude).all(axis=1)
@@ -182,10 +181,11 @@ def broad() -> None:
 
 
 def main() -> None:
-    with tempfile.TemporaryDirectory() as folder:
+    args = _harness.parser(__doc__).parse_args()
+    with _harness.section(args, __file__, packages=("scipy",)), tempfile.TemporaryDirectory() as folder:
         orientations(Path(folder))
         deviation(Path(folder))
-    broad()
+        broad(args.check)
 
 
 if __name__ == "__main__":

@@ -9,16 +9,21 @@
    ellipsoid on the sweep, then report yaw errors on the table as the seed's tables do,
    for the magnetometer alone (its tables 1.1/1.2) and with the accelerometer (1.3/1.4).
 
-Run: ``.venv/bin/python benchmarks/heading.py``.
+Run: ``.venv/bin/python benchmarks/heading.py`` (``--check``: 2 000 samples, 2 rounds; ``--write``: into
+BENCHMARKS.md). The speed ratios are per round of 5 interleaved rounds: median (min–max).
 """
 
 from __future__ import annotations
 
-import time
+import sys
 import warnings
+from pathlib import Path
 
 import numpy as np
 from scipy.spatial.transform import Rotation
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import _harness  # noqa: E402
 
 from rumbo.assess.angle_errors import angle_error_stats
 from rumbo.fit import EllipsoidCalibrator
@@ -26,15 +31,6 @@ from rumbo.orientation.attitude import euler_zyx, magnetometer_only, triad
 from rumbo.orientation.heading import tilt_compensated
 from rumbo.orientation.per_sample import orient
 from rumbo.sim import seed_experiment, tilt_limited
-
-
-def best_of(function, repeats=5):
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return min(times)
 
 
 def loop_heading(accelerometer, magnetometer):
@@ -56,25 +52,35 @@ def scipy_attitudes(accelerometer, magnetometer, field):
     ]
 
 
-def speed() -> None:
-    n = 100_000
+def speed(check: bool) -> None:
+    n = 2_000 if check else 100_000
+    rounds = 2 if check else 5
     attitudes = tilt_limited(n, 60.0, seed=1)
     field = np.array([17.44, 0.0, -14.79])
     accelerometer = attitudes.inv().apply([0.0, 0.0, -1.0])
     magnetometer = attitudes.inv().apply(field)
-    vectorised = best_of(lambda: tilt_compensated(accelerometer, magnetometer))
-    small = 5_000
-    looped = best_of(lambda: loop_heading(accelerometer[:small], magnetometer[:small]), 3) * n / small
-    print(f"tilt_compensated, {n} samples: vectorised is {looped / vectorised:.0f}x faster than a per-sample loop")
-    q_vectorised = best_of(lambda: triad(accelerometer, magnetometer))
-    few = 2_000
-    scipy_time = best_of(lambda: scipy_attitudes(accelerometer[:few], magnetometer[:few], field), 3) * n / few
-    print(f"triad, {n} samples: {scipy_time / q_vectorised:.0f}x faster than scipy Rotation.align_vectors per sample")
+    small, few = min(n, 5_000), min(n, 2_000)  # the per-sample loops run on a part, scaled to n
+    times = _harness.interleaved(
+        {
+            "tilt_compensated": lambda: tilt_compensated(accelerometer, magnetometer),
+            "loop": lambda: loop_heading(accelerometer[:small], magnetometer[:small]),
+            "triad": lambda: triad(accelerometer, magnetometer),
+            "scipy": lambda: scipy_attitudes(accelerometer[:few], magnetometer[:few], field),
+        },
+        rounds,
+    )
+    loop = _harness.spread(_harness.ratios(times, "loop", "tilt_compensated", n / small), 2)
+    scipy = _harness.spread(_harness.ratios(times, "scipy", "triad", n / few), 2)
+    print(f"Speed, {n:,} samples, side by side in one process ({rounds} interleaved rounds; the per-sample loops "
+          f"timed on {small:,} and {few:,} samples and scaled):\n")  # fmt: skip
+    print("| operation | compared with | rumbo is faster by: median (min–max, rounds) |\n| --- | --- | ---: |")
+    print(f"| `tilt_compensated` (vectorised) | the same formula in a per-sample Python loop | {loop} |")
+    print(f"| `triad` (vectorised) | scipy `Rotation.align_vectors` per sample (gravity with infinite weight) | {scipy} |")
     q = triad(accelerometer[:few], magnetometer[:few])
     reference = Rotation.concatenate(scipy_attitudes(accelerometer[:few], magnetometer[:few], field))
     xyzw = np.column_stack([q[:, 1:], q[:, :1]])
     worst = np.degrees((Rotation.from_quat(xyzw).inv() * reference).magnitude().max())
-    print(f"  (largest difference from scipy's attitude: {worst:.1e} deg)")
+    print(f"\nTRIAD and scipy's attitude agree to {worst:.1e}°.\n")
 
 
 def seed_tables() -> None:
@@ -87,7 +93,8 @@ def seed_tables() -> None:
         truth = np.atleast_2d(table.attitude.as_euler("ZYX", degrees=True))
     calibrated = calibration.apply(table.magnetometer)
     print(
-        f"seed experiment simulated: {len(sweep.magnetometer)} sweep samples, {len(table.magnetometer)} table samples"
+        f"The seed's experiment simulated: {len(sweep.magnetometer)} sweep samples, {len(table.magnetometer)} table "
+        "samples; yaw errors in degrees (the seed measured table 1.4: mean −7.10, std 3.28):\n"
     )
     alone = euler_zyx(magnetometer_only(calibrated, field))
     with warnings.catch_warnings():
@@ -97,15 +104,19 @@ def seed_tables() -> None:
         "magnetometer only (tables 1.1/1.2)": (np.where(alone.gimbal_lock, np.nan, alone.yaw_deg), alone.pitch_deg),
         "with accelerometer (tables 1.3/1.4)": (result.yaw_deg(), result.pitch_deg),
     }
-    print(
-        f"{'method':<38}{'yaw mean':>9}{'yaw std':>9}{'yaw max':>9}{'pitch std':>10}   (degrees; the seed: 1.4 mean -7.10, std 3.28)"
-    )
+    print("| method | yaw mean | yaw std | yaw max | pitch std |\n| --- | ---: | ---: | ---: | ---: |")
     for label, (yaw, pitch) in rows.items():
         y = angle_error_stats(truth[:, 0], yaw)
         p = angle_error_stats(truth[:, 1], pitch)
-        print(f"{label:<38}{y.mean_deg:>9.2f}{y.std_deg:>9.2f}{y.max_abs_deg:>9.2f}{p.std_deg:>10.2f}")
+        print(f"| {label} | {y.mean_deg:.2f} | {y.std_deg:.2f} | {y.max_abs_deg:.2f} | {p.std_deg:.2f} |")
+
+
+def main() -> None:
+    args = _harness.parser(__doc__).parse_args()
+    with _harness.section(args, __file__, packages=("scipy",)):
+        speed(args.check)
+        seed_tables()
 
 
 if __name__ == "__main__":
-    speed()
-    seed_tables()
+    main()
