@@ -152,7 +152,10 @@ def main() -> None:
         print(f"wrote {len(flights)} flights of 4 vehicles and 2 damaged files in {args.fleet_folder}")
         print("uav-1's offset jumps by 20 % of the field between flight-002.csv and flight-003.csv")
         return
-    with _harness.section(args, __file__, packages=("dask", "distributed", "pyarrow")), tempfile.TemporaryDirectory() as scratch:
+    with (
+        _harness.section(args, __file__, packages=("dask", "distributed", "pyarrow")),
+        tempfile.TemporaryDirectory() as scratch,
+    ):
         folder = args.folder or Path(scratch) / "fleet"
         if not folder.exists():
             started = time.perf_counter()

@@ -75,7 +75,9 @@ def speed(check: bool) -> None:
           f"timed on {small:,} and {few:,} samples and scaled):\n")  # fmt: skip
     print("| operation | compared with | rumbo is faster by: median (min–max, rounds) |\n| --- | --- | ---: |")
     print(f"| `tilt_compensated` (vectorised) | the same formula in a per-sample Python loop | {loop} |")
-    print(f"| `triad` (vectorised) | scipy `Rotation.align_vectors` per sample (gravity with infinite weight) | {scipy} |")
+    print(
+        f"| `triad` (vectorised) | scipy `Rotation.align_vectors` per sample (gravity with infinite weight) | {scipy} |"
+    )
     q = triad(accelerometer[:few], magnetometer[:few])
     reference = Rotation.concatenate(scipy_attitudes(accelerometer[:few], magnetometer[:few], field))
     xyzw = np.column_stack([q[:, 1:], q[:, :1]])

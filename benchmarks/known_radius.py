@@ -16,15 +16,20 @@ refused, and what ``--method auto`` chose with the magnitude known.
 A second table fixes the radius at the WMM magnitude itself (23.06 µT) when the sensor's
 gains are off by a given share, to show what a gain error costs.
 
-Run: ``.venv/bin/python benchmarks/known_radius.py [--seeds N]``.
+Run: ``.venv/bin/python benchmarks/known_radius.py [--seeds N]`` (``--check``: 2 seeds; ``--write``: 20 seeds,
+into BENCHMARKS.md).
 """
 
 from __future__ import annotations
 
-import argparse
 import collections
+import sys
+from pathlib import Path
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import _harness  # noqa: E402
 
 from rumbo.errors import RumboError
 from rumbo.fit import make_calibrator
@@ -68,7 +73,8 @@ def offset_error(method: str, settings: dict, samples: np.ndarray, truth: np.nda
     return float(np.linalg.norm(fit.calibration_.hard_iron_offset - truth))
 
 
-def table(case: str, seeds: int, magnetometer: Magnetometer, radius: float, auto: bool) -> None:
+def column(case: str, seeds: int, magnetometer: Magnetometer, radius: float) -> dict[str, str]:
+    """One column of the table: each fit's RMS offset error (and refusals), and what auto chose."""
     errors: dict[str, list[float]] = collections.defaultdict(list)
     refused: collections.Counter = collections.Counter()
     chosen: collections.Counter = collections.Counter()
@@ -81,31 +87,36 @@ def table(case: str, seeds: int, magnetometer: Magnetometer, radius: float, auto
                 refused[name] += 1
             else:
                 errors[name].append(error)
-        if auto:
-            chosen[choose_method(recording.magnetometer, known_radius=radius).label] += 1
-    print(f"\n{case}: radius fixed at {radius:.3f} uT (true geometric-mean radius {true_radius(magnetometer):.3f} uT)")
-    print(f"  {'fit':26s} {'RMS offset error [uT]':>22s} {'refused':>8s}")
+        chosen[choose_method(recording.magnetometer, known_radius=radius).label] += 1
+    cells = {}
     for name in fits(radius):
         values = errors[name]
-        rms = f"{np.sqrt(np.mean(np.square(values))):.3f}" if values else "-"
-        print(f"  {name:26s} {rms:>22s} {refused[name]:>5d}/{seeds}")
-    if auto:
-        print("  --method auto chose: " + ", ".join(f"{label} ({count}/{seeds})" for label, count in chosen.items()))
+        rms = f"{np.sqrt(np.mean(np.square(values))):.3f} µT" if values else "—"
+        cells[name] = rms + (f", refused {refused[name]}/{seeds}" if refused[name] else "")
+    cells["`--method auto` chose"] = ", ".join(f"{label} {count}/{seeds}" for label, count in chosen.most_common())
+    return cells
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seeds", type=int, default=20)
+    parser = _harness.parser(__doc__)
+    parser.add_argument("--seeds", type=int, help="seeds (default 20; 2 with --check)")
     args = parser.parse_args()
-    print(f"{SAMPLES} samples in uT, 0.3 uT noise, field {FIELD_UT:.2f} uT; {args.seeds} seeds")
-    exact = sensor()
-    for case in ("vehicle", "sphere"):
-        table(case, args.seeds, exact, true_radius(exact), auto=True)
-    for gain_error in (0.01, 0.03):
-        off = sensor(gain_error)
-        print(f"\n--- gains {gain_error:.0%} high, radius fixed at the WMM magnitude itself ---", end="")
-        for case in ("vehicle", "sphere"):
-            table(case, args.seeds, off, FIELD_UT, auto=True)
+    seeds = args.seeds or (2 if args.check else 20)
+    with _harness.section(args, __file__, packages=("scipy",)):
+        exact = sensor()
+        columns = {
+            "vehicle": column("vehicle", seeds, exact, true_radius(exact)),
+            "sphere": column("sphere", seeds, exact, true_radius(exact)),
+        }
+        for gain_error in (0.01, 0.03):
+            columns[f"vehicle, gains +{gain_error:.0%}"] = column("vehicle", seeds, sensor(gain_error), FIELD_UT)
+        print(f"{SAMPLES} samples in µT, 0.3 µT noise, field {FIELD_UT:.2f} µT; RMS of the offset error over {seeds} "
+              "seeds. The radius is fixed at the sensor's true geometric-mean radius, or (gains columns) at the WMM "
+              "magnitude itself while the sensor's three gains are high by that share.\n")  # fmt: skip
+        print("| fit | " + " | ".join(columns) + " |")
+        print("| --- | " + " | ".join("---" for _ in columns) + " |")
+        for name in next(iter(columns.values())):
+            print(f"| {name} | " + " | ".join(cells[name] for cells in columns.values()) + " |")
 
 
 if __name__ == "__main__":

@@ -6,8 +6,9 @@ WebSocket streams every sample and the refits run), its process CPU time (user +
 requestAnimationFrame count over a window — still (the page draws only when something
 changes), spinning (both views redrawn every frame), and spinning while 200 samples/s arrive.
 
-Run: ``.venv/bin/python benchmarks/live.py`` (needs /usr/bin/chromium and the test extra).
-Prints a Markdown table for BENCHMARKS.md and writes build/live-benchmark.json.
+Run: ``.venv/bin/python benchmarks/live.py`` (needs /usr/bin/chromium and the test extra; about two
+minutes). Prints a Markdown table and writes build/live-benchmark.json; ``--write`` also puts the table
+in BENCHMARKS.md; ``--check`` runs 2 s windows and 2 000 points and writes nothing.
 """
 
 from __future__ import annotations
@@ -23,6 +24,8 @@ import time
 
 WINDOW_S = 25.0
 ROOT = pathlib.Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+import _harness  # noqa: E402
 
 
 def _start(*args: str, folder: str) -> tuple[subprocess.Popen, str]:
@@ -47,6 +50,13 @@ def _rate(page, key: str, seconds: float) -> float:
 
 
 def main() -> int:
+    args = _harness.parser(__doc__).parse_args()
+    with _harness.section(args, __file__, packages=("playwright", "starlette", "uvicorn")):
+        return measure(window_s=2.0 if args.check else WINDOW_S, points=2_000 if args.check else 20_000,
+                       save=not args.check)  # fmt: skip
+
+
+def measure(window_s: float, points: int, save: bool) -> int:
     from playwright.sync_api import sync_playwright
 
     results: dict[str, float] = {}
@@ -70,7 +80,7 @@ def main() -> int:
             page.wait_for_function("() => window.rumbo.count > 200", timeout=60_000)
             for phase in ("filling", "covered"):  # the first 25 s (coverage still poor), the next 25 s
                 cpu0, wall0, count0 = _cpu_s(process.pid), time.monotonic(), page.evaluate("window.rumbo.count")
-                time.sleep(WINDOW_S)
+                time.sleep(window_s)
                 cpu1, wall1, count1 = _cpu_s(process.pid), time.monotonic(), page.evaluate("window.rumbo.count")
                 results[f"server_cpu_{name}_{phase}"] = (cpu1 - cpu0) / (wall1 - wall0)
                 results[f"samples_per_s_{name}_{phase}"] = (count1 - count0) / (wall1 - wall0)
@@ -80,11 +90,11 @@ def main() -> int:
 
         # 2. the page with 20 000 points: 200 samples/s, the first 20 000 at 50x real time
         process, url = _start(
-            "--simulate", "--rate", "200", "--speed", "50", "--duration", "100", folder=f"{folder}/fps"
+            "--simulate", "--rate", "200", "--speed", "50", "--duration", str(points // 200), folder=f"{folder}/fps"
         )
         page.goto(url)
         page.wait_for_function(
-            "() => window.rumbo.count === 20000 && window.rumbo.fit.count === 20000", timeout=120_000
+            f"() => window.rumbo.count === {points} && window.rumbo.fit.count === {points}", timeout=120_000
         )
         time.sleep(1.0)
         results["points"] = page.evaluate("window.rumbo.count")
@@ -99,9 +109,10 @@ def main() -> int:
     results["renderer"] = "SwiftShader (software WebGL: this machine has no GPU)"
     results["cores"] = os.cpu_count()
     results["load_average_1min"] = os.getloadavg()[0]
-    out = ROOT / "build" / "live-benchmark.json"
-    out.parent.mkdir(exist_ok=True)
-    out.write_text(json.dumps(results, indent=2) + "\n")
+    if save:
+        out = ROOT / "build" / "live-benchmark.json"
+        out.parent.mkdir(exist_ok=True)
+        out.write_text(json.dumps(results, indent=2) + "\n")
     print("| measure | value | target |")
     print("| --- | --- | --- |")
     for name, what in (("replay", "a board's stream (replayed)"), ("simulate", "the simulator in the server")):

@@ -1,6 +1,7 @@
 """Report: what drawing costs next to fitting, side by side in one process.
 
-On the bundled demo sweep (3000 samples) and table run (450 samples), best of 3:
+On the bundled demo sweep (3000 samples) and table run (450 samples), 5 interleaved rounds (each
+round runs every step once; ratios per round, median and range):
 
 1. fit + assess only (what ``rumbo fit`` does);
 2. the report without a reference (4 figures);
@@ -10,13 +11,18 @@ On the bundled demo sweep (3000 samples) and table run (450 samples), best of 3:
 
 Ratios are the point; absolute times depend on the machine.
 
-Run: ``.venv/bin/python benchmarks/report_speed.py``.
+Run: ``.venv/bin/python benchmarks/report_speed.py`` (``--check``: 1 round; ``--write``: into BENCHMARKS.md).
 """
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
 import numpy as np
-from heading import best_of  # benchmarks/heading.py: the same best-of-N timer
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import _harness  # noqa: E402
 
 from rumbo import plot
 from rumbo.assess.quality import assess
@@ -27,28 +33,44 @@ from rumbo.seed_study import run_demo
 
 
 def main() -> None:
+    args = _harness.parser(__doc__).parse_args()
+    rounds = 1 if args.check else 5
+    with _harness.section(args, __file__, packages=("matplotlib",)):
+        measure(rounds)
+
+
+def measure(rounds: int) -> None:
     demo = run_demo()
     sweep, table = demo.sweep, demo.table
     fitted = calibrate(sweep)
-    build_report(sweep, fitted)  # warm up: imports matplotlib, fonts
+    calibration = demo.fits[0].calibration
+    big = np.tile(sweep.magnetometer, (10, 1))
 
     def fit_only():
         calibration = EllipsoidCalibrator().fit(sweep.magnetometer).calibration_
         assess(calibration, sweep.magnetometer)
 
-    fit_time = best_of(fit_only, 3)
-    plain = best_of(lambda: build_report(sweep, fitted), 3)
-    with_reference = best_of(lambda: build_report(sweep, fitted, reference=table), 3)
-    print(f"fit + assess                  {1e3 * fit_time:8.1f} ms   1.0x")
-    print(f"report, no reference          {1e3 * plain:8.1f} ms   {plain / fit_time:6.0f}x")
-    print(f"report with reference         {1e3 * with_reference:8.1f} ms   {with_reference / fit_time:6.0f}x")
-
-    calibration = demo.fits[0].calibration
-    big = np.tile(sweep.magnetometer, (10, 1))
-    thinned = best_of(lambda: plot.figure_png(plot.calibrated_sphere(big, calibration)), 3)
-    full = best_of(lambda: plot.figure_png(plot.calibrated_sphere(big, calibration, max_points=None)), 3)
-    print(f"3-D figure, {plot.MAX_POINTS} of {len(big)} samples {1e3 * thinned:8.1f} ms   1.0x")
-    print(f"3-D figure, all {len(big)} samples  {1e3 * full:8.1f} ms   {full / thinned:6.1f}x")
+    times = _harness.interleaved(
+        {
+            "fit + assess": fit_only,
+            "report, no reference (4 figures)": lambda: build_report(sweep, fitted),
+            "report with reference (8 figures)": lambda: build_report(sweep, fitted, reference=table),
+            f"one 3-D figure, {plot.MAX_POINTS} of {len(big)} samples drawn": lambda: plot.figure_png(
+                plot.calibrated_sphere(big, calibration)
+            ),
+            f"the same figure, all {len(big)} samples": lambda: plot.figure_png(
+                plot.calibrated_sphere(big, calibration, max_points=None)
+            ),
+        },
+        rounds,
+    )
+    names = list(times)
+    print(f"{rounds} interleaved rounds after a warm-up round; ratio per round, median (min–max):\n")
+    print("| step | time (median) | ÷ fit + assess | ÷ the thinned figure |\n| --- | ---: | ---: | ---: |")
+    for name in names:
+        by_fit = _harness.spread(_harness.ratios(times, name, names[0]))
+        by_figure = _harness.spread(_harness.ratios(times, name, names[3])) if name in names[3:] else ""
+        print(f"| {name} | {1e3 * float(np.median(times[name])):.1f} ms | {by_fit} | {by_figure} |")
 
 
 if __name__ == "__main__":

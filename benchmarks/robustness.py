@@ -12,26 +12,32 @@ fit, with Magneto's 2σ rejection, and with each robust loss, and prints the RMS
 seeds of the hard-iron offset error against the simulator's truth, in counts and as a
 ratio to the clean fit's.
 
-When ``../shared/data/broad`` is present it also fits BROAD's trials 32 and 33 (a real
+It also fits BROAD's trials 02, 32 and 33 in ``../shared/data/broad`` (required; a real
 magnet on the board for about a third of the recording; the sensor is factory-calibrated,
 so the undisturbed trials' offsets of under 1 µT are the reference) with the plain and
-robust ellipsoid and sphere, and with ``--method auto``.
+robust ellipsoid and sphere, and with ``--method auto``; a fit rumbo refuses (ALS finds trial 32 a
+hyperboloid) is shown as refused, with the reason.
 
-Run: ``.venv/bin/python benchmarks/robustness.py [--seeds N]``.
+Run: ``.venv/bin/python benchmarks/robustness.py [--seeds N]`` (``--check``: 2 seeds, every 64th BROAD
+sample; ``--write``: 20 seeds, every 4th sample, into BENCHMARKS.md).
 """
 
 from __future__ import annotations
 
-import argparse
+import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-from rumbo.fit import EllipsoidCalibrator, make_calibrator
-from rumbo.fit.select import choose_method
-from rumbo.sim import SEED_MAGNETOMETER, simulate_recording
-from rumbo.sim.faults import near_magnet, segment
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import _harness  # noqa: E402
+
+from rumbo.errors import RumboError  # noqa: E402
+from rumbo.fit import EllipsoidCalibrator, make_calibrator  # noqa: E402
+from rumbo.fit.select import choose_method  # noqa: E402
+from rumbo.sim import SEED_MAGNETOMETER, simulate_recording  # noqa: E402
+from rumbo.sim.faults import near_magnet, segment  # noqa: E402
 
 SAMPLES = 3000
 FRACTION = 0.10
@@ -65,19 +71,16 @@ def offset_error(settings: dict, samples: np.ndarray, truth: np.ndarray) -> tupl
     return float(np.linalg.norm(fit.calibration_.hard_iron_offset - truth)), fit.rejected_fraction_
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seeds", type=int, default=20)
-    args = parser.parse_args()
-    print(
-        f"{SAMPLES} samples of SEED_MAGNETOMETER (212 counts field, 2 counts noise); "
-        f"{FRACTION:.0%} of them with the field {DISTORTION:.0%} stronger; {args.seeds} seeds"
-    )
+def simulated(seeds: int) -> None:
+    print(f"{SAMPLES} samples of SEED_MAGNETOMETER (212 counts field, 2 counts noise), {FRACTION:.0%} of them with the "
+          f"field {DISTORTION:.0%} stronger; RMS of the hard-iron offset error over {seeds} seeds (× the clean fit's), "
+          "share of samples rejected, time per fit.\n")  # fmt: skip
+    columns = {}
     for case in ("scattered", "segment"):
         errors: dict[str, list[float]] = {"clean": []}
         rejected: dict[str, list[float]] = {}
         seconds: dict[str, float] = {}
-        for seed in range(args.seeds):
+        for seed in range(seeds):
             clean, disturbed = scenario(case, seed)
             truth = clean.truth.hard_iron_offset
             errors["clean"].append(offset_error({}, clean.magnetometer, truth)[0])
@@ -88,47 +91,63 @@ def main() -> None:
                 errors.setdefault(name, []).append(error)
                 rejected.setdefault(name, []).append(share)
         rms = {name: float(np.sqrt(np.mean(np.square(values)))) for name, values in errors.items()}
-        print(f"\ncase: {case}")
-        print(f"{'fit':18} {'offset error RMS':>17} {'x clean':>8} {'rejected':>9} {'time/fit':>9}")
+        cells = {}
         for name, value in rms.items():
-            share = f"{np.mean(rejected[name]):.1%}" if name in rejected else ""
-            cost = f"{1e3 * seconds[name] / args.seeds:.1f} ms" if name in seconds else ""
-            print(f"{name:18} {value:14.3f} ct {value / rms['clean']:8.2f} {share:>9} {cost:>9}")
+            cell = f"{value:.3f} counts ({value / rms['clean']:.2f}×)"
+            if name in rejected:
+                cell += f", {np.mean(rejected[name]):.1%} rejected, {1e3 * seconds[name] / seeds:.1f} ms"
+            cells[name] = cell
+        columns[case] = cells
+    print("| fit | scattered through a full sweep | one segment of a tumbled log |\n| --- | --- | --- |")
+    for name in columns["scattered"]:
+        label = "clean log, plain fit" if name == "clean" else f"disturbed, {name}"
+        print(f"| {label} | {columns['scattered'][name]} | {columns['segment'][name]} |")
 
 
-BROAD = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "broad"
+def main() -> None:
+    parser = _harness.parser(__doc__)
+    parser.add_argument("--seeds", type=int, help="seeds (default 20; 2 with --check)")
+    args = parser.parse_args()
+    data = _harness.shared_data("broad")
+    with _harness.section(args, __file__, packages=("scipy",)):
+        simulated(args.seeds or (2 if args.check else 20))
+        broad(data, 64 if args.check else 4)
+
+
 TRIALS = ("02_undisturbed_slow_rotation_B", "32_disturbed_attached_magnet_1cm", "33_disturbed_attached_magnet_2cm")
 
 
-def broad() -> None:
+def _offset(method: str, robust: str | None, samples: np.ndarray) -> str:
     try:
-        import h5py
-    except ImportError:
-        print("\nBROAD: h5py not installed (pip install h5py); skipped")
-        return
-    if not BROAD.is_dir():
-        print(f"\nBROAD: {BROAD} not found; skipped")
-        return
-    print("\nBROAD (real logs, µT): |offset| of each fit; the undisturbed trial 02 gives the reference")
-    print(f"{'trial':34} {'ellipsoid':>10} {'robust ell.':>12} {'sphere':>8} {'robust sph.':>12} {'auto+robust':>12}")
+        fit = make_calibrator(method, robust=robust, raw_units="uT").fit(samples)
+    except RumboError as refused:
+        return f"refused ({type(refused).__name__})"
+    return f"{np.linalg.norm(fit.calibration_.hard_iron_offset):.2f}"
+
+
+def broad(folder: Path, every: int) -> None:
+    import h5py
+
+    print(f"\nBROAD (real logs, factory-calibrated sensor; |offset| in µT, every {every}th sample; the undisturbed "
+          "trial 02 gives the reference):\n")  # fmt: skip
+    print("| trial | ellipsoid | robust ellipsoid | sphere | robust sphere | auto + robust |")
+    print("| --- | --- | --- | --- | --- | --- |")
     for trial in TRIALS:
-        with h5py.File(BROAD / f"{trial}.hdf5", "r") as f:
-            samples = f["imu_mag"][::4]
-        row = []
-        for method, robust in (
-            ("ellipsoid", None),
-            ("ellipsoid", "biweight"),
-            ("sphere", None),
-            ("sphere", "biweight"),
-        ):
-            fit = make_calibrator(method, robust=robust, raw_units="uT").fit(samples)
-            row.append(f"{np.linalg.norm(fit.calibration_.hard_iron_offset):.2f}")
+        with h5py.File(folder / f"{trial}.hdf5", "r") as f:
+            samples = f["imu_mag"][::every]
+        row = [
+            _offset(method, robust, samples)
+            for method, robust in (
+                ("ellipsoid", None),
+                ("ellipsoid", "biweight"),
+                ("sphere", None),
+                ("sphere", "biweight"),
+            )
+        ]
         choice = choose_method(samples, robust="biweight")
-        fit = make_calibrator(choice.method, robust="biweight", raw_units="uT").fit(samples)
-        row.append(f"{np.linalg.norm(fit.calibration_.hard_iron_offset):.2f} ({choice.method})")
-        print(f"{trial:34} {row[0]:>10} {row[1]:>12} {row[2]:>8} {row[3]:>12} {row[4]:>12}")
+        row.append(f"{_offset(choice.method, 'biweight', samples)} ({choice.method})")
+        print(f"| {trial} | " + " | ".join(row) + " |")
 
 
 if __name__ == "__main__":
     main()
-    broad()

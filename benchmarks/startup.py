@@ -1,21 +1,21 @@
 """Start-up: ``rumbo --version`` and ``rumbo fit`` on 300 samples beside ``python -c pass``
 (and ``import numpy``, the floor of any command that computes).
 
-Each command is a fresh interpreter (a subprocess), run round-robin, best of ``REPEATS``,
-so the three are timed under the same machine load; the table gives each time and its
-ratio to ``python -c pass`` (the interpreter's own start-up), then what the issue's
-targets (``rumbo --version`` ≤ 0.3 s, ``rumbo fit`` on 300 samples ≤ 0.8 s) say.
+Each command is a fresh interpreter (a subprocess), run round-robin, ``REPEATS`` rounds,
+so they are timed under the same machine load; the table gives each one's best and median
+time, its ratio to ``python -c pass`` (the interpreter's own start-up) per round (median and
+range), then what the issue's targets (``rumbo --version`` ≤ 0.3 s, ``rumbo fit`` on 300
+samples ≤ 0.8 s, absolute times: read them with the load average) say of the best time.
 
 ``--baseline PYTHON`` also times both rumbo commands with another installation's
 interpreter (e.g. a checkout before this change), in the same round-robin.
 
-Run: ``.venv/bin/python benchmarks/startup.py [--repeats N] [--baseline PYTHON]``.
+Run: ``.venv/bin/python benchmarks/startup.py [--repeats N] [--baseline PYTHON]`` (``--check``: 2 rounds;
+``--write``: into BENCHMARKS.md).
 """
 
 from __future__ import annotations
 
-import argparse
-import os
 import subprocess
 import sys
 import tempfile
@@ -23,6 +23,9 @@ import time
 from pathlib import Path
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import _harness  # noqa: E402
 
 REPEATS = 10
 TARGETS = {"`rumbo --version`": 0.3, "`rumbo fit` on 300 samples": 0.8}
@@ -56,23 +59,25 @@ def main(repeats: int = REPEATS, baseline: str | None = None) -> None:
             if python is not None:
                 commands[f"`rumbo --version`{label}"] = [python, "-m", "rumbo.cli", "--version"]
                 commands[f"`rumbo fit` on 300 samples{label}"] = [python, "-m", "rumbo.cli", "fit", str(log), "--quiet"]
-        best = dict.fromkeys(commands, np.inf)
+        times: dict[str, list[float]] = {name: [] for name in commands}
         for _ in range(repeats):
             for name, command in commands.items():
-                best[name] = min(best[name], _seconds(command))
-    floor = best["`python -c pass`"]
-    print(f"{os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f}, best of {repeats}\n")
-    print("| command | time [s] | ÷ `python -c pass` | target [s] |")
-    print("| --- | ---: | ---: | ---: |")
-    for name, seconds in best.items():
+                times[name].append(_seconds(command))
+    print(f"{repeats} rounds, round-robin:\n")
+    print("| command | best [s] | median [s] | ÷ `python -c pass` per round | target [s], of the best |")
+    print("| --- | ---: | ---: | ---: | ---: |")
+    for name, seconds in times.items():
+        best = min(seconds)
         target = TARGETS.get(name)
-        verdict = "" if target is None else f"{target:g} ({'met' if seconds <= target else 'missed'})"
-        print(f"| {name} | {seconds:.3f} | {seconds / floor:.1f} | {verdict} |")
+        verdict = "" if target is None else f"{target:g} ({'met' if best <= target else 'missed'})"
+        ratio = _harness.spread(_harness.ratios(times, name, "`python -c pass`"))
+        print(f"| {name} | {best:.3f} | {float(np.median(seconds)):.3f} | {ratio} | {verdict} |")
 
 
 if __name__ == "__main__":
-    options = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    options.add_argument("--repeats", type=int, default=REPEATS)
+    options = _harness.parser(__doc__)
+    options.add_argument("--repeats", type=int, help=f"rounds (default {REPEATS}; 2 with --check)")
     options.add_argument("--baseline", metavar="PYTHON", help="another installation's interpreter to time beside")
     arguments = options.parse_args()
-    main(arguments.repeats, arguments.baseline)
+    with _harness.section(arguments, __file__):
+        main(arguments.repeats or (2 if arguments.check else REPEATS), arguments.baseline)

@@ -15,35 +15,38 @@
 3. ``rumbo fit`` on a 10⁷-row CSV end to end (a subprocess) against pyarrow alone parsing
    the file (a subprocess too), with each one's peak resident memory (``os.wait4``).
 
-Methods are timed round-robin (each repeat runs every method once), best of the repeats,
-so load on the shared machine falls on all of them alike. Read the ratios.
+Methods are timed round-robin (each round runs every method once, after one untimed warm-up
+round), so load on the shared machine falls on all of them alike; every ratio is taken within a
+round and reported as the median and range over the rounds (at least 5), times as the median.
+Every peer gets the same array (the same simulated samples, float64, N×3, C order), in the same
+process, on the same core count.
 
-Run: ``make bench`` (installs ``.[bench]``), or ``python benchmarks/suite.py --help``.
+Run: ``make bench`` (installs ``.[bench]``), or ``python benchmarks/suite.py --help``; ``--check``
+runs every section at 10³ samples / 10⁴ rows, 2 rounds; ``--write`` (optionally with ``--only``)
+rewrites BENCHMARKS.md's sections ``benchmarks/suite.py#fit``, ``#heading`` and ``#csv``.
 """
 
 from __future__ import annotations
 
-import argparse
 import contextlib
-import datetime
-import os
-import platform
 import subprocess
 import sys
 import tempfile
-import time
 import warnings
 from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
-from rumbo import EllipsoidCalibrator
-from rumbo import heading as heading_module
-from rumbo.conventions import wrap_heading
-from rumbo.fit import accumulate
-from rumbo.orientation.heading import tilt_compensated
-from rumbo.sim import Accelerometer, Magnetometer, simulate_recording
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import _harness  # noqa: E402
+
+from rumbo import EllipsoidCalibrator  # noqa: E402
+from rumbo import heading as heading_module  # noqa: E402
+from rumbo.conventions import wrap_heading  # noqa: E402
+from rumbo.fit import accumulate  # noqa: E402
+from rumbo.orientation.heading import tilt_compensated  # noqa: E402
+from rumbo.sim import Accelerometer, Magnetometer, simulate_recording  # noqa: E402
 
 SENSOR = Magnetometer(hard_iron=(33.0, -120.0, 5.0), scale=(1.0, 1.04, 0.885), gain=9.2, noise=2.0, quantise=True)
 #: A peer slower than this (seconds per fit) is not run at the next, 10× larger, size.
@@ -127,15 +130,24 @@ def peer_fits() -> tuple[dict[str, Fit], dict[str, str]]:
 # ---- timing and accuracy -------------------------------------------------------------------
 
 
-def best_times(functions: dict[str, Callable[[], object]], repeat: int) -> dict[str, float]:
-    """Best of ``repeat`` runs of each function, run round-robin."""
-    times = {name: np.inf for name in functions}
-    for _ in range(repeat):
-        for name, function in functions.items():
-            start = time.perf_counter()
-            function()
-            times[name] = min(times[name], time.perf_counter() - start)
-    return times
+#: Rounds of every timing (ratios: median and range over them); --check sets 2.
+ROUNDS = 5
+
+
+def round_times(functions: dict[str, Callable[[], object]], rounds: int | None = None) -> dict[str, list[float]]:
+    """Seconds of each function in each of the rounds, run round-robin after a warm-up round."""
+    return _harness.interleaved(functions, ROUNDS if rounds is None else rounds)
+
+
+def median(values: list[float]) -> float:
+    return float(np.median(values))
+
+
+def ratio(times: dict[str, list[float]], name: str, base: str, scale: float = 1.0, digits: int = 3) -> str:
+    """Per-round ratio of ``name`` to ``base``: ``median (min–max)``."""
+    values = np.array(_harness.ratios(times, name, base, scale))
+    fmt = lambda v: f"{v:.{digits}g}"
+    return f"{fmt(np.median(values))} ({fmt(values.min())}–{fmt(values.max())})"
 
 
 class Truth:
@@ -164,8 +176,8 @@ def rms_degrees(difference: np.ndarray) -> float:
     return float(np.sqrt(np.nanmean(wrapped**2)))
 
 
-def repeats_for(n: int) -> int:
-    return 20 if n <= 10**4 else 7 if n <= 10**5 else 5 if n <= 10**6 else 2
+def rounds_for(n: int) -> int:
+    return max(ROUNDS, 20 if n <= 10**4 else 7 if n <= 10**5 else ROUNDS)
 
 
 def milliseconds(seconds: float) -> str:
@@ -175,46 +187,52 @@ def milliseconds(seconds: float) -> str:
 # ---- 1. the fit ----------------------------------------------------------------------------
 
 
-def fit_section(sizes: list[int], truth: Truth) -> dict[str, float]:
+def fit_section(sizes: list[int], truth: Truth) -> list[tuple[str, str, str]]:
     peers, missing = peer_fits()
     fits: dict[str, Fit] = {"rumbo": rumbo_fit, "rumbo numpy path": rumbo_numpy_fit, "numpy Li–Griffiths": li_griffiths}
     fits.update(peers)
     capped: dict[str, int] = {}
-    print("## Ellipsoid fit: time, ratio to rumbo, accuracy on the same data\n")
+    print("Ellipsoid fit: median time; ÷ rumbo per round, median (min–max) over the rounds; accuracy on the same "
+          "data. Every fit gets the same N×3 float64 array.\n")  # fmt: skip
     for name, reason in missing.items():
         print(f"- {name}: skipped, {reason}")
-    print("| N | method | time | ÷ rumbo | radial error [%] | offset error [counts] | heading RMS [°] |")
-    print("| ---: | --- | ---: | ---: | ---: | ---: | ---: |")
-    targets: dict[str, float] = {}
+    print("| N | rounds | method | time | ÷ rumbo | radial error [%] | offset error [counts] | heading RMS [°] |")
+    print("| ---: | ---: | --- | ---: | ---: | ---: | ---: | ---: |")
+    targets: list[tuple[str, str, str]] = []
     for n in sizes:
         x = simulate_recording(SENSOR, n=n, seed=1).magnetometer
         active = {name: fit for name, fit in fits.items() if name not in capped}
         calls = {name: (lambda fit=fit, x=x: fit(x)) for name, fit in active.items()}
         calls["numpy sum"] = lambda x=x: x.sum()
-        times = best_times(calls, repeats_for(n))
-        print(f"| {n:.0e} | numpy `x.sum()` (memory floor) | {milliseconds(times['numpy sum'])} | "
-              f"{times['numpy sum'] / times['rumbo']:.3f} | | | |")  # fmt: skip
+        rounds = rounds_for(n)
+        times = round_times(calls, rounds)
+        print(f"| {n:.0e} | {rounds} | numpy `x.sum()` (memory floor) | {milliseconds(median(times['numpy sum']))} | "
+              f"{ratio(times, 'numpy sum', 'rumbo')} | | | |")  # fmt: skip
         results = {}
         for name, fit in active.items():
             results[name] = fit(x)
             radial, offset, heading = truth.score(*results[name])
-            print(f"| {n:.0e} | {name} | {milliseconds(times[name])} | {times[name] / times['rumbo']:.2f} | "
+            print(f"| {n:.0e} | {rounds} | {name} | {milliseconds(median(times[name]))} | {ratio(times, name, 'rumbo')} | "
                   f"{radial:.4f} | {offset:.4f} | {heading:.4f} |")  # fmt: skip
-            if times[name] > PEER_BUDGET_S and name not in ("rumbo", "rumbo numpy path"):
+            if median(times[name]) > PEER_BUDGET_S and name not in ("rumbo", "rumbo numpy path"):
                 capped[name] = n
-        if n == 10**6:
-            peer_times = [times[name] for name in peers if name in times]
-            targets.update(
-                rumbo_over_sum=times["rumbo"] / times["numpy sum"],
-                fastest_peer_over_rumbo=min(peer_times) / times["rumbo"] if peer_times else np.nan,
-                baseline_over_rumbo=times["numpy Li–Griffiths"] / times["rumbo"],
-                numpy_path_over_rumbo=times["rumbo numpy path"] / times["rumbo"],
-                centre_change=float(np.abs(results["rumbo"][0] - results["rumbo numpy path"][0]).max()),
-                matrix_change=float(np.abs(results["rumbo"][1] / results["rumbo numpy path"][1] - 1.0).max()),
-            )
+        if n == max(sizes):
+            fastest = min((name for name in peers if name in times), key=lambda name: median(times[name]), default=None)
+            targets += [
+                (f"fit {n:.0e}: rumbo ÷ numpy summing the array", ratio(times, "rumbo", "numpy sum"), "≤ 5 (stretch 2)"),
+                (f"fit {n:.0e}: numpy Li–Griffiths ÷ rumbo", ratio(times, "numpy Li–Griffiths", "rumbo"), ""),
+                (f"fit {n:.0e}: rumbo numpy path ÷ rumbo", ratio(times, "rumbo numpy path", "rumbo"), ""),
+                (f"fit {n:.0e}: offset change vs the numpy path [counts]",
+                 f"{float(np.abs(results['rumbo'][0] - results['rumbo numpy path'][0]).max()):.2g}", "equal accuracy"),
+                (f"fit {n:.0e}: largest relative change of K vs the numpy path",
+                 f"{float(np.abs(results['rumbo'][1] / results['rumbo numpy path'][1] - 1.0).max()):.2g}", "equal accuracy"),
+            ]  # fmt: skip
+            if fastest is not None:
+                targets.append(
+                    (f"fit {n:.0e}: fastest peer ({fastest}) ÷ rumbo", ratio(times, fastest, "rumbo"), "≥ 10")
+                )
     for name, n in capped.items():
         print(f"\n{name}: took over {PEER_BUDGET_S:g} s at N = {n:.0e}, not run at larger N.")
-    print()
     return targets
 
 
@@ -271,26 +289,29 @@ def heading_section(n: int) -> dict[str, float]:
         count = PER_SAMPLE_N if short else n
         methods[name] = lambda peer=peer, count=count: peer(a[:count], m[:count])
         scale[name] = n / count
-    times = best_times({**methods, "floor": lambda: (a.sum(), m.sum())}, repeats_for(n))
-    print(f"## Tilt-compensated heading, N = {n:.0e} (vehicle attitudes, tilts up to 30°)\n")
+    rounds = rounds_for(n)
+    times = round_times({**methods, "floor": lambda: (a.sum(), m.sum())}, rounds)
+    print(f"Tilt-compensated heading, N = {n:.0e} (vehicle attitudes, tilts up to 30°), {rounds} rounds; every method "
+          "gets the same float64 arrays.\n")  # fmt: skip
     for name, reason in missing.items():
         print(f"- {name}: skipped, {reason}")
     print("| method | time | ÷ rumbo | RMS vs true heading [°] | RMS vs rumbo [°] |")
     print("| --- | ---: | ---: | ---: | ---: |")
-    base = times["rumbo `tilt_compensated`"]
-    print(
-        f"| numpy reading the six input columns once | {milliseconds(times['floor'])} | {times['floor'] / base:.3f} | | |"
-    )
+    base = "rumbo `tilt_compensated`"
+    print(f"| numpy reading the six input columns once | {milliseconds(median(times['floor']))} | "
+          f"{ratio(times, 'floor', base)} | | |")  # fmt: skip
     reference = tilt_compensated(a, m)
     for name, method in methods.items():
         got = method()
-        t = times[name] * scale.get(name, 1.0)
-        note = f" (×{scale[name]:g} from {PER_SAMPLE_N:.0e})" if scale.get(name, 1.0) > 1 else ""
+        factor = scale.get(name, 1.0)
+        note = f" (×{factor:g} from {PER_SAMPLE_N:.0e})" if factor > 1 else ""
         rows = len(got)
-        print(f"| {name} | {milliseconds(t)}{note} | {t / base:.2f} | {rms_degrees(got - true[:rows]):.4f} | "
-              f"{rms_degrees(got - reference[:rows]):.2e} |")  # fmt: skip
-    print()
-    return {"heading_over_floor": base / times["floor"], "numpy_heading_over_rumbo": times["rumbo numpy path"] / base}
+        print(f"| {name} | {milliseconds(median(times[name]) * factor)}{note} | {ratio(times, name, base, factor)} | "
+              f"{rms_degrees(got - true[:rows]):.4f} | {rms_degrees(got - reference[:rows]):.2e} |")  # fmt: skip
+    return [
+        (f"heading {n:.0e}: rumbo ÷ reading the six columns", ratio(times, base, "floor"), "≤ 3"),
+        (f"heading {n:.0e}: rumbo numpy path ÷ rumbo", ratio(times, "rumbo numpy path", base), ""),
+    ]
 
 
 # ---- 3. rumbo fit on a CSV -----------------------------------------------------------------
@@ -322,7 +343,13 @@ def run_measured(command: list[str]) -> tuple[float, float]:
     return float(elapsed), float(peak_kb) / 1024.0  # ru_maxrss is in kB on Linux
 
 
-def csv_section(rows: int, repeat: int = 3) -> dict[str, float]:
+def csv_section(rows: int, rounds: int | None = None) -> list[tuple[str, str, str]]:
+    import pyarrow.csv as pacsv
+
+    from rumbo.fit.accumulate import MomentAccumulator
+    from rumbo.io.stream import BACKEND, stream_csv
+
+    rounds = ROUNDS if rounds is None else rounds
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / "log.csv"
         write_csv(path, rows)
@@ -332,79 +359,74 @@ def csv_section(rows: int, repeat: int = 3) -> dict[str, float]:
             "pyarrow `read_csv` alone": [sys.executable, "-c", "import sys, pyarrow.csv; pyarrow.csv.read_csv(sys.argv[1])", str(path)],
             "python `import rumbo.cli` (start-up)": [sys.executable, "-c", "import rumbo.cli"],
         }  # fmt: skip
-        best = {name: (np.inf, 0.0) for name in commands}
-        for _ in range(repeat):
+        for command in commands.values():  # warm-up round: the page cache, the interpreter's bytecode
+            run_measured(command)
+        measured = {name: [] for name in commands}
+        for _ in range(rounds):
             for name, command in commands.items():
-                elapsed, peak = run_measured(command)
-                best[name] = (min(best[name][0], elapsed), max(best[name][1], peak))
-        import pyarrow.csv as pacsv
-
-        from rumbo.io.stream import stream_csv
-
-        inside = best_times({"stream": lambda: stream_csv([str(path)]), "arrow": lambda: pacsv.read_csv(path)}, repeat)
-    print(f"## `rumbo fit` on a CSV of {rows:.0e} rows (t, mx, my, mz; {size / 2**20:.0f} MiB), subprocesses\n")
-    print("| command | time | ÷ pyarrow | peak RSS [MB] |")
+                measured[name].append(run_measured(command))
+        inside = round_times(
+            {
+                "stream": lambda: stream_csv([str(path)], summary=MomentAccumulator),
+                "arrow": lambda: pacsv.read_csv(path),
+            },
+            rounds,
+        )
+    times = {name: [elapsed for elapsed, _ in values] for name, values in measured.items()}
+    arrow = "pyarrow `read_csv` alone"
+    print(f"`rumbo fit` on a CSV of {rows:.0e} rows (t, mx, my, mz; {size / 2**20:.0f} MiB; streamed with the "
+          f"{BACKEND} reader), each command in its own subprocess, {rounds} rounds round-robin after a warm-up "
+          "round; peak resident memory from `getrusage(RUSAGE_CHILDREN)` of a small launcher.\n")  # fmt: skip
+    print("| command | time (median) | ÷ pyarrow per round | peak RSS [MB], largest |")
     print("| --- | ---: | ---: | ---: |")
-    arrow = best["pyarrow `read_csv` alone"][0]
-    for name, (elapsed, peak) in best.items():
-        print(f"| {name} | {milliseconds(elapsed)} | {elapsed / arrow:.2f} | {peak:.0f} |")
+    for name, values in measured.items():
+        print(f"| {name} | {milliseconds(median(times[name]))} | {ratio(times, name, arrow)} | "
+              f"{max(peak for _, peak in values):.0f} |")  # fmt: skip
     print(f"\nIn one process, without start-up: `rumbo.io.stream.stream_csv` (moments of every row and the thinned "
-          f"copy) {milliseconds(inside['stream'])}, pyarrow `read_csv` {milliseconds(inside['arrow'])}: "
-          f"{inside['stream'] / inside['arrow']:.2f}×.\n")  # fmt: skip
-    rumbo_time, rumbo_peak = best["`rumbo fit LOG --json --quiet`"]
-    return {
-        "csv_over_pyarrow": rumbo_time / arrow,
-        "csv_peak_mb": rumbo_peak,
-        "stream_over_arrow": inside["stream"] / inside["arrow"],
-    }
+          f"copy) {milliseconds(median(inside['stream']))}, pyarrow `read_csv` {milliseconds(median(inside['arrow']))}: "
+          f"{ratio(inside, 'stream', 'arrow')}×.")  # fmt: skip
+    rumbo = "`rumbo fit LOG --json --quiet`"
+    return [
+        (f"rumbo fit CSV {rows:.0e} rows: rumbo ÷ pyarrow", ratio(times, rumbo, arrow), "≤ 1.3"),
+        (f"rumbo fit CSV {rows:.0e} rows: peak RSS [MB]", f"{max(peak for _, peak in measured[rumbo]):.0f}", "< 300"),
+        ("CSV in one process: stream_csv ÷ pyarrow read_csv", ratio(inside, "stream", "arrow"), ""),
+    ]
 
 
 # ---- the run -------------------------------------------------------------------------------
 
 
+def targets_table(targets: list[tuple[str, str, str]]) -> None:
+    print("\n| measure | median (min–max) | target |\n| --- | ---: | --- |")
+    for label, value, goal in targets:
+        print(f"| {label} | {value} | {goal} |")
+
+
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    global ROUNDS
+    parser = _harness.parser(__doc__)
     parser.add_argument("--max-n", type=float, default=1e7, help="largest fit size (default 1e7)")
     parser.add_argument("--heading-n", type=float, default=1e6, help="heading samples (default 1e6)")
     parser.add_argument("--csv-rows", type=float, default=1e7, help="rows of the CSV for rumbo fit (default 1e7)")
     parser.add_argument("--only", choices=("fit", "heading", "csv"), nargs="+", help="run these sections only")
     args = parser.parse_args(argv)
-    run = set(args.only or ("fit", "heading", "csv"))
-    import numpy  # noqa: F401  (versions below)
-    import scipy
-
-    print(f"{datetime.date.today()}: {platform.machine()} {os.cpu_count()} cores ({platform.processor() or 'cpu'}), "
-          f"Python {platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}, "
-          f"rumbo kernel: {accumulate.KERNEL}\n")  # fmt: skip
+    if args.check:
+        args.max_n, args.heading_n, args.csv_rows, ROUNDS = 1e3, 1e4, 1e4, 2
+    run = [part for part in ("fit", "heading", "csv") if part in (args.only or ("fit", "heading", "csv"))]
+    packages = ("scipy", "pyarrow", "magcal", "circuitpython-mag-cal", "ahrs", "imufusion")
+    note = f"rumbo's compiled kernel: {accumulate.KERNEL}."
     sizes = [10**k for k in range(3, 8) if 10**k <= args.max_n]
-    targets: dict[str, float] = {}
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # peers' complex-eigenvalue casts; rumbo's notes
-        if "fit" in run:
-            targets.update(fit_section(sizes, Truth()))
-        if "heading" in run:
-            targets.update(heading_section(int(args.heading_n)))
-    if "csv" in run:
-        targets.update(csv_section(int(args.csv_rows)))
-    print("## The issue's targets\n")
-    goals = [
-        ("fit 1e6: rumbo ÷ numpy sum", "rumbo_over_sum", "<= 5 (stretch 2)"),
-        ("fit 1e6: fastest peer ÷ rumbo", "fastest_peer_over_rumbo", ">= 10"),
-        ("fit 1e6: numpy Li–Griffiths ÷ rumbo", "baseline_over_rumbo", ""),
-        ("fit 1e6: rumbo numpy path ÷ rumbo", "numpy_path_over_rumbo", ""),
-        ("fit 1e6: offset change vs the numpy path [counts]", "centre_change", "equal accuracy"),
-        ("fit 1e6: largest relative change of K vs the numpy path", "matrix_change", "equal accuracy"),
-        ("heading 1e6: rumbo ÷ reading six columns", "heading_over_floor", "<= 3"),
-        ("heading 1e6: rumbo numpy path ÷ rumbo", "numpy_heading_over_rumbo", ""),
-        ("rumbo fit CSV: rumbo ÷ pyarrow", "csv_over_pyarrow", "<= 1.5"),
-        ("rumbo fit CSV: peak RSS [MB]", "csv_peak_mb", "< 300"),
-        ("CSV in one process: stream_csv ÷ pyarrow read_csv", "stream_over_arrow", ""),
-    ]
-    print("| measure | value | target |")
-    print("| --- | ---: | --- |")
-    for label, key, goal in goals:
-        if key in targets:
-            print(f"| {label} | {targets[key]:.3g} | {goal} |")
+    for part in run:
+        with _harness.section(args, __file__, part=part, packages=packages, note=note):
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # peers' complex-eigenvalue casts; rumbo's notes
+                if part == "fit":
+                    targets = fit_section(sizes, Truth())
+                elif part == "heading":
+                    targets = heading_section(int(args.heading_n))
+                else:
+                    targets = csv_section(int(args.csv_rows))
+            targets_table(targets)
 
 
 if __name__ == "__main__":
