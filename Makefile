@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test quick live-test lint format fuzz bench venv clean data images vectors c-test c-bench firmware arduino
+.PHONY: demo test quick live-test lint format fuzz bench bench-check bench-write venv clean data images vectors c-test c-bench firmware arduino
 
 $(STAMP): pyproject.toml setup.py src/rumbo/_kernels.c
 	$(PYTHON) -m venv $(VENV)
@@ -102,10 +102,25 @@ c-bench: $(STAMP)
 vectors: $(STAMP)
 	$(BIN)/python tools/make_vectors.py
 
-# The performance benchmark beside the peers (benchmarks/suite.py; results in BENCHMARKS.md).
-bench: $(STAMP)
+# The performance benchmark beside the peers (benchmarks/suite.py; prints its tables, writes nothing).
+BENCH_STAMP := $(VENV)/.bench-installed
+$(BENCH_STAMP): $(STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[bench]'
+	touch $(BENCH_STAMP)
+
+bench: $(BENCH_STAMP)
 	$(BIN)/python benchmarks/suite.py
+
+# Every benchmarks/*.py not starting with _ run end to end at its smallest size (--check: numbers not
+# judged, nothing written); one that crashes or lacks data it needs (../shared/data) fails. About 3 minutes
+# on 2 cores (benchmarks/README.md). .ci/run runs it after the tests.
+bench-check: $(BENCH_STAMP)
+	$(BIN)/python benchmarks/_run_all.py --check
+
+# Every benchmark at full size, each rewriting its section of BENCHMARKS.md (--write). Hours: run it on
+# an idle machine, then re-quote README.md's numbers where tests/test_benchmarks.py says they moved.
+bench-write: $(BENCH_STAMP)
+	$(BIN)/python benchmarks/_run_all.py --write
 
 # Regenerate the bundled demo recording (a test checks the shipped file matches).
 data: $(STAMP)

@@ -1,5 +1,6 @@
-"""Shared fixtures: a seeded random generator and access to ../shared/data (skipped when absent);
-and the slow tier: the modules ``make quick`` leaves to ``make test``."""
+"""Shared fixtures: a seeded random generator and access to ../shared/data (skipped when absent, failed
+instead under ``RUMBO_REQUIRE_SHARED_DATA=1``, which .ci/run sets when the folder is there); and the slow
+tier: the modules ``make quick`` leaves to ``make test``."""
 
 from __future__ import annotations
 
@@ -26,16 +27,24 @@ def rng() -> np.random.Generator:
     return np.random.default_rng(20121)
 
 
+def shared_data_required() -> bool:
+    """Whether a missing or unreadable file of ../shared/data fails the test (CI with the folder there)."""
+    return os.environ.get("RUMBO_REQUIRE_SHARED_DATA") == "1"
+
+
 @pytest.fixture
 def shared_data():
-    """Return a function giving the path of a file under ../shared/data, or skip the test."""
+    """Return a function giving the path of a file under ../shared/data, or skip the test (fail it under
+    RUMBO_REQUIRE_SHARED_DATA=1: the folder is there, so a missing or unreadable file is an error)."""
 
     def locate(*parts: str) -> Path:
         path = shared_data_dir().joinpath(*parts)
-        if not path.exists():
-            pytest.skip(
-                f"shared recording {'/'.join(parts)} not found at {path} (only present in the development setup)"
-            )
+        readable = path.exists() and os.access(path, os.R_OK)
+        if not readable:
+            reason = f"shared recording {'/'.join(parts)} not found or unreadable at {path}"
+            if shared_data_required():
+                pytest.fail(f"{reason} (RUMBO_REQUIRE_SHARED_DATA=1: the data folder is required here)")
+            pytest.skip(f"{reason} (only present in the development setup)")
         return path
 
     return locate
