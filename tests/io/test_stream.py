@@ -164,6 +164,32 @@ def test_streamed_fit_equals_the_whole_file_fit(tmp_path, capsys, monkeypatch, m
             assert got[key] == value, key
 
 
+@pytest.mark.skipif(not stream._use_pyarrow, reason="pyarrow is not installed: one reader only")
+def test_both_readers_give_the_same_calibration(tmp_path, capsys, monkeypatch):
+    """pyarrow's streaming reader and the numpy fallback read the same rows into the same moments (the
+    same accumulator, chunk by chunk; only the chunk boundaries differ), so `rumbo fit` reports the same
+    calibration and quality from either, to the last digits the sums' order can move."""
+    path = write_log(tmp_path / "log.csv", 30_000, seed=4)
+    monkeypatch.setattr(loading, "STREAM_BYTES", 0)
+    documents = {}
+    for reader in ("pyarrow", "numpy"):
+        monkeypatch.setattr(stream, "_use_pyarrow", reader == "pyarrow")
+        status, out, err = fit_json([path], capsys)
+        assert status == 0, err
+        documents[reader] = json.loads(out)
+        assert documents[reader]["streamed"]["reader"] == reader
+    arrow, numpy_ = documents["pyarrow"], documents["numpy"]
+    assert np.allclose(arrow["hard_iron_offset"], numpy_["hard_iron_offset"], rtol=0, atol=1e-9)
+    assert np.allclose(arrow["soft_iron_matrix"], numpy_["soft_iron_matrix"], rtol=1e-10)
+    got, expected = flat(arrow["quality"]), flat(numpy_["quality"])
+    assert got.keys() == expected.keys()
+    for key, value in expected.items():
+        if isinstance(value, float):
+            assert got[key] == pytest.approx(value, rel=1e-9, abs=1e-12), key
+        else:
+            assert got[key] == value, key
+
+
 def flat(document, prefix=""):
     """Nested JSON as {path: value} with numbers as floats (strings kept)."""
     if isinstance(document, dict):

@@ -215,8 +215,10 @@ def _file_chunks(
 
     def chunks() -> Iterator[np.ndarray]:
         for table, done in make(path, delimiter, header is not None, width, used, block):
-            if not np.isfinite(table).all():
-                raise _NotStreamable  # read_delimited names the first bad line
+            # A NaN or infinity anywhere makes the sum non-finite: one pass, no boolean table. A finite
+            # chunk whose sum overflows is read whole too (read_delimited takes it or names the bad line).
+            if not np.isfinite(table.sum()):
+                raise _NotStreamable
             if progress is not None:
                 progress(min(done, size), size)
             yield table
