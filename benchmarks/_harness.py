@@ -30,7 +30,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 BENCHMARKS_MD = ROOT / "BENCHMARKS.md"
-MARKER = re.compile(r"<!-- (begin|end): (\S+) -->")
+MARKER = re.compile(r"^<!-- (begin|end): (\S+) -->$", re.MULTILINE)  # a marker is a line of its own
 
 
 def parser(description: str | None) -> argparse.ArgumentParser:
@@ -163,10 +163,9 @@ def replace_section(name: str, body: str, path: Path = BENCHMARKS_MD) -> None:
     text = path.read_text()
     if name not in sections(text):
         sys.exit(f"{path.name} has no section {name}: add <!-- begin: {name} --> and <!-- end: {name} -->")
-    begin, end = f"<!-- begin: {name} -->", f"<!-- end: {name} -->"
-    head, rest = text.split(begin, 1)
-    _, tail = rest.split(end, 1)
-    path.write_text(f"{head}{begin}\n{body}{end}{tail}")
+    begin = re.search(rf"^<!-- begin: {re.escape(name)} -->$", text, re.MULTILINE)
+    end = re.search(rf"^<!-- end: {re.escape(name)} -->$", text, re.MULTILINE)
+    path.write_text(f"{text[: begin.end()]}\n{body}{text[end.start() :]}")
 
 
 def spread(values: Sequence[float], digits: int = 3) -> str:

@@ -118,10 +118,12 @@ BROAD_TRIALS = (
 
 
 @pytest.mark.parametrize("trial", BROAD_TRIALS)
-def test_the_recommended_calibration_is_never_worse_than_the_raw_readings(shared_data, trial):
+def test_the_recommended_calibration_spreads_heading_at_most_0_3_deg_beyond_raw(shared_data, trial):
     """Issue 13: on every real recording with a reference orientation, the calibration that
     ``rumbo fit LOG --method auto --align gravity`` produces (or, where the alignment is refused,
     ``--method auto``) spreads the field's world-frame heading no more than the raw readings + 0.3°.
+    On these factory-calibrated trials that calibration is the identity (checked too, as the README
+    says), so the spread comparison holds trivially today; it bites when the choice changes.
     The fit sees every 4th sample (the test stays quick); the spread is measured on all."""
     from rumbo.assess.world_field import world_field
     from rumbo.errors import DegenerateDataError
@@ -136,4 +138,5 @@ def test_the_recommended_calibration_is_never_worse_than_the_raw_readings(shared
         result = calibrate(part, Settings(method="auto"))
     raw = world_field(log.magnetometer, log.reference_attitude)
     calibrated = world_field(result.calibration.apply(log.magnetometer), log.reference_attitude)
+    assert result.calibration.method.startswith("identity"), result.calibration.method
     assert calibrated.heading_spread_deg <= raw.heading_spread_deg + 0.3
