@@ -161,3 +161,18 @@ def test_the_readme_quotes_benchmarks_md(what, readme, section, pattern, turn):
     assert round(value, digits) == float(quoted[0]), (
         f"README.md states {quoted[0]} for {what}; BENCHMARKS.md {section} gives {value:.{digits + 2}f}: re-quote it"
     )
+
+
+def test_the_c_library_docs_quote_the_measured_state_size():
+    """The online calibrator's state is measured (``sizeof``, printed by benchmarks/c_cost.c into its section),
+    and docs/c-library.md states the measured size wherever it gives the current one."""
+    measured = re.search(
+        r"RumboOnlineCalibrator state \(sizeof, this build\): (\d+) bytes", sections()["benchmarks/c_cost.py"]
+    )
+    assert measured, "BENCHMARKS.md benchmarks/c_cost.py: no measured state size"
+    text = (ROOT / "docs" / "c-library.md").read_text()
+    stated = re.findall(
+        r"(\d+) bytes, no heap|[Ii]ts state is (\d+) bytes|keeps the state under 512 bytes \((\d+)\)", text
+    )
+    assert len(stated) == 3
+    assert {number for match in stated for number in match if number} == {measured.group(1)}
