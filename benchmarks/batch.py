@@ -21,7 +21,7 @@ memory after 10 %, 50 % and 100 % of the two-worker run (bounded: it does not gr
 the logs). ``--repeat`` runs the plain loop and the one-worker cluster again, alternately,
 so the machine's load drifts across both.
 
-Run: ``.venv/bin/python benchmarks/batch.py [--logs 1000] [--repeat 1] [--folder DIR]`` (``--check``: 20 logs;
+Run: ``.venv/bin/python benchmarks/batch.py [--logs 1000] [--repeat 1] [--folder DIR]`` (``--check``: 40 logs;
 ``--write``: 1 000 logs, ``--repeat 2``, into BENCHMARKS.md); and
 ``.venv/bin/python benchmarks/batch.py --fleet-folder logs/`` writes the mixed demo folder
 of docs/batch.md (CSV, ULog, DataFlash .bin and .log, a damaged file, a jump) and exits.
@@ -139,12 +139,12 @@ def _line(name: str, run: dict, logs: int, plain: dict | None) -> str:
 
 def main() -> None:
     parser = _harness.parser(__doc__)
-    parser.add_argument("--logs", type=int, help="simulated logs (default 1000; 20 with --check)")
+    parser.add_argument("--logs", type=int, help="simulated logs (default 1000; 40 with --check)")
     parser.add_argument("--repeat", type=int, help="times to run the plain loop and the 1-worker cluster (default 1)")
     parser.add_argument("--folder", type=Path, help="keep the simulated fleet here (written when missing)")
     parser.add_argument("--fleet-folder", type=Path, help="only write the mixed demo folder here and exit")
     args = parser.parse_args()
-    args.logs = args.logs or (20 if args.check else 1000)
+    args.logs = args.logs or (40 if args.check else 1000)  # 40: two vehicles, one CSV and one ULog
     args.repeat = args.repeat or (2 if args.write else 1)
     if args.fleet_folder is not None:
         flights = write_fleet(args.fleet_folder, vehicles=("csv", "ulog", "dataflash", "dataflash-text"),
