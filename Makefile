@@ -112,7 +112,7 @@ bench: $(BENCH_STAMP)
 	$(BIN)/python benchmarks/suite.py
 
 # Every benchmarks/*.py not starting with _ run end to end at its smallest size (--check: numbers not
-# judged, nothing written); one that crashes or lacks data it needs (../shared/data) fails. About 3 minutes
+# judged, nothing written); one that crashes or lacks data it needs (../shared/data) fails. About 1.5 minutes
 # on 2 cores (benchmarks/README.md). .ci/run runs it after the tests.
 bench-check: $(BENCH_STAMP)
 	$(BIN)/python benchmarks/_run_all.py --check

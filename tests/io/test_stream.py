@@ -155,11 +155,16 @@ def test_streamed_fit_equals_the_whole_file_fit(tmp_path, capsys, monkeypatch, m
     # the same fit from the same moments, summed in another order: ~1e-12 of the 200-count field
     assert np.allclose(streamed["hard_iron_offset"], whole["hard_iron_offset"], rtol=0, atol=1e-9)
     assert np.allclose(streamed["soft_iron_matrix"], whole["soft_iron_matrix"], rtol=1e-9)
-    got, expected = flat(streamed["quality"]), flat(whole["quality"])
+    assert_same_quality(streamed, whole, rel=1e-6, abs=1e-9)
+
+
+def assert_same_quality(document, expected_document, rel, abs):
+    """Every entry of the quality sections equal: numbers to ``rel``/``abs``, the rest exactly."""
+    got, expected = flat(document["quality"]), flat(expected_document["quality"])
     assert got.keys() == expected.keys()
     for key, value in expected.items():
         if isinstance(value, float):
-            assert got[key] == pytest.approx(value, rel=1e-6, abs=1e-9), key
+            assert got[key] == pytest.approx(value, rel=rel, abs=abs), key
         else:
             assert got[key] == value, key
 
@@ -181,13 +186,7 @@ def test_both_readers_give_the_same_calibration(tmp_path, capsys, monkeypatch):
     arrow, numpy_ = documents["pyarrow"], documents["numpy"]
     assert np.allclose(arrow["hard_iron_offset"], numpy_["hard_iron_offset"], rtol=0, atol=1e-9)
     assert np.allclose(arrow["soft_iron_matrix"], numpy_["soft_iron_matrix"], rtol=1e-10)
-    got, expected = flat(arrow["quality"]), flat(numpy_["quality"])
-    assert got.keys() == expected.keys()
-    for key, value in expected.items():
-        if isinstance(value, float):
-            assert got[key] == pytest.approx(value, rel=1e-9, abs=1e-12), key
-        else:
-            assert got[key] == value, key
+    assert_same_quality(arrow, numpy_, rel=1e-9, abs=1e-12)
 
 
 def flat(document, prefix=""):
