@@ -117,8 +117,9 @@ bench: $(BENCH_STAMP)
 bench-check: $(BENCH_STAMP)
 	$(BIN)/python benchmarks/_run_all.py --check
 
-# Every benchmark at full size, each rewriting its section of BENCHMARKS.md (--write). Hours: run it on
-# an idle machine, then re-quote README.md's numbers where tests/test_benchmarks.py says they moved.
+# Every benchmark at full size, each rewriting its section of BENCHMARKS.md (--write). About 25 minutes on
+# 2 cores (estimated from its parts; benchmarks/README.md): run it on an idle machine, then re-quote README.md's
+# numbers where tests/test_benchmarks.py says they moved.
 bench-write: $(BENCH_STAMP)
 	$(BIN)/python benchmarks/_run_all.py --write
 

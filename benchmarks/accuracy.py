@@ -1,10 +1,10 @@
 """The accuracy matrix (issue 13): estimators side by side on simulated logs with known truth.
 
-    python benchmarks/accuracy.py                # the whole matrix, 20 seeds (about an hour here)
+    python benchmarks/accuracy.py                # the whole matrix, 20 seeds (about 5 minutes here)
     python benchmarks/accuracy.py --seeds 4      # a quick look
     python benchmarks/accuracy.py --target       # the vehicle target: ±30°, 1 %, 5000 samples, 100 seeds
     python benchmarks/accuracy.py --sqrt-n       # whole-sphere radial error from 10³ to 10⁶ samples
-    python benchmarks/accuracy.py --write        # all three at full size into BENCHMARKS.md (over an hour)
+    python benchmarks/accuracy.py --write        # all three at full size into BENCHMARKS.md (about 5 minutes)
     python benchmarks/accuracy.py --check        # all three at the smallest size (1 seed), nothing written
 
 Coverage (whole sphere; vehicle ±30°; rover ±10°; a missing 60° cap) × noise (0.3, 1, 3 % of
