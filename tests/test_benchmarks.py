@@ -171,8 +171,7 @@ def test_the_c_library_docs_quote_the_measured_state_size():
     )
     assert measured, "BENCHMARKS.md benchmarks/c_cost.py: no measured state size"
     text = (ROOT / "docs" / "c-library.md").read_text()
-    stated = re.findall(
-        r"(\d+) bytes, no heap|[Ii]ts state is (\d+) bytes|keeps the state under 512 bytes \((\d+)\)", text
-    )
-    assert len(stated) == 3
+    # the host's (SIMD) size; the straight-line path's, measured on each target, is in the memory map firmware.py writes
+    stated = re.findall(r"(\d+) bytes(?: \([^)]*\))?, no heap|keeps the state under 512 bytes \((\d+)\)", text)
+    assert len(stated) == 2
     assert {number for match in stated for number in match if number} == {measured.group(1)}
