@@ -132,22 +132,34 @@ def _without_trailing_delimiter(lines: list[tuple[int, str]], delimiter: str | N
     return [(n, line.rstrip()[: -len(delimiter)] if line.rstrip().endswith(delimiter) else line) for n, line in lines]
 
 
+def _fit_header_row(fields: list[str], width: int) -> list[str] | None:
+    """A header row of ``width`` cells: as it is, with empty cells past ``width`` taken off (a
+    delimiter the data rows lack), or padded with empty cells; None when it names more columns."""
+    if len(fields) > width:
+        return fields[:width] if not any(fields[width:]) else None
+    return fields + [""] * (width - len(fields))
+
+
 def _layout(
     head: list[list[str]], numbers: Sequence[int], header_rows: int | None, source: str
 ) -> tuple[int, int, int]:
     """(lines before the header, header rows, width) of the first lines of a table
-    (``numbers``: their line numbers in the file)."""
+    (``numbers``: their line numbers in the file). Header rows are fitted to the data's width
+    in place (:func:`_fit_header_row`)."""
     if header_rows is not None:
-        if header_rows < 0 or header_rows >= len(head):
-            raise FileFormatError(f"{source}: --header-rows {header_rows} leaves no data row")
-        return 0, header_rows, len(head[header_rows])
+        return _given_layout(head, numbers, header_rows, source)
     widths = Counter(len(fields) for fields in head if _is_data(fields))
     if not widths:
         raise FileFormatError(f"{source} has a header but no data rows; record some samples first")
     width = widths.most_common(1)[0][0]
     first = next(k for k, fields in enumerate(head) if len(fields) == width and _is_data(fields))
     start = first
-    while start > 0 and len(head[start - 1]) == width and not _is_data(head[start - 1]):
+    while start > 0 and not _is_data(head[start - 1]):
+        fitted = _fit_header_row(head[start - 1], width) if len(head[start - 1]) > width else None
+        if len(head[start - 1]) != width and fitted is None:
+            break
+        if fitted is not None:  # the header rows end in a delimiter the data rows lack
+            head[start - 1] = fitted
         start -= 1
     if start and start == first:
         last = head[first - 1]
@@ -163,6 +175,40 @@ def _layout(
             "columns) and --skip-rows M (lines to skip before them)"
         )
     return start, first - start, width
+
+
+def _given_layout(head: list[list[str]], numbers: Sequence[int], header_rows: int, source: str) -> tuple[int, int, int]:
+    """The layout of ``--header-rows N``: N header rows, then data (each problem one sentence
+    naming the line and the option that reads it)."""
+    if header_rows < 0 or header_rows >= len(head):
+        raise FileFormatError(f"{source}: --header-rows {header_rows} leaves no data row")
+    data = head[header_rows]
+    width = len(data)
+    if not _is_data(data):
+        rows = next((k for k in range(header_rows + 1, len(head)) if _is_data(head[k])), None)
+        hint = f"; the data start at line {numbers[rows]}: give --header-rows {rows}" if rows is not None else ""
+        raise FileFormatError(
+            f"{source}: line {numbers[header_rows]} ({', '.join(data)[:60]!r}) is not data, but --header-rows "
+            f"{header_rows} makes it the first data row{hint} (or --skip-rows for lines before the header)"
+        )
+    for k in range(header_rows):
+        cells = [cell for cell in head[k] if cell]
+        if cells and all(NUMBER.match(cell) for cell in cells):
+            rows = next((j for j in range(header_rows) if _is_data(head[j])), k)
+            raise FileFormatError(
+                f"{source}: line {numbers[k]} ({', '.join(head[k])[:60]!r}) is data, but --header-rows {header_rows} "
+                f"makes it a header row; give --header-rows {rows}"
+            )
+        fitted = _fit_header_row(head[k], width)
+        if fitted is None:
+            raise FileFormatError(
+                f"{source}: header line {numbers[k]} names {len(head[k])} columns, but the data rows (from line "
+                f"{numbers[header_rows]}) have {width} fields; give --skip-rows {numbers[k]} if it is not part of "
+                f"the header, or --header-rows {header_rows - k - 1 if header_rows - k - 1 > 0 else 0} "
+                "for fewer header rows"
+            )
+        head[k] = fitted
+    return 0, header_rows, width
 
 
 def _header(rows: list[list[str]]) -> tuple[list[str], list[str] | None]:
