@@ -118,6 +118,22 @@ VEHICLE_MAGNETOMETER = [
     ("float", "magnetometer_ga[1]"),
     ("float", "magnetometer_ga[2]"),
 ]
+#: PX4 before 1.9 (v1.8's msg/sensor_combined.msg): the magnetometer only here, calibrated, in gauss.
+SENSOR_COMBINED_1_8 = [
+    ("uint64_t", "timestamp"),
+    ("float[3]", "gyro_rad"),
+    ("uint32_t", "gyro_integral_dt"),
+    ("int32_t", "accelerometer_timestamp_relative"),
+    ("float[3]", "accelerometer_m_s2"),
+    ("uint32_t", "accelerometer_integral_dt"),
+    ("int32_t", "magnetometer_timestamp_relative"),
+    ("float[3]", "magnetometer_ga"),
+    ("int32_t", "baro_timestamp_relative"),
+    ("float", "baro_alt_meter"),
+    ("float", "baro_temp_celcius"),
+]
+#: sensor_combined's relative timestamp of a sensor whose values are invalid.
+RELATIVE_TIMESTAMP_INVALID = 2147483647
 VEHICLE_ATTITUDE = [
     ("uint64_t", "timestamp"),
     ("uint64_t", "timestamp_sample"),
@@ -264,3 +280,35 @@ def flight_topics(flight, *, legacy_gps: bool = False) -> list:
         ("battery_status", 0, BATTERY_STATUS, battery),
         ("actuator_motors", 0, ACTUATOR_MOTORS, motors),
     ]
+
+
+def old_px4_topics(
+    stamps_us: np.ndarray,
+    gyroscope: np.ndarray,
+    accelerometer_mps2: np.ndarray,
+    magnetometer_gauss: np.ndarray,
+    magnetometer_every: int = 4,
+) -> list:
+    """A PX4 1.8 log's sensor_combined: one row per gyroscope sample (``stamps_us``); the
+    magnetometer is sampled every ``magnetometer_every`` rows and repeated in between, its
+    own stamp ``timestamp + magnetometer_timestamp_relative`` (1 ms before the row's), and
+    invalid (RELATIVE_TIMESTAMP_INVALID) before its first sample."""
+    n = len(stamps_us)
+    sampled = (np.arange(n) // magnetometer_every) * magnetometer_every
+    relative = (stamps_us[sampled].astype(np.int64) - stamps_us.astype(np.int64) - 1000).astype(np.int32)
+    if n:
+        relative[0] = RELATIVE_TIMESTAMP_INVALID
+    data = {
+        "timestamp": stamps_us.astype(np.uint64),
+        "gyro_integral_dt": np.full(n, 4000, np.uint32),
+        "accelerometer_timestamp_relative": np.zeros(n, np.int32),
+        "accelerometer_integral_dt": np.full(n, 4000, np.uint32),
+        "magnetometer_timestamp_relative": relative,
+        "baro_timestamp_relative": np.zeros(n, np.int32),
+        "baro_alt_meter": np.full(n, 43.0, np.float32),
+        "baro_temp_celcius": np.full(n, 25.0, np.float32),
+    }
+    data.update(_vectors("gyro_rad[0],gyro_rad[1],gyro_rad[2]", gyroscope))
+    data.update(_vectors("accelerometer_m_s2[0],accelerometer_m_s2[1],accelerometer_m_s2[2]", accelerometer_mps2))
+    data.update(_vectors("magnetometer_ga[0],magnetometer_ga[1],magnetometer_ga[2]", magnetometer_gauss[sampled]))
+    return [("sensor_combined", 0, SENSOR_COMBINED_1_8, data)]
