@@ -115,8 +115,9 @@ def add_log_arguments(parser: argparse.ArgumentParser, *, many: bool = False) ->
     parser.add_argument(
         "--accelerometer-units",
         dest="log_accelerometer_units",
-        choices=("g", "m/s2"),
-        help="accelerometer unit of a text log (converted to g)",
+        choices=("g", "m/s2", "mg", "counts"),
+        help="accelerometer unit of a text log (converted to g; counts keeps it raw); by default read from its "
+        "magnitude at rest",
     )
     parser.add_argument(
         "--gyroscope-units",

@@ -35,7 +35,7 @@ from ..errors import FileFormatError, InputError
 from .columns import resolve_columns
 from .formats.delimited import NUMBER, read_delimited, sniff_delimiter, split_fields
 from .log import SensorLog
-from .units import with_units
+from .units import accelerometer_units_at_rest, with_units
 
 __all__ = ["Summary", "StreamedLog", "stream_csv", "BACKEND", "KEEP_ROWS"]
 
@@ -253,6 +253,8 @@ def _read_file(
         for table in chunks:
             magnetometer = SensorLog(_take(table, position, ("mx", "my", "mz")), source=path)
             accumulator.add(with_units(magnetometer, units).magnetometer)
+            if acc_units is None and "ax" in position:  # one unit for every chunk: the first one's at rest
+                acc_units = accelerometer_units_at_rest(_take(table, position, ("ax", "ay", "az")))[0]
             log = _as_log(keep.select(table), position, path, units, acc_units)
             keep.append(_ordered(log))
             sample = sample or log

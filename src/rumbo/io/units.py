@@ -7,6 +7,10 @@ uQuad) are labelled ``"counts"``, the unknown unit (unless the file states one).
 whose unit is known; ``counts:0.15uT`` declares counts of a stated size
 (:mod:`rumbo.io.sensitivity`). Accelerometers end in ``g`` whenever their unit is known.
 
+An accelerometer whose unit nobody states gets it from its magnitude at rest
+(:func:`accelerometer_units_at_rest`): about 1 is g, about 9.8 m/s², about 1000 mg, anything
+else stays counts; a note says which was taken and how to say otherwise.
+
 :func:`in_units_of` puts a log in the raw unit of a calibration made earlier, converting
 what can be converted and refusing the rest (a µT calibration on counts of unknown size).
 """
@@ -22,13 +26,29 @@ from ..errors import InputError
 from .log import SensorLog
 from .sensitivity import parse_units
 
-__all__ = ["MAGNETOMETER_UNITS", "ACCELEROMETER_UNITS", "with_units", "accelerometer_to_g", "in_units_of"]
+__all__ = [
+    "MAGNETOMETER_UNITS",
+    "ACCELEROMETER_UNITS",
+    "REST_MAGNITUDES",
+    "with_units",
+    "accelerometer_to_g",
+    "accelerometer_units_at_rest",
+    "in_units_of",
+]
 
 #: Units a magnetometer log may be read in (``counts`` = unknown, raw ADC values).
 MAGNETOMETER_UNITS = ("counts", *FIELD_UNITS)
 #: Units an accelerometer log may hold.
-ACCELEROMETER_UNITS = ("counts", "g", "m/s2")
+ACCELEROMETER_UNITS = ("counts", "g", "m/s2", "mg")
 _ACCELEROMETER_ALIASES = {"m/s^2": "m/s2", "m/s²": "m/s2", "mps2": "m/s2", "ms2": "m/s2"}
+#: Unit → (|a| at rest in it, relative tolerance). 5 % takes an uncalibrated accelerometer's
+#: scale errors and local gravity (9.78–9.83 m/s²); mg's 2 % leaves out 1024 counts per g, a
+#: common raw scale (12-bit parts at ±2 g), which stays counts.
+REST_MAGNITUDES = {"g": (1.0, 0.05), "m/s2": (STANDARD_GRAVITY, 0.05), "mg": (1000.0, 0.02)}
+#: A quasi-static sample: the step to each neighbouring sample within this fraction of its |a|.
+_REST_TOLERANCE = 0.05
+#: Fewest quasi-static samples whose median |a| is used (else the median |a| of all samples).
+_FEWEST_AT_REST = 10
 
 
 def accelerometer_to_g(values: np.ndarray | None, units: str) -> tuple[np.ndarray | None, str]:
@@ -44,7 +64,59 @@ def accelerometer_to_g(values: np.ndarray | None, units: str) -> tuple[np.ndarra
         raise InputError(f"unknown accelerometer unit {units!r}; use one of {', '.join(ACCELEROMETER_UNITS)}")
     if values is None or units in ("g", "counts"):
         return values, units
-    return np.asarray(values, dtype=float) / STANDARD_GRAVITY, "g"
+    return np.asarray(values, dtype=float) / (STANDARD_GRAVITY if units == "m/s2" else 1000.0), "g"
+
+
+def _rest_magnitude(values: np.ndarray) -> tuple[float, int]:
+    """(median |a| of the quasi-static samples, how many) or (median |a| of all, 0) when fewer
+    than :data:`_FEWEST_AT_REST` are found; NaN when no sample is finite."""
+    a = np.asarray(values, dtype=float).reshape(-1, 3)
+    a = a[np.isfinite(a).all(axis=1)]
+    if not len(a):
+        return float("nan"), 0
+    magnitude = np.linalg.norm(a, axis=1)
+    middle = float(np.median(magnitude))
+    if len(a) < 3 or not middle > 0:
+        return middle, 0
+    step = np.linalg.norm(np.diff(a, axis=0), axis=1)
+    still = np.zeros(len(a), dtype=bool)  # each sample against its own size: shaking moves the median
+    still[1:-1] = (np.maximum(step[:-1], step[1:]) <= _REST_TOLERANCE * magnitude[1:-1]) & (magnitude[1:-1] > 0)
+    if np.count_nonzero(still) < _FEWEST_AT_REST:
+        return middle, 0
+    return float(np.median(magnitude[still])), int(np.count_nonzero(still))
+
+
+def accelerometer_units_at_rest(values: np.ndarray | None) -> tuple[str, str]:
+    """The unit an accelerometer of unknown unit reads in, told by its magnitude at rest, and a note.
+
+    The magnitude is the median ``|a|`` of the quasi-static samples (the step to each
+    neighbouring sample within 5 % of the sample's ``|a|``; at least 10 of them), else of
+    every sample. Within :data:`REST_MAGNITUDES`' tolerance of 1 it is ``g``, of 9.80665
+    ``m/s2``, of 1000 ``mg``; otherwise ``counts``. The note (``""`` when no number changes:
+    g, or counts as before) says which unit was taken from what magnitude.
+
+    Examples
+    --------
+    >>> accelerometer_units_at_rest(np.tile([0.0, 0.3, -9.79], (20, 1)))
+    ('m/s2', 'accelerometer read as m/s2, converted to g: it reads 9.795 at rest (median of 18 quasi-static samples); give --accelerometer-units if it is another unit')
+    >>> accelerometer_units_at_rest(np.tile([0.0, 0.0, 1.0], (20, 1))), accelerometer_units_at_rest(np.full((20, 3), 150.0))
+    (('g', ''), ('counts', ''))
+    """
+    if values is None:
+        return "counts", ""
+    size, still = _rest_magnitude(values)
+    if not np.isfinite(size):
+        return "counts", ""
+    for unit, (expected, tolerance) in REST_MAGNITUDES.items():
+        if abs(size / expected - 1.0) <= tolerance:
+            if unit == "g":
+                return unit, ""
+            how = f"median of {still} quasi-static samples" if still else "median of all samples: none found at rest"
+            return unit, (
+                f"accelerometer read as {unit}, converted to g: it reads {size:.4g} at rest ({how}); "
+                "give --accelerometer-units if it is another unit"
+            )
+    return "counts", ""
 
 
 def with_units(log: SensorLog, units: str | None = None, accelerometer_units: str | None = None) -> SensorLog:
@@ -52,7 +124,9 @@ def with_units(log: SensorLog, units: str | None = None, accelerometer_units: st
 
     ``units`` declares the unit of a log labelled ``"counts"`` (numbers unchanged) and
     converts a log whose unit is known. ``accelerometer_units`` declares what an
-    unknown-unit accelerometer holds (``g`` or ``m/s2``); it is then converted to g.
+    unknown-unit accelerometer holds (``g``, ``m/s2``, ``mg``, or ``counts`` to keep it
+    raw); it is then converted to g. Left out, an unknown unit is read from the
+    accelerometer's magnitude at rest (:func:`accelerometer_units_at_rest`), with a note.
 
     Examples
     --------
@@ -97,9 +171,14 @@ def with_units(log: SensorLog, units: str | None = None, accelerometer_units: st
             )
         if current == "counts":
             current = declared
+    notes = log.notes
+    if accelerometer_units is None and current == "counts" and accelerometer is not None:
+        current, note = accelerometer_units_at_rest(accelerometer)
+        notes = (*notes, note) if note else notes
     accelerometer, current = accelerometer_to_g(accelerometer, current)
     return dataclasses.replace(
         log,
+        notes=notes,
         magnetometer=magnetometer,
         magnetometer_units=magnetometer_units,
         accelerometer=accelerometer,
