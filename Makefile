@@ -51,7 +51,7 @@ FUZZ_STAMP := $(VENV)/.fuzz-installed
 FUZZ_CASES ?= 10000
 ATHERIS_RUNS ?= 10000
 ATHERIS_SECONDS ?= 240
-ATHERIS_FORMATS := csv mongoose uquad ulog dataflash dataflash-text hdf5 ros2
+ATHERIS_FORMATS := csv mongoose uquad ulog dataflash dataflash-text hdf5 ros2 matlab matlab-v73
 $(FUZZ_STAMP): $(STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[fuzz]'
 	touch $(FUZZ_STAMP)

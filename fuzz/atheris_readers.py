@@ -10,7 +10,7 @@ The first argument is a format of ``tests/support/fuzz_corpus.SUFFIXES``; the re
 libFuzzer. The work folder is ``build/atheris/FORMAT``: its ``corpus`` starts from that
 format's valid seed (and keeps what earlier runs found), and a failing input is saved
 there as ``crash-*``. rumbo and the parsing libraries' Python code (pyulog, pymavlink,
-h5py's Python layer, rosbags) are instrumented, so libFuzzer keeps the inputs that reach
+h5py's Python layer, rosbags, scipy's MAT-file reader) are instrumented, so libFuzzer keeps the inputs that reach
 new branches — the hypothesis fuzzers of ``tests/io/test_fuzz_readers.py`` mutate the seeds
 blindly. The property is theirs: a SensorLog of finite (N, 3) samples with well-formed signals
 beside them (``fuzz_support.check_signals_shape``) or a RumboError with a one-line
@@ -32,9 +32,17 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 #: Python modules the readers use; imported here (inside the instrumentation) because
 #: rumbo imports them lazily.
-LIBRARIES = ["pyulog", "pymavlink.DFReader", "h5py", "rosbags.highlevel", "rosbags.rosbag2", "rosbags.typesys"]
+LIBRARIES = [
+    "pyulog",
+    "pymavlink.DFReader",
+    "h5py",
+    "rosbags.highlevel",
+    "rosbags.rosbag2",
+    "rosbags.typesys",
+    "scipy.io.matlab",
+]
 
-with atheris.instrument_imports(include=["rumbo", "pyulog", "pymavlink", "h5py", "rosbags"]):
+with atheris.instrument_imports(include=["rumbo", "pyulog", "pymavlink", "h5py", "rosbags", "scipy.io.matlab"]):
     import numpy as np
 
     import rumbo.io.bounded
@@ -51,7 +59,7 @@ with atheris.instrument_imports(include=["rumbo", "pyulog", "pymavlink", "h5py",
 from support.fuzz_corpus import SUFFIXES, build_seeds  # noqa: E402
 from support.fuzz_support import check_signals_shape  # noqa: E402
 
-FORMAT_OF = {"dataflash-text": "dataflash"}
+FORMAT_OF = {"dataflash-text": "dataflash", "matlab-v73": "matlab"}
 
 
 def main() -> None:

@@ -1,5 +1,5 @@
 """Fuzzing of every reader (text/CSV, Mongoose, uQuad, ULog, DataFlash .bin/.log, HDF5,
-ROS 2 MCAP) through ``rumbo.io.read_log`` and ``rumbo fit``.
+ROS 2 MCAP, MATLAB v5 and v7.3) through ``rumbo.io.read_log`` and ``rumbo fit``.
 
 Inputs are small valid logs of each format (``fuzz_corpus.build_seeds``) damaged by
 ``fuzz_corpus.mutate`` — truncated, bit-flipped, spliced, overwritten with special values,
@@ -50,7 +50,7 @@ BATCH = 25
 LIMIT_SECONDS = 0.5
 
 SEEDS = build_seeds()
-FORMAT_OF = {"dataflash-text": "dataflash"}
+FORMAT_OF = {"dataflash-text": "dataflash", "matlab-v73": "matlab"}
 MAGIC = {
     "ulog": b"ULog\x01\x12\x35\x01",
     "dataflash": b"\xa3\x95\x80",
@@ -60,6 +60,8 @@ MAGIC = {
     "mongoose": b"!ANG:",
     "uquad": b"A\t",
     "csv": b"mx,my,mz\n",
+    "matlab": b"MATLAB 5.0 MAT-file, Platform: GLNXA64".ljust(116) + bytes(8) + b"\x00\x01IM",
+    "matlab-v73": b"MATLAB 7.3 MAT-file, Platform: GLNXA64".ljust(116) + bytes(8) + b"\x00\x02IM",
 }
 TOPICS = ["sensor_mag", "vehicle_magnetometer", "/imu/mag", "/nope", ""]
 
@@ -109,6 +111,8 @@ SEED_SIGNALS = {
     "ros2": {"accelerometer", "gyroscope", "attitude", "position", "current"},
     "hdf5": {"accelerometer", "gyroscope", "attitude"},
     "uquad": {"accelerometer", "gyroscope"},
+    "matlab": {"accelerometer", "gyroscope"},
+    "matlab-v73": {"accelerometer", "gyroscope"},
 }
 
 

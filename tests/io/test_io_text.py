@@ -118,7 +118,7 @@ def test_cli_text_column_is_one_line_exit_2(tmp_path, capsys):
 def test_columns_only_for_csv(tmp_path):
     path = tmp_path / "board.txt"
     path.write_text(_mongoose_line(np.arange(9.0)) + "\n")
-    with pytest.raises(FileFormatError, match="--columns applies to CSV logs only"):
+    with pytest.raises(FileFormatError, match="--columns applies to CSV and MATLAB logs only"):
         read_log(path, {"mx": "1"})
 
 

@@ -2,7 +2,8 @@
 
 Each seed is a complete, readable file of a few samples written from the format's
 description (the writers in ``tests/support/ulog_writer.py`` and ``tests/support/dataflash_writer.py``,
-``h5py`` and ``rosbags`` for HDF5 and MCAP), with every signal its reader takes beside the
+``h5py`` and ``rosbags`` for HDF5 and MCAP, ``tests/support/matlab_writer.py`` for MATLAB
+v5 and v7.3), with every signal its reader takes beside the
 magnetometer (gyroscope, attitude, position and UTC, current, throttle, metadata). The
 fuzzers truncate, flip, overwrite, splice and append bytes to them, so the readers meet
 damaged files that still start with their format's magic header — the inputs that reach
@@ -42,6 +43,8 @@ SUFFIXES = {
     "dataflash-text": ".log",
     "hdf5": ".hdf5",
     "ros2": ".mcap",
+    "matlab": ".mat",
+    "matlab-v73": ".mat",
 }
 
 _N = 12
@@ -216,6 +219,30 @@ def _ros2(path: Path, rng: np.random.Generator) -> None:
     path.write_bytes(storage.read_bytes())
 
 
+def _matlab_variables(rng: np.random.Generator) -> dict:
+    stamps = np.arange(_N) * 0.02
+    directions = rng.normal(size=(_N, 3))  # a board turned between samples: m/s² by its size, in no frame
+    return {
+        "mag": np.column_stack([stamps, rng.normal(0, 30, (_N, 3))]),
+        "acc": np.column_stack([stamps, 9.8 * directions / np.linalg.norm(directions, axis=1, keepdims=True)]),
+        "gyro": np.column_stack([stamps, rng.normal(0, 0.5, (_N, 3))]),
+        "fs": 50.0,
+        "note": "hand turn",
+    }
+
+
+def _matlab(path: Path, rng: np.random.Generator) -> None:
+    from support.matlab_writer import write_v5
+
+    write_v5(path, _matlab_variables(rng))
+
+
+def _matlab_v73(path: Path, rng: np.random.Generator) -> None:
+    from support.matlab_writer import write_v73
+
+    write_v73(path, _matlab_variables(rng))
+
+
 def build_seeds() -> dict[str, bytes]:
     """Format → bytes of a small valid log (formats whose library is missing are left out)."""
     rng = np.random.default_rng(9)
@@ -228,6 +255,8 @@ def build_seeds() -> dict[str, bytes]:
         "dataflash-text": lambda path, rng: write_text(path, _dataflash_messages(rng)),
         "hdf5": _hdf5,
         "ros2": _ros2,
+        "matlab": _matlab,
+        "matlab-v73": _matlab_v73,
     }
     seeds = {}
     with tempfile.TemporaryDirectory() as folder:

@@ -32,8 +32,10 @@ def cases(default: int) -> int:
 
 def run_fit(folder: Path, content: bytes, options: list[str], suffix: str = ".csv") -> None:
     """``rumbo fit`` on ``content`` exits 0 with its output written, or 2 with one
-    ``rumbo: error:`` line (after any ``rumbo: note:`` lines) and no output file, not even
-    a temporary; never an internal error (1), a traceback or a numpy warning."""
+    ``rumbo: error:`` line (after any ``rumbo: note:`` and one-line ``rumbo: warning:`` lines:
+    a damaged file's numbers can be odd data that rumbo warns about, such as a MATLAB file's
+    gyroscope turned too fast) and no output file, not even a temporary; never an internal
+    error (1), a traceback or a numpy warning."""
     log = folder / f"log{suffix}"
     log.write_bytes(content)
     output = folder / "cal.json"
@@ -48,7 +50,7 @@ def run_fit(folder: Path, content: bytes, options: list[str], suffix: str = ".cs
     message = err.getvalue()
     assert status in (0, 2), message
     if status == 2:
-        errors = [line for line in message.splitlines() if not line.startswith("rumbo: note: ")]
+        errors = [line for line in message.splitlines() if not line.startswith(("rumbo: note: ", "rumbo: warning: "))]
         assert len(errors) == 1 and errors[0].startswith("rumbo: error: "), message
         assert not output.exists() and not list(folder.glob(".cal.json.*"))
     else:

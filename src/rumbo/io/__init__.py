@@ -3,7 +3,8 @@
 Formats, one reader each in :mod:`rumbo.io.formats`: ``csv`` (CSV/TSV/whitespace text),
 ``mongoose`` (CKDevices Mongoose text), ``uquad`` (uQuad raw tab-separated), ``hdf5``
 (BROAD layout), ``ulog`` (PX4), ``dataflash`` (ArduPilot ``.bin`` and text ``.log``) and
-``ros2`` (rosbag2 folders, ``.mcap``, ``.db3``). The heavy ones need an extra:
+``ros2`` (rosbag2 folders, ``.mcap``, ``.db3``) and ``matlab`` (``.mat`` v5 and v7.3). The heavy
+ones need an extra:
 ``pip install 'rumbo[ulog]'`` ...
 """
 
@@ -26,6 +27,9 @@ from .frames import TEXT_FORMATS, check_body_frame, in_body_frame
 from .log import SensorLog, join_logs
 from .sensitivity import PARTS, parse_units
 from .units import ACCELEROMETER_UNITS, MAGNETOMETER_UNITS, in_units_of, with_units
+
+#: Formats read as named columns, which --columns maps.
+_TABLE_FORMATS = ("csv", "matlab")
 
 __all__ = [
     "SensorLog",
@@ -70,7 +74,8 @@ def read_log(
     path : path-like
         The log file (a folder for a rosbag2 bag; ``"-"`` for standard input).
     columns : mapping, optional
-        Column roles for CSV (``{"mx": "MagX", ...}``); only the ``csv`` format takes it.
+        Column roles for CSV (``{"mx": "MagX", ...}``) and MATLAB files (``{"mx": "mag.2"}`` or
+        ``{"mx": "mag(:,2)"}``); only the ``csv`` and ``matlab`` formats take it.
     format : str, optional
         One of :data:`FORMATS`; by default from the first bytes and the extension.
     units : str, optional
@@ -108,12 +113,14 @@ def read_log(
                            gyroscope_units=gyroscope_units, body_frame=body_frame, skip_rows=skip_rows,
                            header_rows=header_rows, sensor=sensor, **options)  # fmt: skip
     name = detect_format(path, format)
-    if columns and name != "csv":
-        raise FileFormatError(f"--columns applies to CSV logs only; {path} is read as {name}")
+    if columns and name not in _TABLE_FORMATS:
+        raise FileFormatError(f"--columns applies to CSV and MATLAB logs only; {path} is read as {name}")
     csv_options = {"skip_rows": skip_rows, "header_rows": header_rows, "gyroscope_units": gyroscope_units}
     for option, value in csv_options.items():
-        if value is not None and name != "csv":
-            raise FileFormatError(f"--{option.replace('_', '-')} applies to CSV logs only; {path} is read as {name}")
+        takes = ("csv",) if option != "gyroscope_units" else _TABLE_FORMATS
+        if value is not None and name not in takes:
+            which = "CSV logs" if option != "gyroscope_units" else "CSV and MATLAB logs"
+            raise FileFormatError(f"--{option.replace('_', '-')} applies to {which} only; {path} is read as {name}")
     if body_frame is not None and name not in TEXT_FORMATS:
         raise FileFormatError(
             f"--body-frame applies to text logs ({', '.join(TEXT_FORMATS)}); {path} is read as {name}, whose reader "
@@ -121,6 +128,8 @@ def read_log(
         )
     if name == "csv":
         options.update({key: value for key, value in csv_options.items() if value is not None}, sensor=sensor)
+    if name == "matlab":
+        options.update(sensor=sensor, **({"gyroscope_units": gyroscope_units} if gyroscope_units else {}))
     function = reader(name)
     accepted = inspect.signature(function).parameters
     for option in options:
@@ -130,7 +139,7 @@ def read_log(
                 f"{option} applies to {', '.join(takers) or 'no'} logs only; {path} is read as {name}"
             )
     with time_limit(path, name):
-        log = function(path, columns, **options) if name == "csv" else function(path, **options)
+        log = function(path, columns, **options) if name in _TABLE_FORMATS else function(path, **options)
     log = with_units(log, units, accelerometer_units)
     if name in TEXT_FORMATS:
         log = in_body_frame(log, body_frame)

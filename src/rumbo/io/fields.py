@@ -25,6 +25,8 @@ __all__ = ["GYROSCOPE_UNITS", "log_from_columns", "throttle_fraction"]
 GYROSCOPE_UNITS = {"rad/s": 1.0, "deg/s": math.pi / 180.0}
 #: Angular rate (rad/s) no hand-turned or flown board reaches: beyond it the numbers are deg/s.
 _MOST_RAD_PER_S = 20.0
+#: A gyroscope reading no sensor gives in any unit (16-bit counts reach 5.7e4): a damaged column.
+_MOST_GYROSCOPE = 1e6
 
 
 def throttle_fraction(values: np.ndarray, unit: str | None) -> tuple[np.ndarray, str]:
@@ -72,7 +74,8 @@ def _quaternions(values: np.ndarray) -> np.ndarray:
 
 
 def _check_rate(gyroscope: np.ndarray, source: str) -> None:
-    magnitude = np.linalg.norm(gyroscope, axis=1)
+    with np.errstate(over="ignore", invalid="ignore"):  # a damaged file's 1e300: infinite, left out
+        magnitude = np.linalg.norm(gyroscope, axis=1)
     magnitude = magnitude[np.isfinite(magnitude)]
     if magnitude.size and float(np.percentile(magnitude, 99)) > _MOST_RAD_PER_S:
         warnings.warn(
@@ -129,7 +132,15 @@ def log_from_columns(
         if declared not in GYROSCOPE_UNITS:
             raise FileFormatError(f"unknown gyroscope unit {declared!r}; use one of {', '.join(GYROSCOPE_UNITS)}")
         gyroscope, _ = scaled(GROUPS["gyroscope"], ("rad/s", GYROSCOPE_UNITS[declared]))
-        if "gx" not in units:
+        with np.errstate(invalid="ignore"):
+            largest = float(np.nanmax(np.abs(gyroscope))) if np.isfinite(gyroscope).any() else 0.0
+        if largest > _MOST_GYROSCOPE:
+            notes.append(
+                f"the gyroscope columns reach {largest:.3g}, beyond any gyroscope's reading in rad/s, deg/s or "
+                "counts: left out (a damaged column?)"
+            )
+            gyroscope = None
+        elif "gx" not in units:
             _check_rate(gyroscope, source)
     time = scaled(("t",), ("s", 1.0))[0][:, 0] if "t" in roles else None
     current = scaled(("current",), ("A", 1.0))[0][:, 0] if "current" in roles else None

@@ -22,7 +22,7 @@ from .log import SensorLog
 __all__ = ["in_body_frame", "check_body_frame", "TEXT_FORMATS"]
 
 #: Formats whose body frame is declared by the user (the others state their own).
-TEXT_FORMATS = ("csv", "mongoose", "uquad")
+TEXT_FORMATS = ("csv", "mongoose", "uquad", "matlab")
 #: Static samples: |a| within this fraction of its median.
 _STATIC = 0.05
 #: A static sample is level (right way up or upside down) within this many degrees.
@@ -67,7 +67,9 @@ def check_body_frame(log: SensorLog, frame: str | None) -> None:
         return
     a = np.asarray(accelerometer, dtype=float)
     a = a[np.isfinite(a).all(axis=1)]
-    size = np.linalg.norm(a, axis=1)
+    with np.errstate(over="ignore", invalid="ignore"):  # a damaged file's 1e300s: infinite sizes, left out
+        size = np.linalg.norm(a, axis=1)
+    a, size = a[np.isfinite(size)], size[np.isfinite(size)]
     if not a.size or not np.median(size) > 0:
         return
     static = np.abs(size / np.median(size) - 1.0) < _STATIC

@@ -74,11 +74,12 @@ def _rest_magnitude(values: np.ndarray) -> tuple[float, int]:
     a = a[np.isfinite(a).all(axis=1)]
     if not len(a):
         return float("nan"), 0
-    magnitude = np.linalg.norm(a, axis=1)
-    middle = float(np.median(magnitude))
-    if len(a) < 3 or not middle > 0:
-        return middle, 0
-    step = np.linalg.norm(np.diff(a, axis=0), axis=1)
+    with np.errstate(over="ignore", invalid="ignore"):  # a damaged file's 1e300s: infinite sizes
+        magnitude = np.linalg.norm(a, axis=1)
+        middle = float(np.median(magnitude))
+        if len(a) < 3 or not middle > 0:
+            return middle, 0
+        step = np.linalg.norm(np.diff(a, axis=0), axis=1)
     still = np.zeros(len(a), dtype=bool)  # each sample against its own size: shaking moves the median
     still[1:-1] = (np.maximum(step[:-1], step[1:]) <= _REST_TOLERANCE * magnitude[1:-1]) & (magnitude[1:-1] > 0)
     if np.count_nonzero(still) < _FEWEST_AT_REST:

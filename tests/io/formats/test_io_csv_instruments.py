@@ -139,7 +139,7 @@ def test_gyroscope_units_declared_and_the_plausibility_warning(tmp_path, rng):
         warnings.simplefilter("error", DataWarning)
         log = read_log(path, gyroscope_units="deg/s")
     np.testing.assert_allclose(log.gyroscope, np.radians(dps), rtol=1e-9)
-    with pytest.raises(FileFormatError, match="applies to CSV logs only"):
+    with pytest.raises(FileFormatError, match="applies to CSV and MATLAB logs only"):
         read_log(tmp_path / "imu.csv", format="mongoose", gyroscope_units="deg/s")
 
 

@@ -5,7 +5,8 @@ Each module or package here reads one format into a :class:`~rumbo.io.log.Sensor
 :mod:`~rumbo.io.formats.mongoose`, :mod:`~rumbo.io.formats.uquad`,
 :mod:`~rumbo.io.formats.motioncal` (a serial line format, for live capture),
 :mod:`~rumbo.io.formats.hdf5`, :mod:`~rumbo.io.formats.ulog`,
-:mod:`~rumbo.io.formats.dataflash` and :mod:`~rumbo.io.formats.ros2`. This module picks
+:mod:`~rumbo.io.formats.dataflash`, :mod:`~rumbo.io.formats.ros2` and
+:mod:`~rumbo.io.formats.matlab` (``.mat``, v5 and v7.3). This module picks
 the reader: the ``format`` given, else the first bytes, else the extension; readers are
 imported only when used. The plumbing they share (units, frames, resampling, atomic
 reads) stays in :mod:`rumbo.io`.
@@ -32,6 +33,7 @@ FORMATS: dict[str, tuple[str, str]] = {
     "ulog": ("ulog", "read_ulog"),
     "dataflash": ("dataflash", "read_dataflash"),
     "ros2": ("ros2", "read_ros2"),
+    "matlab": ("matlab", "read_matlab"),
 }
 
 #: File extension → format name (``.log`` and ``.txt`` are looked at before deciding).
@@ -45,6 +47,7 @@ EXTENSIONS = {
     ".bin": "dataflash",
     ".mcap": "ros2",
     ".db3": "ros2",
+    ".mat": "matlab",
 }
 
 
@@ -68,7 +71,11 @@ def sniff(head: bytes) -> str | None:
     --------
     >>> sniff(b"\\x89HDF\\r\\n"), sniff(b"!,RAW:,1,2,3,4,5,6,7,8,9\\r\\n"), sniff(b"mx,my,mz\\n")
     ('hdf5', 'mongoose', None)
+    >>> sniff(b"MATLAB 5.0 MAT-file, Platform: GLNXA64"), sniff(b"MATLAB 7.3 MAT-file, Platform: GLNXA64")
+    ('matlab', 'matlab')
     """
+    if head.startswith((b"MATLAB 5.0 MAT-file", b"MATLAB 7.3 MAT-file")):  # v7.3: the HDF5 file's userblock
+        return "matlab"
     if head.startswith(b"ULog\x01\x12\x35"):
         return "ulog"
     if head.startswith(b"\xa3\x95"):
@@ -102,6 +109,8 @@ def detect_format(path: str | os.PathLike[str], format: str | None = None) -> st
             name = "ros2"
         if name == "h5":
             name = "hdf5"
+        if name == "mat":
+            name = "matlab"
         if name not in FORMATS:
             raise FileFormatError(f"unknown log format {format!r}; use one of {', '.join(FORMATS)}")
         return name
