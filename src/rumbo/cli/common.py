@@ -47,11 +47,18 @@ def parse_vector(text: str, name: str, size: int = 3) -> np.ndarray:
 
 
 def parse_columns(text: str | None) -> dict[str, str] | None:
-    """``"mx=MagX,my=MagY,mz=MagZ"`` → mapping of role to column name or 1-based number."""
+    """``"mx=MagX,my=MagY,mz=MagZ"`` → mapping of role to column name or 1-based number; a
+    comma inside parentheses (a MATLAB file's ``mx=mag(:,2)``) does not separate pairs.
+
+    Examples
+    --------
+    >>> parse_columns("mx=mag(:,2),my=mag(:, 3),mz=MagZ")
+    {'mx': 'mag(:,2)', 'my': 'mag(:, 3)', 'mz': 'MagZ'}
+    """
     if not text:
         return None
     mapping: dict[str, str] = {}
-    for item in text.split(","):
+    for item in re.split(r",(?![^()]*\))", text):
         role, sep, column = item.partition("=")
         if not sep or not role.strip() or not column.strip():
             raise InputError(f"--columns takes ROLE=COLUMN pairs like mx=MagX,my=MagY,mz=MagZ; got {item!r}")

@@ -164,3 +164,15 @@ def test_damaged_files(tmp_path, version):
     path.write_bytes(data[:600])
     with pytest.raises(FileFormatError, match="cut.mat"):
         read_log(path)
+
+
+def test_matlab_style_columns_on_the_command_line(tmp_path, capsys):
+    t, mag, _, _ = _session()
+    path = tmp_path / "data.mat"
+    write_v5(path, {"data": np.column_stack([t, mag])})
+    out = tmp_path / "cal.json"
+    columns = "t=data(:,1),mx=data(:,2),my=data(:, 3),mz=data.4"
+    assert main(["fit", str(path), "--columns", columns, "--units", "uT", "--quiet", "-o", str(out)]) == 0, (
+        capsys.readouterr().err
+    )
+    assert '"raw_units": "uT"' in out.read_text()
