@@ -172,7 +172,9 @@ def add_log_arguments(parser: argparse.ArgumentParser, *, many: bool = False) ->
         help="drop samples that repeat the previous one exactly (a sample-and-hold driver polled too fast)",
     )
     parser.add_argument(
-        "--topic", dest="log_topic", help="ROS 2: the MagneticField topic; ULog: sensor_mag, vehicle_magnetometer or sensor_combined (PX4 before 1.9)"
+        "--topic",
+        dest="log_topic",
+        help="ROS 2: the MagneticField topic; ULog: sensor_mag, vehicle_magnetometer or sensor_combined (PX4 before 1.9)",
     )
     parser.add_argument(
         "--imu-topic", dest="log_imu_topic", help="ROS 2: the Imu topic of the accelerometer, when the bag has several"
