@@ -176,3 +176,15 @@ def test_matlab_style_columns_on_the_command_line(tmp_path, capsys):
         capsys.readouterr().err
     )
     assert '"raw_units": "uT"' in out.read_text()
+
+
+def test_hdf5_without_matlab_s_userblock_named_mat(tmp_path):
+    """h5py's own files, saved as .mat for MATLAB's h5read: read as v7.3 (column-major as well)."""
+    import h5py
+
+    t, mag, _, _ = _session()
+    path = tmp_path / "h5py.mat"
+    with h5py.File(path, "w") as handle:
+        handle["mag"] = np.column_stack([t, mag]).T
+    assert detect_format(path) == "matlab"
+    np.testing.assert_allclose(read_log(path).magnetometer, mag)

@@ -123,6 +123,8 @@ def detect_format(path: str | os.PathLike[str], format: str | None = None) -> st
             )
         return "ros2"
     sniffed = _sniff_text(source)
+    if sniffed == "hdf5" and source.suffix.lower() == ".mat":  # v7.3 written without MATLAB's userblock
+        return "matlab"
     if sniffed is not None:
         return sniffed
     return EXTENSIONS.get(source.suffix.lower(), "csv")

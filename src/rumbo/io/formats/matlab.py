@@ -284,7 +284,8 @@ def _variables(path: str) -> tuple[list[_Variable], dict[str, float], list[str],
     """(numeric tables, scalars, notes, the file's version) of a MAT-file."""
     with open(path, "rb") as stream:
         head = stream.read(128)
-    raw, version = _v73_variables(path) if head.startswith(V73_HEADER) else _v5_variables(path)
+    hdf5 = head.startswith((V73_HEADER, b"\x89HDF"))  # v7.3, or HDF5 written without MATLAB's userblock
+    raw, version = _v73_variables(path) if hdf5 else _v5_variables(path)
     tables, scalars, notes = [], {}, []
     for name, value in raw.items():
         if value is None:
