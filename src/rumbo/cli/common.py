@@ -67,11 +67,18 @@ def parse_vector(text: str, name: str, size: int = 3) -> np.ndarray:
 
 
 def parse_columns(text: str | None) -> dict[str, str] | None:
-    """``"mx=MagX,my=MagY,mz=MagZ"`` → mapping of role to column name or 1-based number."""
+    """``"mx=MagX,my=MagY,mz=MagZ"`` → mapping of role to column name or 1-based number; a
+    comma inside parentheses (a MATLAB file's ``mx=mag(:,2)``) does not separate pairs.
+
+    Examples
+    --------
+    >>> parse_columns("mx=mag(:,2),my=mag(:, 3),mz=MagZ")
+    {'mx': 'mag(:,2)', 'my': 'mag(:, 3)', 'mz': 'MagZ'}
+    """
     if not text:
         return None
     mapping: dict[str, str] = {}
-    for item in text.split(","):
+    for item in re.split(r",(?![^()]*\))", text):
         role, sep, column = item.partition("=")
         if not sep or not role.strip() or not column.strip():
             raise InputError(f"--columns takes ROLE=COLUMN pairs like mx=MagX,my=MagY,mz=MagZ; got {item!r}")
@@ -148,8 +155,9 @@ def add_reading_arguments(
     parser.add_argument(
         "--accelerometer-units",
         dest="log_accelerometer_units",
-        choices=("g", "m/s2"),
-        help="accelerometer unit of a text log (converted to g)",
+        choices=("g", "m/s2", "mg", "counts"),
+        help="accelerometer unit of a text log (converted to g; counts keeps it raw); by default read from its "
+        "magnitude at rest",
     )
     parser.add_argument(
         "--gyroscope-units",
@@ -229,7 +237,9 @@ def add_reading_arguments(
         "how fast each file's sensor turns; estimates offset and drift), or SECONDS added to its times",
     )
     parser.add_argument(
-        "--topic", dest="log_topic", help="ROS 2: the MagneticField topic; ULog: sensor_mag or vehicle_magnetometer"
+        "--topic",
+        dest="log_topic",
+        help="ROS 2: the MagneticField topic; ULog: sensor_mag, vehicle_magnetometer or sensor_combined (PX4 before 1.9)",
     )
     parser.add_argument(
         "--imu-topic", dest="log_imu_topic", help="ROS 2: the Imu topic of the accelerometer, when the bag has several"

@@ -33,6 +33,7 @@ __all__ = [
     "unit_of",
     "is_unit",
     "resolve_columns",
+    "columns_reading",
 ]
 
 _AXES = "xyz"
@@ -305,3 +306,34 @@ def _check_groups(found: Mapping[str, int], header: Sequence[str] | None, source
                 f"{source}: {group} columns incomplete (found {', '.join(present)}); give all of "
                 f"{','.join(roles)} or none"
             )
+
+
+def columns_reading(
+    roles: Mapping[str, int], names: Sequence[str] | None, columns: Mapping[str, str] | None, units: Mapping[str, str]
+) -> dict[str, str]:
+    """What a table reader decided of its columns, for :attr:`rumbo.io.SensorLog.reading`:
+    ``columns`` (role=name of each role found), ``columns_by`` (the names, ``--columns``, or
+    three bare columns) and the units its names state.
+
+    Examples
+    --------
+    >>> reading = columns_reading({"mx": 0, "my": 1, "mz": 2}, ["MagX", "MagY", "MagZ"], None, {"mx": "uT"})
+    >>> reading["columns"], reading["columns_by"], reading["magnetometer_units_by"]
+    ("mx='MagX', my='MagY', mz='MagZ'", "the header's names", 'the header (uT)')
+    """
+
+    def named(index: int) -> str:
+        return repr(names[index]) if names is not None and names[index] else f"column {index + 1}"
+
+    given = set(columns or ())
+    if names is None and not given:
+        how = "no header: three bare columns"
+    else:
+        parts = [f"--columns for {', '.join(role for role in roles if role in given)}"] if given else []
+        parts += ["the header's names"] if any(role not in given for role in roles) else []
+        how = "; ".join(parts)
+    reading = {"columns": ", ".join(f"{role}={named(index)}" for role, index in roles.items()), "columns_by": how}
+    for role, key in (("mx", "magnetometer_units_by"), ("ax", "accelerometer_units_by")):
+        if role in units:
+            reading[key] = f"the header ({units[role]})"
+    return reading
