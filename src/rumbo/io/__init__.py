@@ -95,9 +95,10 @@ def read_log(
         accelerometer that contradicts it gives a :class:`~rumbo.errors.DataWarning`.
     skip_rows, header_rows : int, optional
         CSV: lines to skip before the header, and how many rows the header has.
-    sensor : {"magnetometer", "accelerometer"}
-        Which sensor the log must have: a CSV of ``ax, ay, az`` alone (or three bare
-        columns) is an accelerometer log.
+    sensor : {"magnetometer", "accelerometer", "gyroscope"}
+        Which sensor a table (CSV, MATLAB) must have: a CSV of ``ax, ay, az`` alone (or three
+        bare columns) is an accelerometer log; a gyroscope's alone is read to merge on time
+        (``--with``), its magnetometer NaN.
     reference_convention : str, optional
         Text logs: how the reference attitude columns are written, ``WORLD-BODY-ORDER-DIRECTION``
         (:meth:`rumbo.conventions.ReferenceConvention.parse`, default ``ned-BODY-wxyz-body2world``

@@ -78,6 +78,11 @@ GROUPS: dict[str, tuple[str, ...]] = {
     "position": ("lat", "lon"),
 }
 
+#: The first role of each sensor a log must have → that sensor (``need`` of :func:`resolve_columns`).
+SENSOR_OF_NEED = {"mx": "magnetometer", "ax": "accelerometer", "gx": "gyroscope"}
+#: A reader's ``sensor`` argument → the first role of its group.
+NEED_OF_SENSOR = {sensor: need for need, sensor in SENSOR_OF_NEED.items()}
+
 #: Role → the quantity its unit measures.
 QUANTITY = {
     **{f"m{axis}": "field" for axis in _AXES},
@@ -269,7 +274,7 @@ def resolve_columns(
                 f"{source}: no header row and {width} columns; add a header naming mx,my,mz "
                 "or give --columns mx=N,my=N,mz=N (1-based)"
             )
-        found = dict(zip(("mx", "my", "mz") if need == "mx" else ("ax", "ay", "az"), range(3)))
+        found = dict(zip(GROUPS[SENSOR_OF_NEED[need]], range(3)))
     if columns:  # a group partly taken by --columns is not the file's: its other columns stay columns
         for roles in GROUPS.values():
             present = [role for role in roles if role in found]
@@ -284,7 +289,7 @@ def resolve_columns(
 
 
 def _check_groups(found: Mapping[str, int], header: Sequence[str] | None, source: str, need: str) -> None:
-    sensor = GROUPS["magnetometer" if need == "mx" else "accelerometer"]
+    sensor = GROUPS[SENSOR_OF_NEED[need]]
     missing = [role for role in sensor if role not in found]
     if missing:
         header_text = ", ".join(header) if header else "(none)"
@@ -295,7 +300,7 @@ def _check_groups(found: Mapping[str, int], header: Sequence[str] | None, source
         else:
             advice = f"; name them {','.join(sensor)} or map them with --columns {'=COL,'.join(sensor)}=COL"
         raise FileFormatError(
-            f"{source}: no {'magnetometer' if need == 'mx' else 'accelerometer'} column{'s' if len(missing) > 1 else ''} "
+            f"{source}: no {SENSOR_OF_NEED[need]} column{'s' if len(missing) > 1 else ''} "
             f"{', '.join(missing)} "
             f"(header: {header_text}){advice}"
         )
@@ -309,7 +314,11 @@ def _check_groups(found: Mapping[str, int], header: Sequence[str] | None, source
 
 
 def columns_reading(
-    roles: Mapping[str, int], names: Sequence[str] | None, columns: Mapping[str, str] | None, units: Mapping[str, str]
+    roles: Mapping[str, int],
+    names: Sequence[str] | None,
+    columns: Mapping[str, str] | None,
+    units: Mapping[str, str],
+    named_by: str = "the header's names",
 ) -> dict[str, str]:
     """What a table reader decided of its columns, for :attr:`rumbo.io.SensorLog.reading`:
     ``columns`` (role=name of each role found), ``columns_by`` (the names, ``--columns``, or
@@ -330,10 +339,10 @@ def columns_reading(
         how = "no header: three bare columns"
     else:
         parts = [f"--columns for {', '.join(role for role in roles if role in given)}"] if given else []
-        parts += ["the header's names"] if any(role not in given for role in roles) else []
+        parts += [named_by] if any(role not in given for role in roles) else []
         how = "; ".join(parts)
     reading = {"columns": ", ".join(f"{role}={named(index)}" for role, index in roles.items()), "columns_by": how}
     for role, key in (("mx", "magnetometer_units_by"), ("ax", "accelerometer_units_by")):
         if role in units:
-            reading[key] = f"the header ({units[role]})"
+            reading[key] = f"{'the header' if names is not None else 'the file'} ({units[role]})"
     return reading

@@ -178,14 +178,14 @@ def _read_with(path: str, reading: Mapping[str, Any]) -> SensorLog:
     options = {key: reading[key] for key in _SHARED_WITH_LOG if reading.get(key) is not None}
     columns = reading.get("with_columns")
     try:
-        if detect_format(path, None) == "csv":
-            try:
-                return read_log(path, columns, sensor="accelerometer", **options)
-            except FileFormatError as first:
+        if detect_format(path, None) in ("csv", "matlab"):  # a table: whichever sensor it holds
+            errors = []
+            for sensor in ("accelerometer", "gyroscope", "magnetometer"):
                 try:
-                    return read_log(path, columns, **options)
-                except FileFormatError:
-                    raise first from None
+                    return read_log(path, columns, sensor=sensor, **options)
+                except FileFormatError as error:
+                    errors.append(error)
+            raise errors[0]
         return read_log(path, **options)
     except FileFormatError as exc:
         raise FileFormatError(f"{exc} (a --with file; map its columns with --with-columns)") from None

@@ -188,3 +188,20 @@ def test_hdf5_without_matlab_s_userblock_named_mat(tmp_path):
         handle["mag"] = np.column_stack([t, mag]).T
     assert detect_format(path) == "matlab"
     np.testing.assert_allclose(read_log(path).magnetometer, mag)
+
+
+def test_a_magnetometer_and_a_gyroscope_in_files_of_their_own_are_merged_on_time(tmp_path, capsys):
+    """The seed's board as its users log it: an N×4 [t x y z] matrix per sensor in v7.3 files,
+    the magnetometer at 25 Hz and the gyroscope at 100 Hz, each on its own clock (96.8 s apart)."""
+    from rumbo.cli import main
+    from rumbo.sim import Accelerometer, Gyroscope, Magnetometer, simulate_recording
+
+    rec = simulate_recording(Magnetometer(hard_iron=[30, -12, 4], noise=0.2), n=6000, attitude="tumble",
+                             rate_hz=100.0, gyroscope=Gyroscope(), accelerometer=Accelerometer(), seed=3)  # fmt: skip
+    every = np.arange(0, 6000, 4)
+    write_v73(tmp_path / "mag.mat", {"mag": np.column_stack([rec.time[every] + 100.0, rec.magnetometer[every]])})
+    write_v73(tmp_path / "gyro.mat", {"gyro": np.column_stack([rec.time + 3.2, rec.gyroscope])})
+    assert main(["inspect", str(tmp_path / "mag.mat"), "--units", "uT", "--with", str(tmp_path / "gyro.mat")]) == 0
+    out = capsys.readouterr().out
+    assert "gyroscope" in out and "offset +96.80" in out
+    assert "the MATLAB v7.3 variables' names" in out

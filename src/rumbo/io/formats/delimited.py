@@ -38,7 +38,7 @@ import numpy as np
 
 from ...errors import FileFormatError
 from ..atomic import open_atomic, read_text
-from ..columns import GROUPS, columns_reading, is_unit, resolve_columns
+from ..columns import GROUPS, NEED_OF_SENSOR, columns_reading, is_unit, resolve_columns
 from ..fields import log_from_columns
 from ..log import SensorLog, signal_columns
 
@@ -308,7 +308,7 @@ def parse_delimited(
     data_lines = numbered[preamble + rows_of_header :]
     if not data_lines:
         raise FileFormatError(f"{source} has a header but no data rows; record some samples first")
-    roles, units = resolve_columns(header, width, columns, source, need="ax" if sensor == "accelerometer" else "mx")
+    roles, units = resolve_columns(header, width, columns, source, need=NEED_OF_SENSOR[sensor])
     if units_row is not None:
         units.update(
             {role: units_row[index] for role, index in roles.items() if index < len(units_row) and units_row[index]}

@@ -41,7 +41,7 @@ import numpy as np
 
 from ..._optional import require
 from ...errors import FileFormatError, one_line
-from ..columns import GROUPS, QUANTITY, ROLES, columns_reading, normalise, resolve_columns, unit_of
+from ..columns import GROUPS, NEED_OF_SENSOR, QUANTITY, ROLES, columns_reading, normalise, resolve_columns, unit_of
 from ..fields import log_from_columns
 from ..log import SensorLog
 
@@ -372,7 +372,7 @@ def read_matlab(
     spread = {role[0] for role in given if role[0] in "mag" and role[1:] in ("x", "y", "z")}
     mapping = {role: name for role, name in implied.items() if role[0] not in spread and role not in given}
     mapping.update(given)
-    need = "ax" if sensor == "accelerometer" else "mx"
+    need = NEED_OF_SENSOR[sensor]
     roles, units = resolve_columns(names, len(names), mapping or None, source, need=need)
     for role, index in roles.items():  # a unit in the matrix's name (mag_uT) for its sensor's roles
         if role not in units and name_units[index] and role != "t" and QUANTITY.get(role):
@@ -382,19 +382,19 @@ def read_matlab(
                 continue
             units[role] = name_units[index]
     length = len(values[roles[need]])
-    sensor_group = ("mx", "my", "mz") if need == "mx" else ("ax", "ay", "az")
+    sensor_group = GROUPS[sensor]
     lengths = {names[roles[role]]: len(values[roles[role]]) for role in sensor_group}
     if len(set(lengths.values())) > 1:
         listed = ", ".join(f"{name} {rows}" for name, rows in lengths.items())
         raise FileFormatError(
-            f"{source}: the {'magnetometer' if need == 'mx' else 'accelerometer'}'s variables have different "
+            f"{source}: the {sensor}'s variables have different "
             f"lengths ({listed} rows); give --columns {'=NAME,'.join(sensor_group)}=NAME naming three of one length"
         )
     for role in sorted(roles):
         if len(values[roles[role]]) != length:
             notes.append(
                 f"{names[roles[role]]} has {len(values[roles[role]])} rows, the "
-                f"{'magnetometer' if need == 'mx' else 'accelerometer'}'s {length}: left out (another rate)"
+                f"{sensor}'s {length}: left out (another rate)"
             )
             del roles[role]
     _drop_broken_groups(roles)
@@ -426,7 +426,7 @@ def read_matlab(
         if rate_name is not None and np.isfinite(scalars[rate_name]) and scalars[rate_name] > 0:
             log = dataclasses.replace(log, time=np.arange(length) / scalars[rate_name])
             notes.append(f"time from the sampling rate {rate_name} = {scalars[rate_name]:g} Hz")
-    reading = {**columns_reading(roles, names, given or None, units), "variables": f"MATLAB {version}"}
+    reading = columns_reading(roles, names, given or None, units, named_by=f"the MATLAB {version} variables' names")
     return dataclasses.replace(
         log, metadata={"format": f"matlab {version}"}, notes=(*notes, *log.notes), reading=reading
     )
