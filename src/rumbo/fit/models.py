@@ -7,7 +7,8 @@ is one row here plus its calibrator class.
 A model's ``shape`` says how it is parametrised — ``"identity"`` (one scale, no offset),
 ``"sphere"`` (offset and one scale), ``"diagonal"`` (offset and a scale per axis) or
 ``"full"`` (offset and a symmetric 3×3 shape) — which is what the uncertainty needs to
-know about it.
+know about it. The ``motion`` model (:mod:`rumbo.fit.motion`) also fits the rotation of
+``K`` and needs a gyroscope; it brings its own covariance.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from ..model import Calibration
 from .base import BaseCalibrator
 from .ellipsoid import EllipsoidCalibrator
 from .identity import IdentityCalibrator
+from .motion import MotionCalibrator
 from .sphere import SphereCalibrator
 
 __all__ = ["Model", "MODELS", "MODEL_NAMES", "model", "make_calibrator", "model_of", "model_of_calibration"]
@@ -80,6 +82,9 @@ MODELS: tuple[Model, ...] = (
     Model("sphere", SphereCalibrator, {}, "sphere", 4, "factory-calibrated sensors, or too few directions for more"),
     Model("diagonal", EllipsoidCalibrator, {"shape": "diagonal"}, "diagonal", 6, "orthogonal axes, unequal gains"),
     Model("ellipsoid", EllipsoidCalibrator, {"shape": "full"}, "full", 9, "the general case: the seed's second method"),
+    Model(
+        "motion", MotionCalibrator, {}, "full", 12, "a log with a gyroscope: K with its rotation, the mounting found"
+    ),
 )
 #: The names, for option choices.
 MODEL_NAMES = tuple(m.name for m in MODELS)

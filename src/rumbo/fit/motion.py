@@ -73,6 +73,8 @@ MAX_PAIRS = 6000
 #: Weight of the prior that K is a scaled rotation, as a share of the pairs (it only
 #: decides what the motion leaves undetermined).
 PRIOR_WEIGHT = 1e-3
+#: A step between samples longer than this many typical steps is a gap in the log.
+GAP_STEPS = 5.0
 #: Length of the time blocks of the covariance, in pair intervals.
 BLOCK_INTERVALS = 5
 #: Fewest pairs turning by at least 2° for a fit.
@@ -160,6 +162,10 @@ def motion_pairs(
     second = np.searchsorted(time, time + interval)
     first = np.arange(n)
     keep = (second < n) & (first - lag >= 0) & (second - lag < n) & (second - lag >= 0)
+    # A gap in the log (joined logs, dropped rows) breaks the integration: no pair spans one.
+    step = np.diff(time)
+    stretch = np.concatenate([[0], np.cumsum(step > GAP_STEPS * np.median(step))])
+    keep &= stretch[np.minimum(second, n - 1)] == stretch[first]
     first, second = first[keep], second[keep]
     if limit is not None and len(first) > limit:
         chosen = np.unique(np.linspace(0, len(first) - 1, limit).round().astype(int))
@@ -215,6 +221,23 @@ def _whitened(theta: np.ndarray, samples: np.ndarray, pairs: MotionPairs, k_norm
     return np.concatenate([white.ravel(), shape, [gauge]])
 
 
+def gyroscope_bias_for(calibrated: np.ndarray, pairs: MotionPairs) -> np.ndarray:
+    """The gyroscope bias (rad/s) that best explains ``calibrated`` fields' turning over
+    ``pairs`` (linearised: ``Exp(J b) q ≈ q + (J b) × q``), by least squares on unit fields."""
+    if len(pairs) < 3:
+        return np.zeros(3)
+    field = calibrated / np.linalg.norm(calibrated, axis=1, keepdims=True)
+    predicted = np.einsum("prs,ps->pr", pairs.transposed(), field[pairs.first])
+    residual = field[pairs.second] - predicted
+    # (J b) × q = -[q]× J b
+    cross = np.zeros((len(pairs), 3, 3))
+    cross[:, 0, 1], cross[:, 0, 2], cross[:, 1, 2] = -predicted[:, 2], predicted[:, 1], -predicted[:, 0]
+    cross[:, 1, 0], cross[:, 2, 0], cross[:, 2, 1] = predicted[:, 2], -predicted[:, 1], predicted[:, 0]
+    design = -(cross @ pairs.jacobian)
+    solution = np.linalg.lstsq(design.reshape(-1, 3), residual.reshape(-1), rcond=None)[0]
+    return solution
+
+
 def kinematic_residual_deg(
     calibrated: np.ndarray, pairs: MotionPairs, gyroscope_bias: np.ndarray | None = None
 ) -> np.ndarray:
@@ -264,6 +287,26 @@ def _sandwich(jacobian: np.ndarray, residual: np.ndarray, pairs: MotionPairs, ti
     summed = np.zeros((index.max() + 1, scores.shape[1]))
     np.add.at(summed, index, scores)
     return bread @ (summed.T @ summed) @ bread
+
+
+def _ellipsoid_theta(offset: np.ndarray, matrix: np.ndarray, strength: float) -> np.ndarray:
+    k = matrix / strength
+    upper = np.linalg.cholesky(k.T @ k).T
+    return np.concatenate([offset, upper[np.triu_indices(3)]])
+
+
+def _ellipsoid_covariance(offset: np.ndarray, matrix: np.ndarray, strength: float, covariance: np.ndarray):
+    """``(θ, Σ_θ)`` in :mod:`rumbo.fit.uncertainty`'s parameters ``θ = (b, U)``, from the
+    covariance of ``(vec K, b)`` (a numerical Jacobian: the rotation of K drops out of U)."""
+    theta = _ellipsoid_theta(offset, matrix, strength)
+    jacobian = np.zeros((9, 12))
+    step = 1e-7 * max(float(np.abs(matrix).max()), 1e-300)
+    for column in range(9):
+        moved = matrix.ravel().copy()
+        moved[column] += step
+        jacobian[:, column] = (_ellipsoid_theta(offset, moved.reshape(3, 3), strength) - theta) / step
+    jacobian[:3, 9:12] = np.eye(3)
+    return theta, jacobian @ covariance @ jacobian.T
 
 
 class MotionCalibrator(BaseCalibrator):
@@ -394,6 +437,7 @@ class MotionCalibrator(BaseCalibrator):
             u[:, -1] *= -1
             mounting = u @ vt
         calibrated = (x - b) @ k.T
+        self.parameter_covariance_ = _ellipsoid_covariance(b, k, strength, covariance[:12, :12])
         self.calibration_ = with_sensitivity(
             Calibration(b, k, field_strength=strength, units=units, raw_units=raw_units, method="motion/kinematic-ml"),
             sensitivity,

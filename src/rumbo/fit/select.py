@@ -33,12 +33,14 @@ import math
 from typing import Any
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from .._validate import as_vectors
 from ..errors import DegenerateDataError, ImplausibleResultError, InputError
 from ._geometry import angle_between, unit
 from .base import MIN_SAMPLES
 from .models import MODELS, make_calibrator
+from .motion import gyroscope_bias_for, kinematic_residual_deg, motion_pairs
 from .rest import static_mask
 from .uncertainty import fit_uncertainty
 
@@ -71,7 +73,13 @@ MIN_DIRECTION_SPREAD_DEG = 10.0
 
 #: (model name, radius fixed) from the simplest to the richest: each model of the table,
 #: its radius-fixed form counting as one parameter simpler than its free form.
-CANDIDATES = tuple((m.name, fixed) for m in MODELS for fixed in (True, False))
+CANDIDATES = tuple(
+    (m.name, fixed) for m in MODELS for fixed in ((True, False) if "known_radius" in m.settings else (False,))
+)
+
+#: Pairs the kinematic criterion uses at most, and fewest turning by 2° or more.
+KINEMATIC_PAIRS = 8000
+MIN_KINEMATIC_PAIRS = 100
 
 _FIT_ERRORS = (DegenerateDataError, ImplausibleResultError, InputError)
 
@@ -201,6 +209,51 @@ def _held_out(
     return _jackknife(predicted[used], blocks[used], statistic)
 
 
+class _Kinematic:
+    """The pairs of a log with a gyroscope, for the kinematic criterion."""
+
+    def __init__(self, x: np.ndarray, gyroscope: Any, time: Any):
+        self.gyroscope = np.asarray(gyroscope, dtype=float)
+        self.time = np.asarray(time, dtype=float)
+        self.pairs = motion_pairs(x, self.gyroscope, self.time, limit=KINEMATIC_PAIRS)
+        blocks = _blocks(len(x), FOLDS)
+        self.block = blocks[self.pairs.first]
+        self.whole = blocks[self.pairs.first] == blocks[self.pairs.second]
+
+    def held_out(self, x: np.ndarray, method: str, settings: dict[str, Any]) -> tuple[float, float]:
+        predicted = np.full(len(self.pairs), np.nan)
+        for block in range(FOLDS):
+            held = _blocks(len(x), FOLDS) == block
+            try:
+                calibrator = make_calibrator(method, **settings)
+                if method == "motion":
+                    calibrator.fit(x[~held], self.gyroscope[~held], self.time[~held])
+                else:
+                    calibrator.fit(x[~held])
+            except _FIT_ERRORS:
+                return math.inf, math.inf
+            calibrated = calibrator.calibration_.apply(x)
+            training = self.pairs.subset((self.block != block) & self.whole)
+            bias = gyroscope_bias_for(calibrated, training)
+            rows = (self.block == block) & self.whole
+            predicted[rows] = kinematic_residual_deg(calibrated, self.pairs.subset(rows), bias)
+        used = np.isfinite(predicted)
+        return _jackknife(predicted[used], self.block[used], lambda angles: float(np.sqrt(np.mean(angles**2))))
+
+
+def _kinematic(x: np.ndarray, gyroscope: Any, time: Any) -> _Kinematic | None:
+    """The kinematic criterion's pairs, or None without a gyroscope or enough turning."""
+    if gyroscope is None or time is None or np.shape(gyroscope) != x.shape:
+        return None
+    if not (np.isfinite(gyroscope).all() and np.isfinite(time).all() and np.all(np.diff(time) > 0)):
+        return None
+    kinematic = _Kinematic(x, gyroscope, time)
+    turned = np.linalg.norm(Rotation.from_matrix(kinematic.pairs.rotation).as_rotvec(), axis=1) > np.radians(2.0)
+    if np.count_nonzero(turned & kinematic.whole) < MIN_KINEMATIC_PAIRS:
+        return None
+    return kinematic
+
+
 def choose_method(
     samples: Any,
     *,
@@ -208,6 +261,7 @@ def choose_method(
     time: Any = None,
     known_radius: float | None = None,
     models: Any = None,
+    gyroscope: Any = None,
     **settings: Any,
 ) -> MethodChoice:
     """Choose a model of :data:`rumbo.fit.models.MODELS` for raw ``samples`` (N×3, in time order).
@@ -240,23 +294,33 @@ def choose_method(
     'sphere with the radius fixed'
     """
     x = as_vectors(samples, "samples", min_samples=MIN_SAMPLES)
-    static = _dip_samples(x, accelerometer, time)
+    kinematic = _kinematic(x, gyroscope, time)
+    static = None if kinematic is not None else _dip_samples(x, accelerometer, time)
     down = None if static is None else unit(-np.asarray(accelerometer, dtype=float))
-    criterion = "radial" if static is None else "dip"
+    criterion = "kinematic" if kinematic is not None else "radial" if static is None else "dip"
     scores: dict[tuple[str, bool], Score] = {}
     failures: dict[tuple[str, bool], str] = {}
     for method, fixed in CANDIDATES:
         if (fixed and known_radius is None) or (models is not None and method not in models):
             continue
+        if method == "motion" and kinematic is None:
+            continue
         candidate = {**settings, "known_radius": known_radius} if fixed else dict(settings)
         try:
-            calibrator = make_calibrator(method, **candidate).fit(x)
+            calibrator = make_calibrator(method, **candidate)
+            if method == "motion":
+                calibrator.fit(x, kinematic.gyroscope, kinematic.time)
+            else:
+                calibrator.fit(x)
         except _FIT_ERRORS as exc:
             failures[method, fixed] = str(exc)
             continue
         used = x[getattr(calibrator, "inlier_mask_", np.ones(len(x), dtype=bool))]
         spread = fit_uncertainty(calibrator, used, model=method, fixed_radius=fixed)
-        value, error = _held_out(x, method, candidate, down, static)
+        if kinematic is not None:
+            value, error = kinematic.held_out(x, method, candidate)
+        else:
+            value, error = _held_out(x, method, candidate, down, static)
         scores[method, fixed] = Score(value, error, spread.offset_std_percent)
     if not scores:
         raise DegenerateDataError(failures.get(("sphere", False), "no model fits these samples; record a fuller sweep"))
@@ -266,8 +330,8 @@ def choose_method(
 def _choice(
     scores: dict[tuple[str, bool], Score], failures: dict, known_radius: float | None, criterion: str
 ) -> MethodChoice:
-    unit_text = "°" if criterion == "dip" else "%"
-    scale = 1.0 if criterion == "dip" else 100.0
+    unit_text = "%" if criterion == "radial" else "°"
+    scale = 100.0 if criterion == "radial" else 1.0
 
     def score_text(s: Score) -> str:
         if not math.isfinite(s.value):  # refused when fitted without one of the time blocks
@@ -275,11 +339,11 @@ def _choice(
         return f"{scale * s.value:.3g} ± {scale * s.error:.2g}{unit_text}, offset ±{s.offset_std_percent:.2g}%"
 
     described = "; ".join(f"{describe(*m)}: {score_text(s)}" for m, s in scores.items())
-    what = (
-        "the held-out dip spread at quasi-static samples"
-        if criterion == "dip"
-        else "the held-out radial error (no accelerometer, or too few quasi-static samples in varied orientations)"
-    )
+    what = {
+        "kinematic": "the held-out kinematic residual (the calibrated field against the gyroscope's turn, RMS)",
+        "dip": "the held-out dip spread at quasi-static samples",
+        "radial": "the held-out radial error (no accelerometer, or too few quasi-static samples in varied orientations)",
+    }[criterion]
 
     def choice(best: tuple[str, bool], reason: str) -> MethodChoice:
         return MethodChoice(best[0], reason, known_radius if best[1] else None, criterion)

@@ -228,6 +228,7 @@ def _choose(log: SensorLog, samples: np.ndarray, settings: Settings, magnitude: 
         time=log.time,
         known_radius=magnitude,
         models=candidates,
+        gyroscope=log.gyroscope if magnetic else None,
         **given,
     )
 
@@ -249,7 +250,10 @@ def _fit(
     if fixed_radius is not None:
         base["known_radius"] = fixed_radius
     calibrator = model(name).calibrator_for(**_calibrator_settings(name, settings, base))
-    calibrator = calibrator.fit(samples) if moments is None else calibrator.fit(samples, moments=moments)
+    if name == "motion":
+        calibrator = calibrator.fit(samples, log.gyroscope, log.time)
+    else:
+        calibrator = calibrator.fit(samples) if moments is None else calibrator.fit(samples, moments=moments)
     inclination = _site_inclination(settings) if magnetic else None
     quality = assess_fit(
         calibrator,
