@@ -288,5 +288,9 @@ def format_result(result: Result) -> str:
     if result.alignment_check is not None:
         verdict = "applied" if result.alignment_check.applied else "not applied"
         parts.append(f"alignment check   {verdict}: {result.alignment_check.reason}")
+    if result.mounting is not None:
+        parts.append(f"mounting          {result.mounting.describe()}")
+    if result.field_changes is not None and result.field_changes.changed:
+        parts.append(f"field changed     at {', '.join(f'{t:.1f} s' for t in result.field_changes.times_s)}")
     parts.append(format_quality(result.quality, calibration.raw_units))
     return "\n".join(parts)

@@ -77,6 +77,8 @@ PRIOR_WEIGHT = 1e-3
 GAP_STEPS = 5.0
 #: Length of the time blocks of the covariance, in pair intervals.
 BLOCK_INTERVALS = 5
+#: Width of the offset's vague prior, in fields.
+OFFSET_PRIOR_FIELDS = 10.0
 #: Fewest pairs turning by at least 2° for a fit.
 MIN_PAIRS = 30
 
@@ -202,7 +204,11 @@ def _linear(samples: np.ndarray, pairs: MotionPairs) -> tuple[np.ndarray, np.nda
     return matrix, c, float(values[0] / max(np.trace(schur), 1e-300))
 
 
-def _whitened(theta: np.ndarray, samples: np.ndarray, pairs: MotionPairs, k_norm: float, prior: float) -> np.ndarray:
+def _whitened(
+    theta: np.ndarray, samples: np.ndarray, pairs: MotionPairs, k_norm: float, prior: float, vague: tuple[float, float]
+) -> np.ndarray:
+    """Whitened pair residuals, then the gauge, the shape prior and the offset's vague prior
+    (``vague``: the noise scale and the raw field, so the prior is ten fields wide)."""
     k = theta[:9].reshape(3, 3)
     b = theta[9:12]
     q = pairs.transposed(theta[12:15])
@@ -215,10 +221,13 @@ def _whitened(theta: np.ndarray, samples: np.ndarray, pairs: MotionPairs, k_norm
     white = np.linalg.solve(lower, residual[:, :, None])[:, :, 0]
     # The gauge (the scale of K, which the constraint leaves free) and the weak prior that
     # K is a scaled rotation, which decides only what the motion does not.
-    u, s, vt = np.linalg.svd(k)
+    s = np.linalg.svd(k, compute_uv=False)
     shape = (s / s.mean() - 1.0) * math.sqrt(prior * len(pairs))
     gauge = (np.sum(k * k) / k_norm - 1.0) * math.sqrt(len(pairs))
-    return np.concatenate([white.ravel(), shape, [gauge]])
+    # A vague prior on the offset (centred on zero, ten fields wide) keeps the covariance
+    # honest where the motion leaves it free: large, not the zero a pseudo-inverse gives.
+    noise, field = vague
+    return np.concatenate([white.ravel(), shape, [gauge], noise * b / (OFFSET_PRIOR_FIELDS * field)])
 
 
 def gyroscope_bias_for(calibrated: np.ndarray, pairs: MotionPairs) -> np.ndarray:
@@ -286,7 +295,11 @@ def _sandwich(jacobian: np.ndarray, residual: np.ndarray, pairs: MotionPairs, ti
     _, index = np.unique(block, return_inverse=True)
     summed = np.zeros((index.max() + 1, scores.shape[1]))
     np.add.at(summed, index, scores)
-    return bread @ (summed.T @ summed) @ bread
+    # The priors' rows count as information at the residuals' own scale, so a direction
+    # only they decide keeps their (wide) spread instead of none.
+    scale = float(np.mean(residual[:rows] ** 2))
+    priors = jacobian[rows:]
+    return bread @ (summed.T @ summed + scale * priors.T @ priors) @ bread
 
 
 def _ellipsoid_theta(offset: np.ndarray, matrix: np.ndarray, strength: float) -> np.ndarray:
@@ -413,9 +426,13 @@ class MotionCalibrator(BaseCalibrator):
         _, lag, pairs, matrix, offset_k = best
         offset = np.linalg.lstsq(matrix, offset_k, rcond=None)[0]
         k_norm = float(np.sum(matrix * matrix))
+        # The raw field's size, for the noise-free whitened residual's unit and the offset's prior.
+        raw_field = float(np.median(np.linalg.norm((x - offset) @ matrix.T, axis=1))) / math.sqrt(k_norm / 3.0)
         theta0 = np.concatenate([matrix.ravel(), offset, np.zeros(3)])
+        start = _whitened(theta0, x, pairs, k_norm, 0.0, (0.0, 1.0))[: 3 * len(pairs)]
+        vague = (max(float(np.sqrt(np.mean(start**2))), 1e-300), max(raw_field, 1e-300))
         solution = least_squares(
-            _whitened, theta0, args=(x, pairs, k_norm, PRIOR_WEIGHT), method="trf", x_scale="jac", max_nfev=200
+            _whitened, theta0, args=(x, pairs, k_norm, PRIOR_WEIGHT, vague), method="trf", x_scale="jac", max_nfev=200
         )
         theta = solution.x
         k, b, bias = theta[:9].reshape(3, 3), theta[9:12], theta[12:15]

@@ -9,6 +9,8 @@ from ..assess.quality import Quality
 from ..fit.alignment import Alignment
 from ..fit.alignment_check import AlignmentCheck
 from ..fit.base import BaseCalibrator
+from ..fit.changes import FieldChanges
+from ..fit.mounting import Mounting
 from ..model import Calibration
 from .settings import EarthField
 
@@ -42,6 +44,11 @@ class Result:
         For a log fitted from its moments: rows, the stride of the assessed copy, the reader.
     alignment_check : AlignmentCheck or None
         For a gravity alignment: whether it helped on held-out data, and why.
+    mounting : Mounting or None
+        For a calibration from motion: the magnetometer's mounting on the IMU.
+    field_changes : FieldChanges or None
+        For a log with a gyroscope fitted by ``auto`` or ``motion``: where the sensor's own
+        field changed (a magnet moving with it), and which part was fitted.
     """
 
     calibration: Calibration
@@ -54,6 +61,8 @@ class Result:
     notes: tuple[str, ...] = ()
     streamed: dict[str, Any] | None = None
     alignment_check: AlignmentCheck | None = None
+    mounting: Mounting | None = None
+    field_changes: FieldChanges | None = None
 
     @property
     def verdict(self) -> str:
@@ -77,6 +86,10 @@ class Result:
             document["alignment"] = self.alignment.to_dict()
         if self.alignment_check is not None:
             document["alignment_check"] = self.alignment_check.to_dict()
+        if self.mounting is not None:
+            document["mounting"] = self.mounting.to_dict()
+        if self.field_changes is not None:
+            document["field_changes"] = self.field_changes.to_dict()
         document["source"] = self.source
         if self.earth_field is not None and self.earth_field.geomagnetic is not None:
             document["reference_field"] = self.earth_field.geomagnetic.to_dict(self.earth_field.units)

@@ -22,9 +22,11 @@ from ..errors import DegenerateDataError, InputError, RumboError
 from ..fit.alignment import Alignment, align_to_poses
 from ..fit.alignment_check import AlignmentCheck, check_gravity_alignment
 from ..fit.base import with_sensitivity
+from ..fit.changes import FieldChanges, field_changes
 from ..fit.known_orientations import OrientationCalibrator
 from ..fit.models import MODELS, model
 from ..fit.moments import DesignMoments
+from ..fit.mounting import mounting_of
 from ..fit.rest import check_accelerometer
 from ..fit.select import MethodChoice, choose_method, simplicity
 from ..io import SensorLog, in_units_of
@@ -236,6 +238,32 @@ def _choose(log: SensorLog, samples: np.ndarray, settings: Settings, magnitude: 
 def _fit(
     log: SensorLog, settings: Settings, moments: DesignMoments | None, simpler: bool | MethodChoice = True
 ) -> Result:
+    changes = _field_changes(log, settings) if moments is None else None
+    if changes is None or not changes.changed:
+        result = _fit_log(log, settings, moments, simpler)
+    else:  # fit the longest configuration alone: one calibration of both parts fits neither
+        kept = changes.mask(log.time, changes.largest_configuration())
+        result = _fit_log(log.rows(kept), settings, None, simpler)
+        result = dataclasses.replace(result, notes=(changes.describe(), *result.notes))
+    return result if changes is None else dataclasses.replace(result, field_changes=changes)
+
+
+def _field_changes(log: SensorLog, settings: Settings) -> FieldChanges | None:
+    """Where the sensor's own field changed, for ``auto`` and ``motion`` on a log with a
+    gyroscope (None when it cannot be told)."""
+    if settings.sensor != "magnetometer" or settings.method not in ("auto", "motion"):
+        return None
+    if log.gyroscope is None or log.time is None or len(log) < ADVICE_MIN_SAMPLES:
+        return None
+    try:
+        return field_changes(log.magnetometer, log.gyroscope, log.time, units=log.magnetometer_units)
+    except (RumboError, np.linalg.LinAlgError):
+        return None
+
+
+def _fit_log(
+    log: SensorLog, settings: Settings, moments: DesignMoments | None, simpler: bool | MethodChoice = True
+) -> Result:
     magnetic = settings.sensor == "magnetometer"
     samples = log.magnetometer if magnetic else _accelerometer_of(log)
     raw_units = log.magnetometer_units if magnetic else log.accelerometer_units
@@ -302,6 +330,7 @@ def _fit(
         earth_field=settings.earth_field,
         notes=notes,
         alignment_check=check,
+        mounting=mounting_of(calibration.soft_iron_matrix) if name == "motion" and alignment is None else None,
     )
 
 
