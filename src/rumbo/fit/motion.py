@@ -43,8 +43,6 @@ import math
 from typing import Any
 
 import numpy as np
-from scipy.optimize import least_squares
-from scipy.spatial.transform import Rotation
 
 from .._validate import as_vectors
 from ..errors import DegenerateDataError, InputError
@@ -102,6 +100,8 @@ def _integrated(gyroscope: np.ndarray, time: np.ndarray) -> tuple[np.ndarray, np
     """The attitude ``P_k`` (N×3×3) of every sample relative to the first, by the
     zero-order hold ``P_{k+1} = P_k Exp(ω_k dt_k)``, and ``C_k = Σ_{l<k} P_{l+1} dt_l``
     (the bias Jacobian's running sum)."""
+    from scipy.spatial.transform import Rotation  # scipy only for a fit that needs it (a plain fit starts fast)
+
     dt = np.diff(time)
     steps = Rotation.from_rotvec(gyroscope[:-1] * dt[:, None]).as_quat()[:, [3, 0, 1, 2]]
     prefix = np.concatenate([[[1.0, 0.0, 0.0, 0.0]], steps])
@@ -129,6 +129,11 @@ class MotionPairs:
     def __len__(self) -> int:
         return len(self.first)
 
+    def angles(self) -> np.ndarray:
+        """Each pair's rotation angle, radians."""
+        cosine = (np.trace(self.rotation, axis1=1, axis2=2) - 1.0) / 2.0
+        return np.arccos(np.clip(cosine, -1.0, 1.0))
+
     def subset(self, mask: np.ndarray) -> MotionPairs:
         return MotionPairs(self.first[mask], self.second[mask], self.rotation[mask], self.jacobian[mask], self.lag)
 
@@ -136,6 +141,8 @@ class MotionPairs:
         """``ΔR(b_g)ᵀ`` of each pair (P×3×3): calibrated field at ``i`` → at ``j``."""
         if gyroscope_bias is None or not np.any(gyroscope_bias):
             return np.transpose(self.rotation, (0, 2, 1))
+        from scipy.spatial.transform import Rotation
+
         correction = Rotation.from_rotvec(self.jacobian @ gyroscope_bias).as_matrix()  # Exp(J b_g) = Exp(-J b_g)ᵀ
         return correction @ np.transpose(self.rotation, (0, 2, 1))
 
@@ -393,6 +400,8 @@ class MotionCalibrator(BaseCalibrator):
         self.max_pairs = max_pairs
 
     def fit(self, samples: Any, gyroscope: Any = None, time: Any = None) -> MotionCalibrator:
+        from scipy.optimize import least_squares
+
         self._forget()
         log = samples
         samples, raw_units, sensitivity = fit_input(samples, self.raw_units)
@@ -414,7 +423,7 @@ class MotionCalibrator(BaseCalibrator):
             pairs = motion_pairs(
                 x, rates, times, interval=self.interval, lag=lag, attitude=attitude, limit=self.max_pairs
             )
-            turned = np.linalg.norm(Rotation.from_matrix(pairs.rotation).as_rotvec(), axis=1) > math.radians(2.0)
+            turned = pairs.angles() > math.radians(2.0)
             if np.count_nonzero(turned) < MIN_PAIRS:
                 raise DegenerateDataError(
                     f"the gyroscope shows the body turning by 2° or more within {self.interval:g} s only "

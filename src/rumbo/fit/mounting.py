@@ -18,7 +18,6 @@ import dataclasses
 from typing import Any
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 __all__ = ["Mounting", "ORIENTATIONS", "mounting_of", "orientation_matrix", "CUSTOM_ROTATION"]
 
@@ -63,6 +62,8 @@ def orientation_matrix(number: int) -> np.ndarray:
     >>> orientation_matrix(2).round(12).tolist()   # YAW_90: x → y, y → -x
     [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]
     """
+    from scipy.spatial.transform import Rotation  # scipy only when a mounting is asked for
+
     _, roll, pitch, yaw = ORIENTATIONS[number]
     return Rotation.from_euler("ZYX", [yaw, pitch, roll], degrees=True).as_matrix()
 
@@ -124,6 +125,7 @@ def mounting_of(matrix: Any) -> Mounting:
     Examples
     --------
     >>> turned = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])   # x ↔ y, z → -z
+    >>> from scipy.spatial.transform import Rotation
     >>> m = mounting_of(2.0 * turned @ Rotation.from_euler("x", 1.5, degrees=True).as_matrix())
     >>> m.orientation, m.name, round(m.residual_deg, 6)
     (10, 'ROLL_180_YAW_90', 1.5)
@@ -131,6 +133,8 @@ def mounting_of(matrix: Any) -> Mounting:
     A matrix that mirrors the axes (``det K < 0``) has no mounting; its negative's is given
     (a calibration from motion cannot tell a field from its opposite).
     """
+    from scipy.spatial.transform import Rotation
+
     k = np.asarray(matrix, dtype=float)
     if np.linalg.det(k) < 0:
         k = -k

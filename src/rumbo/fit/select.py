@@ -33,7 +33,6 @@ import math
 from typing import Any
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from .._validate import as_vectors
 from ..errors import DegenerateDataError, ImplausibleResultError, InputError
@@ -248,7 +247,7 @@ def _kinematic(x: np.ndarray, gyroscope: Any, time: Any) -> _Kinematic | None:
     if not (np.isfinite(gyroscope).all() and np.isfinite(time).all() and np.all(np.diff(time) > 0)):
         return None
     kinematic = _Kinematic(x, gyroscope, time)
-    turned = np.linalg.norm(Rotation.from_matrix(kinematic.pairs.rotation).as_rotvec(), axis=1) > np.radians(2.0)
+    turned = kinematic.pairs.angles() > np.radians(2.0)
     if np.count_nonzero(turned & kinematic.whole) < MIN_KINEMATIC_PAIRS:
         return None
     return kinematic
