@@ -12,8 +12,9 @@ import pytest
 from rumbo import EllipsoidCalibrator, OrientationCalibrator, SphereCalibrator
 from rumbo.errors import InputError, NotFittedError
 from rumbo.fit.interference import InterferenceCalibrator
+from rumbo.fit.motion import MotionCalibrator
 from rumbo.model import Calibration
-from rumbo.sim import SEED_TABLE_POSES_DEG, Magnetometer, Motors, simulate_recording
+from rumbo.sim import SEED_TABLE_POSES_DEG, Gyroscope, Magnetometer, Motors, simulate_recording
 
 SENSOR = Magnetometer(hard_iron=(20.0, -50.0, 10.0), scale=(1.0, 1.1, 0.9), gain=4.0, noise=0.5)
 FIELD_NED = [17.44, -3.02, -14.79]  # µT, Montevideo 2012
@@ -38,6 +39,7 @@ CASES = {
     ),
     "interference": (lambda: InterferenceCalibrator(), "motors"),
     "interference-sphere": (lambda: InterferenceCalibrator(shape="sphere", source="throttle"), "motors"),
+    "motion": (lambda: MotionCalibrator(), "gyroscope"),
 }
 
 
@@ -47,7 +49,13 @@ def data() -> dict[str, tuple[np.ndarray, ...]]:
     table = simulate_recording(SENSOR, n=18 * 10, attitude="table", field_ned=FIELD_NED, seed=43)
     poses = np.repeat(np.array(SEED_TABLE_POSES_DEG), 10, axis=0)
     motors = simulate_recording(SENSOR, n=600, motors=Motors(field_per_ampere=(0.5, -0.3, 0.2)), seed=44)
-    return {"free": (free,), "poses": (table.magnetometer, poses), "motors": (motors.magnetometer, motors.current)}
+    turning = simulate_recording(SENSOR, n=600, attitude="tumble", gyroscope=Gyroscope(bias=(0.01, 0.0, 0.0)), seed=45)
+    return {
+        "free": (free,),
+        "poses": (table.magnetometer, poses),
+        "motors": (motors.magnetometer, motors.current),
+        "gyroscope": (turning.magnetometer, turning.gyroscope, turning.time),
+    }
 
 
 @pytest.fixture(params=sorted(CASES))
@@ -115,7 +123,8 @@ def test_lists_float32_and_ints_give_the_same_fit(case):
 def test_transform_equals_calibration_apply(case):
     factory, args = case
     calibrator = factory().fit(*args)
-    used = args if np.ndim(args[-1]) == 1 else args[:1]  # the motors' field also needs each sample's source
+    # the motors' field also needs each sample's source (a gyroscope and times are the fit's only)
+    used = args if len(args) == 2 and np.ndim(args[-1]) == 1 else args[:1]
     np.testing.assert_array_equal(calibrator.transform(*used), calibrator.calibration_.apply(*used))
 
 

@@ -7,6 +7,7 @@ from __future__ import annotations
 #: workers, or running Monte Carlo and fuzz loops). Their tests are marked ``slow``;
 #: ``make quick`` runs the rest (``-m "not slow"``).
 SLOW_MODULES = {
+    "assess/test_motion_uncertainty.py",
     "assess/test_uncertainty_coverage.py",
     "batch/test_batch_cluster.py",
     "c/test_arduino.py",

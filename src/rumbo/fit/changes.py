@@ -49,12 +49,14 @@ def block_length(duration: float) -> float:
 @dataclasses.dataclass(frozen=True)
 class Part:
     """A stretch of the log with one offset: ``start_s``, ``end_s`` (s), ``offset`` (raw
-    units, the blocks' median), ``configuration`` (parts with the same offset share it)."""
+    units, the blocks' median), ``configuration`` (parts with the same offset share it),
+    ``turning_s`` (seconds of it in blocks where the body turned enough to measure the offset)."""
 
     start_s: float
     end_s: float
     offset: tuple[float, float, float]
     configuration: int
+    turning_s: float = 0.0
 
     def to_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
@@ -78,10 +80,13 @@ class FieldChanges:
         return tuple(part.start_s for part in self.parts[1:])
 
     def largest_configuration(self) -> int:
-        lengths: dict[int, float] = {}
+        """The configuration the log says most about: the most time spent turning in it
+        (a stretch at rest adds length but nothing to fit), then the longest."""
+        evidence: dict[int, tuple[float, float]] = {}
         for part in self.parts:
-            lengths[part.configuration] = lengths.get(part.configuration, 0.0) + part.end_s - part.start_s
-        return max(lengths, key=lengths.__getitem__)
+            turning, length = evidence.get(part.configuration, (0.0, 0.0))
+            evidence[part.configuration] = (turning + part.turning_s, length + part.end_s - part.start_s)
+        return max(evidence, key=evidence.__getitem__)
 
     def mask(self, time: np.ndarray, configuration: int) -> np.ndarray:
         """Samples of ``configuration``'s parts."""
@@ -102,7 +107,7 @@ class FieldChanges:
         spans = ", ".join(f"{p.start_s:.1f}–{p.end_s:.1f} s" for p in self.parts if p.configuration == kept)
         return (
             f"the sensor's own field changed {', '.join(moments)}: a magnet or iron moved with the sensor for part "
-            f"of the log, so its parts were not fitted as one; calibrated on {spans} (the longest configuration) — "
+            f"of the log, so its parts were not fitted as one; calibrated on {spans} (the configuration it turned longest in) — "
             "calibrate again in the configuration it will fly in"
         )
 
@@ -142,25 +147,36 @@ def _block_offsets(
     return np.array(starts), np.array(offsets).reshape(-1, 3), np.array(errors)
 
 
-def _moment(x: np.ndarray, time: np.ndarray, start: float, end: float, before: np.ndarray, after: np.ndarray) -> float:
-    """When, between ``start`` and ``end``, the offset went from ``before`` to ``after``:
-    the step that best sorts the samples by which offset puts them nearer the field's magnitude."""
-    rows = (time >= start) & (time < end)
-    if np.count_nonzero(rows) < 2:
-        return 0.5 * (start + end)
-    samples = x[rows]
-    radius = 0.5 * (
-        np.median(np.linalg.norm(samples - before, axis=1)) + np.median(np.linalg.norm(samples - after, axis=1))
-    )
-    closer_after = np.abs(np.linalg.norm(samples - after, axis=1) - radius) < np.abs(
-        np.linalg.norm(samples - before, axis=1) - radius
-    )
-    votes = np.where(closer_after, 1.0, -1.0)
-    # A step at k says "before" for samples < k and "after" from k on: maximise agreement.
-    score = np.concatenate([[0.0], np.cumsum(-votes)]) + (np.sum(votes) - np.concatenate([[0.0], np.cumsum(votes)]))
-    k = int(np.argmax(score))
-    times = time[rows]
-    return float(times[min(k, len(times) - 1)])
+def _sorted_by_sphere(
+    x: np.ndarray, times: np.ndarray, matrix: np.ndarray, radius: dict, offsets: dict, length: float
+) -> list[Part]:
+    """The parts, sample by sample: each configuration's offset puts its own samples on the
+    sphere of the field's magnitude, the others' off it — which also sorts the stretches in
+    which the body did not turn enough to measure an offset. The distance from each sphere is
+    averaged over half a block, and parts shorter than that are merged into the one before."""
+    names = list(offsets)
+    distance = np.array([np.abs(np.linalg.norm((x - offsets[c]) @ matrix.T, axis=1) - radius[c]) for c in names])
+    window = max(int(np.searchsorted(times, times[0] + length / 2.0)), 1)
+    kernel = np.ones(window) / window
+    smoothed = np.array([np.convolve(row, kernel, mode="same") for row in distance])
+    label = np.array(names)[np.argmin(smoothed, axis=0)]
+    edges = np.flatnonzero(np.diff(label)) + 1
+    bounds = [0, *edges.tolist(), len(x)]
+    parts: list[Part] = []
+    for a, b in zip(bounds[:-1], bounds[1:]):
+        start, end = float(times[a]), float(times[b]) if b < len(x) else float(times[-1]) + 1e-9
+        configuration = int(label[a])
+        if parts and (end - start < length / 2.0 or parts[-1].configuration == configuration):
+            parts[-1] = dataclasses.replace(parts[-1], end_s=end)
+            continue
+        parts.append(Part(start, end, tuple(float(v) for v in offsets[configuration]), configuration))
+    merged = [parts[0]]
+    for part in parts[1:]:
+        if part.configuration == merged[-1].configuration:
+            merged[-1] = dataclasses.replace(merged[-1], end_s=part.end_s)
+        else:
+            merged.append(part)
+    return merged
 
 
 def field_changes(samples: Any, gyroscope: Any, time: Any, *, units: str = "") -> FieldChanges:
@@ -229,23 +245,23 @@ def _parts(x: np.ndarray, times: np.ndarray, pairs: MotionPairs, fitted: MotionP
             if np.linalg.norm(centres[k] - centre) <= CHANGE_PERCENT / 100.0 * magnitude
         ]
         configuration.append(same[0] if same else max(configuration, default=-1) + 1)
-    parts = []
-    start = float(times[0])
-    for k, run in enumerate(runs):
-        if k + 1 < len(runs):
-            last_block_end = starts[run[-1]] + length
-            next_start = starts[runs[k + 1][0]]
-            end = _moment(x, times, starts[run[-1]], next_start + length, centres[k], centres[k + 1])
-            end = min(max(end, starts[run[-1]]), max(last_block_end, next_start + length))
-        else:
-            end = float(times[-1]) + 1e-9
-        parts.append(Part(start, end, tuple(float(v) for v in centres[k]), configuration[k]))
-        start = end
-    # Neighbouring runs of one configuration (a jump and back that was noise) are one part.
-    merged = [parts[0]]
-    for part in parts[1:]:
-        if part.configuration == merged[-1].configuration:
-            merged[-1] = dataclasses.replace(merged[-1], end_s=part.end_s)
-        else:
-            merged.append(part)
+    if len(set(configuration)) == 1:
+        return FieldChanges((dataclasses.replace(whole, offset=tuple(float(v) for v in centres[0])),), magnitude, units)
+    offsets_of = {
+        c: np.median(np.array([centres[k] for k in range(len(runs)) if configuration[k] == c]), axis=0)
+        for c in sorted(set(configuration))
+    }
+    radius_of = {}
+    for c in offsets_of:  # each configuration's radius, from the samples of its own blocks
+        inside = np.zeros(len(x), dtype=bool)
+        for k, run in enumerate(runs):
+            if configuration[k] == c:
+                for index in run:
+                    inside |= (times >= starts[index]) & (times < starts[index] + length)
+        radius_of[c] = float(np.median(np.linalg.norm((x[inside] - offsets_of[c]) @ matrix.T, axis=1)))
+    merged = _sorted_by_sphere(x, times, matrix, radius_of, offsets_of, length)
+    merged = [
+        dataclasses.replace(part, turning_s=float(length * np.sum((starts >= part.start_s) & (starts < part.end_s))))
+        for part in merged
+    ]
     return FieldChanges(tuple(merged), magnitude, units)
