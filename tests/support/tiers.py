@@ -15,6 +15,7 @@ SLOW_MODULES = {
     "cli/test_cli_report.py",
     "export/test_export_c_header.py",
     "fit/test_fuzz.py",
+    "fit/test_motion_broad.py",
     "fit/test_refine_large.py",
     "interference/test_cli_motors.py",
     "interference/test_flight_logs.py",

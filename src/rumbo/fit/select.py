@@ -4,11 +4,18 @@ A heading is a direction, and a calibration can make the field's magnitude const
 turning its direction (a full ellipsoid on a partial sweep does). So the candidates are
 judged by direction wherever the log allows it:
 
-- **With an accelerometer** and enough quasi-static samples in varied orientations, the
+- **With an accelerometer** (and no gyroscope) and enough quasi-static samples in varied orientations, the
   angle between gravity and the field — the dip — is the same in every orientation at
   one site. Each candidate is fitted to all but one of :data:`FOLDS` consecutive time
   blocks and predicts the dips of the quasi-static samples of the block it did not see;
   its score is the spread (standard deviation) of all those held-out dips, in degrees.
+- **With a gyroscope** (and the body turning), the kinematic residual: the angle between
+  each held-out sample's calibrated field and the field 0.2 s earlier turned by the
+  gyroscope (:mod:`rumbo.fit.motion`), RMS over the block, in degrees. It measures the
+  direction in the IMU's frame at every sample, which is what a heading needs; a model
+  that leaves the field in the magnetometer's frame (an unfound mounting) scores badly.
+  The ``motion`` model is a candidate only then, and a richer model must beat a simpler
+  one by :data:`KINEMATIC_MARGIN` of the score as well as by one standard error.
 - **Otherwise** only the magnitude can be checked: the score is the robust spread of the
   held-out samples' radial error (``1.4826 · median |r|``, relative to the field).
 
@@ -76,6 +83,10 @@ CANDIDATES = tuple(
     (m.name, fixed) for m in MODELS for fixed in ((True, False) if "known_radius" in m.settings else (False,))
 )
 
+#: With the kinematic criterion a richer model must also beat a simpler one by this share of
+#: its score: the residual's scatter between time blocks is small, and a 1 % better turn on
+#: a factory-calibrated sensor (BROAD's) is noise in the world-frame heading, not a gain.
+KINEMATIC_MARGIN = 0.03
 #: Pairs the kinematic criterion uses at most, and fewest turning by 2° or more.
 KINEMATIC_PAIRS = 8000
 MIN_KINEMATIC_PAIRS = 100
@@ -356,7 +367,10 @@ def _choice(
             f"was chosen; record a fuller sweep (judged by {what}: {described})",
         )
     lowest = min(determined, key=lambda m: determined[m].value)
-    threshold = determined[lowest].value + determined[lowest].error
+    margin = determined[lowest].error
+    if criterion == "kinematic":  # an improvement too small to matter does not replace a simpler model
+        margin = max(margin, KINEMATIC_MARGIN * determined[lowest].value)
+    threshold = determined[lowest].value + margin
     best = next(m for m in determined if determined[m].value <= threshold)
     why = f"the simplest model within one standard error of the best by {what} (over {FOLDS} time blocks)"
     if best[1]:
