@@ -155,3 +155,36 @@ def refuse_interference(calibration: Calibration, target: str) -> None:
             f"{target} has no term for the motors' field this calibration removes in proportion to the "
             f"{calibration.interference_source}: export it to ardupilot, px4 or json, or refit without --compensate"
         )
+
+
+#: A mounting's fine angle (deg) from which ArduPilot gets a custom rotation instead of the
+#: nearest right-angle one (whose leftover would otherwise be discarded).
+CUSTOM_ROTATION_FROM_DEG = 0.5
+
+
+def mounting_form(calibration: Calibration, *, board_frame: bool, custom: bool):
+    """For a calibration from motion (``method`` ``motion/...``, whose ``K = R S`` turns the
+    field into the IMU's frame): ``(calibration for the target's frame, Mounting, rotation
+    used)``, or ``(calibration, None, None)`` for any other calibration.
+
+    ``board_frame``: the target rotates the raw reading by its orientation *before* its
+    correction (ArduPilot): ``K' = K R₀ᵀ``, ``b' = R₀ b``. Otherwise it corrects in the
+    sensor's frame and rotates after (PX4): ``K' = R₀ᵀ K``. ``custom``: the target can take
+    the whole mounting as its orientation when the fine angle is worth it."""
+    import dataclasses
+
+    from ..fit.mounting import CUSTOM_ROTATION, mounting_of, orientation_matrix
+
+    if not calibration.method.startswith("motion"):
+        return calibration, None, None
+    mounting = mounting_of(calibration.soft_iron_matrix)
+    use_custom = custom and mounting.residual_deg >= CUSTOM_ROTATION_FROM_DEG
+    rotation = mounting.rotation if use_custom else orientation_matrix(mounting.orientation)
+    matrix = calibration.soft_iron_matrix
+    if board_frame:
+        form = dataclasses.replace(
+            calibration, soft_iron_matrix=matrix @ rotation.T, hard_iron_offset=rotation @ calibration.hard_iron_offset
+        )
+    else:
+        form = dataclasses.replace(calibration, soft_iron_matrix=rotation.T @ matrix)
+    return form, mounting, (CUSTOM_ROTATION if use_custom else mounting.orientation)

@@ -13,6 +13,12 @@ from 0 to 1 (``COMPASS_MOTCT 1``, ``motors->get_throttle()``, which ``CTUN.ThO``
 frame. rumbo's ``P (m - b - d x)`` is that with ``MOT = -P d``. A calibration without a
 motors' field leaves ``COMPASS_MOT*`` alone. The correction works in the board frame
 after ``COMPASS_ORIENT``, which is also the frame of the ``MAG`` messages of a DataFlash log.
+
+A calibration from motion (``--method motion``) carries the magnetometer's mounting in
+``K = R S``: ``COMPASS_ORIENT`` is then the nearest right-angle rotation ``R₀`` (with
+``OFS = -R₀ b`` and ``D`` the symmetric part of ``K R₀ᵀ``), or, when the fine angle left
+is 0.5° or more, custom rotation 1 holding ``R`` whole (``COMPASS_ORIENT 101``,
+``CUST_ROT1_ROLL/PITCH/YAW``), with which ``D = R S Rᵀ`` is exact.
 """
 
 from __future__ import annotations
@@ -22,7 +28,7 @@ import numpy as np
 from ..conventions import unit_scale
 from ..errors import InputError
 from ..model import Calibration
-from ._common import header_lines, in_field_unit, number, symmetric_part
+from ._common import header_lines, in_field_unit, mounting_form, number, symmetric_part
 
 __all__ = ["format_ardupilot", "parameter_names"]
 
@@ -39,7 +45,7 @@ def parameter_names(instance: int) -> dict[str, str]:
     if instance not in (1, 2, 3):
         raise InputError(f"ArduPilot compass instance must be 1, 2 or 3; got {instance}")
     suffix = "" if instance == 1 else str(instance)
-    return {key: f"COMPASS_{key}{suffix}" for key in ("OFS", "DIA", "ODI", "SCALE", "MOT")}
+    return {key: f"COMPASS_{key}{suffix}" for key in ("OFS", "DIA", "ODI", "SCALE", "MOT", "ORIENT")}
 
 
 def format_ardupilot(calibration: Calibration, *, instance: int | None = None) -> str:
@@ -52,7 +58,8 @@ def format_ardupilot(calibration: Calibration, *, instance: int | None = None) -
     ['COMPASS_OFS_X,-100', 'COMPASS_OFS_Y,50', 'COMPASS_OFS_Z,-20']
     """
     names = parameter_names(1 if instance is None else instance)
-    symmetric, discarded = symmetric_part(calibration, "ArduPilot")
+    board, mounting, orientation = mounting_form(calibration, board_frame=True, custom=True)
+    symmetric, discarded = symmetric_part(board, "ArduPilot")
     form = in_field_unit(symmetric, "mgauss", "ArduPilot")
     offsets = -form.offset
     matrix = form.matrix
@@ -77,9 +84,31 @@ def format_ardupilot(calibration: Calibration, *, instance: int | None = None) -
     for axis, value in zip("XYZ", (matrix[0, 1], matrix[0, 2], matrix[1, 2])):
         lines.append(f"{names['ODI']}_{axis},{number(value)}")
     lines.append(f"{names['SCALE']},1")
+    if mounting is not None:
+        lines += _orientation_lines(mounting, orientation, names["ORIENT"])
     if calibration.interference is not None:
         lines += _motor_lines(calibration, form.matrix, names["MOT"])
     return "\n".join(lines) + "\n"
+
+
+def _orientation_lines(mounting, orientation: int, name: str) -> list[str]:
+    """``COMPASS_ORIENT`` for a calibration from motion: the nearest right-angle rotation,
+    or ArduPilot's first custom rotation holding the whole mounting when the fine angle is
+    worth it (``CUST_ROT1_*``, firmware 4.3 on; shared with any other use of Custom 1)."""
+    lines = [
+        f"# mounting found from the gyroscope: {mounting.name} ({mounting.orientation}) and "
+        f"{mounting.residual_deg:.2f} deg off it; COMPASS_ORIENT applies to an external compass (COMPASS_EXTERNAL 1)"
+    ]
+    if orientation == mounting.orientation:
+        return lines + [f"{name},{orientation}"]
+    lines.append("# the fine angle is kept as custom rotation 1 (COMPASS_ORIENT 101, ArduPilot 4.3 or later)")
+    return lines + [
+        f"{name},{orientation}",
+        "CUST_ROT_ENABLE,1",
+        f"CUST_ROT1_ROLL,{number(round(mounting.roll_deg, 3))}",
+        f"CUST_ROT1_PITCH,{number(round(mounting.pitch_deg, 3))}",
+        f"CUST_ROT1_YAW,{number(round(mounting.yaw_deg, 3))}",
+    ]
 
 
 def _motor_lines(calibration: Calibration, matrix: np.ndarray, name: str) -> list[str]:

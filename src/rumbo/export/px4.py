@@ -16,6 +16,11 @@ The motors' field: PX4 corrects ``C = S · ((m + p · COMP) - OFF)`` (``Correct`
 (``current_a * 0.001``), 1 the throttle (0 to 1; the thrust setpoint in recent PX4,
 applied only when armed). rumbo's ``P (m - b - d s)`` is that with ``COMP = -d`` in
 gauss per kiloampere (``-1000 d`` per ampere) or in gauss at full throttle.
+
+A calibration from motion (``--method motion``) carries the magnetometer's mounting in
+``K = R S``; PX4 rotates after its correction, so ``CAL_MAGn_ROT`` is the nearest
+right-angle rotation ``R₀`` and ``S`` the symmetric part of ``R₀ᵀ K`` (the fine angle
+left is discarded, and said so).
 """
 
 from __future__ import annotations
@@ -23,7 +28,7 @@ from __future__ import annotations
 from ..conventions import unit_scale
 from ..errors import InputError
 from ..model import Calibration
-from ._common import header_lines, in_field_unit, number, symmetric_part
+from ._common import header_lines, in_field_unit, mounting_form, number, symmetric_part
 
 __all__ = ["format_px4"]
 
@@ -48,7 +53,8 @@ def format_px4(calibration: Calibration, *, instance: int | None = None) -> str:
     index = 0 if instance is None else instance
     if index not in (0, 1, 2, 3):
         raise InputError(f"PX4 magnetometer instance must be 0 to 3 (CAL_MAG0..3); got {index}")
-    symmetric, discarded = symmetric_part(calibration, "PX4")
+    sensor, mounting, orientation = mounting_form(calibration, board_frame=False, custom=False)
+    symmetric, discarded = symmetric_part(sensor, "PX4")
     form = in_field_unit(symmetric, "gauss", "PX4")
     matrix = form.matrix
     prefix = f"CAL_MAG{index}_"
@@ -78,6 +84,13 @@ def format_px4(calibration: Calibration, *, instance: int | None = None) -> str:
             "applied when armed), COMP in gauss at full throttle",
         )
     lines += [f"1\t1\t{prefix}{name}\t{number(value)}\t{_FLOAT}" for name, value in values]
+    if mounting is not None:
+        lines.insert(
+            -len(values) - 1,
+            f"# mounting found from the gyroscope: {mounting.name} ({mounting.orientation}) and "
+            f"{mounting.residual_deg:.2f} deg off it (PX4 has no place for the fine angle: it is the rotation discarded above)",
+        )
+        lines.append(f"1\t1\t{prefix}ROT\t{orientation}\t{_INT32}")
     if calibration.interference is not None:
         lines.append(f"1\t1\tCAL_MAG_COMP_TYP\t{COMPENSATION_TYPES[calibration.interference_source]}\t{_INT32}")
     return "\n".join(lines) + "\n"
