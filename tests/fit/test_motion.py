@@ -154,3 +154,10 @@ def test_auto_chooses_motion_for_a_mounted_magnetometer_and_identity_for_a_calib
     assert choice.method == "motion" and choice.criterion == "kinematic"
     plain = _record(noise=0.3, hard_iron=(0.0, 0.0, 0.0), scale=(1.0, 1.0, 1.0), misalignment_deg=(0.0, 0.0, 0.0))
     assert choose_method(plain.magnetometer, gyroscope=plain.gyroscope, time=plain.time).method == "identity"
+
+
+def test_auto_takes_the_motion_fit_on_a_vehicle_flight():
+    """Tilts within ±30°: the ellipsoid is undetermined and the sphere 4° off; the motion fit's
+    offset is known to under 2 % and its held-out turn is the best."""
+    rec = _record(noise=0.3, attitude="flight", seed=3, n=6000, misalignment_deg=(0.0, 0.0, 0.0))
+    assert choose_method(rec.magnetometer, gyroscope=rec.gyroscope, time=rec.time).method == "motion"

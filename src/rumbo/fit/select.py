@@ -10,12 +10,13 @@ judged by direction wherever the log allows it:
   blocks and predicts the dips of the quasi-static samples of the block it did not see;
   its score is the spread (standard deviation) of all those held-out dips, in degrees.
 - **With a gyroscope** (and the body turning), the kinematic residual: the angle between
-  each held-out sample's calibrated field and the field 0.2 s earlier turned by the
-  gyroscope (:mod:`rumbo.fit.motion`), RMS over the block, in degrees. It measures the
+  each held-out sample's calibrated field and the field :data:`JUDGE_INTERVAL_S` earlier
+  turned by the gyroscope (:mod:`rumbo.fit.motion`), RMS over the block, in degrees. It measures the
   direction in the IMU's frame at every sample, which is what a heading needs; a model
   that leaves the field in the magnetometer's frame (an unfound mounting) scores badly.
-  The ``motion`` model is a candidate only then, and a richer model must beat a simpler
-  one by :data:`KINEMATIC_MARGIN` of the score as well as by one standard error.
+  The ``motion`` model is a candidate only then; a richer model must beat a simpler one by
+  :data:`KINEMATIC_MARGIN` of the score as well as by one standard error, and offsets are
+  gated at :data:`KINEMATIC_OFFSET_LIMIT_PERCENT` instead of :data:`OFFSET_LIMIT_PERCENT`.
 - **Otherwise** only the magnitude can be checked: the score is the robust spread of the
   held-out samples' radial error (``1.4826 · median |r|``, relative to the field).
 
@@ -48,7 +49,7 @@ from .base import MIN_SAMPLES
 from .models import MODELS, make_calibrator
 from .motion import gyroscope_bias_for, kinematic_residual_deg, motion_pairs
 from .rest import static_mask
-from .uncertainty import fit_uncertainty
+from .uncertainty import TRUST_LIMIT_PERCENT, fit_uncertainty
 
 __all__ = [
     "MethodChoice",
@@ -68,6 +69,11 @@ __all__ = [
 OFFSET_LIMIT_PERCENT = 1.0
 #: Consecutive time blocks of the cross-validation.
 FOLDS = 5
+#: ... with the kinematic criterion, which judges the held-out direction itself, as far as
+#: a covariance is trusted at all (:data:`rumbo.fit.uncertainty.TRUST_LIMIT_PERCENT`): a
+#: vehicle's flight determines the motion model's offset to about 1.5 % of the field and
+#: its heading to a tenth of a degree, where the sphere that passes a 1 % gate is 4° off.
+KINEMATIC_OFFSET_LIMIT_PERCENT = TRUST_LIMIT_PERCENT
 #: Quasi-static samples for the dip turn slower than this (°/s), when the log has times.
 STATIC_RATE_DPS = 10.0
 #: Fewest quasi-static samples (in at least three blocks) for the dip criterion.
@@ -84,9 +90,15 @@ CANDIDATES = tuple(
 )
 
 #: With the kinematic criterion a richer model must also beat a simpler one by this share of
-#: its score: the residual's scatter between time blocks is small, and a 1 % better turn on
-#: a factory-calibrated sensor (BROAD's) is noise in the world-frame heading, not a gain.
-KINEMATIC_MARGIN = 0.03
+#: its score. The score is the noise's floor and the calibration's direction error added in
+#: quadrature, and its scatter between time blocks is small: 5 % of a 2° score asks for about
+#: 0.6° less direction error, below which a factory calibration is not worth replacing (at
+#: 3 % BROAD trial 05 took a diagonal fit 0.04° worse in the world frame than its raw field).
+KINEMATIC_MARGIN = 0.05
+#: Seconds between the kinematic criterion's two samples: long enough that a calibration's
+#: direction error, a smooth function of the orientation, differs between the two (over
+#: 0.2 s the noise hides it), short enough that the gyroscope's bias integrates to little.
+JUDGE_INTERVAL_S = 2.0
 #: Pairs the kinematic criterion uses at most, and fewest turning by 2° or more.
 KINEMATIC_PAIRS = 8000
 MIN_KINEMATIC_PAIRS = 100
@@ -134,7 +146,10 @@ class Score:
 
     @property
     def usable(self) -> bool:
-        return math.isfinite(self.value) and self.offset_std_percent <= OFFSET_LIMIT_PERCENT
+        return self.usable_within(OFFSET_LIMIT_PERCENT)
+
+    def usable_within(self, limit_percent: float) -> bool:
+        return math.isfinite(self.value) and self.offset_std_percent <= limit_percent
 
 
 def _blocks(n: int, folds: int) -> np.ndarray:
@@ -225,7 +240,7 @@ class _Kinematic:
     def __init__(self, x: np.ndarray, gyroscope: Any, time: Any):
         self.gyroscope = np.asarray(gyroscope, dtype=float)
         self.time = np.asarray(time, dtype=float)
-        self.pairs = motion_pairs(x, self.gyroscope, self.time, limit=KINEMATIC_PAIRS)
+        self.pairs = motion_pairs(x, self.gyroscope, self.time, interval=JUDGE_INTERVAL_S, limit=KINEMATIC_PAIRS)
         blocks = _blocks(len(x), FOLDS)
         self.block = blocks[self.pairs.first]
         self.whole = blocks[self.pairs.first] == blocks[self.pairs.second]
@@ -358,12 +373,13 @@ def _choice(
     def choice(best: tuple[str, bool], reason: str) -> MethodChoice:
         return MethodChoice(best[0], reason, known_radius if best[1] else None, criterion)
 
-    determined = {m: s for m, s in scores.items() if s.usable}
+    limit = KINEMATIC_OFFSET_LIMIT_PERCENT if criterion == "kinematic" else OFFSET_LIMIT_PERCENT
+    determined = {m: s for m, s in scores.items() if s.usable_within(limit)}
     if not determined:
         best = min(scores, key=lambda m: scores[m].offset_std_percent)
         return choice(
             best,
-            f"no model's offset is determined to {OFFSET_LIMIT_PERCENT:g}% of the field, so the best-determined one "
+            f"no model's offset is determined to {limit:g}% of the field, so the best-determined one "
             f"was chosen; record a fuller sweep (judged by {what}: {described})",
         )
     lowest = min(determined, key=lambda m: determined[m].value)
