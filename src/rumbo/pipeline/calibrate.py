@@ -67,6 +67,11 @@ def calibrate(
     streamed = None
     if isinstance(log, Loaded):
         log, moments, streamed = log.log, log.moments, log.streamed
+    if moments is not None and settings.method == "motion":
+        raise InputError(
+            "--method motion needs every sample of the log in time order with its gyroscope, not a thinned copy "
+            "and its moments: read the log whole (a smaller file, or rumbo.io.read_log)"
+        )
     if moments is not None and not settings.plain:
         raise InputError("only a plain fit (no --align, --robust, --reject or bootstrap) can use a log's moments")
     # On absurd input (values near the float range, identical samples) numpy warns about

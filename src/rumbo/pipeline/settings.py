@@ -162,9 +162,11 @@ class Settings:
     @property
     def plain(self) -> bool:
         """A fit that only needs the samples' moments (streamable): a model of the table,
-        no alignment, re-weighting, rejection, bootstrap or motors' field, of the magnetometer."""
+        no alignment, re-weighting, rejection, bootstrap or motors' field, of the magnetometer
+        (``motion`` needs the samples themselves)."""
         return (
             self.method in MODEL_NAMES
+            and self.method != "motion"  # the kinematic constraint needs every sample in time order
             and not (self.align or self.robust or self.reject or self.compensate)
             and self.uncertainty == "jacobian"
             and self.sensor == "magnetometer"
