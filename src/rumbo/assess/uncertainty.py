@@ -117,10 +117,14 @@ def expected_heading_error(
         usable = eigenvalues.min(axis=1) > 0
         roots = np.sqrt(np.where(usable[:, None], eigenvalues, 1.0))
         matrices = (eigenvectors * roots[:, None, :]) @ np.swapaxes(eigenvectors, 1, 2)
-    else:  # K = U with a positive diagonal (the Cholesky factor of A)
+    else:  # K = Q U with U the Cholesky factor of A (a positive diagonal) and Q the rotation
+        # θ does not hold: the identity for the triangular form, the mounting for a fit from motion
         signs = np.sign(np.diagonal(uppers, axis1=1, axis2=2))
         usable = np.all(signs != 0, axis=1)
-        matrices = uppers * np.where(usable[:, None], signs, 1.0)[:, :, None]
+        fitted = np.zeros((3, 3))
+        fitted[UPPER] = uncertainty.parameters[3:]
+        rotation = k @ np.linalg.inv(fitted)
+        matrices = rotation @ (uppers * np.where(usable[:, None], signs, 1.0)[:, :, None])
     if not usable.any():
         return unknown
     offsets = raw[None, :, :] - draws_theta[usable, None, :3]

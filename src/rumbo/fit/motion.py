@@ -463,6 +463,7 @@ class MotionCalibrator(BaseCalibrator):
             u[:, -1] *= -1
             mounting = u @ vt
         calibrated = (x - b) @ k.T
+        self.covariance_method_ = "sandwich"
         self.parameter_covariance_ = _ellipsoid_covariance(b, k, strength, covariance[:12, :12])
         self.calibration_ = with_sensitivity(
             Calibration(b, k, field_strength=strength, units=units, raw_units=raw_units, method="motion/kinematic-ml"),

@@ -70,7 +70,8 @@ class Uncertainty:
     n_samples : int
         Samples the estimate rests on.
     method : str
-        ``"als"`` (the estimator's own), ``"jacobian"`` or ``"bootstrap"``.
+        ``"als"`` (the estimator's own), ``"sandwich"`` (the motion fit's own, robust to
+        pairs sharing samples), ``"jacobian"`` or ``"bootstrap"``.
     """
 
     parameters: np.ndarray
@@ -173,7 +174,8 @@ def fit_uncertainty(calibrator: Any, samples: Any, *, model: str, fixed_radius: 
     x = as_vectors(samples, "samples", min_samples=10)
     theta, covariance = own
     residuals, _ = _jacobian(x, _theta(calibrator._check_fitted()))
-    return _summary(theta, covariance, float(residuals.std()), int(x.shape[0]), "als")
+    method = getattr(calibrator, "covariance_method_", "als")
+    return _summary(theta, covariance, float(residuals.std()), int(x.shape[0]), method)
 
 
 def parameter_covariance(
