@@ -310,9 +310,9 @@ def _sandwich(jacobian: np.ndarray, residual: np.ndarray, pairs: MotionPairs, ti
 
 
 def _ellipsoid_theta(offset: np.ndarray, matrix: np.ndarray, strength: float) -> np.ndarray:
-    k = matrix / strength
-    upper = np.linalg.cholesky(k.T @ k).T
-    return np.concatenate([offset, upper[np.triu_indices(3)]])
+    from .uncertainty import _theta  # the one definition of θ (imported here: it imports the model table)
+
+    return _theta(Calibration(offset, matrix, field_strength=strength))
 
 
 def _ellipsoid_covariance(offset: np.ndarray, matrix: np.ndarray, strength: float, covariance: np.ndarray):
