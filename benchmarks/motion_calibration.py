@@ -32,8 +32,8 @@ from scipy.spatial.transform import Rotation
 
 from rumbo.assess.world_field import world_field
 from rumbo.errors import RumboError
-from rumbo.fit.mounting import orientation_matrix
 from rumbo.io import SensorLog, read_log
+from rumbo.mounting import orientation_matrix
 from rumbo.pipeline import Settings, calibrate
 from rumbo.sim import Gyroscope, Magnetometer, simulate_recording
 

@@ -14,7 +14,7 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "src" / "rumbo"
 
 #: Layer → the layers (top-level modules or folders of rumbo) it may import.
-CORE = {"errors", "conventions", "_validate", "_optional", "model", "rumbo"}
+CORE = {"errors", "conventions", "_validate", "_optional", "model", "mounting", "rumbo"}
 ALLOWED = {
     "io": CORE,
     "fit": CORE,

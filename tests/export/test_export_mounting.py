@@ -9,8 +9,8 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from rumbo.export import format_ardupilot, format_px4
-from rumbo.fit.mounting import orientation_matrix
 from rumbo.model import Calibration
+from rumbo.mounting import orientation_matrix
 
 SHAPE = np.array([[1.05, 0.02, -0.01], [0.02, 0.97, 0.03], [-0.01, 0.03, 1.0]])
 OFFSET = np.array([120.0, -40.0, 15.0])

@@ -13,9 +13,9 @@ from rumbo.errors import DegenerateDataError, InputError
 from rumbo.fit import EllipsoidCalibrator
 from rumbo.fit.changes import field_changes
 from rumbo.fit.motion import MotionCalibrator, _linear, motion_pairs
-from rumbo.fit.mounting import ORIENTATIONS, mounting_of, orientation_matrix
 from rumbo.fit.select import choose_method
 from rumbo.fit.uncertainty import fit_uncertainty
+from rumbo.mounting import ORIENTATIONS, mounting_of, orientation_matrix
 from rumbo.sim import Gyroscope, Magnetometer, simulate_recording
 
 GYRO_BIAS = np.array([0.01, -0.02, 0.005])

@@ -17,8 +17,8 @@ import pytest
 
 from rumbo.assess.world_field import world_field
 from rumbo.fit.motion import MotionCalibrator
-from rumbo.fit.mounting import ORIENTATIONS, orientation_matrix
 from rumbo.io import read_log
+from rumbo.mounting import ORIENTATIONS, orientation_matrix
 from rumbo.pipeline import Settings, calibrate
 
 TRIALS = {

@@ -173,7 +173,7 @@ def mounting_form(calibration: Calibration, *, board_frame: bool, custom: bool):
     the whole mounting as its orientation when the fine angle is worth it."""
     import dataclasses
 
-    from ..fit.mounting import CUSTOM_ROTATION, mounting_of, orientation_matrix
+    from ..mounting import CUSTOM_ROTATION, mounting_of, orientation_matrix
 
     if not calibration.method.startswith("motion"):
         return calibration, None, None

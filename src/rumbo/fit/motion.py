@@ -310,9 +310,11 @@ def _sandwich(jacobian: np.ndarray, residual: np.ndarray, pairs: MotionPairs, ti
 
 
 def _ellipsoid_theta(offset: np.ndarray, matrix: np.ndarray, strength: float) -> np.ndarray:
-    from .uncertainty import _theta  # the one definition of θ (imported here: it imports the model table)
-
-    return _theta(Calibration(offset, matrix, field_strength=strength))
+    """:mod:`rumbo.fit.uncertainty`'s ``θ = (b, U upper)`` (``Uᵀ U = Kᵀ K / F²``), written
+    here as that module imports the model table, which imports this one."""
+    k = matrix / strength
+    upper = np.linalg.cholesky(k.T @ k).T
+    return np.concatenate([offset, upper[np.triu_indices(3)]])
 
 
 def _ellipsoid_covariance(offset: np.ndarray, matrix: np.ndarray, strength: float, covariance: np.ndarray):

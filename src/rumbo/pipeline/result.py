@@ -10,8 +10,8 @@ from ..fit.alignment import Alignment
 from ..fit.alignment_check import AlignmentCheck
 from ..fit.base import BaseCalibrator
 from ..fit.changes import FieldChanges
-from ..fit.mounting import Mounting
 from ..model import Calibration
+from ..mounting import Mounting
 from .settings import EarthField
 
 __all__ = ["Result"]

@@ -26,11 +26,11 @@ from ..fit.changes import FieldChanges, field_changes
 from ..fit.known_orientations import OrientationCalibrator
 from ..fit.models import MODELS, model
 from ..fit.moments import DesignMoments
-from ..fit.mounting import mounting_of
 from ..fit.rest import check_accelerometer
 from ..fit.select import MethodChoice, choose_method, simplicity
 from ..io import SensorLog, in_units_of
 from ..model import Calibration
+from ..mounting import mounting_of
 from .flight_log import POSE_COLUMNS, attitude_summary, attitude_weights, body_rates, field_of_log, logged_poses
 from .result import Result
 from .settings import EarthField, Settings

@@ -1,4 +1,5 @@
-"""The magnetometer's mounting on the IMU: the nearest right-angle rotation and the rest.
+"""The magnetometer's mounting on the IMU: the nearest right-angle rotation and the rest
+(a convention of the autopilots, beside :mod:`rumbo.conventions`; exports and fits read it).
 
 A calibration from motion (:mod:`rumbo.fit.motion`) gives ``K = R S`` with ``R`` the
 rotation from the magnetometer's axes to the IMU's (the gyroscope's). Autopilots name the
