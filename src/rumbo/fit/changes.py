@@ -106,9 +106,10 @@ class FieldChanges:
         kept = self.largest_configuration()
         spans = ", ".join(f"{p.start_s:.1f}–{p.end_s:.1f} s" for p in self.parts if p.configuration == kept)
         return (
-            f"the sensor's own field changed {', '.join(moments)}: a magnet or iron moved with the sensor for part "
-            f"of the log, so its parts were not fitted as one; calibrated on {spans} (the configuration it turned longest in) — "
-            "calibrate again in the configuration it will fly in"
+            f"the sensor's own field changed {', '.join(moments)}: a magnet or iron moved with the sensor (or a "
+            "current near it changed) for part of the log, so its parts were not fitted as one; calibrated on "
+            f"{spans} (the configuration it turned longest in) — calibrate again in the configuration it will fly in, "
+            "or with the motors' current give --compensate"
         )
 
     def to_dict(self) -> dict[str, Any]:
