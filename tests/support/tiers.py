@@ -7,6 +7,7 @@ from __future__ import annotations
 #: workers, or running Monte Carlo and fuzz loops). Their tests are marked ``slow``;
 #: ``make quick`` runs the rest (``-m "not slow"``).
 SLOW_MODULES = {
+    "assess/test_motion_uncertainty.py",
     "assess/test_uncertainty_coverage.py",
     "batch/test_batch_cluster.py",
     "c/test_arduino.py",
@@ -14,6 +15,7 @@ SLOW_MODULES = {
     "cli/test_cli_report.py",
     "export/test_export_c_header.py",
     "fit/test_fuzz.py",
+    "fit/test_motion_broad.py",
     "fit/test_refine_large.py",
     "interference/test_cli_motors.py",
     "interference/test_flight_logs.py",

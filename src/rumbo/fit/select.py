@@ -4,11 +4,19 @@ A heading is a direction, and a calibration can make the field's magnitude const
 turning its direction (a full ellipsoid on a partial sweep does). So the candidates are
 judged by direction wherever the log allows it:
 
-- **With an accelerometer** and enough quasi-static samples in varied orientations, the
+- **With an accelerometer** (and no gyroscope) and enough quasi-static samples in varied orientations, the
   angle between gravity and the field — the dip — is the same in every orientation at
   one site. Each candidate is fitted to all but one of :data:`FOLDS` consecutive time
   blocks and predicts the dips of the quasi-static samples of the block it did not see;
   its score is the spread (standard deviation) of all those held-out dips, in degrees.
+- **With a gyroscope** (and the body turning), the kinematic residual: the angle between
+  each held-out sample's calibrated field and the field :data:`JUDGE_INTERVAL_S` earlier
+  turned by the gyroscope (:mod:`rumbo.fit.motion`), RMS over the block, in degrees. It measures the
+  direction in the IMU's frame at every sample, which is what a heading needs; a model
+  that leaves the field in the magnetometer's frame (an unfound mounting) scores badly.
+  The ``motion`` model is a candidate only then; a richer model must beat a simpler one by
+  :data:`KINEMATIC_MARGIN` of the score as well as by one standard error, and offsets are
+  gated at :data:`KINEMATIC_OFFSET_LIMIT_PERCENT` instead of :data:`OFFSET_LIMIT_PERCENT`.
 - **Otherwise** only the magnitude can be checked: the score is the robust spread of the
   held-out samples' radial error (``1.4826 · median |r|``, relative to the field).
 
@@ -39,8 +47,9 @@ from ..errors import DegenerateDataError, ImplausibleResultError, InputError
 from ._geometry import angle_between, unit
 from .base import MIN_SAMPLES
 from .models import MODELS, make_calibrator
+from .motion import gyroscope_bias_for, kinematic_residual_deg, motion_pairs
 from .rest import static_mask
-from .uncertainty import fit_uncertainty
+from .uncertainty import TRUST_LIMIT_PERCENT, fit_uncertainty
 
 __all__ = [
     "MethodChoice",
@@ -60,6 +69,11 @@ __all__ = [
 OFFSET_LIMIT_PERCENT = 1.0
 #: Consecutive time blocks of the cross-validation.
 FOLDS = 5
+#: ... with the kinematic criterion, which judges the held-out direction itself, as far as
+#: a covariance is trusted at all (:data:`rumbo.fit.uncertainty.TRUST_LIMIT_PERCENT`): a
+#: vehicle's flight determines the motion model's offset to about 1.5 % of the field and
+#: its heading to a tenth of a degree, where the sphere that passes a 1 % gate is 4° off.
+KINEMATIC_OFFSET_LIMIT_PERCENT = TRUST_LIMIT_PERCENT
 #: Quasi-static samples for the dip turn slower than this (°/s), when the log has times.
 STATIC_RATE_DPS = 10.0
 #: Fewest quasi-static samples (in at least three blocks) for the dip criterion.
@@ -71,7 +85,23 @@ MIN_DIRECTION_SPREAD_DEG = 10.0
 
 #: (model name, radius fixed) from the simplest to the richest: each model of the table,
 #: its radius-fixed form counting as one parameter simpler than its free form.
-CANDIDATES = tuple((m.name, fixed) for m in MODELS for fixed in (True, False))
+CANDIDATES = tuple(
+    (m.name, fixed) for m in MODELS for fixed in ((True, False) if "known_radius" in m.settings else (False,))
+)
+
+#: With the kinematic criterion a richer model must also beat a simpler one by this share of
+#: its score. The score is the noise's floor and the calibration's direction error added in
+#: quadrature, and its scatter between time blocks is small: 5 % of a 2° score asks for about
+#: 0.6° less direction error, below which a factory calibration is not worth replacing (at
+#: 3 % BROAD trial 05 took a diagonal fit 0.04° worse in the world frame than its raw field).
+KINEMATIC_MARGIN = 0.05
+#: Seconds between the kinematic criterion's two samples: long enough that a calibration's
+#: direction error, a smooth function of the orientation, differs between the two (over
+#: 0.2 s the noise hides it), short enough that the gyroscope's bias integrates to little.
+JUDGE_INTERVAL_S = 2.0
+#: Pairs the kinematic criterion uses at most, and fewest turning by 2° or more.
+KINEMATIC_PAIRS = 8000
+MIN_KINEMATIC_PAIRS = 100
 
 _FIT_ERRORS = (DegenerateDataError, ImplausibleResultError, InputError)
 
@@ -116,7 +146,10 @@ class Score:
 
     @property
     def usable(self) -> bool:
-        return math.isfinite(self.value) and self.offset_std_percent <= OFFSET_LIMIT_PERCENT
+        return self.usable_within(OFFSET_LIMIT_PERCENT)
+
+    def usable_within(self, limit_percent: float) -> bool:
+        return math.isfinite(self.value) and self.offset_std_percent <= limit_percent
 
 
 def _blocks(n: int, folds: int) -> np.ndarray:
@@ -201,6 +234,51 @@ def _held_out(
     return _jackknife(predicted[used], blocks[used], statistic)
 
 
+class _Kinematic:
+    """The pairs of a log with a gyroscope, for the kinematic criterion."""
+
+    def __init__(self, x: np.ndarray, gyroscope: Any, time: Any):
+        self.gyroscope = np.asarray(gyroscope, dtype=float)
+        self.time = np.asarray(time, dtype=float)
+        self.pairs = motion_pairs(x, self.gyroscope, self.time, interval=JUDGE_INTERVAL_S, limit=KINEMATIC_PAIRS)
+        blocks = _blocks(len(x), FOLDS)
+        self.block = blocks[self.pairs.first]
+        self.whole = blocks[self.pairs.first] == blocks[self.pairs.second]
+
+    def held_out(self, x: np.ndarray, method: str, settings: dict[str, Any]) -> tuple[float, float]:
+        predicted = np.full(len(self.pairs), np.nan)
+        for block in range(FOLDS):
+            held = _blocks(len(x), FOLDS) == block
+            try:
+                calibrator = make_calibrator(method, **settings)
+                if method == "motion":
+                    calibrator.fit(x[~held], self.gyroscope[~held], self.time[~held])
+                else:
+                    calibrator.fit(x[~held])
+            except _FIT_ERRORS:
+                return math.inf, math.inf
+            calibrated = calibrator.calibration_.apply(x)
+            training = self.pairs.subset((self.block != block) & self.whole)
+            bias = gyroscope_bias_for(calibrated, training)
+            rows = (self.block == block) & self.whole
+            predicted[rows] = kinematic_residual_deg(calibrated, self.pairs.subset(rows), bias)
+        used = np.isfinite(predicted)
+        return _jackknife(predicted[used], self.block[used], lambda angles: float(np.sqrt(np.mean(angles**2))))
+
+
+def _kinematic(x: np.ndarray, gyroscope: Any, time: Any) -> _Kinematic | None:
+    """The kinematic criterion's pairs, or None without a gyroscope or enough turning."""
+    if gyroscope is None or time is None or np.shape(gyroscope) != x.shape:
+        return None
+    if not (np.isfinite(gyroscope).all() and np.isfinite(time).all() and np.all(np.diff(time) > 0)):
+        return None
+    kinematic = _Kinematic(x, gyroscope, time)
+    turned = kinematic.pairs.angles() > np.radians(2.0)
+    if np.count_nonzero(turned & kinematic.whole) < MIN_KINEMATIC_PAIRS:
+        return None
+    return kinematic
+
+
 def choose_method(
     samples: Any,
     *,
@@ -208,6 +286,7 @@ def choose_method(
     time: Any = None,
     known_radius: float | None = None,
     models: Any = None,
+    gyroscope: Any = None,
     **settings: Any,
 ) -> MethodChoice:
     """Choose a model of :data:`rumbo.fit.models.MODELS` for raw ``samples`` (N×3, in time order).
@@ -240,23 +319,33 @@ def choose_method(
     'sphere with the radius fixed'
     """
     x = as_vectors(samples, "samples", min_samples=MIN_SAMPLES)
-    static = _dip_samples(x, accelerometer, time)
+    kinematic = _kinematic(x, gyroscope, time)
+    static = None if kinematic is not None else _dip_samples(x, accelerometer, time)
     down = None if static is None else unit(-np.asarray(accelerometer, dtype=float))
-    criterion = "radial" if static is None else "dip"
+    criterion = "kinematic" if kinematic is not None else "radial" if static is None else "dip"
     scores: dict[tuple[str, bool], Score] = {}
     failures: dict[tuple[str, bool], str] = {}
     for method, fixed in CANDIDATES:
         if (fixed and known_radius is None) or (models is not None and method not in models):
             continue
+        if method == "motion" and kinematic is None:
+            continue
         candidate = {**settings, "known_radius": known_radius} if fixed else dict(settings)
         try:
-            calibrator = make_calibrator(method, **candidate).fit(x)
+            calibrator = make_calibrator(method, **candidate)
+            if method == "motion":
+                calibrator.fit(x, kinematic.gyroscope, kinematic.time)
+            else:
+                calibrator.fit(x)
         except _FIT_ERRORS as exc:
             failures[method, fixed] = str(exc)
             continue
         used = x[getattr(calibrator, "inlier_mask_", np.ones(len(x), dtype=bool))]
         spread = fit_uncertainty(calibrator, used, model=method, fixed_radius=fixed)
-        value, error = _held_out(x, method, candidate, down, static)
+        if kinematic is not None:
+            value, error = kinematic.held_out(x, method, candidate)
+        else:
+            value, error = _held_out(x, method, candidate, down, static)
         scores[method, fixed] = Score(value, error, spread.offset_std_percent)
     if not scores:
         raise DegenerateDataError(failures.get(("sphere", False), "no model fits these samples; record a fuller sweep"))
@@ -266,8 +355,8 @@ def choose_method(
 def _choice(
     scores: dict[tuple[str, bool], Score], failures: dict, known_radius: float | None, criterion: str
 ) -> MethodChoice:
-    unit_text = "°" if criterion == "dip" else "%"
-    scale = 1.0 if criterion == "dip" else 100.0
+    unit_text = "%" if criterion == "radial" else "°"
+    scale = 100.0 if criterion == "radial" else 1.0
 
     def score_text(s: Score) -> str:
         if not math.isfinite(s.value):  # refused when fitted without one of the time blocks
@@ -275,25 +364,29 @@ def _choice(
         return f"{scale * s.value:.3g} ± {scale * s.error:.2g}{unit_text}, offset ±{s.offset_std_percent:.2g}%"
 
     described = "; ".join(f"{describe(*m)}: {score_text(s)}" for m, s in scores.items())
-    what = (
-        "the held-out dip spread at quasi-static samples"
-        if criterion == "dip"
-        else "the held-out radial error (no accelerometer, or too few quasi-static samples in varied orientations)"
-    )
+    what = {
+        "kinematic": "the held-out kinematic residual (the calibrated field against the gyroscope's turn, RMS)",
+        "dip": "the held-out dip spread at quasi-static samples",
+        "radial": "the held-out radial error (no accelerometer, or too few quasi-static samples in varied orientations)",
+    }[criterion]
 
     def choice(best: tuple[str, bool], reason: str) -> MethodChoice:
         return MethodChoice(best[0], reason, known_radius if best[1] else None, criterion)
 
-    determined = {m: s for m, s in scores.items() if s.usable}
+    limit = KINEMATIC_OFFSET_LIMIT_PERCENT if criterion == "kinematic" else OFFSET_LIMIT_PERCENT
+    determined = {m: s for m, s in scores.items() if s.usable_within(limit)}
     if not determined:
         best = min(scores, key=lambda m: scores[m].offset_std_percent)
         return choice(
             best,
-            f"no model's offset is determined to {OFFSET_LIMIT_PERCENT:g}% of the field, so the best-determined one "
+            f"no model's offset is determined to {limit:g}% of the field, so the best-determined one "
             f"was chosen; record a fuller sweep (judged by {what}: {described})",
         )
     lowest = min(determined, key=lambda m: determined[m].value)
-    threshold = determined[lowest].value + determined[lowest].error
+    margin = determined[lowest].error
+    if criterion == "kinematic":  # an improvement too small to matter does not replace a simpler model
+        margin = max(margin, KINEMATIC_MARGIN * determined[lowest].value)
+    threshold = determined[lowest].value + margin
     best = next(m for m in determined if determined[m].value <= threshold)
     why = f"the simplest model within one standard error of the best by {what} (over {FOLDS} time blocks)"
     if best[1]:

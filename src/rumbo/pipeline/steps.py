@@ -22,6 +22,7 @@ from ..errors import DegenerateDataError, FieldStrengthError, InputError, RumboE
 from ..fit.alignment import Alignment, align_to_poses
 from ..fit.alignment_check import AlignmentCheck, check_gravity_alignment
 from ..fit.base import with_sensitivity
+from ..fit.changes import FieldChanges, field_changes
 from ..fit.checks import readings_field_strength
 from ..fit.known_orientations import OrientationCalibrator
 from ..fit.models import MODELS, model
@@ -30,6 +31,7 @@ from ..fit.rest import check_accelerometer
 from ..fit.select import MethodChoice, choose_method, simplicity
 from ..io import SensorLog, in_units_of
 from ..model import Calibration
+from ..mounting import mounting_of
 from .flight_log import POSE_COLUMNS, attitude_summary, attitude_weights, body_rates, field_of_log, logged_poses
 from .load import EveryRow
 from .result import Result
@@ -237,6 +239,7 @@ def _choose(log: SensorLog, samples: np.ndarray, settings: Settings, magnitude: 
         time=log.time,
         known_radius=magnitude,
         models=candidates,
+        gyroscope=log.gyroscope if magnetic else None,
         **given,
     )
 
@@ -248,6 +251,38 @@ def _fit(
     simpler: bool | MethodChoice = True,
     every_row: EveryRow | None = None,
 ) -> Result:
+    changes = _field_changes(log, settings) if moments is None else None
+    if changes is None or not changes.changed:
+        result = _fit_log(log, settings, moments, simpler, every_row)
+    else:  # fit the longest configuration alone: one calibration of both parts fits neither
+        kept = changes.mask(log.time, changes.largest_configuration())
+        result = _fit_log(log.rows(kept), settings, None, simpler)
+        result = dataclasses.replace(result, notes=(changes.describe(), *result.notes))
+    return result if changes is None else dataclasses.replace(result, field_changes=changes)
+
+
+def _field_changes(log: SensorLog, settings: Settings) -> FieldChanges | None:
+    """Where the sensor's own field changed, for ``auto`` and ``motion`` on a log with a
+    gyroscope (None when it cannot be told)."""
+    if settings.sensor != "magnetometer" or settings.method not in ("auto", "motion"):
+        return None
+    if log.gyroscope is None or log.time is None or len(log) < ADVICE_MIN_SAMPLES:
+        return None
+    try:
+        return field_changes(log.magnetometer, log.gyroscope, log.time, units=log.magnetometer_units)
+    except (RumboError, np.linalg.LinAlgError):
+        return None
+
+
+def _fit_log(
+    log: SensorLog,
+    settings: Settings,
+    moments: DesignMoments | None,
+    simpler: bool | MethodChoice = True,
+    every_row: EveryRow | None = None,
+) -> Result:
+    """One model fitted, assessed, advised and aligned; ``every_row`` counts coverage, repeats
+    and the sample rate over the whole log when ``log`` is a thinned copy (None: ``log`` is all)."""
     magnetic = settings.sensor == "magnetometer"
     samples = log.magnetometer if magnetic else _accelerometer_of(log)
     raw_units = log.magnetometer_units if magnetic else log.accelerometer_units
@@ -263,7 +298,10 @@ def _fit(
         if fixed_radius is not None:
             base["known_radius"] = fixed_radius
         calibrator = model(name).calibrator_for(**_calibrator_settings(name, settings, base))
-        calibrator = calibrator.fit(samples) if moments is None else calibrator.fit(samples, moments=moments)
+        if name == "motion":
+            calibrator = calibrator.fit(samples, log.gyroscope, log.time)
+        else:
+            calibrator = calibrator.fit(samples) if moments is None else calibrator.fit(samples, moments=moments)
     except FieldStrengthError as error:
         raise readings_field_strength(error, samples, raw_units, magnitude) from None
     inclination = _site_inclination(settings) if magnetic else None
@@ -317,6 +355,7 @@ def _fit(
         earth_field=settings.earth_field,
         notes=notes,
         alignment_check=check,
+        mounting=mounting_of(calibration.soft_iron_matrix) if name == "motion" and alignment is None else None,
     )
 
 
