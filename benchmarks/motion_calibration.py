@@ -3,6 +3,8 @@ truth and on BROAD's six trials (../shared/data/broad).
 
     python benchmarks/motion_calibration.py            # simulation and BROAD (a few minutes)
     python benchmarks/motion_calibration.py --sim      # simulation only
+    python benchmarks/motion_calibration.py --check    # 600 samples, one trial's first 20 000: every path
+    python benchmarks/motion_calibration.py --write    # both sections of BENCHMARKS.md
 
 Peers: the identity (the readings as they are), the sphere and the ellipsoid (rumbo's
 adjusted least squares), ``--method auto`` and ``--method motion``, and MAGYC (Rodríguez-
@@ -17,7 +19,8 @@ Simulation: the direction error of the calibrated field against the true field i
 IMU's frame (RMS angle, degrees) — what a heading needs; an ellipsoid leaves the field in
 the magnetometer's frame, so a mounting shows as a large error. BROAD: the world-frame
 heading spread under the optical reference (rumbo.assess.world_field); the oracle column
-is issue 29's (K and b fitted with the optical reference).
+is issue 29's (K and b fitted with the optical reference). Without MAGYC installed its
+columns are left out, and the section says so.
 """
 
 from __future__ import annotations
@@ -37,7 +40,9 @@ from rumbo.mounting import orientation_matrix
 from rumbo.pipeline import Settings, calibrate
 from rumbo.sim import Gyroscope, Magnetometer, simulate_recording
 
-DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "broad"
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import _harness  # noqa: E402
+
 ORACLE = {"02": 2.95, "05": 3.00, "07": 9.38, "31": 4.52, "32": 29.70, "33": 29.50}
 
 
@@ -80,7 +85,7 @@ def methods() -> dict:
     return table
 
 
-def _cases() -> dict:
+def _cases(n: int = 6000) -> dict:
     soft = [[1.08, 0.05, -0.02], [0.05, 0.93, 0.04], [-0.02, 0.04, 1.0]]
     gyro = Gyroscope(bias=(0.01, -0.02, 0.005), noise=0.002)
     mounted = Rotation.from_matrix(orientation_matrix(10)).as_rotvec(degrees=True)
@@ -91,7 +96,7 @@ def _cases() -> dict:
         ("vehicle flight (tilts within 30°)", "flight", (0.0, 0.0, 0.0)),
     ):
         sensor = Magnetometer(hard_iron=(12.0, -30.0, 8.0), soft_iron=soft, misalignment_deg=misalignment, noise=0.3)
-        cases[label] = simulate_recording(sensor, n=6000, attitude=attitude, gyroscope=gyro, seed=3)
+        cases[label] = simulate_recording(sensor, n=n, attitude=attitude, gyroscope=gyro, seed=3)
     return cases
 
 
@@ -101,10 +106,10 @@ def _direction_error(calibrated: np.ndarray, truth: np.ndarray) -> float:
     return float(np.degrees(np.sqrt(np.mean(np.arccos(np.clip(np.sum(a * b, axis=1), -1.0, 1.0)) ** 2))))
 
 
-def simulation(table: dict) -> None:
+def simulation(table: dict, n: int = 6000) -> None:
     print("| simulated log | " + " | ".join(table) + " |")
     print("| --- |" + " ---: |" * len(table))
-    for label, rec in _cases().items():
+    for label, rec in _cases(n).items():
         truth = rec.truth.apply(rec.magnetometer)
         row = []
         for fit in table.values():
@@ -115,12 +120,17 @@ def simulation(table: dict) -> None:
         print(f"| {label} | " + " | ".join(row) + " |")
 
 
-def broad(table: dict) -> None:
+def broad(table: dict, data: Path, check: bool = False) -> None:
     print("| trial | " + " | ".join(table) + " | oracle (issue 29) |")
     print("| --- |" + " ---: |" * (len(table) + 1))
     seconds = dict.fromkeys(table, 0.0)
-    for path in sorted(DATA.glob("*.hdf5")):
+    trials = sorted(data.glob("*.hdf5"))
+    if not trials:
+        sys.exit(f"no BROAD trials in {data}")
+    for path in trials[:1] if check else trials:
         log = read_log(path)
+        if check:
+            log = log.rows(slice(0, 20_000))
         row = []
         for label, fit in table.items():
             start = time.perf_counter()
@@ -135,14 +145,23 @@ def broad(table: dict) -> None:
 
 
 def main() -> None:
+    options = _harness.parser(__doc__)
+    options.add_argument("--sim", action="store_true", help="simulation only")
+    args = options.parse_args()
     table = methods()
-    simulation(table)
-    if "--sim" in sys.argv[1:]:
-        return
-    if not any(DATA.glob("*.hdf5")):
-        sys.exit(f"no BROAD trials in {DATA}")
-    print()
-    broad(table)
+    missing = (
+        ""
+        if "MAGYC-LS" in table
+        else "MAGYC is not installed here (the bench-motion extra): its columns are left out.\n\n"
+    )
+    data = None if args.sim else _harness.shared_data("broad")
+    with _harness.section(args, __file__, part="simulation", packages=("scipy", "magyc")):
+        print(missing, end="")
+        simulation(table, 600 if args.check else 6000)
+    if data is not None:
+        with _harness.section(args, __file__, part="broad", packages=("scipy", "magyc")):
+            print(missing, end="")
+            broad(table, data, check=args.check)
 
 
 if __name__ == "__main__":
