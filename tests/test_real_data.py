@@ -122,8 +122,8 @@ def test_the_recommended_calibration_spreads_heading_at_most_0_3_deg_beyond_raw(
     """Issue 13: on every real recording with a reference orientation, the calibration that
     ``rumbo fit LOG --method auto --align gravity`` produces (or, where the alignment is refused,
     ``--method auto``) spreads the field's world-frame heading no more than the raw readings + 0.3°.
-    On these factory-calibrated trials that calibration is the identity (checked too, as the README
-    says), so the spread comparison holds trivially today; it bites when the choice changes.
+    With the gyroscope weighed (issue 29) the choice is no longer the identity everywhere (a
+    diagonal, the fit from motion, a sphere of the magnet's part), so the comparison bites.
     The fit sees every 4th sample (the test stays quick); the spread is measured on all."""
     from rumbo.assess.world_field import world_field
     from rumbo.errors import DegenerateDataError
@@ -138,5 +138,4 @@ def test_the_recommended_calibration_spreads_heading_at_most_0_3_deg_beyond_raw(
         result = calibrate(part, Settings(method="auto"))
     raw = world_field(log.magnetometer, log.reference_attitude)
     calibrated = world_field(result.calibration.apply(log.magnetometer), log.reference_attitude)
-    assert result.calibration.method.startswith("identity"), result.calibration.method
-    assert calibrated.heading_spread_deg <= raw.heading_spread_deg + 0.3
+    assert calibrated.heading_spread_deg <= raw.heading_spread_deg + 0.3, (result.calibration.method, calibrated)
