@@ -115,7 +115,9 @@ def test_gyroscope_current_throttle_attitude_position_columns(tmp_path, rng):
     columns.update({"yaw_deg": np.zeros(n)})
     path = tmp_path / "flight.csv"
     write_delimited(path, columns)
-    log = read_log(path)
+    # random quaternions beside a random gyroscope: the reference check rightly finds no convention that fits
+    with pytest.warns(DataWarning, match="no common convention fits it"):
+        log = read_log(path)
     np.testing.assert_allclose(log.gyroscope, gyro, rtol=1e-9)
     np.testing.assert_allclose(log.current, columns["current"])
     np.testing.assert_allclose(log.throttle, np.linspace(0.1, 0.9, n), atol=1e-12)  # PWM µs read as 0-1
