@@ -3,6 +3,8 @@ like CSV columns; files written by tests/support/matlab_writer.py."""
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
 
@@ -205,3 +207,23 @@ def test_a_magnetometer_and_a_gyroscope_in_files_of_their_own_are_merged_on_time
     out = capsys.readouterr().out
     assert "gyroscope" in out and "offset +96.80" in out
     assert "the MATLAB v7.3 variables' names" in out
+
+
+def test_a_long_double_beyond_float64_is_left_out_not_a_numpy_warning(tmp_path):
+    """Found by atheris on a damaged v7.3 file: a long-double variable past float64's range
+    overflowed in numpy's cast (a RuntimeWarning on the user's terminal); it is inf, and the
+    signal is left out with a note."""
+    import h5py
+
+    t, mag, _, _ = _session()
+    path = tmp_path / "damaged.mat"
+    write_v73(path, {"mag": np.column_stack([t, mag])})
+    with h5py.File(path, "a") as handle:  # a float128 dataset, as the damaged file held
+        huge = np.full((4, len(t)), np.longdouble("1e400"), dtype=np.longdouble)
+        huge[0] = t
+        handle.create_dataset("acc", data=huge).attrs["MATLAB_class"] = np.bytes_("double")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        log = read_log(path)
+    np.testing.assert_allclose(log.magnetometer, mag)
+    assert log.accelerometer is None or not np.isfinite(log.accelerometer).any()

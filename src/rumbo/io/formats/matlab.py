@@ -86,7 +86,8 @@ def _as_table(name: str, value, notes: list[str]) -> _Variable | None:
     array = np.asarray(value)
     if array.dtype.kind not in "biuf" or array.size == 0 or array.ndim > 2:
         return None
-    array = array.astype(float).reshape(array.shape if array.ndim == 2 else (-1, 1))
+    with np.errstate(over="ignore", invalid="ignore"):  # a value beyond float64 (a long double): inf, left out later
+        array = array.astype(float).reshape(array.shape if array.ndim == 2 else (-1, 1))
     if array.shape[0] == 1 and array.shape[1] > 1:
         array = array.T  # a row vector
     elif array.shape[1] > array.shape[0] and array.shape[0] <= 4 and array.shape[1] > _MOST_COLUMNS:
