@@ -22,7 +22,7 @@ from ..conventions import DEFAULT_REFERENCE_CONVENTION, ReferenceConvention
 from ..errors import FileFormatError
 from .bounded import time_limit
 from .fields import GYROSCOPE_UNITS
-from .formats import EXTENSIONS, FORMATS, detect_format, format_reason, reader, sniff
+from .formats import EXTENSIONS, FORMATS, detect_format, detect_format_and_reason, reader, sniff
 from .formats.delimited import STDIN, format_delimited, log_columns, read_delimited, write_delimited
 from .frames import TEXT_FORMATS, check_body_frame, in_body_frame
 from .log import SensorLog, join_logs
@@ -123,7 +123,7 @@ def read_log(
                            gyroscope_units=gyroscope_units, body_frame=body_frame, skip_rows=skip_rows,
                            header_rows=header_rows, sensor=sensor, reference_convention=reference_convention,
                            **options)  # fmt: skip
-    name = detect_format(path, format)
+    name, reason = detect_format_and_reason(path, format)  # one look at the file's first bytes
     if columns and name not in _TABLE_FORMATS:
         raise FileFormatError(f"--columns applies to CSV and MATLAB logs only; {path} is read as {name}")
     csv_options = {"skip_rows": skip_rows, "header_rows": header_rows, "gyroscope_units": gyroscope_units}
@@ -167,7 +167,7 @@ def read_log(
         log = _with_reference(log, convention, body_frame, auto=reference_convention is not None and convention is None)
     return dataclasses.replace(
         log,
-        reading=_how_read(log, name, format_reason(path, format), read_units, units, accelerometer_units, body_frame),
+        reading=_how_read(log, name, reason, read_units, units, accelerometer_units, body_frame),
     )
 
 

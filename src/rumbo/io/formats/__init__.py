@@ -22,7 +22,7 @@ from pathlib import Path
 
 from ...errors import FileFormatError
 
-__all__ = ["FORMATS", "EXTENSIONS", "detect_format", "format_reason", "reader", "sniff"]
+__all__ = ["FORMATS", "EXTENSIONS", "detect_format", "detect_format_and_reason", "reader", "sniff"]
 
 #: Format name → (module, function) of its reader, imported only when used.
 FORMATS: dict[str, tuple[str, str]] = {
@@ -104,15 +104,16 @@ def detect_format(path: str | os.PathLike[str], format: str | None = None) -> st
     return _detect(path, format)[0]
 
 
-def format_reason(path: str | os.PathLike[str], format: str | None = None) -> str:
-    """Why :func:`detect_format` chose its reader, in words (``rumbo inspect`` shows it).
+def detect_format_and_reason(path: str | os.PathLike[str], format: str | None = None) -> tuple[str, str]:
+    """:func:`detect_format`'s name and why it chose that reader, in words (``rumbo inspect``
+    shows it), from one look at the file.
 
     Examples
     --------
-    >>> format_reason("flight.ulg"), format_reason("x.dat", "mongoose")
-    ('its extension .ulg', 'given (--format mongoose)')
+    >>> detect_format_and_reason("flight.ulg"), detect_format_and_reason("x.dat", "mongoose")
+    (('ulog', 'its extension .ulg'), ('mongoose', 'given (--format mongoose)'))
     """
-    return _detect(path, format)[1]
+    return _detect(path, format)
 
 
 def _detect(path: str | os.PathLike[str], format: str | None) -> tuple[str, str]:
