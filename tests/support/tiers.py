@@ -15,6 +15,7 @@ SLOW_MODULES = {
     "cli/test_cli_report.py",
     "export/test_export_c_header.py",
     "fit/test_fuzz.py",
+    "fit/test_motion.py",
     "fit/test_motion_broad.py",
     "fit/test_refine_large.py",
     "interference/test_cli_motors.py",
@@ -30,4 +31,5 @@ SLOW_MODULES = {
     "report/test_browser.py",
     "test_c_library.py",
     "test_implementations.py",
+    "test_real_data.py",
 }
